@@ -1,0 +1,11 @@
+# Warnings and sanitizers, applied to our own targets only (never to third-party code).
+add_library(tecm_options INTERFACE)
+add_library(tecm::options ALIAS tecm_options)
+target_compile_features(tecm_options INTERFACE cxx_std_20)
+target_compile_options(tecm_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion)
+if(TECM_SANITIZE)
+  target_compile_options(tecm_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(tecm_options INTERFACE -fsanitize=address,undefined)
+endif()

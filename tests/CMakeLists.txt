@@ -1,0 +1,17 @@
+# One test executable per component file, mirroring the source layout.
+# Labels: unit (fast), slow, gpu (skips without an EGL device), cli, deps, bench.
+include(GoogleTest)
+
+function(tecm_test name source label)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${label}
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endfunction()
+
+# Every third-party library of the design is found, links and works here.
+tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::EGL OpenGL::OpenGL
+          PkgConfig::CAIRO Boost::headers)
+tecm_test(deps_cgal_test deps/deps_cgal_test.cpp deps CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
