@@ -33,8 +33,14 @@ include(TecmWarnings)
 # The binary lands at build/tiled_ecm, as the README promises.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
+add_subdirectory(src)
+add_subdirectory(io)
+add_subdirectory(src/gen)
 
 if(TECM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TECM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
 endif()

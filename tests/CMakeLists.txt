@@ -11,6 +11,13 @@ function(tecm_test name source label)
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endfunction()
 
+tecm_test(geometry_test src/geometry_test.cpp unit tecm::core)
+tecm_test(scene_test src/scene_test.cpp unit tecm::core)
+tecm_test(grid_test src/grid_test.cpp unit tecm::core)
+tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
+tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
+tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
+
 # Every third-party library of the design is found, links and works here.
 tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::EGL OpenGL::OpenGL
           PkgConfig::CAIRO Boost::headers)

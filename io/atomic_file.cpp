@@ -1,0 +1,57 @@
+#include "io/atomic_file.h"
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <unistd.h>
+
+namespace tecm {
+namespace {
+std::atomic<unsigned> g_counter{0};
+
+std::string why() { return std::strerror(errno); }
+}  // namespace
+
+AtomicFile::~AtomicFile() {
+  if (!committed_) discard();
+}
+
+void AtomicFile::discard() {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  if (!temp_.empty()) std::remove(temp_.c_str());
+  temp_.clear();
+}
+
+Status AtomicFile::open() {
+  discard();
+  temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (!file_) {
+    const std::string reason = why();
+    temp_.clear();
+    return Status::io_error("cannot create the output file: " + reason, SourceLocation{path_});
+  }
+  return {};
+}
+
+Status AtomicFile::commit() {
+  if (!file_) return Status::internal("AtomicFile::commit without open: " + path_);
+  const bool write_failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
+  const std::string reason = why();
+  const bool close_failed = std::fclose(file_) != 0;
+  file_ = nullptr;
+  if (write_failed || close_failed) {
+    discard();
+    return Status::io_error("cannot write the output file: " + reason, SourceLocation{path_});
+  }
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const std::string r = why();
+    discard();
+    return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
+  }
+  committed_ = true;
+  return {};
+}
+
+}  // namespace tecm

@@ -1,0 +1,39 @@
+// A file that appears under its name only when complete (DESIGN.md §9: "a
+// crash never leaves half a file").  Output goes to a temporary file beside
+// the target, which commit() renames over it; without commit() (an error, an
+// exception) the temporary file is removed.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+#include "src/status.h"
+
+namespace tecm {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path) : path_(std::move(path)) {}
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile();
+
+  /// Creates the temporary file ("<path>.tmp.<pid>.<n>") for writing.
+  Status open();
+  std::FILE* file() const { return file_; }
+  const std::string& path() const { return path_; }
+  const std::string& temp_path() const { return temp_; }
+
+  /// Flushes, closes and renames the temporary file to the target path.
+  Status commit();
+
+ private:
+  void discard();
+
+  std::string path_;
+  std::string temp_;
+  std::FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+}  // namespace tecm

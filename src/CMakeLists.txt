@@ -1,0 +1,9 @@
+# Core types shared by every stage: geometry, Scene, Status, the integer grid.
+add_library(tecm_core STATIC
+  geometry.cpp
+  grid.cpp
+  scene.cpp
+  status.cpp)
+add_library(tecm::core ALIAS tecm_core)
+target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tecm_core PUBLIC tecm::options)

@@ -1,0 +1,41 @@
+#include "src/grid.h"
+
+#include <cmath>
+
+#include "src/text.h"
+
+namespace tecm {
+
+Status choose_grid(const Bbox& box, double user_step, GridSpec& out) {
+  if (box.empty()) return Status::bad_input("the scene is empty: no boundary and no obstacles");
+  if (user_step < 0 || !std::isfinite(user_step))
+    return Status::usage("--grid must be a positive number of world units per step; found " +
+                         format_double(user_step));
+  GridSpec g;
+  if (user_step > 0) {
+    g.automatic = false;
+    g.step = user_step;
+    const double reach = std::max({std::fabs(box.xmin), std::fabs(box.xmax), std::fabs(box.ymin),
+                                   std::fabs(box.ymax)}) / user_step;
+    if (!(reach <= kMaxGridSteps))
+      return Status::bad_input("with --grid " + format_double(user_step) + " the scene reaches " +
+                               format_double(std::round(reach)) +
+                               " steps from the origin; the int32 grid holds at most 2147483647: "
+                               "choose a coarser --grid");
+  } else {
+    const double extent = std::max(box.extent(), 1e-300);
+    int e = static_cast<int>(std::ceil(std::log2(extent / kDefaultGridSteps)));
+    // log2 may round; settle on the smallest e with extent / 2^e <= 2^30.
+    while (std::ldexp(extent, -e) > kDefaultGridSteps) ++e;
+    while (std::ldexp(extent, -(e - 1)) <= kDefaultGridSteps) --e;
+    g.step = std::ldexp(1.0, e);
+    g.step_log2 = e;
+    const double cx = 0.5 * (box.xmin + box.xmax), cy = 0.5 * (box.ymin + box.ymax);
+    g.origin = {std::round(cx / g.step) * g.step, std::round(cy / g.step) * g.step};
+  }
+  g.span_steps = box.extent() / g.step;
+  out = g;
+  return {};
+}
+
+}  // namespace tecm
