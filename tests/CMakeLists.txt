@@ -18,6 +18,11 @@ tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 
+tecm_test(cli_test cli/cli_test.cpp cli tecm::io)
+target_compile_definitions(cli_test PRIVATE TECM_BINARY="$<TARGET_FILE:tiled_ecm>"
+                                            TECM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_test tiled_ecm)
+
 # Every third-party library of the design is found, links and works here.
 tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::EGL OpenGL::OpenGL
           PkgConfig::CAIRO Boost::headers)

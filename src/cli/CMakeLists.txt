@@ -1,0 +1,6 @@
+# The tiled_ecm binary (build/tiled_ecm).
+add_executable(tiled_ecm
+  cmd_build.cpp
+  cmd_gen.cpp
+  main.cpp)
+target_link_libraries(tiled_ecm PRIVATE tecm::io tecm::gen tecm::core CLI11::CLI11)

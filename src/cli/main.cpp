@@ -1,0 +1,64 @@
+// tiled_ecm: the command line.  `tiled_ecm SCENE.pri ...` is `tiled_ecm build
+// SCENE.pri ...`; the other commands are named first, git style.
+//
+// Exit codes: 0 success, 1 the run failed (I/O, internal error), 2 bad usage or
+// bad input.
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "src/cli/commands.h"
+
+namespace {
+
+constexpr const char* kDescription =
+    "tiled_ecm builds the Explicit Corridor Map (ECM) of a 2D scene, the medial axis of free space\n"
+    "annotated with nearest-obstacle points, in parallel tiles, and stores it in HDF5.\n\n"
+    "  tiled_ecm SCENE.pri [options]            build (the default command; see 'tiled_ecm build --help')\n"
+    "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n\n"
+    "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
+
+bool names_a_command(const std::string& arg) {
+  return arg == "build" || arg == "gen" || arg == "-h" || arg == "--help" || arg == "--version";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  if (args.size() > 1 && !names_a_command(args[1])) args.insert(args.begin() + 1, "build");
+  std::vector<char*> argv2;
+  for (std::string& a : args) argv2.push_back(a.data());
+
+  CLI::App app(kDescription, "tiled_ecm");
+  app.set_version_flag("--version", "tiled_ecm 0.1.0");
+  app.require_subcommand(0, 1);
+  std::function<tecm::Status()> run;
+  tecm::cli::add_build_command(app, run);
+  tecm::cli::add_gen_command(app, run);
+
+  try {
+    app.parse(static_cast<int>(argv2.size()), argv2.data());
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  if (!run) {
+    std::cerr << app.help() << "\ntiled_ecm: no scene given\n";
+    return 2;
+  }
+  const tecm::Status status = run();
+  if (!status.ok()) {
+    std::fflush(stdout);
+    const std::string where = status.where_string();
+    std::cerr << (where.empty() ? std::string("tiled_ecm") : where) << ": error: " << status.message() << "\n";
+  }
+  return status.exit_code();
+}

@@ -1,0 +1,177 @@
+// The tiled_ecm binary as a user meets it: help, exit codes (0 ok, 1 run
+// failed, 2 bad usage or input), messages that name file:line:column, and no
+// output file after an error.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sys/wait.h>
+
+#include "io/pri_reader.h"
+#include "tests/test_util.h"
+
+namespace tecm {
+namespace {
+
+struct Outcome {
+  int code = -1;
+  std::string out, err;
+};
+
+Outcome run(const std::string& args, const test::TempDir& dir) {
+  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
+  const std::string cmd = std::string(TECM_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  Outcome r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = test::slurp(out);
+  r.err = test::slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(CliHelp, ExplainsCommandsAndOptionsWithUnitsAndDefaults) {
+  test::TempDir dir;
+  Outcome r = run("--help", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "build")) << r.out;
+  EXPECT_TRUE(contains(r.out, "gen")) << r.out;
+  EXPECT_TRUE(contains(r.out, "Exit codes")) << r.out;
+
+  r = run("build --help", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "--grid")) << r.out;
+  EXPECT_TRUE(contains(r.out, "World units per integer grid step")) << r.out;
+
+  r = run("gen --help", dir);
+  EXPECT_EQ(r.code, 0);
+  for (const char* family : {"aa", "degpoints", "degsegments", "mccmp", "random", "city", "plaza", "overlap", "huge"})
+    EXPECT_TRUE(contains(r.out, std::string("  ") + family + " ")) << family << "\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "default 10000000")) << r.out;
+  EXPECT_TRUE(contains(r.out, "--seed")) << r.out;
+
+  r = run("--version", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "tiled_ecm 0.1.0")) << r.out;
+}
+
+TEST(CliUsage, BadUsageExitsTwo) {
+  test::TempDir dir;
+  EXPECT_EQ(run("", dir).code, 2);
+  EXPECT_EQ(run("build", dir).code, 2);
+  Outcome r = run("gen nosuch -o " + dir.file("x.pri"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "nosuch")) << r.err;
+  r = run("gen aa 4", dir);
+  EXPECT_EQ(r.code, 2) << "no -o";
+  r = run("gen aa 4 -o " + dir.file("x.pri") + " --frobnicate", dir);
+  EXPECT_EQ(r.code, 2);
+  r = run("gen aa 99999 -o " + dir.file("x.pri"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "aa N must be from 1 to 4096; found 99999")) << r.err;
+  r = run("gen city 10 --scale -2 -o " + dir.file("x.pri"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(dir.entries().empty()) << "nothing written after bad usage";
+}
+
+/// Each bad-input class through the binary: exit code 2, "file:line:col:
+/// error: ..." on stderr, nothing written.
+void expect_bad_input(const std::string& text, const std::string& location, const std::string& words) {
+  test::TempDir dir;
+  const std::string path = dir.write("bad.pri", text);
+  const Outcome r = run(path, dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind(path + ":" + location + ": error: ", 0), 0u) << r.err;
+  EXPECT_TRUE(contains(r.err, words)) << r.err;
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{"bad.pri"}) << "no output file";
+}
+
+TEST(CliBadInput, UnknownKeyword) { expect_bad_input("pri 1\nwall 0 0 1 1\n", "2:1", "found 'wall' where a keyword"); }
+TEST(CliBadInput, OddNumberOfCoordinates) { expect_bad_input("polyline 0 0 5\n", "1:14", "an odd count"); }
+TEST(CliBadInput, TooFewVertices) { expect_bad_input("hole 0 0 1 1\n", "1:1", "at least 3 vertices"); }
+TEST(CliBadInput, NanOrInf) { expect_bad_input("point NaN 1\n", "1:7", "NaN and infinity are not allowed"); }
+TEST(CliBadInput, UnparsableNumber) { expect_bad_input("point 1 2x\n", "1:9", "where a number was expected"); }
+TEST(CliBadInput, HoleWithoutPolygon) { expect_bad_input("rect 0 0 1 1\nhole 0 0 1 0 1 1\n", "2:1", "hole without a polygon"); }
+TEST(CliBadInput, SecondBoundary) {
+  expect_bad_input("boundary 0 0 9 0 9 9\nboundary 0 0 9 0 9 9\n", "2:1", "a second boundary");
+}
+TEST(CliBadInput, BeyondTheGrid) {
+  test::TempDir dir;
+  const std::string path = dir.write("far.pri", "rect 0 0 10 10\nsegment 0 0 5000 1\n");
+  const Outcome r = run(path + " --grid 1e-6", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err.rfind(path + ":2:13: error: value 5000 is beyond the representable grid", 0), 0u) << r.err;
+  EXPECT_EQ(run(path + " --grid 1e-5 -q", dir).code, 0);
+}
+
+TEST(CliBadInput, MissingFileEmptySceneAndNoArea) {
+  test::TempDir dir;
+  Outcome r = run(dir.file("none.pri"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "none.pri: error: cannot open the scene")) << r.err;
+  r = run(dir.write("empty.pri", "# nothing\npri 1\n"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "the scene is empty")) << r.err;
+  r = run(dir.write("flat.pri", "segment 0 0 10 0\n"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "no area")) << r.err;
+}
+
+TEST(CliGen, WritesDeterministicReadableScenes) {
+  test::TempDir dir;
+  const std::string a = dir.file("a.pri"), b = dir.file("b.pri"), c = dir.file("c.pri");
+  Outcome r = run("gen city 50 --seed 4 -o " + a, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "50 polygons")) << r.out;
+  ASSERT_EQ(run("gen city 50 --seed 4 -o " + b, dir).code, 0);
+  ASSERT_EQ(run("gen city 50 --seed 5 -o " + c, dir).code, 0);
+  EXPECT_EQ(test::slurp(a), test::slurp(b));
+  EXPECT_NE(test::slurp(a), test::slurp(c));
+  EXPECT_TRUE(contains(test::slurp(a), "# generated by: tiled_ecm gen city 50 --seed 4\n"));
+
+  Scene scene;
+  ASSERT_TRUE(read_pri_file(a, scene).ok());
+  EXPECT_EQ(scene.counts().of(Kind::polygon), 50u);
+
+  // --scale and --offset move every coordinate.
+  const std::string moved = dir.file("moved.pri");
+  ASSERT_EQ(run("gen aa 2 --scale 4 --offset 1000 -8 -o " + moved, dir).code, 0);
+  Scene m;
+  ASSERT_TRUE(read_pri_file(moved, m).ok());
+  EXPECT_DOUBLE_EQ(m.bbox().xmin, 1000);
+  EXPECT_DOUBLE_EQ(m.bbox().xmax, 1000 + 4 * 32);
+  EXPECT_DOUBLE_EQ(m.bbox().ymin, -8);
+
+  // "-o -" writes the scene to standard output and the summary to stderr.
+  r = run("gen degpoints 5 -o -", dir);
+  ASSERT_EQ(r.code, 0);
+  Scene piped;
+  ASSERT_TRUE(read_pri_text(r.out, "stdout", piped).ok());
+  EXPECT_EQ(piped.counts().of(Kind::point), 5u);
+  EXPECT_TRUE(contains(r.err, "5 points")) << r.err;
+}
+
+TEST(CliGen, UnwritableOutputExitsOne) {
+  test::TempDir dir;
+  const Outcome r = run("gen aa 2 -o /nonexistent-dir/x.pri", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "/nonexistent-dir/x.pri: error: cannot create the output file")) << r.err;
+}
+
+TEST(CliBuild, DefaultSceneIsReadAndReported) {
+  test::TempDir dir;
+  const Outcome r = run(std::string(TECM_SOURCE_DIR) + "/data/default.pri", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  Scene scene;
+  ASSERT_TRUE(read_pri_file(std::string(TECM_SOURCE_DIR) + "/data/default.pri", scene).ok());
+  EXPECT_TRUE(contains(r.out, describe_counts(scene.counts()))) << r.out;
+  EXPECT_TRUE(contains(r.out, "grid 2^")) << r.out;
+  // `build` named explicitly is the same command.
+  const Outcome named = run("build " + std::string(TECM_SOURCE_DIR) + "/data/default.pri", dir);
+  EXPECT_EQ(named.code, 0);
+}
+
+}  // namespace
+}  // namespace tecm
