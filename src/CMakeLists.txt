@@ -2,8 +2,9 @@
 add_library(tecm_core STATIC
   geometry.cpp
   grid.cpp
+  normalize.cpp
   scene.cpp
   status.cpp)
 add_library(tecm::core ALIAS tecm_core)
 target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tecm_core PUBLIC tecm::options)
+target_link_libraries(tecm_core PUBLIC tecm::options PRIVATE Boost::headers)

@@ -15,6 +15,7 @@ tecm_test(geometry_test src/geometry_test.cpp unit tecm::core)
 tecm_test(scene_test src/scene_test.cpp unit tecm::core)
 tecm_test(grid_test src/grid_test.cpp unit tecm::core)
 tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
+tecm_test(normalize_test src/normalize_test.cpp unit tecm::io tecm::gen tecm::core)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 

@@ -1,0 +1,486 @@
+#include "src/normalize.h"
+
+#include <boost/polygon/polygon.hpp>
+#include <boost/polygon/segment_utils.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <unordered_map>
+
+#include "src/text.h"
+
+namespace tecm {
+namespace {
+
+namespace bp = boost::polygon;
+using BPoint = bp::point_data<int>;
+using BPolygon = bp::polygon_data<int>;
+using BPolygonH = bp::polygon_with_holes_data<int>;
+using BSegment = bp::segment_data<int>;
+using Ring = std::vector<IPoint>;
+
+struct Piece {
+  IPoint a, b;
+  SegmentSide side;
+};
+
+class Snapper {
+ public:
+  explicit Snapper(const GridSpec& g) : g_(g) {}
+  IPoint operator()(double x, double y) const {
+    return {std::llround((x - g_.origin.x) / g_.step), std::llround((y - g_.origin.y) / g_.step)};
+  }
+  Vec2 world(const IPoint& p) const {
+    return {g_.origin.x + static_cast<double>(p.x) * g_.step, g_.origin.y + static_cast<double>(p.y) * g_.step};
+  }
+
+ private:
+  GridSpec g_;
+};
+
+std::string point_text(const Vec2& p) { return "(" + format_double(p.x) + ", " + format_double(p.y) + ")"; }
+
+/// Removes repeated consecutive vertices (and a last vertex equal to the first).
+std::uint64_t drop_repeats(Ring& r) {
+  const std::size_t before = r.size();
+  r.erase(std::unique(r.begin(), r.end()), r.end());
+  while (r.size() > 1 && r.front() == r.back()) r.pop_back();
+  return before - r.size();
+}
+
+/// A pair of edges (i, j) of a ring that meet where they should not, if any.
+/// Uses a uniform grid over the ring's box so that large rings stay fast.
+std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring& r) {
+  const std::size_t n = r.size();
+  auto bad_pair = [&](std::size_t i, std::size_t j) {
+    if (i > j) std::swap(i, j);
+    const IPoint &a = r[i], &b = r[(i + 1) % n], &c = r[j], &d = r[(j + 1) % n];
+    const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
+    if (!adjacent) return segments_intersect(a, b, c, d);
+    const IPoint& shared = j == i + 1 ? b : a;
+    const IPoint& p = j == i + 1 ? a : b;
+    const IPoint& q = j == i + 1 ? d : c;
+    if (orient(p, shared, q) != 0) return false;
+    const Int128 dot = static_cast<Int128>(p.x - shared.x) * (q.x - shared.x) +
+                       static_cast<Int128>(p.y - shared.y) * (q.y - shared.y);
+    return dot > 0;  // folds back onto itself
+  };
+  if (n <= 64) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j)
+        if (bad_pair(i, j)) return std::make_pair(i, j);
+    return std::nullopt;
+  }
+  std::int64_t x0 = r[0].x, x1 = r[0].x, y0 = r[0].y, y1 = r[0].y;
+  for (const IPoint& p : r) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
+  const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
+  const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
+  auto cx = [&](std::int64_t x) { return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(x - x0) / cw)); };
+  auto cy = [&](std::int64_t y) { return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(y - y0) / ch)); };
+  std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(cells * cells));
+  for (std::size_t i = 0; i < n; ++i) {
+    const IPoint &a = r[i], &b = r[(i + 1) % n];
+    for (std::int64_t gx = cx(std::min(a.x, b.x)); gx <= cx(std::max(a.x, b.x)); ++gx)
+      for (std::int64_t gy = cy(std::min(a.y, b.y)); gy <= cy(std::max(a.y, b.y)); ++gy)
+        grid[static_cast<std::size_t>(gy * cells + gx)].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (const auto& cell : grid)
+    for (std::size_t u = 0; u < cell.size(); ++u)
+      for (std::size_t v = u + 1; v < cell.size(); ++v)
+        if (bad_pair(cell[u], cell[v])) return std::make_pair<std::size_t, std::size_t>(cell[u], cell[v]);
+  for (std::size_t i = 0; i + 1 < n; ++i)  // a vertex repeated far along the ring
+    if (r[i] == r[i + 1]) return std::make_pair(i, i + 1);
+  return std::nullopt;
+}
+
+BPolygon to_boost(const Ring& r) {
+  std::vector<BPoint> pts;
+  pts.reserve(r.size());
+  for (const IPoint& p : r) pts.emplace_back(static_cast<int>(p.x), static_cast<int>(p.y));
+  BPolygon poly;
+  poly.set(pts.begin(), pts.end());
+  return poly;
+}
+
+Ring from_boost(const BPolygon& poly) {
+  Ring r;
+  for (auto it = poly.begin(); it != poly.end(); ++it) r.push_back({it->x(), it->y()});
+  drop_repeats(r);
+  return r;
+}
+
+/// Even-odd position of q (given doubled, so that midpoints of integer points
+/// are exact) against rings of integer points: +1 inside, -1 outside, 0 on an edge.
+int classify_doubled(const IPoint& q2, const std::vector<Ring>& rings) {
+  bool inside = false;
+  for (const Ring& r : rings) {
+    const std::size_t n = r.size();
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+      const IPoint a{2 * r[i].x, 2 * r[i].y}, b{2 * r[j].x, 2 * r[j].y};
+      if (orient(a, b, q2) == 0 && std::min(a.x, b.x) <= q2.x && q2.x <= std::max(a.x, b.x) &&
+          std::min(a.y, b.y) <= q2.y && q2.y <= std::max(a.y, b.y))
+        return 0;
+      if ((a.y > q2.y) != (b.y > q2.y)) {
+        // Crossing of the edge with the horizontal line through q, right of q?
+        const int o = orient(a, b, q2);
+        const bool right = (b.y > a.y) ? o > 0 : o < 0;
+        if (right) inside = !inside;
+      }
+    }
+  }
+  return inside ? 1 : -1;
+}
+
+/// The obstacles and walls of the scene, snapped.
+struct Snapped {
+  Ring boundary;
+  std::vector<BPolygonH> areal;
+  std::vector<Bbox> areal_boxes;
+  std::vector<std::pair<IPoint, IPoint>> walls;
+  std::vector<IPoint> points;
+};
+
+Status snap_ring(const Snapper& snap, std::span<const double> v, Ring& out) {
+  out.clear();
+  for (std::size_t i = 0; i + 1 < v.size(); i += 2) out.push_back(snap(v[i], v[i + 1]));
+  return {};
+}
+
+Status self_intersection_error(const Snapper& snap, const Ring& r, std::pair<std::size_t, std::size_t> e,
+                               std::string_view what, const SourceLocation& where) {
+  const std::size_t n = r.size();
+  return Status::bad_input(std::string(what) + " intersects itself: its edge " + point_text(snap.world(r[e.first])) +
+                               "-" + point_text(snap.world(r[(e.first + 1) % n])) + " meets its edge " +
+                               point_text(snap.world(r[e.second])) + "-" + point_text(snap.world(r[(e.second + 1) % n])) +
+                               " (after snapping to the grid); obstacles and holes must be simple polygons: split it",
+                           where);
+}
+
+Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& source,
+                  Snapped& out, NormalizeReport& report) {
+  Ring ring;
+  std::optional<std::size_t> open_polygon;  // index in out.areal of the polygon that takes holes
+  for (const Primitive& p : scene.primitives()) {
+    const auto v = scene.values(p);
+    const SourceLocation where{source, p.line, 0};
+    const std::string what = std::string(kind_name(p.kind)) + (p.line ? " at line " + std::to_string(p.line) : "");
+    if (p.kind != Kind::hole) open_polygon.reset();
+    if (p.kind != Kind::boundary && p.kind != Kind::hole) ++report.obstacles_in;
+    switch (p.kind) {
+      case Kind::boundary:
+      case Kind::polygon:
+      case Kind::hole:
+      case Kind::rect:
+      case Kind::circle: {
+        if (p.kind == Kind::rect) {
+          ring = {snap(v[0], v[1]), snap(v[2], v[1]), snap(v[2], v[3]), snap(v[0], v[3])};
+        } else if (p.kind == Kind::circle) {
+          ring.clear();
+          for (const Vec2& q : circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]))) ring.push_back(snap(q.x, q.y));
+        } else {
+          TECM_RETURN_IF_ERROR(snap_ring(snap, v, ring));
+        }
+        report.duplicate_points += drop_repeats(ring);
+        // Zero area means every vertex on one line (a bowtie also sums to zero
+        // area, but it is self-intersecting, not degenerate).
+        bool degenerate = true;
+        for (std::size_t i = 2; i < ring.size() && degenerate; ++i) degenerate = orient(ring[0], ring[1], ring[i]) == 0;
+        if (p.kind == Kind::boundary) {
+          if (degenerate) return Status::bad_input("the boundary has zero area after snapping to the grid", where);
+          if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, "the boundary", where);
+          out.boundary = ring;
+          break;
+        }
+        if (degenerate) {
+          if (p.kind == Kind::hole) break;  // an empty hole frees nothing
+          ++report.degenerate_polygons;
+          report.warnings.push_back(what + " has zero area after snapping: kept as thin walls");
+          for (std::size_t i = 0; i + 1 < ring.size() || (ring.size() > 2 && i < ring.size()); ++i)
+            out.walls.push_back({ring[i], ring[(i + 1) % ring.size()]});
+          break;
+        }
+        if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, what, where);
+        if (p.kind == Kind::hole) {
+          if (open_polygon) {
+            std::vector<BPolygon> holes(out.areal[*open_polygon].begin_holes(), out.areal[*open_polygon].end_holes());
+            holes.push_back(to_boost(ring));
+            out.areal[*open_polygon].set_holes(holes.begin(), holes.end());
+          }
+          break;
+        }
+        BPolygonH poly;
+        const BPolygon outer = to_boost(ring);
+        poly.set(outer.begin(), outer.end());
+        out.areal.push_back(poly);
+        Bbox box;
+        for (const IPoint& q : ring) box.add(static_cast<double>(q.x), static_cast<double>(q.y));
+        out.areal_boxes.push_back(box);
+        if (p.kind == Kind::polygon) open_polygon = out.areal.size() - 1;
+        break;
+      }
+      case Kind::polyline:
+      case Kind::segment:
+        TECM_RETURN_IF_ERROR(snap_ring(snap, v, ring));
+        report.duplicate_points += drop_repeats(ring);
+        if (ring.size() < 2) ++report.zero_length_segments;
+        for (std::size_t i = 0; i + 1 < ring.size(); ++i) out.walls.push_back({ring[i], ring[i + 1]});
+        break;
+      case Kind::point: out.points.push_back(snap(v[0], v[1])); break;
+    }
+  }
+  if (out.boundary.empty()) {
+    const Bbox b = default_boundary(scene.obstacle_bbox());
+    out.boundary = {snap(b.xmin, b.ymin), snap(b.xmax, b.ymin), snap(b.xmax, b.ymax), snap(b.xmin, b.ymax)};
+  }
+  return {};
+}
+
+/// Splits pieces at every crossing; keeps each piece's direction.
+std::vector<Piece> split(const std::vector<Piece>& in, NormalizeReport& report) {
+  std::vector<BSegment> segs;
+  segs.reserve(in.size());
+  for (const Piece& p : in)
+    segs.emplace_back(BPoint(static_cast<int>(p.a.x), static_cast<int>(p.a.y)),
+                      BPoint(static_cast<int>(p.b.x), static_cast<int>(p.b.y)));
+  std::vector<std::pair<std::size_t, BSegment>> parts;
+  bp::intersect_segments(parts, segs.begin(), segs.end());
+  std::vector<Piece> out;
+  out.reserve(parts.size());
+  for (const auto& [id, s] : parts) {
+    const Piece& src = in[id];
+    IPoint a{bp::low(s).x(), bp::low(s).y()}, b{bp::high(s).x(), bp::high(s).y()};
+    if (a == b) {
+      ++report.zero_length_segments;
+      continue;
+    }
+    const Int128 dot = static_cast<Int128>(b.x - a.x) * (src.b.x - src.a.x) + static_cast<Int128>(b.y - a.y) * (src.b.y - src.a.y);
+    if (dot < 0) std::swap(a, b);
+    out.push_back({a, b, src.side});
+  }
+  if (out.size() > in.size()) report.split_pieces += out.size() - in.size();
+  return out;
+}
+
+/// Removes duplicate pieces (an obstacle edge wins over a thin wall on it).
+void dedupe(std::vector<Piece>& pieces) {
+  auto key = [](const Piece& p) { return p.a < p.b ? std::make_pair(p.a, p.b) : std::make_pair(p.b, p.a); };
+  std::sort(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) {
+    if (key(p) != key(q)) return key(p) < key(q);
+    return p.side < q.side;  // left before both
+  });
+  pieces.erase(std::unique(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) { return key(p) == key(q); }),
+               pieces.end());
+}
+
+/// Merges pairs of collinear pieces that meet at a vertex of degree two.
+void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, NormalizeReport& report) {
+  std::map<IPoint, std::vector<std::uint32_t>> at;
+  for (std::uint32_t i = 0; i < pieces.size(); ++i) {
+    at[pieces[i].a].push_back(i);
+    at[pieces[i].b].push_back(i);
+  }
+  std::vector<bool> dead(pieces.size(), false);
+  for (auto& [v, list] : at) {
+    if (list.size() != 2 || std::binary_search(keep.begin(), keep.end(), v)) continue;
+    Piece& p = pieces[list[0]];
+    Piece& q = pieces[list[1]];
+    if (p.side != q.side) continue;
+    const IPoint u = p.a == v ? p.b : p.a, w = q.a == v ? q.b : q.a;
+    if (orient(u, v, w) != 0) continue;
+    const Int128 dot = static_cast<Int128>(u.x - v.x) * (w.x - v.x) + static_cast<Int128>(u.y - v.y) * (w.y - v.y);
+    if (dot >= 0) continue;
+    // Directed pieces must run through v the same way: one in, one out.
+    Piece merged{u, w, p.side};
+    if (p.side == SegmentSide::left) {
+      if ((p.b == v) == (q.b == v)) continue;
+      const Piece& in = p.b == v ? p : q;
+      const Piece& out_piece = p.b == v ? q : p;
+      merged = {in.a, out_piece.b, p.side};
+    }
+    const std::uint32_t gone = list[1];
+    p = merged;
+    dead[gone] = true;
+    auto& far = at[w];
+    std::replace(far.begin(), far.end(), gone, list[0]);
+    ++report.collinear_vertices;
+  }
+  std::vector<Piece> out;
+  for (std::uint32_t i = 0; i < pieces.size(); ++i)
+    if (!dead[i]) out.push_back(pieces[i]);
+  pieces = std::move(out);
+}
+
+}  // namespace
+
+Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report) {
+  report = {};
+  Bbox walk;
+  Status s = walkable_box(scene, walk);
+  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{options.source});
+  GridSpec grid;
+  TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
+  const Snapper snap(grid);
+  Snapped sn;
+  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
+
+  // Free space = boundary minus the union of the areal obstacles.
+  using namespace bp::operators;
+  bp::polygon_set_data<int> boundary_set, obstacle_set;
+  boundary_set.insert(to_boost(sn.boundary));
+  for (const BPolygonH& p : sn.areal) obstacle_set.insert(p);
+  bp::polygon_set_data<int> free_set = boundary_set - obstacle_set;
+  std::vector<BPolygonH> free_polys;
+  free_set.get(free_polys);
+  if (free_polys.empty())
+    return Status::bad_input("no free space: the obstacles cover the whole walkable area", SourceLocation{options.source});
+
+  // Report obstacles outside the boundary or crossing it.
+  Bbox bbox_boundary;
+  for (const IPoint& q : sn.boundary) bbox_boundary.add(static_cast<double>(q.x), static_cast<double>(q.y));
+  std::vector<Vec2> boundary_ring;
+  for (const IPoint& q : sn.boundary) boundary_ring.push_back({static_cast<double>(q.x), static_cast<double>(q.y)});
+  for (std::size_t i = 0; i < sn.areal.size(); ++i) {
+    if (!sn.areal_boxes[i].intersects(bbox_boundary)) {
+      ++report.outside_boundary;
+      continue;
+    }
+    bool crosses = false;
+    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it)
+      crosses = !point_in_ring({it->x() + 0.25, it->y() + 0.25}, boundary_ring) &&
+                !point_in_ring({it->x() - 0.25, it->y() - 0.25}, boundary_ring);
+    if (crosses) ++report.clipped;
+  }
+  if (report.outside_boundary > 0)
+    report.warnings.push_back(std::to_string(report.outside_boundary) + " obstacle(s) lie outside the boundary: dropped");
+  if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
+    report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
+
+  // The rings of F, oriented with F on the left.
+  std::vector<Ring> free_rings;
+  std::vector<Piece> pieces;
+  auto add_ring = [&](Ring r, bool outer) {
+    if (r.size() < 3) return;
+    if ((twice_signed_area(r) > 0) != outer) std::reverse(r.begin(), r.end());
+    for (std::size_t i = 0; i < r.size(); ++i) pieces.push_back({r[i], r[(i + 1) % r.size()], SegmentSide::left});
+    free_rings.push_back(std::move(r));
+  };
+  for (const BPolygonH& p : free_polys) {
+    BPolygon outer;
+    outer.set(p.begin(), p.end());
+    add_ring(from_boost(outer), true);
+    for (auto h = p.begin_holes(); h != p.end_holes(); ++h) add_ring(from_boost(*h), false);
+  }
+  for (const auto& [a, b] : sn.walls) {
+    if (a == b) {
+      ++report.zero_length_segments;
+      continue;
+    }
+    pieces.push_back({a, b, SegmentSide::both});
+  }
+
+  pieces = split(pieces, report);
+  // Thin walls count only where they are in F.
+  std::vector<Piece> kept;
+  for (const Piece& p : pieces) {
+    if (p.side == SegmentSide::both && classify_doubled({p.a.x + p.b.x, p.a.y + p.b.y}, free_rings) <= 0) {
+      ++report.hidden_walls;
+      continue;
+    }
+    kept.push_back(p);
+  }
+  dedupe(kept);
+
+  // Point obstacles: only where they are in F and on no other site.
+  std::vector<IPoint> ends;
+  for (const Piece& p : kept) {
+    ends.push_back(p.a);
+    ends.push_back(p.b);
+  }
+  std::sort(ends.begin(), ends.end());
+  ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+  std::vector<IPoint> isolated;
+  std::sort(sn.points.begin(), sn.points.end());
+  for (std::size_t i = 0; i < sn.points.size(); ++i) {
+    const IPoint& q = sn.points[i];
+    if (i > 0 && sn.points[i - 1] == q) {
+      ++report.duplicate_points;
+      continue;
+    }
+    bool hidden = std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_rings) <= 0;
+    for (std::size_t k = 0; k < kept.size() && !hidden; ++k)
+      hidden = segments_intersect(kept[k].a, kept[k].b, q, q);
+    if (hidden) {
+      ++report.hidden_points;
+      continue;
+    }
+    isolated.push_back(q);
+  }
+  merge_collinear(kept, isolated, report);
+
+  // Canonical sites.
+  Sites sites;
+  sites.grid = grid;
+  for (const Piece& p : kept) {
+    sites.points.push_back(p.a);
+    sites.points.push_back(p.b);
+  }
+  sites.points.insert(sites.points.end(), isolated.begin(), isolated.end());
+  std::sort(sites.points.begin(), sites.points.end());
+  sites.points.erase(std::unique(sites.points.begin(), sites.points.end()), sites.points.end());
+  auto index = [&](const IPoint& q) {
+    return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) - sites.points.begin());
+  };
+  for (const Piece& p : kept) sites.segments.push_back({index(p.a), index(p.b), p.side});
+  std::sort(sites.segments.begin(), sites.segments.end(), [](const SiteSegment& x, const SiteSegment& y) {
+    return std::minmax(x.a, x.b) < std::minmax(y.a, y.b);
+  });
+  for (const IPoint& q : isolated) sites.isolated.push_back(index(q));
+  for (const IPoint& q : sites.points)
+    if (std::llabs(q.x) > 2147483647LL || std::llabs(q.y) > 2147483647LL)
+      return Status::internal("normalization produced a coordinate outside int32");
+  out = std::move(sites);
+  return {};
+}
+
+std::string describe(const NormalizeReport& r) {
+  std::string s;
+  auto item = [&](std::uint64_t n, const char* what) {
+    if (n == 0) return;
+    if (!s.empty()) s += ", ";
+    s += std::to_string(n) + " " + what;
+  };
+  item(r.duplicate_points, "duplicate points removed");
+  item(r.zero_length_segments, "zero-length segments removed");
+  item(r.collinear_vertices, "collinear vertices removed");
+  item(r.split_pieces, "pieces added by splitting crossings");
+  item(r.degenerate_polygons, "zero-area polygons kept as walls");
+  item(r.outside_boundary, "obstacles outside the boundary dropped");
+  item(r.clipped, "obstacles clipped at the boundary");
+  item(r.hidden_walls, "wall pieces inside obstacles dropped");
+  item(r.hidden_points, "points on other sites or inside obstacles dropped");
+  return s.empty() ? "nothing to change" : s;
+}
+
+std::string Sites::validate() const {
+  for (std::size_t i = 1; i < points.size(); ++i)
+    if (!(points[i - 1] < points[i])) return "points not sorted and unique at " + std::to_string(i);
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const SiteSegment& s = segments[i];
+    if (s.a >= points.size() || s.b >= points.size() || s.a == s.b) return "bad segment " + std::to_string(i);
+    if (i > 0 && !(std::minmax(segments[i - 1].a, segments[i - 1].b) < std::minmax(s.a, s.b)))
+      return "segments not sorted and unique at " + std::to_string(i);
+  }
+  for (std::uint32_t p : isolated)
+    if (p >= points.size()) return "bad isolated point";
+  return "";
+}
+
+}  // namespace tecm

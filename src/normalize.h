@@ -1,0 +1,41 @@
+// Normalization (DESIGN.md §4): from the scene as written to the sites of the
+// boundary of free space.
+//
+//   1. Snap every coordinate to the integer grid (src/grid.h).
+//   2. Areal obstacles (polygons with their holes, rects, circles) are unioned,
+//      and free space F = boundary minus that union is computed with
+//      Boost.Polygon's Boolean operations on the integer grid.  So touching and
+//      overlapping obstacles become one, obstacles outside the boundary vanish,
+//      and those crossing it are clipped.  Polygons that snap to zero area are
+//      kept as thin walls; self-intersecting ones are refused (their line named).
+//   3. The edges of F, oriented with F on their left, and the thin walls
+//      (polylines, segments) are split at every crossing and touching point
+//      (Boost.Polygon intersect_segments, snapping intersections to the grid).
+//   4. Thin-wall pieces and point obstacles inside obstacles or outside the
+//      boundary are dropped; duplicates, zero-length pieces and vertices between
+//      collinear pieces are removed (exact integer tests).
+//
+// Contract of the output: segments meet only at shared endpoints, no point
+// site lies on a segment, and every coordinate fits in int32 (|c| <= 2^30 plus
+// the snapping of a user grid).
+#pragma once
+
+#include "src/scene.h"
+#include "src/sites.h"
+#include "src/status.h"
+
+namespace tecm {
+
+struct NormalizeOptions {
+  /// World units per grid step; 0 = automatic (src/grid.h).
+  double grid = 0;
+  /// The scene's file name, for messages.
+  std::string source;
+};
+
+Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report);
+
+/// One line per kind of change, for the build's report.
+std::string describe(const NormalizeReport& report);
+
+}  // namespace tecm

@@ -1,0 +1,59 @@
+// The normalized scene (DESIGN.md §4): integer point and segment sites whose
+// union is the boundary of free space F, meeting only at shared endpoints.
+// Every later stage reads this; nothing after normalization sees a float
+// coordinate of the input again.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "src/geometry.h"
+#include "src/grid.h"
+
+namespace tecm {
+
+/// How free space lies around a segment site.
+enum class SegmentSide : std::uint8_t {
+  left = 1,  ///< free space on the left of a -> b only: an edge of an obstacle or of the boundary
+  both = 2,  ///< free on both sides: a thin wall (polyline, segment, zero-area polygon)
+};
+
+struct SiteSegment {
+  std::uint32_t a = 0, b = 0;  ///< indices into Sites::points, directed a -> b
+  SegmentSide side = SegmentSide::left;
+  friend bool operator==(const SiteSegment&, const SiteSegment&) = default;
+};
+
+/// What normalization changed, for the report and for tests.
+struct NormalizeReport {
+  std::uint64_t obstacles_in = 0;          ///< obstacle primitives read
+  std::uint64_t degenerate_polygons = 0;   ///< zero-area after snapping: kept as thin walls
+  std::uint64_t duplicate_points = 0;      ///< repeated consecutive vertices removed
+  std::uint64_t zero_length_segments = 0;  ///< dropped
+  std::uint64_t collinear_vertices = 0;    ///< vertices between collinear segments removed
+  std::uint64_t split_pieces = 0;          ///< extra pieces made by splitting at crossings
+  std::uint64_t outside_boundary = 0;      ///< obstacles entirely outside the boundary: dropped
+  std::uint64_t clipped = 0;               ///< obstacles crossing the boundary: clipped
+  std::uint64_t hidden_walls = 0;          ///< thin-wall pieces inside obstacles or outside the boundary
+  std::uint64_t hidden_points = 0;         ///< point obstacles on other sites, inside obstacles or outside
+  std::vector<std::string> warnings;       ///< one line each, for the user
+};
+
+/// The sites of a normalized scene, in canonical order: points sorted by (x, y),
+/// segments by their (smaller, larger) endpoint indices.
+struct Sites {
+  GridSpec grid;
+  std::vector<IPoint> points;          ///< every segment endpoint and every isolated point, unique, sorted
+  std::vector<SiteSegment> segments;   ///< pairwise non-crossing, meeting only at endpoints
+  std::vector<std::uint32_t> isolated; ///< indices of points that are point obstacles (not segment ends)
+
+  /// World coordinates of an integer point.
+  Vec2 world(const IPoint& p) const {
+    return {grid.origin.x + static_cast<double>(p.x) * grid.step, grid.origin.y + static_cast<double>(p.y) * grid.step};
+  }
+  /// Checks the invariants above; returns what is wrong or "".
+  std::string validate() const;
+};
+
+}  // namespace tecm

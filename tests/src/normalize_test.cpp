@@ -1,0 +1,195 @@
+#include "src/normalize.h"
+
+#include <gtest/gtest.h>
+
+#include "io/pri_reader.h"
+#include "tests/test_util.h"
+
+namespace tecm {
+namespace {
+
+Scene parse(const std::string& text) {
+  Scene s;
+  const Status st = read_pri_text(text, "n.pri", s);
+  EXPECT_TRUE(st.ok()) << st.to_string();
+  return s;
+}
+
+Sites norm(const std::string& text, NormalizeReport* report_out = nullptr, double grid = 1) {
+  Sites sites;
+  NormalizeReport report;
+  NormalizeOptions o;
+  o.grid = grid;
+  const Status st = normalize(parse(text), o, sites, report);
+  EXPECT_TRUE(st.ok()) << st.to_string();
+  EXPECT_EQ(sites.validate(), "");
+  if (report_out) *report_out = report;
+  return sites;
+}
+
+/// Brute-force check of the output contract: segments meet only at shared
+/// endpoints, no isolated point touches a segment.
+void expect_contract(const Sites& s) {
+  for (std::size_t i = 0; i < s.segments.size(); ++i) {
+    const IPoint a = s.points[s.segments[i].a], b = s.points[s.segments[i].b];
+    for (std::size_t j = i + 1; j < s.segments.size(); ++j) {
+      const IPoint c = s.points[s.segments[j].a], d = s.points[s.segments[j].b];
+      if (!segments_intersect(a, b, c, d)) continue;
+      // They may share one endpoint, and must not overlap beyond it.
+      const bool shared = a == c || a == d || b == c || b == d;
+      ASSERT_TRUE(shared) << "segments " << i << " and " << j << " cross";
+      const IPoint s0 = (a == c || a == d) ? a : b;
+      const IPoint p = s0 == a ? b : a, q = (c == s0) ? d : c;
+      const bool overlap = orient(p, s0, q) == 0 && (p.x - s0.x) * (q.x - s0.x) + (p.y - s0.y) * (q.y - s0.y) > 0;
+      ASSERT_FALSE(overlap) << "segments " << i << " and " << j << " overlap";
+    }
+    for (std::uint32_t k : s.isolated) ASSERT_FALSE(segments_intersect(a, b, s.points[k], s.points[k]));
+  }
+}
+
+int segments_with(const Sites& s, SegmentSide side) {
+  return static_cast<int>(std::count_if(s.segments.begin(), s.segments.end(), [&](const SiteSegment& x) { return x.side == side; }));
+}
+
+TEST(Normalize, RoomWithASquareObstacleOrientedWithFreeSpaceOnTheLeft) {
+  const Sites s = norm("boundary 0 0 10 0 10 10 0 10\nrect 4 4 6 6\n");
+  ASSERT_EQ(s.points.size(), 8u);
+  ASSERT_EQ(s.segments.size(), 8u);
+  EXPECT_EQ(s.grid.step, 1);
+  // Free space is left of every segment: the room's centre-side.
+  for (const SiteSegment& seg : s.segments) {
+    const IPoint a = s.points[seg.a], b = s.points[seg.b];
+    const bool outer = a.x == 0 || a.x == 10 || a.y == 0 || a.y == 10;
+    const IPoint probe = outer ? IPoint{5, 1} : IPoint{1, 1};  // a point of F near each ring
+    if (outer) {
+      EXPECT_EQ(orient(a, b, {5, 5}), 1) << "boundary counter-clockwise";
+    } else {
+      EXPECT_EQ(orient(a, b, {5, 5}), -1) << "obstacle clockwise: F is outside it";
+    }
+    (void)probe;
+  }
+  expect_contract(s);
+}
+
+TEST(Normalize, TouchingSquaresBecomeTheirUnion) {
+  NormalizeReport r;
+  const Sites grid = norm("boundary -5 -5 15 -5 15 15 -5 15\nrect 0 0 5 5\nrect 5 0 10 5\nrect 0 5 5 10\nrect 5 5 10 10\n", &r);
+  const Sites whole = norm("boundary -5 -5 15 -5 15 15 -5 15\npolygon 0 0 10 0 10 10 0 10\n");
+  EXPECT_EQ(grid.points, whole.points);
+  EXPECT_EQ(grid.segments, whole.segments);
+  EXPECT_EQ(grid.segments.size(), 8u);
+}
+
+TEST(Normalize, OverlappingRectanglesUnion) {
+  const Sites s = norm("boundary -5 -5 20 -5 20 20 -5 20\nrect 0 0 10 10\nrect 5 5 15 15\n");
+  EXPECT_EQ(s.segments.size(), 4u + 8u) << "the boundary and an 8-sided union";
+  expect_contract(s);
+}
+
+TEST(Normalize, CrossingWallsAreSplitAtTheirCrossing) {
+  NormalizeReport r;
+  const Sites s = norm("boundary -5 -5 15 -5 15 15 -5 15\nsegment 0 0 10 10\nsegment 0 10 10 0\n", &r);
+  EXPECT_EQ(segments_with(s, SegmentSide::both), 4);
+  EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), IPoint{5, 5}));
+  EXPECT_EQ(r.split_pieces, 2u);
+  expect_contract(s);
+}
+
+TEST(Normalize, WallPiecesInsideObstaclesAndPointsOnSitesAreDropped) {
+  NormalizeReport r;
+  const Sites s = norm(
+      "boundary -10 -10 30 -10 30 30 -10 30\n"
+      "rect 0 0 10 10\n"
+      "segment 5 5 20 5\n"       // half inside the rect
+      "point 3 3\n"              // inside the rect
+      "point 15 5\n"             // on the wall
+      "point 20 20\n"            // free
+      "polyline 0 20 5 20 10 20\n",  // collinear vertex
+      &r);
+  EXPECT_EQ(r.hidden_walls, 1u);
+  EXPECT_EQ(r.hidden_points, 2u);
+  EXPECT_EQ(r.collinear_vertices, 1u);
+  ASSERT_EQ(s.isolated.size(), 1u);
+  EXPECT_EQ(s.points[s.isolated[0]], (IPoint{20, 20}));
+  EXPECT_FALSE(std::binary_search(s.points.begin(), s.points.end(), IPoint{5, 20})) << "collinear vertex removed";
+  EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), IPoint{10, 5})) << "the wall meets the rect";
+  expect_contract(s);
+}
+
+TEST(Normalize, ZeroAreaPolygonBecomesAWall) {
+  NormalizeReport r;
+  const Sites s = norm("boundary -10 -10 30 -10 30 30 -10 30\npolygon 0 0 10 0 5 0\n", &r);
+  EXPECT_EQ(r.degenerate_polygons, 1u);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings[0].find("polygon at line 2 has zero area"), std::string::npos) << r.warnings[0];
+  EXPECT_EQ(segments_with(s, SegmentSide::both), 1) << "one wall 0..10 after dedupe and collinear merge";
+}
+
+TEST(Normalize, SelfIntersectingPolygonIsRefusedWithItsLine) {
+  Sites s;
+  NormalizeReport r;
+  NormalizeOptions o;
+  o.grid = 1;
+  o.source = "bow.pri";
+  const Status st = normalize(parse("boundary -10 -10 30 -10 30 30 -10 30\n\npolygon 0 0 10 10 10 0 0 10\n"), o, s, r);
+  EXPECT_EQ(st.code(), StatusCode::bad_input);
+  EXPECT_EQ(st.where().file, "bow.pri");
+  EXPECT_EQ(st.where().line, 3u);
+  EXPECT_NE(st.message().find("polygon at line 3 intersects itself"), std::string::npos) << st.message();
+}
+
+TEST(Normalize, ObstaclesOutsideTheBoundaryAreDroppedAndCrossingOnesClipped) {
+  NormalizeReport r;
+  const Sites s = norm("boundary 0 0 10 0 10 10 0 10\nrect 20 20 30 30\nrect 40 0 50 5\n", &r);
+  EXPECT_EQ(r.outside_boundary, 2u);
+  EXPECT_EQ(s.segments.size(), 4u);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("every obstacle lies outside") != std::string::npos;
+  EXPECT_TRUE(warned);
+
+  const Sites c = norm("boundary 0 0 10 0 10 10 0 10\nrect 5 5 20 20\n", &r);
+  EXPECT_EQ(r.clipped, 1u);
+  for (const IPoint& p : c.points) EXPECT_TRUE(p.x >= 0 && p.x <= 10 && p.y >= 0 && p.y <= 10);
+  EXPECT_EQ(c.segments.size(), 6u) << "an L-shaped room";
+}
+
+TEST(Normalize, NoFreeSpaceIsAnError) {
+  Sites s;
+  NormalizeReport r;
+  const Status st = normalize(parse("boundary 0 0 10 0 10 10 0 10\nrect -1 -1 11 11\n"), {}, s, r);
+  EXPECT_EQ(st.code(), StatusCode::bad_input);
+  EXPECT_NE(st.message().find("no free space"), std::string::npos);
+}
+
+TEST(Normalize, GeneratedFamiliesMeetTheContract) {
+  using gen::Family;
+  const std::pair<Family, std::uint64_t> cases[] = {{Family::overlap, 60}, {Family::city, 60}, {Family::mccmp, 2},
+                                                    {Family::random, 200}, {Family::aa, 6},   {Family::degsegments, 16}};
+  for (const auto& [family, size] : cases) {
+    const Scene scene = test::generated(test::config(family, size, 3));
+    Sites s;
+    NormalizeReport r;
+    const Status st = normalize(scene, {}, s, r);
+    ASSERT_TRUE(st.ok()) << st.to_string();
+    EXPECT_EQ(s.validate(), "");
+    expect_contract(s);
+    EXPECT_FALSE(s.segments.empty());
+  }
+}
+
+TEST(Normalize, TranslationByWholeUnitsGivesTheSameSites) {
+  const Scene a = test::generated(test::config(gen::Family::overlap, 30, 2));
+  Scene b;
+  TransformSink shift(b, 1, {1 << 20, -(1 << 22)});
+  ASSERT_TRUE(replay(a, shift).ok());
+  Sites sa, sb;
+  NormalizeReport r;
+  ASSERT_TRUE(normalize(a, {}, sa, r).ok());
+  ASSERT_TRUE(normalize(b, {}, sb, r).ok());
+  EXPECT_EQ(sa.grid.step, sb.grid.step);
+  EXPECT_EQ(sa.points, sb.points);
+  EXPECT_EQ(sa.segments, sb.segments);
+}
+
+}  // namespace
+}  // namespace tecm
