@@ -35,6 +35,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 add_subdirectory(src)
 add_subdirectory(io)
+add_subdirectory(backends)
 add_subdirectory(src/gen)
 add_subdirectory(src/cli)
 

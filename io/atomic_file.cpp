@@ -35,8 +35,22 @@ Status AtomicFile::open() {
   return {};
 }
 
+void AtomicFile::reserve() {
+  discard();
+  temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+}
+
 Status AtomicFile::commit() {
-  if (!file_) return Status::internal("AtomicFile::commit without open: " + path_);
+  if (temp_.empty()) return Status::internal("AtomicFile::commit without open: " + path_);
+  if (!file_) {
+    if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+      const std::string r = why();
+      discard();
+      return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
+    }
+    committed_ = true;
+    return {};
+  }
   const bool write_failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
   const std::string reason = why();
   const bool close_failed = std::fclose(file_) != 0;

@@ -20,6 +20,9 @@ class AtomicFile {
 
   /// Creates the temporary file ("<path>.tmp.<pid>.<n>") for writing.
   Status open();
+  /// Only chooses the temporary name, for libraries that create the file
+  /// themselves (HDF5); commit() then renames whatever is there.
+  void reserve();
   std::FILE* file() const { return file_; }
   const std::string& path() const { return path_; }
   const std::string& temp_path() const { return temp_; }

@@ -2,6 +2,8 @@
 add_library(tecm_core STATIC
   geometry.cpp
   grid.cpp
+  medial_axis.cpp
+  node_geometry.cpp
   normalize.cpp
   scene.cpp
   status.cpp)

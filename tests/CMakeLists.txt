@@ -16,10 +16,12 @@ tecm_test(scene_test src/scene_test.cpp unit tecm::core)
 tecm_test(grid_test src/grid_test.cpp unit tecm::core)
 tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
 tecm_test(normalize_test src/normalize_test.cpp unit tecm::io tecm::gen tecm::core)
+tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::io tecm::gen)
+tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 
-tecm_test(cli_test cli/cli_test.cpp cli tecm::io)
+tecm_test(cli_test cli/cli_test.cpp cli tecm::h5 tecm::io)
 target_compile_definitions(cli_test PRIVATE TECM_BINARY="$<TARGET_FILE:tiled_ecm>"
                                             TECM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test tiled_ecm)

@@ -3,4 +3,4 @@ add_executable(tiled_ecm
   cmd_build.cpp
   cmd_gen.cpp
   main.cpp)
-target_link_libraries(tiled_ecm PRIVATE tecm::io tecm::gen tecm::core CLI11::CLI11)
+target_link_libraries(tiled_ecm PRIVATE tecm::pipeline tecm::h5 tecm::io tecm::gen tecm::core CLI11::CLI11)

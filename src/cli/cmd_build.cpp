@@ -1,59 +1,101 @@
-// `tiled_ecm [build] SCENE.pri`: for now the scene stage only — read, check,
-// and choose the integer grid — and a report of what was found.  The ECM
-// stages (normalization, Voronoi, medial axis, HDF5 output) come with issue 3;
-// until then no .ecm.h5 file is written, and the command says so.
+// `tiled_ecm [build] SCENE.pri`: the whole pipeline on one tile (normalize,
+// Voronoi, medial axis), written to SCENE.ecm.h5.  The tiled parallel build
+// (--tile > 0) arrives with issue 4; until then --tile must be 0.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sys/resource.h>
 
+#include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "src/cli/commands.h"
-#include "src/grid.h"
-#include "src/scene.h"
+#include "src/pipeline.h"
 #include "src/text.h"
 
 namespace tecm::cli {
 namespace {
 
-struct BuildOptions {
+struct BuildCommand {
   std::string scene;
+  std::string output;
   double grid = 0;
+  double tile = 0;
+  int threads = 0;
+  std::string backend = "boost";
+  int deflate = 0;
   bool quiet = false;
 };
 
-std::string grid_text(const GridSpec& g) {
-  std::string s = g.automatic ? "2^" + std::to_string(g.step_log2) + " = " + format_double(g.step)
-                              : format_double(g.step);
-  s += " world units per step (" + std::string(g.automatic ? "automatic" : "--grid") + "); the scene spans " +
-       format_double(std::round(g.span_steps)) + " steps";
-  return s;
+std::string default_output(const std::string& scene) {
+  if (scene == "-") return "stdin.ecm.h5";
+  const std::size_t slash = scene.find_last_of('/');
+  const std::size_t dot = scene.find_last_of('.');
+  const std::string stem = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? scene.substr(0, dot) : scene;
+  return stem + ".ecm.h5";
 }
 
-Status run_build(const BuildOptions& o) {
+std::string grid_text(const GridSpec& g) {
+  std::string s = g.automatic ? "2^" + std::to_string(g.step_log2) + " = " + format_double(g.step) : format_double(g.step);
+  return s + " world units per step (" + (g.automatic ? "automatic" : "--grid") + "), the scene spans " +
+         format_double(std::round(g.span_steps)) + " steps";
+}
+
+Status run_build(const BuildCommand& o) {
+  if (o.tile != 0)
+    return Status::usage("--tile " + format_double(o.tile) +
+                         ": the tiled parallel build is not in this version (issue 4); use --tile 0, the whole "
+                         "scene as one tile");
   const auto start = std::chrono::steady_clock::now();
   Scene scene;
   PriReadOptions read;
   read.grid = o.grid;
   TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene, read));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  Bbox box;
-  Status s = walkable_box(scene, box);
-  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{o.scene});
-  GridSpec grid;
-  s = choose_grid(box, o.grid, grid);
-  if (!s.ok()) return s.code() == StatusCode::usage ? s : Status::bad_input(s.message(), SourceLocation{o.scene});
+  BuildOptions options;
+  options.grid = o.grid;
+  options.backend = o.backend;
+  options.source = o.scene;
+  BuildResult result;
+  TECM_RETURN_IF_ERROR(build_single_tile(scene, options, result));
+
+  const auto write_start = std::chrono::steady_clock::now();
+  EcmFile file;
+  file.info.source = o.scene;
+  file.info.backend = o.backend;
+  file.info.tile = 0;
+  file.info.overlap = 0;
+  set_obstacles(result.sites, file);
+  file.ecm = result.ecm;
+  TileStats tile;
+  for (int i = 0; i < 2; ++i) {
+    tile.core[i] = tile.window[i] = file.info.bbox[i];
+    tile.core[i + 2] = tile.window[i + 2] = file.info.bbox[i + 2];
+  }
+  tile.sites = result.sites.points.size() + result.sites.segments.size();
+  tile.nodes = result.ecm.nodes.size();
+  tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
+  file.tiles.push_back(tile);
+  const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
+  H5WriteOptions h5;
+  h5.deflate = o.deflate;
+  TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
+  const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   if (!o.quiet) {
     std::printf("%s: %s\n", o.scene.c_str(), describe_counts(scene.counts()).c_str());
-    std::printf("  walkable box [%s, %s] x [%s, %s]%s\n", format_double(box.xmin).c_str(),
-                format_double(box.xmax).c_str(), format_double(box.ymin).c_str(), format_double(box.ymax).c_str(),
-                scene.has_boundary() ? "" : " (no boundary: the obstacles' box grown by 5%)");
-    std::printf("  grid %s\n", grid_text(grid).c_str());
-    std::printf("  read in %.3f s, peak memory %.1f MiB\n", seconds, peak_rss_mib());
-    std::printf("tiled_ecm: this version reads and checks the scene only; the ECM stages (normalization, "
-                "Voronoi, medial axis, HDF5 output) arrive with issue 3, so no .ecm.h5 is written\n");
+    std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
+    std::printf("  normalized: %s\n", describe(result.normalize).c_str());
+    for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
+    std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,
+                result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, write_seconds);
+    const Ecm& e = result.ecm;
+    std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
+                "components, %.3f s, peak memory %.1f MiB\n",
+                output.c_str(), result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
+                result.sites.segments.size(), e.vertices.size(), e.edges.size(),
+                static_cast<unsigned long long>(e.event_points), e.components.size(), total, peak_rss_mib());
   }
   return {};
 }
@@ -67,21 +109,38 @@ double peak_rss_mib() {
 }
 
 void add_build_command(CLI::App& app, std::function<Status()>& run) {
-  auto options = std::make_shared<BuildOptions>();
+  auto o = std::make_shared<BuildCommand>();
   CLI::App* cmd = app.add_subcommand(
       "build", "Build the ECM of a scene (the default command: 'tiled_ecm SCENE.pri' means 'tiled_ecm build SCENE.pri')");
-  cmd->add_option("scene", options->scene, "The scene, a .pri file (docs/FORMAT.md); '-' reads standard input")
+  cmd->add_option("scene", o->scene, "The scene, a .pri file (docs/FORMAT.md); '-' reads standard input")
       ->required()
       ->type_name("SCENE.pri");
-  cmd->add_option("--grid", options->grid,
+  cmd->add_option("-o,--output", o->output, "The HDF5 file to write.  Default: the scene's name with .ecm.h5 for .pri")
+      ->type_name("OUT.ecm.h5");
+  cmd->add_option("--tile", o->tile,
+                  "Tile side in world units; 0 (the default for now) builds the whole scene as one tile, the "
+                  "single-tile reference.  Tiles > 0 come with the tiled build (issue 4)")
+      ->check(CLI::NonNegativeNumber)
+      ->type_name("UNITS")
+      ->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Worker threads; 0 = all cores.  A single tile runs on one")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default)")
+      ->check(CLI::IsMember({"boost"}))
+      ->capture_default_str();
+  cmd->add_option("--grid", o->grid,
                   "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "
                   "of two for which the scene spans at most 2^30 steps.  With a step, every coordinate x needs "
                   "|x / step| <= 2^31 - 1")
       ->check(CLI::NonNegativeNumber)
       ->type_name("UNITS")
       ->capture_default_str();
-  cmd->add_flag("-q,--quiet", options->quiet, "Print nothing but errors");
-  cmd->callback([options, &run] { run = [options] { return run_build(*options); }; });
+  cmd->add_option("--deflate", o->deflate, "zlib compression level of the HDF5 datasets, 0 (none) to 9")
+      ->check(CLI::Range(0, 9))
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
+  cmd->callback([o, &run] { run = [o] { return run_build(*o); }; });
 }
 
 }  // namespace tecm::cli

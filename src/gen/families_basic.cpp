@@ -95,6 +95,10 @@ LatticeCircle lattice_circle(std::uint64_t n) {
 
 Status gen_degpoints(std::uint64_t n, bool segments, SceneSink& sink) {
   const LatticeCircle circle = lattice_circle(n);
+  // A square room of side 4R around the circle, so that the centre's nearest
+  // sites are the circle's (a tight default boundary would come nearer).
+  const double r2 = 2.0 * static_cast<double>(circle.radius);
+  TECM_RETURN_IF_ERROR(emit_rect_polygon(sink, Kind::boundary, -r2, -r2, r2, r2));
   for (const IPoint& p : circle.points) {
     const double x = static_cast<double>(p.x), y = static_cast<double>(p.y);
     if (segments) {

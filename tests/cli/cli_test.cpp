@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <sys/wait.h>
 
+#include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "tests/test_util.h"
 
@@ -160,17 +161,63 @@ TEST(CliGen, UnwritableOutputExitsOne) {
   EXPECT_TRUE(contains(r.err, "/nonexistent-dir/x.pri: error: cannot create the output file")) << r.err;
 }
 
-TEST(CliBuild, DefaultSceneIsReadAndReported) {
+TEST(CliBuild, DefaultSceneBuildsAndWritesTheEcm) {
   test::TempDir dir;
-  const Outcome r = run(std::string(TECM_SOURCE_DIR) + "/data/default.pri", dir);
+  const std::string scene = std::string(TECM_SOURCE_DIR) + "/data/default.pri";
+  const std::string out = dir.file("d.ecm.h5");
+  const Outcome r = run(scene + " -o " + out, dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  Scene scene;
-  ASSERT_TRUE(read_pri_file(std::string(TECM_SOURCE_DIR) + "/data/default.pri", scene).ok());
-  EXPECT_TRUE(contains(r.out, describe_counts(scene.counts()))) << r.out;
+  Scene parsed;
+  ASSERT_TRUE(read_pri_file(scene, parsed).ok());
+  EXPECT_TRUE(contains(r.out, describe_counts(parsed.counts()))) << r.out;
   EXPECT_TRUE(contains(r.out, "grid 2^")) << r.out;
-  // `build` named explicitly is the same command.
-  const Outcome named = run("build " + std::string(TECM_SOURCE_DIR) + "/data/default.pri", dir);
-  EXPECT_EQ(named.code, 0);
+  EcmFile file;
+  ASSERT_TRUE(read_ecm_h5(out, file).ok());
+  // The summary line reports what the file holds.
+  const std::string summary = std::to_string(file.ecm.vertices.size()) + " ECM vertices, " +
+                              std::to_string(file.ecm.edges.size()) + " edges, " +
+                              std::to_string(file.ecm.event_points) + " event points, " +
+                              std::to_string(file.ecm.components.size()) + " components";
+  EXPECT_TRUE(contains(r.out, summary)) << summary << "\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "peak memory")) << r.out;
+
+  // `build` named explicitly is the same command, and the output defaults to SCENE.ecm.h5.
+  const std::string copy = dir.write("level.pri", test::slurp(scene));
+  EXPECT_EQ(run("build " + copy + " -q", dir).code, 0);
+  EcmFile again;
+  ASSERT_TRUE(read_ecm_h5(dir.file("level.ecm.h5"), again).ok());
+  EXPECT_TRUE(again.ecm == file.ecm);
+}
+
+TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
+  test::TempDir dir;
+  const std::string bow = dir.write("bow.pri", "boundary 0 0 30 0 30 30 0 30\npolygon 5 5 20 20 20 5 5 20\n");
+  Outcome r = run(bow, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, bow + ":2: error: polygon at line 2 intersects itself")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bow.ecm.h5")));
+
+  const std::string flat = dir.write("flat.pri", "boundary 0 0 30 0 30 30 0 30\npolygon 5 5 20 5 10 5\n");
+  r = run(flat, dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "warning: polygon at line 2 has zero area after snapping: kept as thin walls")) << r.out;
+
+  const std::string away = dir.write("away.pri", "boundary 0 0 30 0 30 30 0 30\nrect 50 50 60 60\n");
+  r = run(away, dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "every obstacle lies outside the boundary")) << r.out;
+
+  r = run(dir.write("full.pri", "boundary 0 0 30 0 30 30 0 30\nrect -1 -1 31 31\n"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "no free space")) << r.err;
+}
+
+TEST(CliBuild, TiledBuildIsRefusedUntilItExists) {
+  test::TempDir dir;
+  const Outcome r = run(std::string(TECM_SOURCE_DIR) + "/data/default.pri --tile 64 -o " + dir.file("x.h5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--tile 64: the tiled parallel build is not in this version")) << r.err;
+  EXPECT_TRUE(dir.entries().empty());
 }
 
 }  // namespace

@@ -1,0 +1,72 @@
+// The backend interface (DESIGN.md §6): a backend computes the topology of
+// the segment Voronoi diagram of a tile's sites, nothing else.  Positions it
+// reports are hints only (they pick between the roots of the canonical
+// routine, src/node_geometry.h); every coordinate the user sees is recomputed
+// by the core from the defining sites.  Backends are safe to call concurrently
+// on different tiles.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "src/sites.h"
+#include "src/status.h"
+
+namespace tecm {
+
+/// A site of a diagram: a point (index into Sites::points) or a segment
+/// (index into Sites::segments), tagged in the lowest bit.
+using SiteId = std::uint32_t;
+inline constexpr SiteId point_site(std::uint32_t i) { return i << 1; }
+inline constexpr SiteId segment_site(std::uint32_t i) { return (i << 1) | 1u; }
+inline constexpr bool is_segment_site(SiteId s) { return (s & 1u) != 0; }
+inline constexpr std::uint32_t site_index(SiteId s) { return s >> 1; }
+
+/// The sites one backend call sees: isolated points and segments of a tile
+/// (segment endpoints are sites implicitly).
+struct TileInput {
+  const Sites* sites = nullptr;
+  std::vector<std::uint32_t> points;    ///< indices of isolated points (Sites::isolated entries)
+  std::vector<std::uint32_t> segments;  ///< indices into Sites::segments
+  /// Everything in `sites`, for the single-tile build.
+  static TileInput whole(const Sites& sites);
+};
+
+/// A backend-neutral Voronoi diagram.  Vertices are keyed by their defining
+/// sites (sorted, unique; three or more); edges name their two sites.
+struct Diagram {
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  struct Edge {
+    SiteId a = 0, b = 0;
+    std::uint32_t v0 = kNone, v1 = kNone;  ///< kNone: the edge goes to infinity
+    bool secondary = false;                ///< between a segment and its own endpoint
+  };
+  std::vector<std::uint32_t> vertex_offset{0};  ///< vertex i's sites: vertex_sites[offset[i], offset[i+1])
+  std::vector<SiteId> vertex_sites;
+  std::vector<Vec2> vertex_hint;  ///< the backend's own position, in grid units
+  std::vector<Edge> edges;        ///< each edge once
+
+  std::size_t vertex_count() const { return vertex_hint.size(); }
+  std::span<const SiteId> sites_of(std::uint32_t v) const {
+    return {vertex_sites.data() + vertex_offset[v], vertex_offset[v + 1] - vertex_offset[v]};
+  }
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string_view name() const = 0;
+  virtual Status build(const TileInput& input, Diagram& out) const = 0;
+};
+
+/// The backend of a name ("boost"); nullptr and a usage error for others.
+std::unique_ptr<Backend> make_backend(std::string_view name, Status& error);
+
+/// The names make_backend knows, for --help.
+std::vector<std::string> backend_names();
+
+}  // namespace tecm

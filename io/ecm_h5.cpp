@@ -1,0 +1,301 @@
+#include "io/ecm_h5.h"
+
+#include <hdf5.h>
+
+#include <cstddef>
+#include <cstring>
+
+#include "io/atomic_file.h"
+
+namespace tecm {
+namespace {
+
+constexpr int kFormatVersion = 1;
+constexpr hsize_t kChunkRows = 65536;
+
+/// Owns one HDF5 identifier; closes it with the right function.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  ~Handle() {
+    if (id_ >= 0) close_(id_);
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  Closer close_;
+};
+
+/// HDF5 prints its error stack by default; we report errors as Status.
+void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+Status failed(const std::string& what, const std::string& path) {
+  return Status::io_error("HDF5: cannot " + what, SourceLocation{path});
+}
+
+// The compound row types, native layout in memory.
+Handle vertex_type() {
+  Handle t(H5Tcreate(H5T_COMPOUND, sizeof(EcmVertex)), H5Tclose);
+  H5Tinsert(t.get(), "x", HOFFSET(EcmVertex, x), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "y", HOFFSET(EcmVertex, y), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "clearance", HOFFSET(EcmVertex, clearance), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "degree", HOFFSET(EcmVertex, degree), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "component", HOFFSET(EcmVertex, component), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "site_offset", HOFFSET(EcmVertex, site_offset), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "site_count", HOFFSET(EcmVertex, site_count), H5T_NATIVE_UINT32);
+  return t;
+}
+
+Handle edge_type() {
+  Handle t(H5Tcreate(H5T_COMPOUND, sizeof(EcmEdge)), H5Tclose);
+  H5Tinsert(t.get(), "v0", HOFFSET(EcmEdge, v0), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "v1", HOFFSET(EcmEdge, v1), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "node_offset", HOFFSET(EcmEdge, node_offset), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "node_count", HOFFSET(EcmEdge, node_count), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "length", HOFFSET(EcmEdge, length), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "min_clearance", HOFFSET(EcmEdge, min_clearance), H5T_NATIVE_DOUBLE);
+  return t;
+}
+
+Handle node_type() {
+  Handle t(H5Tcreate(H5T_COMPOUND, sizeof(EcmNode)), H5Tclose);
+  H5Tinsert(t.get(), "x", HOFFSET(EcmNode, x), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "y", HOFFSET(EcmNode, y), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "clearance", HOFFSET(EcmNode, clearance), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "left_x", HOFFSET(EcmNode, left_x), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "left_y", HOFFSET(EcmNode, left_y), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "right_x", HOFFSET(EcmNode, right_x), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "right_y", HOFFSET(EcmNode, right_y), H5T_NATIVE_DOUBLE);
+  H5Tinsert(t.get(), "left_site", HOFFSET(EcmNode, left_site), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "right_site", HOFFSET(EcmNode, right_site), H5T_NATIVE_UINT32);
+  return t;
+}
+
+Handle component_type() {
+  Handle t(H5Tcreate(H5T_COMPOUND, sizeof(EcmComponent)), H5Tclose);
+  H5Tinsert(t.get(), "vertices", HOFFSET(EcmComponent, vertices), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "edges", HOFFSET(EcmComponent, edges), H5T_NATIVE_UINT32);
+  return t;
+}
+
+Handle tile_type() {
+  Handle t(H5Tcreate(H5T_COMPOUND, sizeof(TileStats)), H5Tclose);
+  const hsize_t four[1] = {4};
+  Handle box(H5Tarray_create2(H5T_NATIVE_DOUBLE, 1, four), H5Tclose);
+  H5Tinsert(t.get(), "core", HOFFSET(TileStats, core), box.get());
+  H5Tinsert(t.get(), "window", HOFFSET(TileStats, window), box.get());
+  H5Tinsert(t.get(), "sites", HOFFSET(TileStats, sites), H5T_NATIVE_UINT64);
+  H5Tinsert(t.get(), "nodes", HOFFSET(TileStats, nodes), H5T_NATIVE_UINT64);
+  H5Tinsert(t.get(), "iterations", HOFFSET(TileStats, iterations), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "seconds", HOFFSET(TileStats, seconds), H5T_NATIVE_DOUBLE);
+  return t;
+}
+
+class Writer {
+ public:
+  Writer(hid_t file, const std::string& path, int deflate) : file_(file), path_(path), deflate_(deflate) {}
+
+  /// A chunked dataset of `rows` x `cols` elements of `type`.
+  Status dataset(const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols = 1) {
+    const int rank = cols > 1 ? 2 : 1;
+    const hsize_t dims[2] = {rows, cols}, maxdims[2] = {H5S_UNLIMITED, cols};
+    const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min(rows, kChunkRows)), cols};
+    Handle space(H5Screate_simple(rank, dims, maxdims), H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(dcpl.get(), rank, chunk);
+    H5Pset_obj_track_times(dcpl.get(), 0);  // same content, same bytes
+    if (deflate_ > 0) H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_));
+    Handle set(H5Dcreate2(file_, name, type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+    if (!set.ok()) return failed(std::string("create ") + name, path_);
+    if (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      return failed(std::string("write ") + name, path_);
+    return {};
+  }
+
+  Status group(const char* name) {
+    Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    H5Pset_obj_track_times(gcpl.get(), 0);
+    Handle g(H5Gcreate2(file_, name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+    return g.ok() ? Status{} : failed(std::string("create group ") + name, path_);
+  }
+
+  Status attribute(hid_t on, const char* name, const std::string& value) {
+    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle a(H5Acreate2(on, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (!a.ok() || H5Awrite(a.get(), type.get(), value.empty() ? " " : value.c_str()) < 0)
+      return failed(std::string("write attribute ") + name, path_);
+    return {};
+  }
+
+  Status attribute(hid_t on, const char* name, hid_t type, const void* value, hsize_t count = 1) {
+    Handle space(count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), H5Sclose);
+    Handle a(H5Acreate2(on, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (!a.ok() || H5Awrite(a.get(), type, value) < 0) return failed(std::string("write attribute ") + name, path_);
+    return {};
+  }
+
+ private:
+  hid_t file_;
+  const std::string& path_;
+  int deflate_;
+};
+
+Status write_all(hid_t f, const std::string& path, const EcmFile& file, int deflate) {
+  Writer w(f, path, deflate);
+  const EcmFileInfo& info = file.info;
+  TECM_RETURN_IF_ERROR(w.attribute(f, "format", "tiled_ecm"));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "format_version", H5T_NATIVE_INT, &kFormatVersion));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "generator", "tiled_ecm 0.1.0"));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "source", info.source));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "backend", info.backend));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "grid", H5T_NATIVE_DOUBLE, &info.grid));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "grid_origin", H5T_NATIVE_DOUBLE, info.origin, 2));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, 4));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap));
+
+  TECM_RETURN_IF_ERROR(w.group("/obstacles"));
+  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/vertices", H5T_NATIVE_DOUBLE, file.site_points.data(), file.site_points.size(), 2));
+  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/segments", H5T_NATIVE_UINT32, file.segment_ends.data(), file.segment_ends.size() / 2, 2));
+  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/segment_sides", H5T_NATIVE_UINT8, file.segment_sides.data(), file.segment_sides.size()));
+  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/points", H5T_NATIVE_UINT32, file.isolated.data(), file.isolated.size()));
+
+  const Ecm& e = file.ecm;
+  TECM_RETURN_IF_ERROR(w.group("/ecm"));
+  TECM_RETURN_IF_ERROR(w.dataset("/ecm/vertices", vertex_type().get(), e.vertices.data(), e.vertices.size()));
+  TECM_RETURN_IF_ERROR(w.dataset("/ecm/vertex_sites", H5T_NATIVE_UINT32, e.vertex_sites.data(), e.vertex_sites.size()));
+  TECM_RETURN_IF_ERROR(w.dataset("/ecm/edges", edge_type().get(), e.edges.data(), e.edges.size()));
+  TECM_RETURN_IF_ERROR(w.dataset("/ecm/edge_nodes", node_type().get(), e.nodes.data(), e.nodes.size()));
+  TECM_RETURN_IF_ERROR(w.dataset("/ecm/components", component_type().get(), e.components.data(), e.components.size()));
+  Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
+  TECM_RETURN_IF_ERROR(w.attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &e.event_points));
+  return w.dataset("/tiles", tile_type().get(), file.tiles.data(), file.tiles.size());
+}
+
+template <typename T>
+Status read_rows(hid_t f, const char* name, hid_t type, std::vector<T>& out, hsize_t per_row, const std::string& path) {
+  Handle set(H5Dopen2(f, name, H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) return Status::bad_input(std::string("missing dataset ") + name, SourceLocation{path});
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  hsize_t dims[2] = {0, 1};
+  const int rank = H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (rank < 1 || (rank == 2 && dims[1] != per_row) || (rank == 1 && per_row != 1))
+    return Status::bad_input(std::string("dataset ") + name + " has an unexpected shape", SourceLocation{path});
+  out.resize(dims[0] * per_row);
+  if (!out.empty() && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    return failed(std::string("read ") + name, path);
+  return {};
+}
+
+Status read_attribute(hid_t on, const char* name, hid_t type, void* value, const std::string& path) {
+  Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
+  if (!a.ok() || H5Aread(a.get(), type, value) < 0)
+    return Status::bad_input(std::string("missing attribute ") + name, SourceLocation{path});
+  return {};
+}
+
+Status read_string(hid_t on, const char* name, std::string& value, const std::string& path) {
+  Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
+  if (!a.ok()) return Status::bad_input(std::string("missing attribute ") + name, SourceLocation{path});
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  const std::size_t size = H5Tget_size(type.get());
+  std::string buf(size, '\0');
+  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem.get(), size);
+  if (H5Aread(a.get(), mem.get(), buf.data()) < 0) return failed(std::string("read attribute ") + name, path);
+  value = buf.substr(0, std::strlen(buf.c_str()));
+  if (value == " ") value.clear();
+  return {};
+}
+
+}  // namespace
+
+void set_obstacles(const Sites& sites, EcmFile& file) {
+  file.site_points.clear();
+  for (const IPoint& p : sites.points) file.site_points.push_back(sites.world(p));
+  file.segment_ends.clear();
+  file.segment_sides.clear();
+  for (const SiteSegment& s : sites.segments) {
+    file.segment_ends.push_back(s.a);
+    file.segment_ends.push_back(s.b);
+    file.segment_sides.push_back(static_cast<std::uint8_t>(s.side));
+  }
+  file.isolated = sites.isolated;
+  Bbox box;
+  for (const Vec2& p : file.site_points) box.add(p.x, p.y);
+  file.info.bbox[0] = box.xmin;
+  file.info.bbox[1] = box.ymin;
+  file.info.bbox[2] = box.xmax;
+  file.info.bbox[3] = box.ymax;
+  file.info.grid = sites.grid.step;
+  file.info.origin[0] = sites.grid.origin.x;
+  file.info.origin[1] = sites.grid.origin.y;
+}
+
+Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options) {
+  silence_hdf5();
+  AtomicFile out(path);
+  out.reserve();
+  {
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    Handle f(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    if (!f.ok()) return Status::io_error("cannot create the output file", SourceLocation{path});
+    TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
+    if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);
+  }
+  return out.commit();
+}
+
+Status read_ecm_h5(const std::string& path, EcmFile& out) {
+  silence_hdf5();
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    return Status::bad_input("not an HDF5 file (expected a .ecm.h5 written by tiled_ecm)", SourceLocation{path});
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.ok()) return Status::bad_input("cannot open the HDF5 file", SourceLocation{path});
+  EcmFile r;
+  std::string format;
+  TECM_RETURN_IF_ERROR(read_string(f.get(), "format", format, path));
+  int version = 0;
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "format_version", H5T_NATIVE_INT, &version, path));
+  if (format != "tiled_ecm" || version != kFormatVersion)
+    return Status::bad_input("format '" + format + "' version " + std::to_string(version) +
+                                 "; expected tiled_ecm version 1",
+                             SourceLocation{path});
+  TECM_RETURN_IF_ERROR(read_string(f.get(), "source", r.info.source, path));
+  TECM_RETURN_IF_ERROR(read_string(f.get(), "backend", r.info.backend, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "grid", H5T_NATIVE_DOUBLE, &r.info.grid, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "grid_origin", H5T_NATIVE_DOUBLE, r.info.origin, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "bbox", H5T_NATIVE_DOUBLE, r.info.bbox, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "tile", H5T_NATIVE_DOUBLE, &r.info.tile, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "overlap", H5T_NATIVE_DOUBLE, &r.info.overlap, path));
+
+  std::vector<double> xy;
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/vertices", H5T_NATIVE_DOUBLE, xy, 2, path));
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) r.site_points.push_back({xy[i], xy[i + 1]});
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/segments", H5T_NATIVE_UINT32, r.segment_ends, 2, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/segment_sides", H5T_NATIVE_UINT8, r.segment_sides, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/points", H5T_NATIVE_UINT32, r.isolated, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/vertices", vertex_type().get(), r.ecm.vertices, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/vertex_sites", H5T_NATIVE_UINT32, r.ecm.vertex_sites, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/edges", edge_type().get(), r.ecm.edges, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/edge_nodes", node_type().get(), r.ecm.nodes, 1, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/components", component_type().get(), r.ecm.components, 1, path));
+  Handle ecm_group(H5Gopen2(f.get(), "/ecm", H5P_DEFAULT), H5Gclose);
+  TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &r.ecm.event_points, path));
+  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/tiles", tile_type().get(), r.tiles, 1, path));
+  const std::string problem = r.ecm.validate();
+  if (!problem.empty()) return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
+  out = std::move(r);
+  return {};
+}
+
+}  // namespace tecm

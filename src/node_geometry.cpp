@@ -1,0 +1,243 @@
+#include "src/node_geometry.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace tecm {
+namespace {
+
+using LD = long double;
+
+LPoint lp(const IPoint& p) { return {static_cast<LD>(p.x), static_cast<LD>(p.y)}; }
+
+/// a x + b y + c r = h
+struct Linear {
+  LD a, b, c, h;
+};
+
+LD det3(const Linear& e0, const Linear& e1, const Linear& e2) {
+  return e0.a * (e1.b * e2.c - e1.c * e2.b) - e0.b * (e1.a * e2.c - e1.c * e2.a) + e0.c * (e1.a * e2.b - e1.b * e2.a);
+}
+
+LD norm3(const Linear& e) { return std::sqrt(e.a * e.a + e.b * e.b + e.c * e.c); }
+
+bool solve3(const Linear& e0, const Linear& e1, const Linear& e2, NodeSolution& out) {
+  const LD d = det3(e0, e1, e2);
+  if (!(std::fabs(d) > 1e-13L * norm3(e0) * norm3(e1) * norm3(e2))) return false;
+  const Linear x0{e0.h, e0.b, e0.c, 0}, x1{e1.h, e1.b, e1.c, 0}, x2{e2.h, e2.b, e2.c, 0};
+  const Linear y0{e0.a, e0.h, e0.c, 0}, y1{e1.a, e1.h, e1.c, 0}, y2{e2.a, e2.h, e2.c, 0};
+  const Linear r0{e0.a, e0.b, e0.h, 0}, r1{e1.a, e1.b, e1.h, 0}, r2{e2.a, e2.b, e2.h, 0};
+  out.q = {det3(x0, x1, x2) / d, det3(y0, y1, y2) / d};
+  out.r = det3(r0, r1, r2) / d;
+  return true;
+}
+
+/// Two planes and |q - p|^2 = r^2: the root nearest the hint with r >= 0.
+bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hint, NodeSolution& out) {
+  const LD n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
+  const LD dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
+  const LD dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+  const LD a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+  const LD a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+  if (!(dd > 1e-26L * a00 * a11)) return false;
+  const LD g = a00 * a11 - a01 * a01;
+  const LD c0 = (e0.h * a11 - e1.h * a01) / g, c1 = (e1.h * a00 - e0.h * a01) / g;
+  LD x0[3];
+  for (int i = 0; i < 3; ++i) x0[i] = c0 * n0[i] + c1 * n1[i];
+  // (x0 + t dir - p)_xy^2 - (x0 + t dir)_r^2 = 0
+  const LD px = x0[0] - static_cast<LD>(p.x), py = x0[1] - static_cast<LD>(p.y);
+  const LD A = dir[0] * dir[0] + dir[1] * dir[1] - dir[2] * dir[2];
+  const LD B = 2 * (px * dir[0] + py * dir[1] - x0[2] * dir[2]);
+  const LD C = px * px + py * py - x0[2] * x0[2];
+  LD roots[2];
+  int count = 0;
+  if (std::fabs(A) <= 1e-18L * (std::fabs(B) + std::fabs(C) + dd)) {
+    if (B == 0) return false;
+    roots[count++] = -C / B;
+  } else {
+    LD disc = B * B - 4 * A * C;
+    if (disc < 0) disc = 0;  // a double root, perturbed by rounding
+    const LD sq = std::sqrt(disc);
+    // The stable pair of roots.
+    const LD qq = -0.5L * (B + (B >= 0 ? sq : -sq));
+    roots[count++] = qq / A;
+    if (qq != 0) roots[count++] = C / qq;
+  }
+  bool found = false;
+  LD best = 0;
+  for (int i = 0; i < count; ++i) {
+    const LD t = roots[i];
+    const LD x = x0[0] + t * dir[0], y = x0[1] + t * dir[1], r = x0[2] + t * dir[2];
+    if (r < -1e-9L * (std::fabs(x) + std::fabs(y) + 1)) continue;
+    const LD dist = (x - hint.x) * (x - hint.x) + (y - hint.y) * (y - hint.y);
+    if (!found || dist < best) {
+      found = true;
+      best = dist;
+      out.q = {x, y};
+      out.r = std::max<LD>(r, 0);
+    }
+  }
+  return found;
+}
+
+}  // namespace
+
+SiteShape site_shape(const Sites& sites, SiteId id) {
+  SiteShape s;
+  if (is_segment_site(id)) {
+    const SiteSegment& seg = sites.segments[site_index(id)];
+    s.segment = true;
+    s.p = sites.points[seg.a];
+    s.q = sites.points[seg.b];
+    s.side = seg.side;
+  } else {
+    s.p = s.q = sites.points[site_index(id)];
+  }
+  return s;
+}
+
+bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
+  std::vector<SiteShape> shapes;
+  shapes.reserve(ids.size());
+  for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
+
+  // A corner: every site passes through one point P (two or more segments
+  // with the common endpoint P, and perhaps P itself).  No circle of positive
+  // radius touches concurrent lines there, so the node is P with radius 0.
+  std::vector<IPoint> candidates;
+  for (const SiteShape& sh : shapes)
+    if (sh.segment) {
+      candidates = {sh.p, sh.q};
+      break;
+    }
+  int segment_count = 0;
+  for (const SiteShape& sh : shapes) segment_count += sh.segment;
+  for (const IPoint& c : candidates) {
+    if (segment_count < 2) break;
+    bool all = true;
+    for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
+    if (all) {
+      out.q = lp(c);
+      out.r = 0;
+      return true;
+    }
+  }
+
+  std::vector<Linear> eqs;
+  const IPoint* first_point = nullptr;
+  for (const SiteShape& s : shapes) {
+    if (s.segment) {
+      const LD nx = -static_cast<LD>(s.q.y - s.p.y), ny = static_cast<LD>(s.q.x - s.p.x);
+      const LD len = std::sqrt(nx * nx + ny * ny);
+      const LD side = nx * (hint.x - s.p.x) + ny * (hint.y - s.p.y) >= 0 ? 1 : -1;
+      eqs.push_back({nx, ny, -side * len, nx * s.p.x + ny * s.p.y});
+      for (const SiteShape& pt : shapes)  // endpoints among the sites: the perpendicular there
+        if (!pt.segment && (pt.p == s.p || pt.p == s.q)) {
+          const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
+          eqs.push_back({dx, dy, 0, dx * pt.p.x + dy * pt.p.y});
+        }
+    } else if (!first_point) {
+      first_point = &s.p;
+    } else {
+      const LD ax = static_cast<LD>(first_point->x), ay = static_cast<LD>(first_point->y);
+      const LD bx = static_cast<LD>(s.p.x), by = static_cast<LD>(s.p.y);
+      eqs.push_back({2 * (bx - ax), 2 * (by - ay), 0, bx * bx + by * by - ax * ax - ay * ay});
+    }
+  }
+  const std::size_t m = eqs.size();
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j)
+      for (std::size_t k = j + 1; k < m; ++k)
+        if (solve3(eqs[i], eqs[j], eqs[k], out)) return true;
+  if (!first_point) return false;
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j)
+      if (solve2q(eqs[i], eqs[j], *first_point, hint, out)) return true;
+  return false;
+}
+
+LPoint closest_point(const SiteShape& s, const LPoint& q) {
+  if (!s.segment) return lp(s.p);
+  const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
+  LD t = ((q.x - s.p.x) * dx + (q.y - s.p.y) * dy) / (dx * dx + dy * dy);
+  t = std::clamp<LD>(t, 0, 1);
+  return {s.p.x + t * dx, s.p.y + t * dy};
+}
+
+long double site_distance(const SiteShape& s, const LPoint& q) {
+  const LPoint c = closest_point(s, q);
+  return std::hypot(q.x - c.x, q.y - c.y);
+}
+
+namespace {
+
+/// The parabola of focus f and directrix segment s, in the segment's frame:
+/// coordinates (e along the line from the focus's foot, y the height), h the
+/// focus's height above the line.
+struct ParabolaFrame {
+  LPoint origin, dir, normal;  // origin: the focus's foot; dir unit along; normal unit toward the focus
+  LD h;
+  LD along(const LPoint& p) const { return (p.x - origin.x) * dir.x + (p.y - origin.y) * dir.y; }
+  LPoint at(LD e) const {
+    const LD y = (e * e + h * h) / (2 * h);
+    return {origin.x + e * dir.x + y * normal.x, origin.y + e * dir.y + y * normal.y};
+  }
+};
+
+ParabolaFrame frame(const SiteShape& point, const SiteShape& seg) {
+  const LD dx = static_cast<LD>(seg.q.x - seg.p.x), dy = static_cast<LD>(seg.q.y - seg.p.y);
+  const LD len = std::sqrt(dx * dx + dy * dy);
+  ParabolaFrame f;
+  f.dir = {dx / len, dy / len};
+  const LD fx = point.p.x - seg.p.x, fy = point.p.y - seg.p.y;
+  const LD t = fx * f.dir.x + fy * f.dir.y;
+  f.origin = {seg.p.x + t * f.dir.x, seg.p.y + t * f.dir.y};
+  LD nx = -f.dir.y, ny = f.dir.x;
+  LD h = fx * nx + fy * ny;
+  if (h < 0) {
+    nx = -nx;
+    ny = -ny;
+    h = -h;
+  }
+  f.normal = {nx, ny};
+  f.h = h;
+  return f;
+}
+
+}  // namespace
+
+LPoint piece_midpoint(const SiteShape& a, const SiteShape& b, const LPoint& u, const LPoint& w) {
+  if (a.segment != b.segment) {
+    const ParabolaFrame f = a.segment ? frame(b, a) : frame(a, b);
+    if (f.h > 0) return f.at((f.along(u) + f.along(w)) / 2);
+  }
+  return {(u.x + w.x) / 2, (u.y + w.y) / 2};
+}
+
+void piece_measure(const SiteShape& a, const SiteShape& b, const LPoint& u, const LPoint& w, long double& length,
+                   long double& min_clearance) {
+  const LD cu = site_distance(a, u), cw = site_distance(a, w);
+  min_clearance = std::min(cu, cw);
+  if (a.segment != b.segment) {
+    const ParabolaFrame f = a.segment ? frame(b, a) : frame(a, b);
+    if (f.h > 0) {
+      LD e0 = f.along(u), e1 = f.along(w);
+      auto primitive = [&](LD e) { return 0.5L * (e * std::sqrt(1 + (e / f.h) * (e / f.h)) + f.h * std::asinh(e / f.h)); };
+      length = std::fabs(primitive(e1) - primitive(e0));
+      if (std::min(e0, e1) < 0 && std::max(e0, e1) > 0) min_clearance = std::min(min_clearance, f.h / 2);
+      return;
+    }
+  }
+  length = std::hypot(w.x - u.x, w.y - u.y);
+  if (!a.segment && !b.segment) {
+    // Between two points the clearance is least at their midpoint, if on the piece.
+    const LPoint m{(a.p.x + b.p.x) / 2.0L, (a.p.y + b.p.y) / 2.0L};
+    const LD ex = w.x - u.x, ey = w.y - u.y;
+    const LD t = ((m.x - u.x) * ex + (m.y - u.y) * ey) / (ex * ex + ey * ey);
+    if (t > 0 && t < 1) min_clearance = std::min(min_clearance, site_distance(a, {u.x + t * ex, u.y + t * ey}));
+  }
+}
+
+}  // namespace tecm

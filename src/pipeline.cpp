@@ -1,0 +1,36 @@
+#include "src/pipeline.h"
+
+#include <chrono>
+
+#include "backends/backend.h"
+
+namespace tecm {
+namespace {
+double since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
+  Status error;
+  const auto backend = make_backend(options.backend, error);
+  if (!backend) return error;
+  auto t = std::chrono::steady_clock::now();
+  NormalizeOptions n;
+  n.grid = options.grid;
+  n.source = options.source;
+  TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
+  out.seconds_normalize = since(t);
+
+  t = std::chrono::steady_clock::now();
+  Diagram diagram;
+  TECM_RETURN_IF_ERROR(backend->build(TileInput::whole(out.sites), diagram));
+  out.seconds_voronoi = since(t);
+
+  t = std::chrono::steady_clock::now();
+  TECM_RETURN_IF_ERROR(build_ecm(out.sites, diagram, out.ecm, &out.medial_axis));
+  out.seconds_medial_axis = since(t);
+  return {};
+}
+
+}  // namespace tecm

@@ -1,0 +1,248 @@
+#include "src/medial_axis.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/pri_reader.h"
+#include "src/pipeline.h"
+#include "tests/test_util.h"
+
+namespace tecm {
+namespace {
+
+Ecm build(const std::string& text, BuildResult* result_out = nullptr) {
+  Scene scene;
+  EXPECT_TRUE(read_pri_text(text, "t.pri", scene).ok());
+  BuildResult r;
+  BuildOptions o;
+  const Status s = build_single_tile(scene, o, r);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  EXPECT_EQ(r.ecm.validate(), "");
+  if (result_out) *result_out = r;
+  return r.ecm;
+}
+
+std::vector<const EcmVertex*> with_degree(const Ecm& e, std::uint32_t degree) {
+  std::vector<const EcmVertex*> out;
+  for (const EcmVertex& v : e.vertices)
+    if (v.degree == degree) out.push_back(&v);
+  return out;
+}
+
+TEST(MedialAxis, SquareRoomWithASquareObstacle) {
+  // Room [0,10]^2, obstacle [4,6]^2.  On paper: a dead end (degree 1,
+  // clearance 0) in each room corner; a degree-3 vertex on each diagonal at
+  // t = 8 - 4 sqrt(2) from the corner, equidistant to two walls and the
+  // obstacle's corner; two event points on each side where the obstacle
+  // side's perpendiculars at its ends cross the MA, e.g. (2, 4) and (2, 6).
+  const Ecm e = build("boundary 0 0 10 0 10 10 0 10\nrect 4 4 6 6\n");
+  ASSERT_EQ(e.components.size(), 1u);
+  const auto ends = with_degree(e, 1);
+  const auto joints = with_degree(e, 3);
+  ASSERT_EQ(ends.size(), 4u);
+  ASSERT_EQ(joints.size(), 4u);
+  ASSERT_EQ(e.vertices.size(), 8u);
+  EXPECT_EQ(e.edges.size(), 8u);
+  EXPECT_EQ(e.event_points, 8u);
+  for (const EcmVertex* v : ends) {
+    EXPECT_TRUE((v->x == 0 || v->x == 10) && (v->y == 0 || v->y == 10)) << v->x << " " << v->y;
+    EXPECT_EQ(v->clearance, 0);
+  }
+  const double t = 8 - 4 * std::sqrt(2.0);
+  for (const EcmVertex* v : joints) {
+    const double dx = std::min(v->x, 10 - v->x), dy = std::min(v->y, 10 - v->y);
+    EXPECT_NEAR(dx, t, 1e-12);
+    EXPECT_NEAR(dy, t, 1e-12);
+    EXPECT_NEAR(v->clearance, t, 1e-12);
+  }
+  // The event points, each with clearance 2.
+  std::vector<std::pair<double, double>> events;
+  for (const EcmEdge& edge : e.edges)
+    for (std::uint32_t k = 1; k + 1 < edge.node_count; ++k) {
+      const EcmNode& n = e.nodes[edge.node_offset + k];
+      events.push_back({std::round(n.x * 1e9) / 1e9, std::round(n.y * 1e9) / 1e9});
+      EXPECT_NEAR(n.clearance, 2, 1e-12);
+    }
+  std::sort(events.begin(), events.end());
+  const std::vector<std::pair<double, double>> expected{{2, 4}, {2, 6}, {4, 2}, {4, 8}, {6, 2}, {6, 8}, {8, 4}, {8, 6}};
+  EXPECT_EQ(events, expected);
+}
+
+
+TEST(MedialAxis, CorridorRoom) {
+  // A 100 x 10 room: the midline y = 5 between two degree-3 vertices at
+  // clearance 5, and four dead ends in the corners.  No event points.
+  const Ecm e = build("boundary 0 0 100 0 100 10 0 10\n");
+  ASSERT_EQ(with_degree(e, 1).size(), 4u);
+  const auto joints = with_degree(e, 3);
+  ASSERT_EQ(joints.size(), 2u);
+  EXPECT_EQ(e.edges.size(), 5u);
+  EXPECT_EQ(e.event_points, 0u);
+  for (const EcmVertex* v : joints) {
+    EXPECT_NEAR(v->y, 5, 1e-12);
+    EXPECT_NEAR(std::min(v->x, 100 - v->x), 5, 1e-12);
+    EXPECT_NEAR(v->clearance, 5, 1e-12);
+  }
+  const auto middle = std::find_if(e.edges.begin(), e.edges.end(), [&](const EcmEdge& x) {
+    return e.vertices[x.v0].degree == 3 && e.vertices[x.v1].degree == 3;
+  });
+  ASSERT_NE(middle, e.edges.end());
+  EXPECT_NEAR(middle->length, 90, 1e-9);
+  EXPECT_NEAR(middle->min_clearance, 5, 1e-12);
+  // Closest points: the two walls, on the correct sides of the direction of travel.
+  const EcmNode& n = e.nodes[middle->node_offset];
+  const bool eastward = e.vertices[middle->v1].x > e.vertices[middle->v0].x;
+  EXPECT_NEAR(n.left_y, eastward ? 10 : 0, 1e-12);
+  EXPECT_NEAR(n.right_y, eastward ? 0 : 10, 1e-12);
+}
+
+TEST(MedialAxis, LShapedRoomHasDeadEndsInItsConvexCorners) {
+  // Arms 10 wide.  Dead ends in the five convex corners; the reflex corner
+  // (10, 10) bends the axis: a vertex on the diagonal at t = 10 (2 - sqrt 2),
+  // parabolas to event points (10, 5) and (5, 10), then the arms' midlines to
+  // vertices (15, 5) and (5, 15).
+  const Ecm e = build("boundary 0 0 20 0 20 10 10 10 10 20 0 20\n");
+  const auto ends = with_degree(e, 1);
+  ASSERT_EQ(ends.size(), 5u);
+  for (const EcmVertex* v : ends) EXPECT_EQ(v->clearance, 0);
+  const auto joints = with_degree(e, 3);
+  ASSERT_EQ(joints.size(), 3u);
+  EXPECT_EQ(e.edges.size(), 7u);
+  EXPECT_EQ(e.event_points, 2u);
+  const double t = 10 * (2 - std::sqrt(2.0));
+  int diagonal = 0, arms = 0;
+  for (const EcmVertex* v : joints) {
+    if (std::fabs(v->x - t) < 1e-12 && std::fabs(v->y - t) < 1e-12) ++diagonal;
+    if ((std::fabs(v->x - 15) < 1e-12 && std::fabs(v->y - 5) < 1e-12) ||
+        (std::fabs(v->x - 5) < 1e-12 && std::fabs(v->y - 15) < 1e-12))
+      ++arms;
+  }
+  EXPECT_EQ(diagonal, 1);
+  EXPECT_EQ(arms, 2);
+}
+
+TEST(MedialAxis, TwoRoomsJoinedByADoor) {
+  // A wall at x = 10 with a door from y = 4 to 6: one component, and the axis
+  // passes through the door's middle with the door's half width as clearance.
+  const Ecm e = build("boundary 0 0 20 0 20 10 0 10\nsegment 10 0 10 4\nsegment 10 6 10 10\n");
+  EXPECT_EQ(e.components.size(), 1u);
+  bool through = false;
+  for (const EcmEdge& edge : e.edges)
+    for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
+      const EcmNode &a = e.nodes[edge.node_offset + k], &b = e.nodes[edge.node_offset + k + 1];
+      if ((a.x - 10) * (b.x - 10) <= 0 && std::fabs(a.y - 5) < 1e-12 && std::fabs(b.y - 5) < 1e-12) {
+        through = true;
+        EXPECT_NEAR(edge.min_clearance, 1, 1e-12);
+      }
+    }
+  EXPECT_TRUE(through);
+}
+
+Ecm build_family(gen::Family f, std::uint64_t n, std::uint64_t seed = 1) {
+  const Scene scene = test::generated(test::config(f, n, seed));
+  BuildResult r;
+  const Status s = build_single_tile(scene, {}, r);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  EXPECT_EQ(r.ecm.validate(), "");
+  return r.ecm;
+}
+
+TEST(MedialAxis, CoCircularPointsGiveOneVertexAtTheCentre) {
+  for (std::uint64_t n : {4u, 5u, 16u, 64u, 512u}) {
+    const Ecm e = build_family(gen::Family::degpoints, n);
+    const gen::LatticeCircle c = gen::lattice_circle(n);
+    int at_centre = 0;
+    for (const EcmVertex& v : e.vertices)
+      if (std::hypot(v.x, v.y) < 1e-9 * static_cast<double>(c.radius)) {
+        ++at_centre;
+        EXPECT_EQ(v.degree, n);
+        EXPECT_NEAR(v.clearance, static_cast<double>(c.radius), 1e-9 * static_cast<double>(c.radius));
+      }
+    EXPECT_EQ(at_centre, 1) << "n = " << n << ": one vertex, no flower";
+    for (const EcmVertex& v : e.vertices)  // nothing else near the centre: no weave
+      if (std::hypot(v.x, v.y) >= 1e-9 * static_cast<double>(c.radius)) {
+        EXPECT_GT(std::hypot(v.x, v.y), 0.5 * static_cast<double>(c.radius)) << "n = " << n;
+      }
+  }
+}
+
+TEST(MedialAxis, SegmentsMeetingAtOnePointGiveOneVertexThere) {
+  for (std::uint64_t n : {4u, 16u, 100u, 512u}) {
+    const Ecm e = build_family(gen::Family::degsegments, n);
+    int at_centre = 0;
+    for (const EcmVertex& v : e.vertices)
+      if (v.x == 0 && v.y == 0) {
+        ++at_centre;
+        EXPECT_EQ(v.degree, n);
+        EXPECT_EQ(v.clearance, 0);
+      }
+    EXPECT_EQ(at_centre, 1) << "n = " << n;
+  }
+}
+
+TEST(MedialAxis, SquareJunctionsAreSingleDegreeFourVertices) {
+  const std::uint64_t n = 6;
+  const Ecm e = build_family(gen::Family::aa, n);
+  int junctions = 0;
+  for (const EcmVertex& v : e.vertices)
+    if (v.degree == 4) {
+      ++junctions;
+      EXPECT_EQ(std::fmod(v.x, 16.0), 0);
+      EXPECT_EQ(std::fmod(v.y, 16.0), 0);
+      EXPECT_NEAR(v.clearance, 4 * std::sqrt(2.0), 1e-12);
+    }
+  EXPECT_EQ(junctions, static_cast<int>((n - 1) * (n - 1)));
+  EXPECT_EQ(e.components.size(), 1u);
+}
+
+TEST(MedialAxis, OneComponentPerFreeSpaceComponent) {
+  for (std::uint64_t k : {1u, 2u, 3u}) {
+    const Ecm e = build_family(gen::Family::mccmp, k);
+    EXPECT_EQ(e.components.size(), k * k + 3) << "k = " << k << ": two triangles touching at a vertex stay apart";
+  }
+}
+
+TEST(MedialAxis, TouchingSquaresGiveTheSameEcmAsTheirUnion) {
+  const Ecm grid = build("boundary -5 -5 25 -5 25 25 -5 25\nrect 0 0 10 10\nrect 10 0 20 10\nrect 0 10 10 20\nrect 10 10 20 20\n");
+  const Ecm whole = build("boundary -5 -5 25 -5 25 25 -5 25\npolygon 0 0 20 0 20 20 0 20\n");
+  EXPECT_TRUE(grid == whole);
+}
+
+TEST(MedialAxis, TranslationAndScalingKeepTheTopology) {
+  const Scene base = test::generated(test::config(gen::Family::city, 40, 9));
+  BuildResult a, b;
+  ASSERT_TRUE(build_single_tile(base, {}, a).ok());
+  Scene moved;
+  TransformSink t(moved, 4, {3 << 20, -(5 << 20)});
+  ASSERT_TRUE(replay(base, t).ok());
+  ASSERT_TRUE(build_single_tile(moved, {}, b).ok());
+  const Ecm &x = a.ecm, &y = b.ecm;
+  ASSERT_EQ(x.vertices.size(), y.vertices.size());
+  ASSERT_EQ(x.edges.size(), y.edges.size());
+  EXPECT_EQ(x.event_points, y.event_points);
+  EXPECT_EQ(x.vertex_sites, y.vertex_sites);
+  for (std::size_t i = 0; i < x.vertices.size(); ++i) {
+    EXPECT_EQ(x.vertices[i].degree, y.vertices[i].degree);
+    EXPECT_NEAR(x.vertices[i].x * 4 + (3 << 20), y.vertices[i].x, 1e-6);
+    EXPECT_NEAR(x.vertices[i].clearance * 4, y.vertices[i].clearance, 1e-6);
+  }
+  for (std::size_t i = 0; i < x.edges.size(); ++i) {
+    EXPECT_EQ(x.edges[i].v0, y.edges[i].v0);
+    EXPECT_EQ(x.edges[i].node_count, y.edges[i].node_count);
+  }
+}
+
+TEST(MedialAxis, EveryFamilyBuildsAConsistentEcm) {
+  using gen::Family;
+  const std::pair<Family, std::uint64_t> cases[] = {{Family::city, 80},   {Family::overlap, 60}, {Family::random, 300},
+                                                    {Family::plaza, 1536}, {Family::huge, 3000}};
+  for (const auto& [f, n] : cases) {
+    const Ecm e = build_family(f, n, 4);
+    EXPECT_FALSE(e.edges.empty());
+    EXPECT_GE(e.components.size(), 1u);
+  }
+}
+
+}  // namespace
+}  // namespace tecm
