@@ -37,6 +37,7 @@ add_subdirectory(src)
 add_subdirectory(io)
 add_subdirectory(backends)
 add_subdirectory(src/gen)
+add_subdirectory(src/check)
 add_subdirectory(src/cli)
 
 if(TECM_BUILD_TESTS)

@@ -18,6 +18,7 @@ tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
 tecm_test(normalize_test src/normalize_test.cpp unit tecm::io tecm::gen tecm::core)
 tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::io tecm::gen)
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
+tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 

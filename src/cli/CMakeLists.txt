@@ -1,6 +1,7 @@
 # The tiled_ecm binary (build/tiled_ecm).
 add_executable(tiled_ecm
   cmd_build.cpp
+  cmd_check.cpp
   cmd_gen.cpp
   main.cpp)
-target_link_libraries(tiled_ecm PRIVATE tecm::pipeline tecm::h5 tecm::io tecm::gen tecm::core CLI11::CLI11)
+target_link_libraries(tiled_ecm PRIVATE tecm::pipeline tecm::check tecm::h5 tecm::io tecm::gen tecm::core CLI11::CLI11)

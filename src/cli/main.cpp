@@ -16,11 +16,14 @@ constexpr const char* kDescription =
     "tiled_ecm builds the Explicit Corridor Map (ECM) of a 2D scene, the medial axis of free space\n"
     "annotated with nearest-obstacle points, in parallel tiles, and stores it in HDF5.\n\n"
     "  tiled_ecm SCENE.pri [options]            build (the default command; see 'tiled_ecm build --help')\n"
-    "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n\n"
+    "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n"
+    "  tiled_ecm check SCENE.pri FILE.ecm.h5    verify an ECM against its scene\n"
+    "  tiled_ecm diff A.ecm.h5 B.ecm.h5         compare two ECMs by their defining sites\n\n"
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
 bool names_a_command(const std::string& arg) {
-  return arg == "build" || arg == "gen" || arg == "-h" || arg == "--help" || arg == "--version";
+  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "-h" || arg == "--help" ||
+         arg == "--version";
 }
 
 }  // namespace
@@ -37,6 +40,8 @@ int main(int argc, char** argv) {
   std::function<tecm::Status()> run;
   tecm::cli::add_build_command(app, run);
   tecm::cli::add_gen_command(app, run);
+  tecm::cli::add_check_command(app, run);
+  tecm::cli::add_diff_command(app, run);
 
   try {
     app.parse(static_cast<int>(argv2.size()), argv2.data());

@@ -1,0 +1,469 @@
+#include "src/check/checker.h"
+
+#include <gmpxx.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "backends/backend.h"
+#include "src/text.h"
+
+namespace tecm {
+namespace {
+
+using LD = long double;
+
+struct Seg {
+  Vec2 a, b;
+};
+
+LD dist_to(const Seg& s, const Vec2& q) {
+  const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
+  const LD len2 = dx * dx + dy * dy;
+  LD t = len2 > 0 ? ((q.x - static_cast<LD>(s.a.x)) * dx + (q.y - static_cast<LD>(s.a.y)) * dy) / len2 : 0;
+  t = std::clamp<LD>(t, 0, 1);
+  const LD fx = s.a.x + t * dx - q.x, fy = s.a.y + t * dy - q.y;
+  return std::sqrt(fx * fx + fy * fy);
+}
+
+/// The sites of the file, with a uniform grid for nearest-site queries.
+class SiteIndex {
+ public:
+  explicit SiteIndex(const EcmFile& f) {
+    for (std::size_t j = 0; j * 2 + 1 < f.segment_ends.size(); ++j)
+      segs_.push_back({f.site_points[f.segment_ends[2 * j]], f.site_points[f.segment_ends[2 * j + 1]]});
+    points_ = f.isolated;
+    for (const Vec2& p : f.site_points) box_.add(p.x, p.y);
+    const std::size_t n = segs_.size() + points_.size();
+    cells_ = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::sqrt(static_cast<double>(n))));
+    cell_ = std::max(box_.width(), box_.height()) / static_cast<double>(cells_) * (1 + 1e-9) + 1e-300;
+    grid_.resize(static_cast<std::size_t>(cells_ * cells_));
+    for (std::size_t j = 0; j < segs_.size(); ++j) insert(segments_id(j), segs_[j]);
+    for (std::size_t k = 0; k < points_.size(); ++k) {
+      const Vec2 p = f.site_points[points_[k]];
+      insert(point_id(k), {p, p});
+    }
+    site_points_ = &f.site_points;
+  }
+
+  /// Distance from q to site `id` (a file SiteId).
+  LD distance(SiteId id, const Vec2& q) const {
+    if (is_segment_site(id)) return dist_to(segs_[site_index(id)], q);
+    const Vec2 p = (*site_points_)[site_index(id)];
+    return std::hypot(static_cast<LD>(q.x) - p.x, static_cast<LD>(q.y) - p.y);
+  }
+
+  /// The least distance from q to any site, looking within radius r (returns
+  /// r if nothing is closer).
+  LD nearest(const Vec2& q, LD r) const {
+    LD best = r;
+    const auto [x0, y0] = cell_of(q.x - static_cast<double>(r), q.y - static_cast<double>(r));
+    const auto [x1, y1] = cell_of(q.x + static_cast<double>(r), q.y + static_cast<double>(r));
+    for (std::int64_t gy = y0; gy <= y1; ++gy)
+      for (std::int64_t gx = x0; gx <= x1; ++gx)
+        for (std::uint32_t k : grid_[static_cast<std::size_t>(gy * cells_ + gx)]) {
+          const Seg& s = k & 1u ? segs_[k >> 1] : Seg{(*site_points_)[points_[k >> 1]], (*site_points_)[points_[k >> 1]]};
+          best = std::min(best, dist_to(s, q));
+        }
+    return best;
+  }
+
+  const std::vector<Seg>& segments() const { return segs_; }
+  const Bbox& box() const { return box_; }
+
+ private:
+  static std::uint32_t segments_id(std::size_t j) { return static_cast<std::uint32_t>(j << 1 | 1u); }
+  static std::uint32_t point_id(std::size_t k) { return static_cast<std::uint32_t>(k << 1); }
+  std::pair<std::int64_t, std::int64_t> cell_of(double x, double y) const {
+    auto c = [&](double v, double lo) {
+      const double i = std::floor((v - lo) / cell_);
+      return static_cast<std::int64_t>(std::clamp(i, 0.0, static_cast<double>(cells_ - 1)));
+    };
+    return {c(x, box_.xmin), c(y, box_.ymin)};
+  }
+  void insert(std::uint32_t id, const Seg& s) {
+    const auto [x0, y0] = cell_of(std::min(s.a.x, s.b.x), std::min(s.a.y, s.b.y));
+    const auto [x1, y1] = cell_of(std::max(s.a.x, s.b.x), std::max(s.a.y, s.b.y));
+    for (std::int64_t gy = y0; gy <= y1; ++gy)
+      for (std::int64_t gx = x0; gx <= x1; ++gx) grid_[static_cast<std::size_t>(gy * cells_ + gx)].push_back(id);
+  }
+
+  std::vector<Seg> segs_;
+  std::vector<std::uint32_t> points_;
+  const std::vector<Vec2>* site_points_ = nullptr;
+  Bbox box_;
+  std::int64_t cells_ = 1;
+  double cell_ = 1;
+  std::vector<std::vector<std::uint32_t>> grid_;
+};
+
+/// Free space of the scene as written: inside the boundary, outside every
+/// areal obstacle (a polygon minus its holes, a rect, a circle's polygon).
+class SceneSpace {
+ public:
+  explicit SceneSpace(const Scene& scene) {
+    for (const Primitive& p : scene.primitives()) {
+      const auto v = scene.values(p);
+      std::vector<Vec2> ring;
+      if (p.kind == Kind::rect) {
+        ring = {{v[0], v[1]}, {v[2], v[1]}, {v[2], v[3]}, {v[0], v[3]}};
+      } else if (p.kind == Kind::circle) {
+        ring = circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]));
+      } else if (p.kind == Kind::boundary || p.kind == Kind::polygon || p.kind == Kind::hole) {
+        for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
+      } else {
+        continue;
+      }
+      if (p.kind == Kind::boundary) {
+        boundary_ = ring;
+      } else if (p.kind == Kind::hole) {
+        if (!obstacles_.empty()) obstacles_.back().push_back(ring);
+      } else {
+        obstacles_.push_back({ring});
+        Bbox b;
+        for (const Vec2& q : ring) b.add(q.x, q.y);
+        boxes_.push_back(b);
+      }
+    }
+    if (boundary_.empty()) {
+      const Bbox b = default_boundary(scene.obstacle_bbox());
+      boundary_ = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
+    }
+    std::vector<std::size_t> order(boxes_.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return boxes_[a].xmin < boxes_[b].xmin; });
+    order_ = order;
+    for (std::size_t i : order_) max_width_ = std::max(max_width_, boxes_[i].width());
+  }
+
+  bool free_at(const Vec2& q) const {
+    if (!point_in_ring(q, boundary_)) return false;
+    // Obstacles sorted by xmin: only those starting within max_width_ to the left can contain q.
+    auto it = std::lower_bound(order_.begin(), order_.end(), q.x - max_width_,
+                               [&](std::size_t i, double x) { return boxes_[i].xmin < x; });
+    for (; it != order_.end() && boxes_[*it].xmin <= q.x; ++it) {
+      const Bbox& b = boxes_[*it];
+      if (q.x > b.xmax || q.y < b.ymin || q.y > b.ymax) continue;
+      const auto& rings = obstacles_[*it];
+      if (!point_in_ring(q, rings[0])) continue;
+      bool in_hole = false;
+      for (std::size_t h = 1; h < rings.size() && !in_hole; ++h) in_hole = point_in_ring(q, rings[h]);
+      if (!in_hole) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Vec2> boundary_;
+  std::vector<std::vector<std::vector<Vec2>>> obstacles_;
+  std::vector<Bbox> boxes_;
+  std::vector<std::size_t> order_;
+  double max_width_ = 0;
+};
+
+/// Free-space components: bounded faces of the site graph whose boundary
+/// cycle runs counter-clockwise with free space on its left.
+std::uint64_t free_faces(const EcmFile& f) {
+  const std::size_t ns = f.segment_sides.size();
+  struct Half {
+    std::uint32_t from, to;
+    bool free_left;
+    double angle;
+  };
+  std::vector<Half> half;
+  half.reserve(2 * ns);
+  for (std::size_t j = 0; j < ns; ++j) {
+    const std::uint32_t a = f.segment_ends[2 * j], b = f.segment_ends[2 * j + 1];
+    const bool both = f.segment_sides[j] == static_cast<std::uint8_t>(SegmentSide::both);
+    const Vec2 pa = f.site_points[a], pb = f.site_points[b];
+    half.push_back({a, b, true, std::atan2(pb.y - pa.y, pb.x - pa.x)});
+    half.push_back({b, a, both, std::atan2(pa.y - pb.y, pa.x - pb.x)});
+  }
+  // Outgoing half-edges of each vertex, counter-clockwise.
+  std::vector<std::vector<std::uint32_t>> out(f.site_points.size());
+  for (std::uint32_t h = 0; h < half.size(); ++h) out[half[h].from].push_back(h);
+  std::vector<std::uint32_t> position(half.size());
+  for (auto& list : out) {
+    std::sort(list.begin(), list.end(), [&](std::uint32_t x, std::uint32_t y) { return half[x].angle < half[y].angle; });
+    for (std::uint32_t i = 0; i < list.size(); ++i) position[list[i]] = i;
+  }
+  // next(h): at h's head, the outgoing half-edge just clockwise of h's twin
+  // keeps the face on the left.
+  auto next = [&](std::uint32_t h) {
+    const std::uint32_t twin = h ^ 1u;
+    const auto& list = out[half[h].to];
+    const std::uint32_t p = position[twin];
+    return list[p == 0 ? list.size() - 1 : p - 1];
+  };
+  std::vector<char> seen(half.size(), 0);
+  std::uint64_t faces = 0;
+  for (std::uint32_t h0 = 0; h0 < half.size(); ++h0) {
+    if (seen[h0]) continue;
+    Int128 area = 0;
+    bool free_left = true;
+    for (std::uint32_t h = h0; !seen[h]; h = next(h)) {
+      seen[h] = 1;
+      free_left = free_left && half[h].free_left;
+      const Vec2 a = f.site_points[half[h].from], b = f.site_points[half[h].to];
+      // Twice the area in units of the grid step, exactly: coordinates are on the grid.
+      const double g = f.info.grid;
+      const auto ax = static_cast<Int128>(std::llround((a.x - f.info.origin[0]) / g));
+      const auto ay = static_cast<Int128>(std::llround((a.y - f.info.origin[1]) / g));
+      const auto bx = static_cast<Int128>(std::llround((b.x - f.info.origin[0]) / g));
+      const auto by = static_cast<Int128>(std::llround((b.y - f.info.origin[1]) / g));
+      area += ax * by - bx * ay;
+    }
+    if (area > 0 && free_left) ++faces;
+  }
+  return faces;
+}
+
+/// Exact squared distance from a point (doubles are exact rationals) to a site.
+mpq_class exact_d2(const EcmFile& f, SiteId id, double x, double y) {
+  const mpq_class qx(x), qy(y);
+  if (!is_segment_site(id)) {
+    const Vec2 p = f.site_points[site_index(id)];
+    const mpq_class dx = qx - p.x, dy = qy - p.y;
+    return dx * dx + dy * dy;
+  }
+  const Vec2 a = f.site_points[f.segment_ends[2 * site_index(id)]], b = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
+  const mpq_class ax(a.x), ay(a.y), dx = mpq_class(b.x) - ax, dy = mpq_class(b.y) - ay;
+  mpq_class t = ((qx - ax) * dx + (qy - ay) * dy) / (dx * dx + dy * dy);
+  if (t < 0) t = 0;
+  if (t > 1) t = 1;
+  const mpq_class fx = ax + t * dx - qx, fy = ay + t * dy - qy;
+  return fx * fx + fy * fy;
+}
+
+double held(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y) {
+  mpq_class lo, hi;
+  bool first = true;
+  for (SiteId id : ids) {
+    const mpq_class d2 = exact_d2(f, id, x, y);
+    if (first || d2 < lo) lo = d2;
+    if (first || d2 > hi) hi = d2;
+    first = false;
+  }
+  if (hi == 0) return 0;
+  const mpq_class ratio = lo / hi;
+  return 1.0 - std::sqrt(ratio.get_d());
+}
+
+class Checker {
+ public:
+  Checker(const Scene& scene, const EcmFile& f, const CheckOptions& o, CheckReport& r)
+      : f_(f), e_(f.ecm), o_(o), r_(r), sites_(f), space_(scene) {
+    const Bbox& b = sites_.box();
+    tol_ = o.tolerance * std::max(b.width(), b.height());
+    r_.tolerance_world = tol_;
+  }
+
+  void run() {
+    check_nodes();
+    check_samples();
+    check_vertex_branches();
+    r_.free_components = free_faces(f_);
+    r_.ecm_components = e_.components.size();
+    if (r_.free_components != r_.ecm_components)
+      fail("the ECM has " + std::to_string(r_.ecm_components) + " components but free space has " +
+           std::to_string(r_.free_components));
+  }
+
+ private:
+  void fail(const std::string& what) {
+    if (r_.failures.size() < o_.max_failures) r_.failures.push_back(what);
+    ++r_.failure_count;
+  }
+  static std::string at(double x, double y) { return "(" + format_double(x) + ", " + format_double(y) + ")"; }
+
+  void check_point(const std::string& name, double x, double y, double clearance, SiteId left, SiteId right,
+                   double lx, double ly, double rx, double ry) {
+    const Vec2 q{x, y};
+    const LD dl = sites_.distance(left, q), dr = sites_.distance(right, q);
+    const LD to_l = std::hypot(static_cast<LD>(lx) - x, static_cast<LD>(ly) - y);
+    const LD to_r = std::hypot(static_cast<LD>(rx) - x, static_cast<LD>(ry) - y);
+    if (std::fabs(dl - clearance) > tol_ || std::fabs(dr - clearance) > tol_)
+      return fail(name + " at " + at(x, y) + ": clearance " + format_double(clearance) + " but its sites are at " +
+                  format_double(static_cast<double>(dl)) + " and " + format_double(static_cast<double>(dr)));
+    if (std::fabs(to_l - dl) > tol_ || std::fabs(to_r - dr) > tol_ || sites_.distance(left, {lx, ly}) > tol_ ||
+        sites_.distance(right, {rx, ry}) > tol_)
+      return fail(name + " at " + at(x, y) + ": a closest point " + at(lx, ly) + " or " + at(rx, ry) +
+                  " is not the nearest point of its site");
+    const LD nearest = sites_.nearest(q, static_cast<LD>(clearance));
+    if (nearest < static_cast<LD>(clearance) - tol_)
+      fail(name + " at " + at(x, y) + ": a site is nearer (" + format_double(static_cast<double>(nearest)) +
+           ") than its clearance " + format_double(clearance));
+  }
+
+  void check_nodes() {
+    double held_sum = 0;
+    std::uint64_t held_n = 0;
+    for (std::size_t i = 0; i < e_.edges.size(); ++i) {
+      const EcmEdge& edge = e_.edges[i];
+      for (std::uint32_t k = 0; k < edge.node_count; ++k) {
+        const EcmNode& n = e_.nodes[edge.node_offset + k];
+        ++r_.nodes;
+        check_point("edge " + std::to_string(i) + " node " + std::to_string(k), n.x, n.y, n.clearance, n.left_site,
+                    n.right_site, n.left_x, n.left_y, n.right_x, n.right_y);
+        if (k > 0 && k + 1 < edge.node_count) {  // an event point: its sites before and after
+          const EcmNode& prev = e_.nodes[edge.node_offset + k - 1];
+          std::vector<SiteId> ids{n.left_site, n.right_site, prev.left_site, prev.right_site};
+          std::sort(ids.begin(), ids.end());
+          ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+          const double h = held(f_, ids, n.x, n.y);
+          held_sum += h;
+          r_.held_max = std::max(r_.held_max, h);
+          ++held_n;
+        }
+      }
+    }
+    for (std::size_t v = 0; v < e_.vertices.size(); ++v) {
+      const EcmVertex& x = e_.vertices[v];
+      std::vector<SiteId> ids(e_.vertex_sites.begin() + x.site_offset, e_.vertex_sites.begin() + x.site_offset + x.site_count);
+      const double h = held(f_, ids, x.x, x.y);
+      held_sum += h;
+      r_.held_max = std::max(r_.held_max, h);
+      ++held_n;
+      for (SiteId id : ids) {
+        const LD d = sites_.distance(id, {x.x, x.y});
+        if (std::fabs(d - x.clearance) > tol_) {
+          fail("vertex " + std::to_string(v) + " at " + at(x.x, x.y) + ": clearance " + format_double(x.clearance) +
+               " but a defining site is at " + format_double(static_cast<double>(d)));
+          break;
+        }
+      }
+    }
+    r_.held_mean = held_n ? held_sum / static_cast<double>(held_n) : 0;
+  }
+
+  /// The point of the bisector of sites a and b nearest to q along the line
+  /// q + s n, |s| <= reach (a parabola meets that line twice; take the root
+  /// nearest q).  q itself if the bisector does not cross there.
+  Vec2 onto_bisector(SiteId a, SiteId b, Vec2 q, Vec2 n, double reach) const {
+    auto g = [&](double s) {
+      const Vec2 p{q.x + s * n.x, q.y + s * n.y};
+      return sites_.distance(a, p) - sites_.distance(b, p);
+    };
+    constexpr int kSteps = 64;
+    double best_lo = 0, best_hi = 0;
+    bool found = false;
+    LD prev[2] = {g(0), g(0)};
+    for (int k = 1; k <= kSteps && !found; ++k)  // outward on both sides at once: the nearest crossing
+      for (int side = 0; side < 2 && !found; ++side) {
+        const double sign = side == 0 ? 1.0 : -1.0;
+        const double s = sign * reach * k / kSteps;
+        const LD cur = g(s);
+        if ((prev[side] > 0) != (cur > 0) || cur == 0) {
+          best_lo = sign * reach * (k - 1) / kSteps;
+          best_hi = s;
+          found = true;
+        }
+        prev[side] = cur;
+      }
+    if (!found) return q;
+    double lo = best_lo, hi = best_hi;
+    const bool lo_positive = g(lo) > 0;
+    for (int it = 0; it < 200 && std::fabs(hi - lo) > 1e-15 * reach; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if ((g(mid) > 0) == lo_positive) {
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+    const double s = 0.5 * (lo + hi);
+    return {q.x + s * n.x, q.y + s * n.y};
+  }
+
+  void check_samples() {
+    const double margin = 4 * f_.info.grid;  // nearer than this to an obstacle, snapping decides
+    for (std::size_t i = 0; i < e_.edges.size(); ++i) {
+      const EcmEdge& edge = e_.edges[i];
+      for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
+        const EcmNode &u = e_.nodes[edge.node_offset + k], &w = e_.nodes[edge.node_offset + k + 1];
+        const double len = std::hypot(w.x - u.x, w.y - u.y);
+        if (!(len > tol_)) continue;
+        const Vec2 n{-(w.y - u.y) / len, (w.x - u.x) / len};
+        for (double t : {0.25, 0.5, 0.75}) {
+          const Vec2 q = onto_bisector(u.left_site, u.right_site, {u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}, n, len);
+          ++r_.samples;
+          const LD d = sites_.distance(u.left_site, q);
+          const LD nearest = sites_.nearest(q, d);
+          const std::string name = "edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " +
+                                   std::to_string(k + 1) + " at " + at(q.x, q.y);
+          if (nearest < d - tol_) {
+            fail(name + ": a site is nearer (" + format_double(static_cast<double>(nearest)) + ") than the edge's own (" +
+                 format_double(static_cast<double>(d)) + "): not on the medial axis");
+          } else if (d > margin && !space_.free_at(q)) {
+            fail(name + ": inside an obstacle or outside the boundary of the scene");
+          }
+        }
+      }
+    }
+  }
+
+  void check_vertex_branches() {
+    std::vector<std::uint32_t> degree(e_.vertices.size(), 0);
+    std::vector<char> opens_loop(e_.vertices.size(), 0);
+    for (const EcmEdge& edge : e_.edges) {
+      ++degree[edge.v0];
+      ++degree[edge.v1];
+      if (edge.v0 == edge.v1) opens_loop[edge.v0] = 1;
+    }
+    for (std::size_t v = 0; v < e_.vertices.size(); ++v) {
+      const EcmVertex& x = e_.vertices[v];
+      ++r_.vertices;
+      if (degree[v] != x.degree) fail("vertex " + std::to_string(v) + ": degree " + std::to_string(x.degree) +
+                                      " but " + std::to_string(degree[v]) + " edges end there");
+      if (x.clearance <= tol_ || (x.degree == 2 && opens_loop[v])) continue;  // a dead end at a corner, a loop's opening
+      // Directions of the closest points; a branch leaves through each gap between them.
+      std::vector<double> dirs;
+      for (std::uint32_t k = 0; k < x.site_count; ++k) {
+        const SiteId id = e_.vertex_sites[x.site_offset + k];
+        Vec2 c;
+        if (is_segment_site(id)) {
+          const Seg& s = sites_.segments()[site_index(id)];
+          const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
+          LD t = ((x.x - static_cast<LD>(s.a.x)) * dx + (x.y - static_cast<LD>(s.a.y)) * dy) / (dx * dx + dy * dy);
+          t = std::clamp<LD>(t, 0, 1);
+          c = {static_cast<double>(s.a.x + t * dx), static_cast<double>(s.a.y + t * dy)};
+        } else {
+          c = f_.site_points[site_index(id)];
+        }
+        dirs.push_back(std::atan2(c.y - x.y, c.x - x.x));
+      }
+      std::sort(dirs.begin(), dirs.end());
+      const double same = 1e-9;
+      std::size_t distinct = 0;
+      for (std::size_t k = 0; k < dirs.size(); ++k)
+        if (k == 0 || dirs[k] - dirs[k - 1] > same) ++distinct;
+      if (distinct > 1 && dirs.back() - dirs.front() > 2 * std::acos(-1.0) - same) --distinct;  // wrapped around
+      if (distinct != x.degree)
+        fail("vertex " + std::to_string(v) + " at " + at(x.x, x.y) + ": degree " + std::to_string(x.degree) + " but " +
+             std::to_string(distinct) + " branches leave between its closest points");
+    }
+  }
+
+  const EcmFile& f_;
+  const Ecm& e_;
+  const CheckOptions& o_;
+  CheckReport& r_;
+  SiteIndex sites_;
+  SceneSpace space_;
+  double tol_ = 0;
+};
+
+}  // namespace
+
+Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& options, CheckReport& report) {
+  report = {};
+  if (file.segment_ends.size() != 2 * file.segment_sides.size())
+    return Status::bad_input("the file's /obstacles/segments and /obstacles/segment_sides disagree");
+  for (std::uint32_t i : file.segment_ends)
+    if (i >= file.site_points.size()) return Status::bad_input("a segment names a vertex that does not exist");
+  Checker(scene, file, options, report).run();
+  return {};
+}
+
+}  // namespace tecm
