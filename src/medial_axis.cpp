@@ -1,6 +1,9 @@
 #include "src/medial_axis.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <array>
 #include <map>
 #include <cmath>
@@ -53,8 +56,8 @@ class FreeSides {
     const auto& rays = rays_[pt];
     if (rays.empty()) return 0;
     const IPoint p = sites_.points[pt];
-    const LD theta = std::atan2(m.y - p.y, m.x - p.x);
-    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](LD t, const Ray& r) { return t < r.angle; });
+    const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
+    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](double t, const Ray& r) { return t < r.angle; });
     std::size_t k = it == rays.begin() ? rays.size() - 1 : static_cast<std::size_t>(it - rays.begin()) - 1;
     // Walk clockwise to the ray that opens this cluster: the first obstacle edge.
     for (std::size_t steps = 0; steps < rays.size(); ++steps) {
@@ -76,33 +79,37 @@ class FreeSides {
     const auto& rays = rays_[site_index(site)];
     if (rays.empty()) return true;  // an isolated point
     const IPoint p = sites_.points[site_index(site)];
-    const LD theta = std::atan2(m.y - p.y, m.x - p.x);
+    const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
     // The ray just clockwise of the direction to m bounds m's sector from below.
-    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](LD t, const Ray& r) { return t < r.angle; });
+    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](double t, const Ray& r) { return t < r.angle; });
     const Ray& cw = it == rays.begin() ? rays.back() : *(it - 1);
     if (sites_.segments[cw.segment].side == SegmentSide::both) return true;
     return cw.outward;
   }
 
  private:
+  // Directions need not be exact: m is well away from every ray (it is
+  // nearer to the site than to any other, at positive clearance).
   struct Ray {
-    LD angle;
+    double angle;
     std::uint32_t segment;
     bool outward;  // the segment starts at this point
   };
-  LD angle(std::uint32_t from, std::uint32_t to) const {
+  double angle(std::uint32_t from, std::uint32_t to) const {
     const IPoint a = sites_.points[from], b = sites_.points[to];
-    return std::atan2(static_cast<LD>(b.y - a.y), static_cast<LD>(b.x - a.x));
+    return std::atan2(static_cast<double>(b.y - a.y), static_cast<double>(b.x - a.x));
   }
   const Sites& sites_;
   std::vector<std::vector<Ray>> rays_;
 };
 
-/// A node of MA(F) after collapsing: its sites and canonical position.
-struct Node {
-  std::vector<SiteId> key;
+/// A node of MA(F) after collapsing: its sites (in a shared array; the first
+/// four copied here, so that sorting rarely leaves the record) and position.
+struct NodeRec {
+  SiteId head[4];
+  std::uint32_t key_offset, key_count;
+  std::uint32_t original;
   LPoint q;
-  std::vector<std::uint32_t> pieces;  // incident pieces
 };
 
 struct PieceRec {
@@ -110,18 +117,20 @@ struct PieceRec {
   SiteId a, b;
 };
 
-bool key_less(const Node& x, const Node& y) {
-  if (x.key != y.key) return x.key < y.key;
-  if (x.q.x != y.q.x) return x.q.x < y.q.x;
-  return x.q.y < y.q.y;
-}
-
 double to_world(LD v, double origin, double step) { return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v); }
 
 }  // namespace
 
 Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats* stats) {
   MedialAxisStats st;
+  static const bool trace = std::getenv("TECM_TRACE_MA") != nullptr;
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&](const char* what) {
+    if (!trace) return;
+    const auto t1 = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "  medial axis: %s %.3f s\n", what, std::chrono::duration<double>(t1 - t0).count());
+    t0 = t1;
+  };
   st.diagram_vertices = d.vertex_count();
   st.diagram_edges = d.edges.size();
   const FreeSides free_sides(sites);
@@ -139,6 +148,7 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     return {};
   };
   std::vector<std::uint32_t> kept;
+  std::vector<LPoint> kept_mid;
   for (std::uint32_t i = 0; i < d.edges.size(); ++i) {
     const Diagram::Edge& e = d.edges[i];
     if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
@@ -146,9 +156,13 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     TECM_RETURN_IF_ERROR(node_of(e.v1));
     const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
     const LPoint m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
-    if (free_sides.free_at(e.a, m)) kept.push_back(i);
+    if (free_sides.free_at(e.a, m)) {
+      kept.push_back(i);
+      kept_mid.push_back(m);
+    }
   }
   st.kept_edges = kept.size();
+  lap("place and keep");
 
   // Ends of kept edges.  A node of clearance 0 sits on a point site p (a
   // corner of F); its edges there are grouped by the cluster of free sectors
@@ -161,8 +175,7 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   std::vector<std::array<std::uint32_t, 2>> ends(kept.size());
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const Diagram::Edge& e = d.edges[kept[k]];
-    const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
-    const LPoint m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
+    const LPoint m = kept_mid[k];
     for (int side = 0; side < 2; ++side) {
       const std::uint32_t v = side == 0 ? e.v0 : e.v1;
       ends[k][side] = v;
@@ -193,180 +206,227 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   const std::uint32_t total = nv + static_cast<std::uint32_t>(extra_keys.size());
   auto position = [&](std::uint32_t v) { return v < nv ? place[v].q : extra_place[v - nv]; };
 
+  lap("corners");
   // 3. Collapse zero-length edges.
   UnionFind uf(total);
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const LPoint p = position(ends[k][0]), q = position(ends[k][1]);
-    if (std::hypot(p.x - q.x, p.y - q.y) <= kCollapse) {
+    const LD dx = p.x - q.x, dy = p.y - q.y;
+    if (dx * dx + dy * dy <= kCollapse * kCollapse) {
       uf.join(ends[k][0], ends[k][1]);
       ++st.collapsed_edges;
     }
   }
+  // One node per root, keyed by the sorted union of its members' sites.
   std::vector<std::uint32_t> node_index(total, Diagram::kNone);
-  std::vector<Node> nodes;
-  std::vector<std::uint32_t> representative;  // a member vertex of each node
+  std::vector<std::uint32_t> root_of;  // node -> its union-find root
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> members;  // (node, member vertex)
+  std::vector<char> member_seen(total, 0);
   for (std::size_t k = 0; k < kept.size(); ++k)
     for (std::uint32_t v : ends[k]) {
       const std::uint32_t r = uf.find(v);
       if (node_index[r] == Diagram::kNone) {
-        node_index[r] = static_cast<std::uint32_t>(nodes.size());
-        nodes.push_back({});
-        representative.push_back(r);
+        node_index[r] = static_cast<std::uint32_t>(root_of.size());
+        root_of.push_back(r);
+      }
+      if (!member_seen[v]) {
+        member_seen[v] = 1;
+        members.push_back({node_index[r], v});
       }
     }
-  std::vector<char> member_seen(total, 0);
-  for (std::size_t k = 0; k < kept.size(); ++k)
-    for (std::uint32_t v : ends[k]) {
-      if (member_seen[v]) continue;
-      member_seen[v] = 1;
-      Node& n = nodes[node_index[uf.find(v)]];
+  std::sort(members.begin(), members.end());
+  std::vector<NodeRec> recs(root_of.size());
+  std::vector<SiteId> key_sites, scratch;
+  for (std::size_t i = 0, m = 0; i < recs.size(); ++i) {
+    scratch.clear();
+    for (; m < members.size() && members[m].first == i; ++m) {
+      const std::uint32_t v = members[m].second;
       if (v < nv) {
         const auto sv = d.sites_of(v);
-        n.key.insert(n.key.end(), sv.begin(), sv.end());
+        scratch.insert(scratch.end(), sv.begin(), sv.end());
       } else {
-        n.key.insert(n.key.end(), extra_keys[v - nv].begin(), extra_keys[v - nv].end());
+        scratch.insert(scratch.end(), extra_keys[v - nv].begin(), extra_keys[v - nv].end());
       }
     }
-  for (std::size_t i = 0; i < nodes.size(); ++i) {
-    Node& n = nodes[i];
-    std::sort(n.key.begin(), n.key.end());
-    n.key.erase(std::unique(n.key.begin(), n.key.end()), n.key.end());
-    const std::uint32_t r = representative[i];
-    const LPoint at = position(r);
-    if (r >= nv) {
-      n.q = at;
-      continue;
+    std::sort(scratch.begin(), scratch.end());
+    scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    NodeRec& n = recs[i];
+    n.key_offset = static_cast<std::uint32_t>(key_sites.size());
+    n.key_count = static_cast<std::uint32_t>(scratch.size());
+    for (std::size_t j = 0; j < 4; ++j) n.head[j] = j < scratch.size() ? scratch[j] : 0;
+    key_sites.insert(key_sites.end(), scratch.begin(), scratch.end());
+    n.original = static_cast<std::uint32_t>(i);
+    const std::uint32_t r = root_of[i];
+    n.q = position(r);
+    // A merged node is placed from all its sites; a single one keeps its solution.
+    if (r < nv && scratch.size() != d.sites_of(r).size()) {
+      NodeSolution sol;
+      if (!solve_node(sites, scratch, {static_cast<double>(n.q.x), static_cast<double>(n.q.y)}, sol))
+        return Status::internal("cannot place a collapsed node of " + std::to_string(scratch.size()) + " sites");
+      n.q = sol.q;
     }
-    // Place merged nodes from all their sites; single ones keep their solution.
-    NodeSolution sol = place[r];
-    if (n.key.size() != d.sites_of(r).size() &&
-        !solve_node(sites, n.key, {static_cast<double>(at.x), static_cast<double>(at.y)}, sol))
-      return Status::internal("cannot place a collapsed node of " + std::to_string(n.key.size()) + " sites");
-    n.q = sol.q;
   }
+  lap("collapse and keys");
 
   // Canonical node order.
-  std::vector<std::uint32_t> order(nodes.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return key_less(nodes[x], nodes[y]); });
-  std::vector<std::uint32_t> rank(nodes.size());
-  for (std::uint32_t i = 0; i < order.size(); ++i) rank[order[i]] = i;
-  std::vector<Node> sorted(nodes.size());
-  for (std::uint32_t i = 0; i < order.size(); ++i) sorted[i] = std::move(nodes[order[i]]);
-  nodes = std::move(sorted);
+  auto key_of = [&](const NodeRec& n) {
+    return std::span<const SiteId>(key_sites.data() + n.key_offset, n.key_count);
+  };
+  std::sort(recs.begin(), recs.end(), [&](const NodeRec& x, const NodeRec& y) {
+    for (int j = 0; j < 4; ++j)
+      if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
+    if (x.key_count != y.key_count || x.key_count > 4) {
+      const auto kx = key_of(x), ky = key_of(y);
+      if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+        return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
+    }
+    if (x.q.x != y.q.x) return x.q.x < y.q.x;
+    return x.q.y < y.q.y;
+  });
+  std::vector<std::uint32_t> rank(recs.size());
+  for (std::uint32_t i = 0; i < recs.size(); ++i) rank[recs[i].original] = i;
 
   std::vector<PieceRec> pieces;
+  pieces.reserve(kept.size());
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const Diagram::Edge& e = d.edges[kept[k]];
     const std::uint32_t n0 = rank[node_index[uf.find(ends[k][0])]], n1 = rank[node_index[uf.find(ends[k][1])]];
     if (n0 == n1) continue;
     pieces.push_back({std::min(n0, n1), std::max(n0, n1), std::min(e.a, e.b), std::max(e.a, e.b)});
   }
-  std::sort(pieces.begin(), pieces.end(), [](const PieceRec& x, const PieceRec& y) {
-    return std::tie(x.n0, x.n1, x.a, x.b) < std::tie(y.n0, y.n1, y.a, y.b);
-  });
+  auto piece_tie = [](const PieceRec& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
+  std::sort(pieces.begin(), pieces.end(), [&](const PieceRec& x, const PieceRec& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
-                           [](const PieceRec& x, const PieceRec& y) {
-                             return std::tie(x.n0, x.n1, x.a, x.b) == std::tie(y.n0, y.n1, y.a, y.b);
-                           }),
+                           [&](const PieceRec& x, const PieceRec& y) { return piece_tie(x) == piece_tie(y); }),
                pieces.end());
-  for (std::uint32_t i = 0; i < pieces.size(); ++i) {
-    nodes[pieces[i].n0].pieces.push_back(i);
-    nodes[pieces[i].n1].pieces.push_back(i);
+  // Incident pieces of each node (compressed rows).
+  std::vector<std::uint32_t> inc_offset(recs.size() + 1, 0), inc(2 * pieces.size());
+  for (const PieceRec& p : pieces) {
+    ++inc_offset[p.n0 + 1];
+    ++inc_offset[p.n1 + 1];
   }
+  for (std::size_t i = 0; i < recs.size(); ++i) inc_offset[i + 1] += inc_offset[i];
+  {
+    std::vector<std::uint32_t> fill(inc_offset.begin(), inc_offset.end() - 1);
+    for (std::uint32_t i = 0; i < pieces.size(); ++i) {
+      inc[fill[pieces[i].n0]++] = i;
+      inc[fill[pieces[i].n1]++] = i;
+    }
+  }
+  auto degree = [&](std::uint32_t n) { return inc_offset[n + 1] - inc_offset[n]; };
+  auto incident = [&](std::uint32_t n, std::uint32_t k) { return inc[inc_offset[n] + k]; };
 
+  lap("order and pieces");
   // 4. Vertices and edges.
   const GridSpec& g = sites.grid;
   auto wx = [&](LD v) { return to_world(v, g.origin.x, g.step); };
   auto wy = [&](LD v) { return to_world(v, g.origin.y, g.step); };
-  auto clearance_of = [&](const Node& n) { return static_cast<double>(site_distance(site_shape(sites, n.key[0]), n.q) * g.step); };
-
-  std::vector<char> is_vertex(nodes.size(), 0);
-  for (std::uint32_t i = 0; i < nodes.size(); ++i) is_vertex[i] = nodes[i].pieces.size() != 2;
-  std::vector<char> used(pieces.size(), 0);
-  struct Chain {
-    std::vector<std::uint32_t> nodes, pieces;
+  auto clearance_of = [&](const NodeRec& n) {
+    return static_cast<double>(site_distance(site_shape(sites, key_sites[n.key_offset]), n.q) * g.step);
   };
-  std::vector<Chain> chains;
+
+  const std::uint32_t node_count = static_cast<std::uint32_t>(recs.size());
+  std::vector<char> is_vertex(node_count, 0);
+  for (std::uint32_t i = 0; i < node_count; ++i) is_vertex[i] = degree(i) != 2;
+  std::vector<char> used(pieces.size(), 0);
+  // Chains in flat arrays: chain c has nodes chain_nodes[node_at[c], node_at[c+1])
+  // and one piece fewer in chain_pieces, starting at node_at[c] - c.
+  std::vector<std::uint32_t> chain_nodes, chain_pieces, node_at{0};
+  chain_nodes.reserve(pieces.size() + node_count);
+  chain_pieces.reserve(pieces.size());
   auto walk = [&](std::uint32_t start, std::uint32_t first_piece) {
-    Chain c;
-    c.nodes.push_back(start);
+    chain_nodes.push_back(start);
     std::uint32_t at = start, via = first_piece;
     for (;;) {
       used[via] = 1;
-      c.pieces.push_back(via);
+      chain_pieces.push_back(via);
       const PieceRec& p = pieces[via];
       at = p.n0 == at ? p.n1 : p.n0;
-      c.nodes.push_back(at);
+      chain_nodes.push_back(at);
       if (is_vertex[at]) break;
-      const auto& inc = nodes[at].pieces;
-      via = inc[0] == via ? inc[1] : inc[0];
+      via = incident(at, 0) == via ? incident(at, 1) : incident(at, 0);
       if (used[via]) break;
     }
-    chains.push_back(std::move(c));
+    node_at.push_back(static_cast<std::uint32_t>(chain_nodes.size()));
   };
-  for (std::uint32_t v = 0; v < nodes.size(); ++v)
+  for (std::uint32_t v = 0; v < node_count; ++v)
     if (is_vertex[v])
-      for (std::uint32_t p : nodes[v].pieces)
-        if (!used[p]) walk(v, p);
-  for (std::uint32_t v = 0; v < nodes.size(); ++v)  // closed chains of event points
-    if (!is_vertex[v] && !used[nodes[v].pieces[0]]) {
+      for (std::uint32_t k = 0; k < degree(v); ++k)
+        if (!used[incident(v, k)]) walk(v, incident(v, k));
+  for (std::uint32_t v = 0; v < node_count; ++v)  // closed chains of event points
+    if (!is_vertex[v] && !used[incident(v, 0)]) {
       is_vertex[v] = 1;
-      walk(v, nodes[v].pieces[0]);
+      walk(v, incident(v, 0));
     }
-
+  const std::size_t chain_count = node_at.size() - 1;
+  auto chain_span = [&](std::size_t c) {
+    return std::span<std::uint32_t>(chain_nodes.data() + node_at[c], node_at[c + 1] - node_at[c]);
+  };
+  auto chain_piece_span = [&](std::size_t c) {
+    return std::span<std::uint32_t>(chain_pieces.data() + node_at[c] - c, node_at[c + 1] - node_at[c] - 1);
+  };
+  lap("chains");
   // Canonical direction (from the smaller vertex) and order of edges.
-  for (Chain& c : chains) {
-    const bool flip = c.nodes.front() > c.nodes.back() ||
-                      (c.nodes.front() == c.nodes.back() && c.nodes.size() > 2 && c.nodes[1] > c.nodes[c.nodes.size() - 2]);
+  for (std::size_t c = 0; c < chain_count; ++c) {
+    const auto ns = chain_span(c);
+    const bool flip = ns.front() > ns.back() || (ns.front() == ns.back() && ns.size() > 2 && ns[1] > ns[ns.size() - 2]);
     if (flip) {
-      std::reverse(c.nodes.begin(), c.nodes.end());
-      std::reverse(c.pieces.begin(), c.pieces.end());
+      std::reverse(ns.begin(), ns.end());
+      const auto ps = chain_piece_span(c);
+      std::reverse(ps.begin(), ps.end());
     }
   }
-  std::sort(chains.begin(), chains.end(), [](const Chain& x, const Chain& y) {
-    if (x.nodes.front() != y.nodes.front()) return x.nodes.front() < y.nodes.front();
-    if (x.nodes.back() != y.nodes.back()) return x.nodes.back() < y.nodes.back();
-    return x.nodes < y.nodes;
+  std::vector<std::uint32_t> chain_order(chain_count);
+  std::iota(chain_order.begin(), chain_order.end(), 0u);
+  std::sort(chain_order.begin(), chain_order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    const auto a = chain_span(x), b = chain_span(y);
+    if (a.front() != b.front()) return a.front() < b.front();
+    if (a.back() != b.back()) return a.back() < b.back();
+    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end());
   });
 
   Ecm ecm;
-  std::vector<std::uint32_t> vertex_id(nodes.size(), Diagram::kNone);
-  for (std::uint32_t v = 0; v < nodes.size(); ++v) {
+  std::vector<std::uint32_t> vertex_id(node_count, Diagram::kNone);
+  for (std::uint32_t v = 0; v < node_count; ++v) {
     if (!is_vertex[v]) continue;
     vertex_id[v] = static_cast<std::uint32_t>(ecm.vertices.size());
     EcmVertex ev;
-    ev.x = wx(nodes[v].q.x);
-    ev.y = wy(nodes[v].q.y);
-    ev.clearance = clearance_of(nodes[v]);
-    ev.degree = static_cast<std::uint32_t>(nodes[v].pieces.size());
+    ev.x = wx(recs[v].q.x);
+    ev.y = wy(recs[v].q.y);
+    ev.clearance = clearance_of(recs[v]);
+    ev.degree = degree(v);
     ev.site_offset = static_cast<std::uint32_t>(ecm.vertex_sites.size());
-    ev.site_count = static_cast<std::uint32_t>(nodes[v].key.size());
-    ecm.vertex_sites.insert(ecm.vertex_sites.end(), nodes[v].key.begin(), nodes[v].key.end());
+    ev.site_count = recs[v].key_count;
+    const auto key = key_of(recs[v]);
+    ecm.vertex_sites.insert(ecm.vertex_sites.end(), key.begin(), key.end());
     ecm.vertices.push_back(ev);
   }
   UnionFind comp(ecm.vertices.size());
-  for (const Chain& c : chains) {
+  ecm.edges.reserve(chain_count);
+  ecm.nodes.reserve(chain_nodes.size());
+  for (std::uint32_t ci : chain_order) {
+    const auto c_nodes = chain_span(ci);
+    const auto c_pieces = chain_piece_span(ci);
     EcmEdge e;
-    e.v0 = vertex_id[c.nodes.front()];
-    e.v1 = vertex_id[c.nodes.back()];
+    e.v0 = vertex_id[c_nodes.front()];
+    e.v1 = vertex_id[c_nodes.back()];
     comp.join(e.v0, e.v1);
     e.node_offset = static_cast<std::uint32_t>(ecm.nodes.size());
-    e.node_count = static_cast<std::uint32_t>(c.nodes.size());
+    e.node_count = static_cast<std::uint32_t>(c_nodes.size());
     LD length = 0, min_clear = 1e300L;
-    for (std::size_t k = 0; k < c.nodes.size(); ++k) {
-      const std::size_t piece_k = k + 1 < c.nodes.size() ? k : k - 1;
-      const PieceRec& p = pieces[c.pieces[piece_k]];
-      const LPoint u = nodes[c.nodes[piece_k]].q, w = nodes[c.nodes[piece_k + 1]].q;
+    for (std::size_t k = 0; k < c_nodes.size(); ++k) {
+      const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
+      const PieceRec& p = pieces[c_pieces[piece_k]];
+      const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
       const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
       const LPoint m = piece_midpoint(sa, sb, u, w);
       const LPoint ca = closest_point(sa, m);
       const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
       const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-      const Node& n = nodes[c.nodes[k]];
+      const NodeRec& n = recs[c_nodes[k]];
       const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
       ecm.nodes.push_back({wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y), left, right});
-      if (k + 1 < c.nodes.size()) {
+      if (k + 1 < c_nodes.size()) {
         LD len = 0, mc = 0;
         piece_measure(sa, sb, u, w, len, mc);
         length += len;
@@ -377,6 +437,7 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     e.min_clearance = static_cast<double>(min_clear * g.step);
     ecm.edges.push_back(e);
   }
+  lap("output");
   ecm.event_points = ecm.nodes.size() - 2 * ecm.edges.size();
   // Components, numbered in vertex order.
   std::vector<std::uint32_t> comp_id(ecm.vertices.size(), Diagram::kNone);

@@ -99,23 +99,30 @@ SiteShape site_shape(const Sites& sites, SiteId id) {
 }
 
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
-  std::vector<SiteShape> shapes;
-  shapes.reserve(ids.size());
+  // Scratch space reused across calls (one per thread): most nodes have
+  // three sites, and allocating per node costs more than solving it.
+  thread_local std::vector<SiteShape> shapes;
+  thread_local std::vector<Linear> eqs;
+  shapes.clear();
+  eqs.clear();
   for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
 
   // A corner: every site passes through one point P (two or more segments
   // with the common endpoint P, and perhaps P itself).  No circle of positive
   // radius touches concurrent lines there, so the node is P with radius 0.
-  std::vector<IPoint> candidates;
+  IPoint candidates[2];
+  bool have_candidates = false;
   for (const SiteShape& sh : shapes)
     if (sh.segment) {
-      candidates = {sh.p, sh.q};
+      candidates[0] = sh.p;
+      candidates[1] = sh.q;
+      have_candidates = true;
       break;
     }
   int segment_count = 0;
   for (const SiteShape& sh : shapes) segment_count += sh.segment;
   for (const IPoint& c : candidates) {
-    if (segment_count < 2) break;
+    if (segment_count < 2 || !have_candidates) break;
     bool all = true;
     for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
     if (all) {
@@ -125,7 +132,6 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
     }
   }
 
-  std::vector<Linear> eqs;
   const IPoint* first_point = nullptr;
   for (const SiteShape& s : shapes) {
     if (s.segment) {

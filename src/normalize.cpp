@@ -318,20 +318,10 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
   pieces = std::move(out);
 }
 
-}  // namespace
-
-Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report) {
-  report = {};
-  Bbox walk;
-  Status s = walkable_box(scene, walk);
-  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{options.source});
-  GridSpec grid;
-  TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
-  const Snapper snap(grid);
-  Snapped sn;
-  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
-
-  // Free space = boundary minus the union of the areal obstacles.
+/// Free space = boundary minus the union of the areal obstacles, with
+/// Boost.Polygon's Boolean operations; each ring goes to add_ring.
+template <typename AddRing>
+Status free_space_rings(const Snapped& sn, const NormalizeOptions& options, NormalizeReport& report, AddRing&& add_ring) {
   using namespace bp::operators;
   bp::polygon_set_data<int> boundary_set, obstacle_set;
   boundary_set.insert(to_boost(sn.boundary));
@@ -363,6 +353,75 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
     report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
 
+  for (const BPolygonH& p : free_polys) {
+    BPolygon outer;
+    outer.set(p.begin(), p.end());
+    add_ring(from_boost(outer), true);
+    for (auto h = p.begin_holes(); h != p.end_holes(); ++h) add_ring(from_boost(*h), false);
+  }
+  return {};
+}
+
+/// Whether the Boolean operations can be skipped: the boundary is an
+/// axis-aligned rectangle, every areal obstacle is a hole-free polygon whose
+/// box lies strictly inside it, and no two obstacle boxes meet (so no two
+/// obstacles touch).  Then free space is the boundary minus each obstacle
+/// as it is.  Checked exactly on integer boxes with a uniform grid.
+bool disjoint_inside(const Snapped& sn) {
+  const Ring& b = sn.boundary;
+  if (b.size() != 4) return false;
+  std::int64_t x0 = b[0].x, x1 = b[0].x, y0 = b[0].y, y1 = b[0].y;
+  for (const IPoint& p : b) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  for (const IPoint& p : b)
+    if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
+  double size = 0;
+  for (std::size_t i = 0; i < sn.areal.size(); ++i) {
+    if (sn.areal[i].begin_holes() != sn.areal[i].end_holes()) return false;
+    const Bbox& q = sn.areal_boxes[i];
+    if (!(q.xmin > static_cast<double>(x0) && q.xmax < static_cast<double>(x1) && q.ymin > static_cast<double>(y0) &&
+          q.ymax < static_cast<double>(y1)))
+      return false;
+    size = std::max({size, q.width(), q.height()});
+  }
+  if (sn.areal.size() < 2) return true;
+  const double cell = std::max(1.0, 2 * size);
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  auto key = [](std::int64_t gx, std::int64_t gy) {
+    return static_cast<std::uint64_t>(gx) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(gy);
+  };
+  for (std::uint32_t i = 0; i < sn.areal.size(); ++i) {
+    const Bbox& q = sn.areal_boxes[i];
+    const auto gx0 = static_cast<std::int64_t>(std::floor(q.xmin / cell)), gx1 = static_cast<std::int64_t>(std::floor(q.xmax / cell));
+    const auto gy0 = static_cast<std::int64_t>(std::floor(q.ymin / cell)), gy1 = static_cast<std::int64_t>(std::floor(q.ymax / cell));
+    for (std::int64_t gx = gx0; gx <= gx1; ++gx)
+      for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
+        auto& list = grid[key(gx, gy)];
+        for (std::uint32_t j : list)
+          if (sn.areal_boxes[j].intersects(q)) return false;
+        list.push_back(i);
+      }
+  }
+  return true;
+}
+
+}  // namespace
+
+Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report) {
+  report = {};
+  Bbox walk;
+  Status s = walkable_box(scene, walk);
+  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{options.source});
+  GridSpec grid;
+  TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
+  const Snapper snap(grid);
+  Snapped sn;
+  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
+
   // The rings of F, oriented with F on the left.
   std::vector<Ring> free_rings;
   std::vector<Piece> pieces;
@@ -372,11 +431,16 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
     for (std::size_t i = 0; i < r.size(); ++i) pieces.push_back({r[i], r[(i + 1) % r.size()], SegmentSide::left});
     free_rings.push_back(std::move(r));
   };
-  for (const BPolygonH& p : free_polys) {
-    BPolygon outer;
-    outer.set(p.begin(), p.end());
-    add_ring(from_boost(outer), true);
-    for (auto h = p.begin_holes(); h != p.end_holes(); ++h) add_ring(from_boost(*h), false);
+  const bool fast = !options.force_boolean && disjoint_inside(sn);
+  if (fast) {
+    add_ring(sn.boundary, true);
+    for (const BPolygonH& p : sn.areal) {
+      BPolygon outer;
+      outer.set(p.begin(), p.end());
+      add_ring(from_boost(outer), false);
+    }
+  } else {
+    TECM_RETURN_IF_ERROR(free_space_rings(sn, options, report, add_ring));
   }
   for (const auto& [a, b] : sn.walls) {
     if (a == b) {
@@ -386,7 +450,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
     pieces.push_back({a, b, SegmentSide::both});
   }
 
-  pieces = split(pieces, report);
+  if (!fast || !sn.walls.empty()) pieces = split(pieces, report);
   // Thin walls count only where they are in F.
   std::vector<Piece> kept;
   for (const Piece& p : pieces) {

@@ -31,6 +31,9 @@ struct NormalizeOptions {
   double grid = 0;
   /// The scene's file name, for messages.
   std::string source;
+  /// Always run the Boolean operations, even where obstacles are provably
+  /// disjoint and inside a rectangular boundary (tests compare both paths).
+  bool force_boolean = false;
 };
 
 Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report);

@@ -48,6 +48,10 @@ class BoostBackend final : public Backend {
     };
 
     Diagram d;
+    d.vertex_offset.reserve(vd.num_vertices() + 1);
+    d.vertex_sites.reserve(3 * vd.num_vertices() + 16);
+    d.vertex_hint.reserve(vd.num_vertices());
+    d.edges.reserve(vd.num_edges() / 2);
     const VD::vertex_type* first = vd.vertices().empty() ? nullptr : &vd.vertices()[0];
     std::vector<SiteId> around;
     for (const auto& v : vd.vertices()) {

@@ -220,5 +220,57 @@ TEST(CliBuild, TiledBuildIsRefusedUntilItExists) {
   EXPECT_TRUE(dir.entries().empty());
 }
 
+TEST(CliCheckDiff, CheckPassesABuildAndFailsAPlantedFault) {
+  test::TempDir dir;
+  const std::string scene = std::string(TECM_SOURCE_DIR) + "/data/default.pri";
+  const std::string good = dir.file("good.ecm.h5"), bad = dir.file("bad.ecm.h5");
+  ASSERT_EQ(run(scene + " -q -o " + good, dir).code, 0);
+  Outcome r = run("check " + scene + " " + good, dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "OK")) << r.out;
+  EXPECT_TRUE(contains(r.out, "Held imprecision")) << r.out;
+
+  EcmFile f;
+  ASSERT_TRUE(read_ecm_h5(good, f).ok());
+  EcmNode& n = f.ecm.nodes[f.ecm.edges[0].node_offset + 1];
+  n.right_x += 0.5;
+  ASSERT_TRUE(write_ecm_h5(bad, f).ok());
+  r = run("check " + scene + " " + bad, dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.out, "FAIL edge 0 node 1")) << r.out;
+
+  r = run("diff " + good + " " + good, dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "same ECM")) << r.out;
+
+  ASSERT_TRUE(read_ecm_h5(good, f).ok());
+  f.ecm.vertices[3].x += 1;  // a vertex moved by one world unit
+  for (EcmEdge& e : f.ecm.edges) {
+    if (e.v0 == 3) f.ecm.nodes[e.node_offset].x += 1;
+    if (e.v1 == 3) f.ecm.nodes[e.node_offset + e.node_count - 1].x += 1;
+  }
+  ASSERT_TRUE(write_ecm_h5(bad, f).ok());
+  r = run("diff " + good + " " + bad, dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.out, "moved by 1")) << r.out;
+
+  r = run("check " + scene + " " + dir.write("junk.h5", "not hdf5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "not an HDF5 file")) << r.err;
+}
+
+TEST(CliCheckDiff, TouchingSquaresAndTheirUnionDiffEqual) {
+  test::TempDir dir;
+  const std::string grid = dir.write("grid.pri",
+                                     "boundary -5 -5 25 -5 25 25 -5 25\nrect 0 0 10 10\nrect 10 0 20 10\n"
+                                     "rect 0 10 10 20\nrect 10 10 20 20\n");
+  const std::string whole = dir.write("whole.pri", "boundary -5 -5 25 -5 25 25 -5 25\npolygon 0 0 20 0 20 20 0 20\n");
+  ASSERT_EQ(run(grid + " -q", dir).code, 0);
+  ASSERT_EQ(run(whole + " -q", dir).code, 0);
+  const Outcome r = run("diff " + dir.file("grid.ecm.h5") + " " + dir.file("whole.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(run("check " + grid + " " + dir.file("grid.ecm.h5"), dir).code, 0);
+}
+
 }  // namespace
 }  // namespace tecm

@@ -193,3 +193,24 @@ TEST(Normalize, TranslationByWholeUnitsGivesTheSameSites) {
 
 }  // namespace
 }  // namespace tecm
+
+namespace tecm {
+namespace {
+
+TEST(Normalize, DisjointObstaclesSkipTheBooleanWithTheSameResult) {
+  using gen::Family;
+  for (const auto& [family, size] : {std::pair{Family::city, 300u}, {Family::plaza, 1536u}, {Family::aa, 8u}, {Family::random, 100u}}) {
+    const Scene scene = test::generated(test::config(family, size, 5));
+    Sites fast, slow;
+    NormalizeReport rf, rs;
+    NormalizeOptions o;
+    ASSERT_TRUE(normalize(scene, o, fast, rf).ok());
+    o.force_boolean = true;
+    ASSERT_TRUE(normalize(scene, o, slow, rs).ok());
+    EXPECT_EQ(fast.points, slow.points) << gen::family_info(family).name;
+    EXPECT_EQ(fast.segments, slow.segments) << gen::family_info(family).name;
+  }
+}
+
+}  // namespace
+}  // namespace tecm
