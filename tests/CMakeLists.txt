@@ -31,3 +31,5 @@ add_dependencies(cli_test tiled_ecm)
 tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::EGL OpenGL::OpenGL
           PkgConfig::CAIRO Boost::headers)
 tecm_test(deps_cgal_test deps/deps_cgal_test.cpp deps CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
+
+tecm_test(inside_index_test tiler/inside_index_test.cpp unit tecm::tiler tecm::gen)

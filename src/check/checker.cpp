@@ -8,6 +8,7 @@
 
 #include "backends/backend.h"
 #include "src/text.h"
+#include "tiler/inside_index.h"
 
 namespace tecm {
 namespace {
@@ -99,10 +100,12 @@ class SiteIndex {
 };
 
 /// Free space of the scene as written: inside the boundary, outside every
-/// areal obstacle (a polygon minus its holes, a rect, a circle's polygon).
+/// areal obstacle (a polygon minus its holes, a rect, a circle's polygon),
+/// asked of the Embree inside-obstacle index (exact, tiler/inside_index.h).
 class SceneSpace {
  public:
   explicit SceneSpace(const Scene& scene) {
+    std::vector<ObstacleRings> obstacles;
     for (const Primitive& p : scene.primitives()) {
       const auto v = scene.values(p);
       std::vector<Vec2> ring;
@@ -118,48 +121,25 @@ class SceneSpace {
       if (p.kind == Kind::boundary) {
         boundary_ = ring;
       } else if (p.kind == Kind::hole) {
-        if (!obstacles_.empty()) obstacles_.back().push_back(ring);
+        if (!obstacles.empty()) obstacles.back().rings.push_back(ring);
       } else {
-        obstacles_.push_back({ring});
-        Bbox b;
-        for (const Vec2& q : ring) b.add(q.x, q.y);
-        boxes_.push_back(b);
+        obstacles.push_back({{ring}});
       }
     }
     if (boundary_.empty()) {
       const Bbox b = default_boundary(scene.obstacle_bbox());
       boundary_ = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
     }
-    std::vector<std::size_t> order(boxes_.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return boxes_[a].xmin < boxes_[b].xmin; });
-    order_ = order;
-    for (std::size_t i : order_) max_width_ = std::max(max_width_, boxes_[i].width());
+    status_ = InsideIndex::build(obstacles, 1, index_);
   }
 
-  bool free_at(const Vec2& q) const {
-    if (!point_in_ring(q, boundary_)) return false;
-    // Obstacles sorted by xmin: only those starting within max_width_ to the left can contain q.
-    auto it = std::lower_bound(order_.begin(), order_.end(), q.x - max_width_,
-                               [&](std::size_t i, double x) { return boxes_[i].xmin < x; });
-    for (; it != order_.end() && boxes_[*it].xmin <= q.x; ++it) {
-      const Bbox& b = boxes_[*it];
-      if (q.x > b.xmax || q.y < b.ymin || q.y > b.ymax) continue;
-      const auto& rings = obstacles_[*it];
-      if (!point_in_ring(q, rings[0])) continue;
-      bool in_hole = false;
-      for (std::size_t h = 1; h < rings.size() && !in_hole; ++h) in_hole = point_in_ring(q, rings[h]);
-      if (!in_hole) return false;
-    }
-    return true;
-  }
+  const Status& status() const { return status_; }
+  bool free_at(const Vec2& q) const { return point_in_ring(q, boundary_) && !index_->inside(q); }
 
  private:
   std::vector<Vec2> boundary_;
-  std::vector<std::vector<std::vector<Vec2>>> obstacles_;
-  std::vector<Bbox> boxes_;
-  std::vector<std::size_t> order_;
-  double max_width_ = 0;
+  std::unique_ptr<InsideIndex> index_;
+  Status status_;
 };
 
 /// Free-space components: bounded faces of the site graph whose boundary
@@ -259,7 +239,8 @@ class Checker {
     r_.tolerance_world = tol_;
   }
 
-  void run() {
+  Status run() {
+    TECM_RETURN_IF_ERROR(space_.status());
     check_nodes();
     check_samples();
     check_vertex_branches();
@@ -268,6 +249,7 @@ class Checker {
     if (r_.free_components != r_.ecm_components)
       fail("the ECM has " + std::to_string(r_.ecm_components) + " components but free space has " +
            std::to_string(r_.free_components));
+    return {};
   }
 
  private:
@@ -462,8 +444,7 @@ Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& op
     return Status::bad_input("the file's /obstacles/segments and /obstacles/segment_sides disagree");
   for (std::uint32_t i : file.segment_ends)
     if (i >= file.site_points.size()) return Status::bad_input("a segment names a vertex that does not exist");
-  Checker(scene, file, options, report).run();
-  return {};
+  return Checker(scene, file, options, report).run();
 }
 
 }  // namespace tecm
