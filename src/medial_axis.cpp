@@ -121,7 +121,8 @@ double to_world(LD v, double origin, double step) { return static_cast<double>(s
 
 }  // namespace
 
-Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats* stats) {
+Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats* stats,
+                 std::vector<EdgeSample>* samples) {
   MedialAxisStats st;
   static const bool trace = std::getenv("TECM_TRACE_MA") != nullptr;
   auto t0 = std::chrono::steady_clock::now();
@@ -156,9 +157,15 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     TECM_RETURN_IF_ERROR(node_of(e.v1));
     const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
     const LPoint m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
-    if (free_sides.free_at(e.a, m)) {
+    const bool in_f = free_sides.free_at(e.a, m);
+    if (in_f) {
       kept.push_back(i);
       kept_mid.push_back(m);
+    }
+    if (samples) {
+      const GridSpec& g = sites.grid;
+      samples->push_back({{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
+                          static_cast<double>(site_distance(a, m) * g.step), in_f});
     }
   }
   st.kept_edges = kept.size();

@@ -29,6 +29,17 @@ struct MedialAxisStats {
   std::uint64_t collapsed_edges = 0;  ///< zero-length edges collapsed
 };
 
-Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats = nullptr);
+/// The F test's decision for one finite, non-secondary diagram edge: the
+/// sample point m (world units), its clearance, and whether m is in F.
+struct EdgeSample {
+  Vec2 m;
+  double clearance = 0;
+  bool in_free_space = false;
+};
+
+/// `samples`, if given, receives every decision (tests cross-check them with
+/// the Embree inside-obstacle index).
+Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats = nullptr,
+                 std::vector<EdgeSample>* samples = nullptr);
 
 }  // namespace tecm

@@ -246,3 +246,68 @@ TEST(MedialAxis, EveryFamilyBuildsAConsistentEcm) {
 
 }  // namespace
 }  // namespace tecm
+
+#include "tiler/inside_index.h"
+
+namespace tecm {
+namespace {
+
+/// The medial axis decides "in F" exactly from the free side of each edge's
+/// nearest site.  Independently, the Embree inside-obstacle index on the scene
+/// as written must agree at every sample point not within snapping distance
+/// of an obstacle.
+TEST(MedialAxis, FreeSpaceTestAgreesWithEmbreeInsideQueries) {
+  using gen::Family;
+  for (const auto& [family, size] : {std::pair{Family::city, 300u}, {Family::overlap, 120u}, {Family::mccmp, 3u},
+                                     {Family::random, 500u}, {Family::aa, 16u}}) {
+    const Scene scene = test::generated(test::config(family, size, 6));
+    Sites sites;
+    NormalizeReport report;
+    ASSERT_TRUE(normalize(scene, {}, sites, report).ok());
+    Status error;
+    Diagram d;
+    ASSERT_TRUE(make_backend("boost", error)->build(TileInput::whole(sites), d).ok());
+    Ecm ecm;
+    std::vector<EdgeSample> samples;
+    ASSERT_TRUE(build_ecm(sites, d, ecm, nullptr, &samples).ok());
+
+    std::vector<ObstacleRings> obstacles;
+    std::vector<Vec2> boundary;
+    for (const Primitive& p : scene.primitives()) {
+      const auto v = scene.values(p);
+      std::vector<Vec2> ring;
+      if (p.kind == Kind::rect) {
+        ring = {{v[0], v[1]}, {v[2], v[1]}, {v[2], v[3]}, {v[0], v[3]}};
+      } else if (p.kind == Kind::circle) {
+        ring = circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]));
+      } else if (p.kind == Kind::polygon || p.kind == Kind::hole || p.kind == Kind::boundary) {
+        for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
+      } else {
+        continue;
+      }
+      if (p.kind == Kind::boundary) boundary = ring;
+      else if (p.kind == Kind::hole) obstacles.back().rings.push_back(ring);
+      else obstacles.push_back({{ring}});
+    }
+    if (boundary.empty()) {
+      const Bbox b = default_boundary(scene.obstacle_bbox());
+      boundary = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
+    }
+    std::unique_ptr<InsideIndex> index;
+    ASSERT_TRUE(InsideIndex::build(obstacles, 1, index).ok());
+    std::size_t compared = 0, in_f = 0;
+    for (const EdgeSample& s : samples) {
+      if (s.clearance <= 4 * sites.grid.step) continue;  // snapping decides there
+      const bool embree_free = point_in_ring(s.m, boundary) && !index->inside(s.m);
+      EXPECT_EQ(s.in_free_space, embree_free) << gen::family_info(family).name << " at (" << s.m.x << ", " << s.m.y << ")";
+      ++compared;
+      in_f += s.in_free_space;
+    }
+    EXPECT_GT(compared, 100u);
+    EXPECT_GT(in_f, 0u);
+    EXPECT_LT(in_f, compared) << "some diagram edges lie inside obstacles";
+  }
+}
+
+}  // namespace
+}  // namespace tecm
