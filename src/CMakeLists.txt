@@ -9,4 +9,4 @@ add_library(tecm_core STATIC
   status.cpp)
 add_library(tecm::core ALIAS tecm_core)
 target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tecm_core PUBLIC tecm::options PRIVATE Boost::headers)
+target_link_libraries(tecm_core PUBLIC tecm::options PRIVATE Boost::headers TBB::tbb)

@@ -1,6 +1,10 @@
 #include "src/medial_axis.h"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +24,8 @@ using LD = long double;
 /// to about 1e-10 grid units; distinct nodes of integer sites below 2^31 lie
 /// much further apart than 1e-7 in all but pathological near-degenerate input.
 constexpr LD kCollapse = 1e-7L;
+/// Diagram elements per parallel work item.
+constexpr std::size_t kGrain = 4096;
 
 struct UnionFind {
   std::vector<std::uint32_t> parent;
@@ -136,38 +142,56 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   st.diagram_edges = d.edges.size();
   const FreeSides free_sides(sites);
 
-  // 1-2. Edges of MA(F), with their vertices placed canonically.
-  std::vector<NodeSolution> place(d.vertex_count());
-  std::vector<char> placed(d.vertex_count(), 0);
-  auto node_of = [&](std::uint32_t v) -> Status {
-    if (placed[v]) return {};
-    if (!solve_node(sites, d.sites_of(v), d.vertex_hint[v], place[v]))
-      return Status::internal("cannot place the Voronoi vertex near (" + std::to_string(d.vertex_hint[v].x) + ", " +
-                              std::to_string(d.vertex_hint[v].y) + ") from its " +
-                              std::to_string(d.sites_of(v).size()) + " sites");
-    placed[v] = 1;
-    return {};
-  };
+  // 1-2. Edges of MA(F), with their vertices placed canonically.  Both loops
+  // write by index, so the result does not depend on the schedule.
+  const std::size_t nvert = d.vertex_count(), nedge = d.edges.size();
+  std::vector<char> needed(nvert, 0);
+  for (const Diagram::Edge& e : d.edges)
+    if (!e.secondary && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) needed[e.v0] = needed[e.v1] = 1;
+  std::vector<NodeSolution> place(nvert);
+  std::atomic<std::size_t> unplaced{nvert};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvert, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      if (!needed[v]) continue;
+      if (!solve_node(sites, d.sites_of(static_cast<std::uint32_t>(v)), d.vertex_hint[v], place[v])) {
+        std::size_t cur = unplaced.load();
+        while (v < cur && !unplaced.compare_exchange_weak(cur, v)) {
+        }
+      }
+    }
+  });
+  if (const std::size_t v = unplaced.load(); v < nvert)
+    return Status::internal("cannot place the Voronoi vertex near (" + std::to_string(d.vertex_hint[v].x) + ", " +
+                            std::to_string(d.vertex_hint[v].y) + ") from its " +
+                            std::to_string(d.sites_of(static_cast<std::uint32_t>(v)).size()) + " sites");
+  std::vector<LPoint> mid(nedge);
+  std::vector<char> in_free(nedge, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nedge, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Diagram::Edge& e = d.edges[i];
+      if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
+      const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
+      mid[i] = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
+      in_free[i] = free_sides.free_at(e.a, mid[i]) ? 1 : 2;
+    }
+  });
   std::vector<std::uint32_t> kept;
   std::vector<LPoint> kept_mid;
-  for (std::uint32_t i = 0; i < d.edges.size(); ++i) {
-    const Diagram::Edge& e = d.edges[i];
-    if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
-    TECM_RETURN_IF_ERROR(node_of(e.v0));
-    TECM_RETURN_IF_ERROR(node_of(e.v1));
-    const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
-    const LPoint m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
-    const bool in_f = free_sides.free_at(e.a, m);
-    if (in_f) {
+  for (std::uint32_t i = 0; i < nedge; ++i) {
+    if (in_free[i] == 0) continue;
+    if (in_free[i] == 1) {
       kept.push_back(i);
-      kept_mid.push_back(m);
+      kept_mid.push_back(mid[i]);
     }
     if (samples) {
       const GridSpec& g = sites.grid;
+      const LPoint m = mid[i];
       samples->push_back({{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
-                          static_cast<double>(site_distance(a, m) * g.step), in_f});
+                          static_cast<double>(site_distance(site_shape(sites, d.edges[i].a), m) * g.step),
+                          in_free[i] == 1});
     }
   }
+  mid = {};
   st.kept_edges = kept.size();
   lap("place and keep");
 
@@ -409,41 +433,50 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     ecm.vertices.push_back(ev);
   }
   UnionFind comp(ecm.vertices.size());
-  ecm.edges.reserve(chain_count);
-  ecm.nodes.reserve(chain_nodes.size());
-  for (std::uint32_t ci : chain_order) {
-    const auto c_nodes = chain_span(ci);
-    const auto c_pieces = chain_piece_span(ci);
-    EcmEdge e;
+  // Each edge's nodes go to a precomputed offset: edges are filled in parallel.
+  ecm.edges.resize(chain_count);
+  std::size_t total_nodes = 0;
+  for (std::size_t i = 0; i < chain_count; ++i) {
+    const auto c_nodes = chain_span(chain_order[i]);
+    EcmEdge& e = ecm.edges[i];
     e.v0 = vertex_id[c_nodes.front()];
     e.v1 = vertex_id[c_nodes.back()];
     comp.join(e.v0, e.v1);
-    e.node_offset = static_cast<std::uint32_t>(ecm.nodes.size());
+    e.node_offset = static_cast<std::uint32_t>(total_nodes);
     e.node_count = static_cast<std::uint32_t>(c_nodes.size());
-    LD length = 0, min_clear = 1e300L;
-    for (std::size_t k = 0; k < c_nodes.size(); ++k) {
-      const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
-      const PieceRec& p = pieces[c_pieces[piece_k]];
-      const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
-      const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
-      const LPoint m = piece_midpoint(sa, sb, u, w);
-      const LPoint ca = closest_point(sa, m);
-      const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
-      const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-      const NodeRec& n = recs[c_nodes[k]];
-      const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
-      ecm.nodes.push_back({wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y), left, right});
-      if (k + 1 < c_nodes.size()) {
-        LD len = 0, mc = 0;
-        piece_measure(sa, sb, u, w, len, mc);
-        length += len;
-        min_clear = std::min(min_clear, mc);
-      }
-    }
-    e.length = static_cast<double>(length * g.step);
-    e.min_clearance = static_cast<double>(min_clear * g.step);
-    ecm.edges.push_back(e);
+    total_nodes += c_nodes.size();
   }
+  ecm.nodes.resize(total_nodes);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chain_count, kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const auto c_nodes = chain_span(chain_order[i]);
+      const auto c_pieces = chain_piece_span(chain_order[i]);
+      EcmEdge& e = ecm.edges[i];
+      LD length = 0, min_clear = 1e300L;
+      for (std::size_t k = 0; k < c_nodes.size(); ++k) {
+        const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
+        const PieceRec& p = pieces[c_pieces[piece_k]];
+        const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
+        const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
+        const LPoint m = piece_midpoint(sa, sb, u, w);
+        const LPoint ca = closest_point(sa, m);
+        const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
+        const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
+        const NodeRec& n = recs[c_nodes[k]];
+        const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
+        ecm.nodes[e.node_offset + k] = {wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y),
+                                        left, right};
+        if (k + 1 < c_nodes.size()) {
+          LD len = 0, mc = 0;
+          piece_measure(sa, sb, u, w, len, mc);
+          length += len;
+          min_clear = std::min(min_clear, mc);
+        }
+      }
+      e.length = static_cast<double>(length * g.step);
+      e.min_clearance = static_cast<double>(min_clear * g.step);
+    }
+  });
   lap("output");
   ecm.event_points = ecm.nodes.size() - 2 * ecm.edges.size();
   // Components, numbered in vertex order.

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include <oneapi/tbb/task_arena.h>
+
 #include "backends/backend.h"
 
 namespace tecm {
@@ -11,7 +13,17 @@ double since(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
+Status build_in_arena(const Scene& scene, const BuildOptions& options, BuildResult& out);
+
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
+  if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
+  tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
+  Status result;
+  arena.execute([&] { result = build_in_arena(scene, options, out); });
+  return result;
+}
+
+Status build_in_arena(const Scene& scene, const BuildOptions& options, BuildResult& out) {
   Status error;
   const auto backend = make_backend(options.backend, error);
   if (!backend) return error;

@@ -15,6 +15,7 @@ struct BuildOptions {
   double grid = 0;                ///< world units per grid step; 0 automatic
   std::string backend = "boost";  ///< backend name (backends/backend.h)
   std::string source;             ///< scene file name, for messages
+  int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
 };
 
 struct BuildResult {

@@ -4,6 +4,7 @@
 //
 //   build/benchmarks/build_stages [S ...]     S: segments of a `huge` city (default 100000 1000000)
 //
+// Both use the allocator settings of the tiled_ecm binary (src/cli/memory.h).
 // Prints one table row per size.  The pipeline and the bare Voronoi each run
 // in a fresh child process (fork), so neither inherits the other's warm heap.
 // Peak RSS is the pipeline process's high-water mark after each stage (it
@@ -24,6 +25,7 @@
 #include "io/ecm_h5.h"
 #include "src/gen/generator.h"
 #include "src/medial_axis.h"
+#include "src/cli/memory.h"
 #include "src/normalize.h"
 
 namespace {
@@ -129,6 +131,7 @@ Row in_child(F f) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tecm::cli::tune_allocator();  // as the tiled_ecm binary does, for both children
   std::vector<std::uint64_t> sizes;
   for (int i = 1; i < argc; ++i) sizes.push_back(std::stoull(argv[i]));
   if (sizes.empty()) sizes = {100000, 1000000};

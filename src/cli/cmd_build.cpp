@@ -56,6 +56,7 @@ Status run_build(const BuildCommand& o) {
   options.grid = o.grid;
   options.backend = o.backend;
   options.source = o.scene;
+  options.threads = o.threads;
   BuildResult result;
   TECM_RETURN_IF_ERROR(build_single_tile(scene, options, result));
 
@@ -123,7 +124,7 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->check(CLI::NonNegativeNumber)
       ->type_name("UNITS")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads; 0 = all cores.  A single tile runs on one")
+  cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  On one tile they share the medial axis stage")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default)")

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "src/cli/commands.h"
+#include "src/cli/memory.h"
 
 namespace {
 
@@ -29,6 +30,7 @@ bool names_a_command(const std::string& arg) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  tecm::cli::tune_allocator();
   std::vector<std::string> args(argv, argv + argc);
   if (args.size() > 1 && !names_a_command(args[1])) args.insert(args.begin() + 1, "build");
   std::vector<char*> argv2;
