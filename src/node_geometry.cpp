@@ -137,7 +137,11 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
     if (s.segment) {
       const LD nx = -static_cast<LD>(s.q.y - s.p.y), ny = static_cast<LD>(s.q.x - s.p.x);
       const LD len = std::sqrt(nx * nx + ny * ny);
-      const LD side = nx * (hint.x - s.p.x) + ny * (hint.y - s.p.y) >= 0 ? 1 : -1;
+      const LD side = nx * (static_cast<LD>(hint.x) - static_cast<LD>(s.p.x)) +
+                              ny * (static_cast<LD>(hint.y) - static_cast<LD>(s.p.y)) >=
+                          0
+                      ? 1
+                      : -1;
       eqs.push_back({nx, ny, -side * len, nx * s.p.x + ny * s.p.y});
       for (const SiteShape& pt : shapes)  // endpoints among the sites: the perpendicular there
         if (!pt.segment && (pt.p == s.p || pt.p == s.q)) {

@@ -77,10 +77,11 @@ VertexKey vertex_key(const EcmFile& f, std::uint32_t v) {
 /// Edge identity: its end vertices and the site pairs along it, direction-free.
 std::vector<SiteKey> edge_key(const EcmFile& f, const EcmEdge& e) {
   std::vector<SiteKey> k;
-  auto ends = std::minmax(vertex_key(f, e.v0), vertex_key(f, e.v1));
-  k.insert(k.end(), ends.first.begin(), ends.first.end());
+  VertexKey first = vertex_key(f, e.v0), second = vertex_key(f, e.v1);
+  if (second < first) std::swap(first, second);
+  k.insert(k.end(), first.begin(), first.end());
   k.push_back({9, 0, 0, 0, 0});
-  k.insert(k.end(), ends.second.begin(), ends.second.end());
+  k.insert(k.end(), second.begin(), second.end());
   std::vector<std::pair<SiteKey, SiteKey>> pairs;
   for (std::uint32_t i = 0; i + 1 < e.node_count; ++i) {
     const EcmNode& n = f.ecm.nodes[e.node_offset + i];

@@ -212,6 +212,20 @@ TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
   EXPECT_TRUE(contains(r.err, "no free space")) << r.err;
 }
 
+TEST(CliBuild, OutputIsTheSameForAnyThreadCount) {
+  test::TempDir dir;
+  const std::string scene = dir.file("city.pri");
+  ASSERT_EQ(run("gen city 3000 --seed 8 -o " + scene, dir).code, 0);
+  ASSERT_EQ(run(scene + " -q --threads 1 -o " + dir.file("one.h5"), dir).code, 0);
+  ASSERT_EQ(run(scene + " -q --threads 2 -o " + dir.file("two.h5"), dir).code, 0);
+  EcmFile one, two;
+  ASSERT_TRUE(read_ecm_h5(dir.file("one.h5"), one).ok());
+  ASSERT_TRUE(read_ecm_h5(dir.file("two.h5"), two).ok());
+  EXPECT_TRUE(one.ecm == two.ecm) << "bitwise equal arrays";
+  EXPECT_EQ(one.site_points.size(), two.site_points.size());
+  EXPECT_EQ(one.segment_ends, two.segment_ends);
+}
+
 TEST(CliBuild, TiledBuildIsRefusedUntilItExists) {
   test::TempDir dir;
   const Outcome r = run(std::string(TECM_SOURCE_DIR) + "/data/default.pri --tile 64 -o " + dir.file("x.h5"), dir);
