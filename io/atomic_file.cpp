@@ -42,15 +42,17 @@ void AtomicFile::reserve() {
 
 Status AtomicFile::commit() {
   if (temp_.empty()) return Status::internal("AtomicFile::commit without open: " + path_);
-  if (!file_) {
-    if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
-      const std::string r = why();
-      discard();
-      return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
-    }
-    committed_ = true;
-    return {};
+  if (file_) TECM_RETURN_IF_ERROR(close_file());
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const std::string r = why();
+    discard();
+    return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
   }
+  committed_ = true;
+  return {};
+}
+
+Status AtomicFile::close_file() {
   const bool write_failed = std::fflush(file_) != 0 || std::ferror(file_) != 0;
   const std::string reason = why();
   const bool close_failed = std::fclose(file_) != 0;
@@ -59,12 +61,6 @@ Status AtomicFile::commit() {
     discard();
     return Status::io_error("cannot write the output file: " + reason, SourceLocation{path_});
   }
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
-    const std::string r = why();
-    discard();
-    return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
-  }
-  committed_ = true;
   return {};
 }
 

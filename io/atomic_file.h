@@ -32,6 +32,7 @@ class AtomicFile {
 
  private:
   void discard();
+  Status close_file();
 
   std::string path_;
   std::string temp_;

@@ -4,6 +4,7 @@
 #include <boost/polygon/segment_utils.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -42,6 +43,18 @@ class Snapper {
 
 std::string point_text(const Vec2& p) { return "(" + format_double(p.x) + ", " + format_double(p.y) + ")"; }
 
+/// The integer box of a ring: xmin, xmax, ymin, ymax.
+std::array<std::int64_t, 4> int_box(const Ring& r) {
+  std::array<std::int64_t, 4> b{r[0].x, r[0].x, r[0].y, r[0].y};
+  for (const IPoint& p : r) {
+    b[0] = std::min(b[0], p.x);
+    b[1] = std::max(b[1], p.x);
+    b[2] = std::min(b[2], p.y);
+    b[3] = std::max(b[3], p.y);
+  }
+  return b;
+}
+
 /// Removes repeated consecutive vertices (and a last vertex equal to the first).
 std::uint64_t drop_repeats(Ring& r) {
   const std::size_t before = r.size();
@@ -73,13 +86,7 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
         if (bad_pair(i, j)) return std::make_pair(i, j);
     return std::nullopt;
   }
-  std::int64_t x0 = r[0].x, x1 = r[0].x, y0 = r[0].y, y1 = r[0].y;
-  for (const IPoint& p : r) {
-    x0 = std::min(x0, p.x);
-    x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y);
-    y1 = std::max(y1, p.y);
-  }
+  const auto [x0, x1, y0, y1] = int_box(r);
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
   const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
@@ -167,12 +174,13 @@ Status self_intersection_error(const Snapper& snap, const Ring& r, std::pair<std
 Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& source,
                   Snapped& out, NormalizeReport& report) {
   Ring ring;
-  std::optional<std::size_t> open_polygon;  // index in out.areal of the polygon that takes holes
+  constexpr std::size_t kNoPolygon = ~std::size_t{0};
+  std::size_t open_polygon = kNoPolygon;  // index in out.areal of the polygon that takes holes
   for (const Primitive& p : scene.primitives()) {
     const auto v = scene.values(p);
     const SourceLocation where{source, p.line, 0};
     const std::string what = std::string(kind_name(p.kind)) + (p.line ? " at line " + std::to_string(p.line) : "");
-    if (p.kind != Kind::hole) open_polygon.reset();
+    if (p.kind != Kind::hole) open_polygon = kNoPolygon;
     if (p.kind != Kind::boundary && p.kind != Kind::hole) ++report.obstacles_in;
     switch (p.kind) {
       case Kind::boundary:
@@ -209,10 +217,11 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
         }
         if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, what, where);
         if (p.kind == Kind::hole) {
-          if (open_polygon) {
-            std::vector<BPolygon> holes(out.areal[*open_polygon].begin_holes(), out.areal[*open_polygon].end_holes());
+          if (open_polygon != kNoPolygon) {
+            BPolygonH& owner = out.areal[open_polygon];
+            std::vector<BPolygon> holes(owner.begin_holes(), owner.end_holes());
             holes.push_back(to_boost(ring));
-            out.areal[*open_polygon].set_holes(holes.begin(), holes.end());
+            owner.set_holes(holes.begin(), holes.end());
           }
           break;
         }
@@ -370,13 +379,7 @@ Status free_space_rings(const Snapped& sn, const NormalizeOptions& options, Norm
 bool disjoint_inside(const Snapped& sn) {
   const Ring& b = sn.boundary;
   if (b.size() != 4) return false;
-  std::int64_t x0 = b[0].x, x1 = b[0].x, y0 = b[0].y, y1 = b[0].y;
-  for (const IPoint& p : b) {
-    x0 = std::min(x0, p.x);
-    x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y);
-    y1 = std::max(y1, p.y);
-  }
+  const auto [x0, x1, y0, y1] = int_box(b);
   for (const IPoint& p : b)
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
   double size = 0;

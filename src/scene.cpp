@@ -231,6 +231,35 @@ void Scene::size_hint(std::uint64_t input_bytes) {
   primitives_.reserve(primitives_.size() + input_bytes / 48);
 }
 
+SceneRings scene_rings(const Scene& scene) {
+  SceneRings out;
+  for (const Primitive& p : scene.primitives()) {
+    const auto v = scene.values(p);
+    std::vector<Vec2> ring;
+    if (p.kind == Kind::rect) {
+      ring = {{v[0], v[1]}, {v[2], v[1]}, {v[2], v[3]}, {v[0], v[3]}};
+    } else if (p.kind == Kind::circle) {
+      ring = circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]));
+    } else if (p.kind == Kind::boundary || p.kind == Kind::polygon || p.kind == Kind::hole) {
+      for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
+    } else {
+      continue;
+    }
+    if (p.kind == Kind::boundary) {
+      out.boundary = std::move(ring);
+    } else if (p.kind == Kind::hole) {
+      if (!out.obstacles.empty()) out.obstacles.back().push_back(std::move(ring));
+    } else {
+      out.obstacles.push_back({std::move(ring)});
+    }
+  }
+  if (out.boundary.empty()) {
+    const Bbox b = default_boundary(scene.obstacle_bbox());
+    out.boundary = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
+  }
+  return out;
+}
+
 Status Scene::add(Kind kind, std::span<const double> v, std::uint64_t line) {
   TECM_RETURN_IF_ERROR(check_in_order(kind, v, line, rules_));
   double circle[4];

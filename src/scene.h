@@ -170,6 +170,16 @@ std::string describe_counts(const SceneCounts& counts);
 /// Fails when that box is empty or has zero width or height.
 Status walkable_box(const Scene& scene, Bbox& out);
 
+/// The scene as written, as rings in world units: the boundary (the default
+/// boundary when there is none) and each areal obstacle (a polygon with its
+/// holes, outer ring first; a rect; a circle's polygon).  Walls and points
+/// have no area and are left out.
+struct SceneRings {
+  std::vector<Vec2> boundary;
+  std::vector<std::vector<std::vector<Vec2>>> obstacles;
+};
+SceneRings scene_rings(const Scene& scene);
+
 /// Counts what passes, keeps nothing.
 class CountingSink final : public SceneSink {
  public:

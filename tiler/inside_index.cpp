@@ -86,7 +86,7 @@ Status InsideIndex::build(const std::vector<ObstacleRings>& obstacles, int threa
   auto impl = std::make_unique<Impl>();
   Bbox box;
   for (std::uint32_t o = 0; o < obstacles.size(); ++o)
-    for (const auto& ring : obstacles[o].rings)
+    for (const auto& ring : obstacles[o])
       for (std::size_t i = 0; i < ring.size(); ++i) {
         const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
         if (a == b) continue;

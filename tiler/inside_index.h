@@ -22,9 +22,7 @@
 namespace tecm {
 
 /// One areal obstacle: its outer ring, then its holes (world units).
-struct ObstacleRings {
-  std::vector<std::vector<Vec2>> rings;
-};
+using ObstacleRings = std::vector<std::vector<Vec2>>;
 
 class InsideIndex {
  public:

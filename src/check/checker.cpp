@@ -105,32 +105,9 @@ class SiteIndex {
 class SceneSpace {
  public:
   explicit SceneSpace(const Scene& scene) {
-    std::vector<ObstacleRings> obstacles;
-    for (const Primitive& p : scene.primitives()) {
-      const auto v = scene.values(p);
-      std::vector<Vec2> ring;
-      if (p.kind == Kind::rect) {
-        ring = {{v[0], v[1]}, {v[2], v[1]}, {v[2], v[3]}, {v[0], v[3]}};
-      } else if (p.kind == Kind::circle) {
-        ring = circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]));
-      } else if (p.kind == Kind::boundary || p.kind == Kind::polygon || p.kind == Kind::hole) {
-        for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
-      } else {
-        continue;
-      }
-      if (p.kind == Kind::boundary) {
-        boundary_ = ring;
-      } else if (p.kind == Kind::hole) {
-        if (!obstacles.empty()) obstacles.back().rings.push_back(ring);
-      } else {
-        obstacles.push_back({{ring}});
-      }
-    }
-    if (boundary_.empty()) {
-      const Bbox b = default_boundary(scene.obstacle_bbox());
-      boundary_ = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
-    }
-    status_ = InsideIndex::build(obstacles, 1, index_);
+    SceneRings rings = scene_rings(scene);
+    boundary_ = std::move(rings.boundary);
+    status_ = InsideIndex::build(rings.obstacles, 1, index_);
   }
 
   const Status& status() const { return status_; }

@@ -271,28 +271,9 @@ TEST(MedialAxis, FreeSpaceTestAgreesWithEmbreeInsideQueries) {
     std::vector<EdgeSample> samples;
     ASSERT_TRUE(build_ecm(sites, d, ecm, nullptr, &samples).ok());
 
-    std::vector<ObstacleRings> obstacles;
-    std::vector<Vec2> boundary;
-    for (const Primitive& p : scene.primitives()) {
-      const auto v = scene.values(p);
-      std::vector<Vec2> ring;
-      if (p.kind == Kind::rect) {
-        ring = {{v[0], v[1]}, {v[2], v[1]}, {v[2], v[3]}, {v[0], v[3]}};
-      } else if (p.kind == Kind::circle) {
-        ring = circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]));
-      } else if (p.kind == Kind::polygon || p.kind == Kind::hole || p.kind == Kind::boundary) {
-        for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
-      } else {
-        continue;
-      }
-      if (p.kind == Kind::boundary) boundary = ring;
-      else if (p.kind == Kind::hole) obstacles.back().rings.push_back(ring);
-      else obstacles.push_back({{ring}});
-    }
-    if (boundary.empty()) {
-      const Bbox b = default_boundary(scene.obstacle_bbox());
-      boundary = {{b.xmin, b.ymin}, {b.xmax, b.ymin}, {b.xmax, b.ymax}, {b.xmin, b.ymax}};
-    }
+    const SceneRings rings = scene_rings(scene);
+    const auto& obstacles = rings.obstacles;
+    const auto& boundary = rings.boundary;
     std::unique_ptr<InsideIndex> index;
     ASSERT_TRUE(InsideIndex::build(obstacles, 1, index).ok());
     std::size_t compared = 0, in_f = 0;

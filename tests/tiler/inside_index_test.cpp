@@ -13,25 +13,12 @@
 namespace tecm {
 namespace {
 
-std::vector<ObstacleRings> obstacles_of(const Scene& s) {
-  std::vector<ObstacleRings> out;
-  for (const Primitive& p : s.primitives()) {
-    const auto v = s.values(p);
-    if (p.kind != Kind::polygon && p.kind != Kind::hole) continue;
-    std::vector<Vec2> ring;
-    for (std::size_t i = 0; i + 1 < v.size(); i += 2) ring.push_back({v[i], v[i + 1]});
-    if (p.kind == Kind::polygon) out.push_back({});
-    out.back().rings.push_back(ring);
-  }
-  return out;
-}
-
 std::vector<Vec2> probes(const std::vector<ObstacleRings>& obstacles, const Bbox& box, std::uint64_t seed, int randoms) {
   gen::Rng rng(seed);
   std::vector<Vec2> q;
   for (int i = 0; i < randoms; ++i) q.push_back({rng.uniform(box.xmin, box.xmax), rng.uniform(box.ymin, box.ymax)});
   for (const ObstacleRings& o : obstacles)
-    for (const auto& ring : o.rings)
+    for (const auto& ring : o)
       for (std::size_t i = 0; i < ring.size(); ++i) {
         const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
         q.push_back(a);  // a vertex
@@ -48,7 +35,7 @@ std::vector<Vec2> probes(const std::vector<ObstacleRings>& obstacles, const Bbox
 }
 
 void expect_agreement(const Scene& scene, std::uint64_t seed, int randoms) {
-  const auto obstacles = obstacles_of(scene);
+  const auto obstacles = scene_rings(scene).obstacles;
   std::unique_ptr<InsideIndex> index;
   ASSERT_TRUE(InsideIndex::build(obstacles, 1, index).ok());
   const Bbox box = scene.bbox();
@@ -78,8 +65,8 @@ TEST(InsideIndex, ClosedObstaclesAndNearlyFlatEdges) {
   // A square's boundary is inside; a sliver whose top edge rises by less than
   // float precision over its length is decided exactly too.
   std::vector<ObstacleRings> o(2);
-  o[0].rings = {{{0, 0}, {10, 0}, {10, 10}, {0, 10}}};
-  o[1].rings = {{{100, 0}, {1100, 1e-9}, {1100, 5}, {100, 5}}};
+  o[0] = {{{0, 0}, {10, 0}, {10, 10}, {0, 10}}};
+  o[1] = {{{100, 0}, {1100, 1e-9}, {1100, 5}, {100, 5}}};
   std::unique_ptr<InsideIndex> index;
   ASSERT_TRUE(InsideIndex::build(o, 1, index).ok());
   EXPECT_TRUE(index->inside({5, 10}));
