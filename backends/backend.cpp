@@ -1,6 +1,7 @@
 #include "backends/backend.h"
 
 #include "backends/boost/boost_backend.h"
+#include "backends/cgal/cgal_backend.h"
 
 namespace tecm {
 
@@ -15,10 +16,11 @@ TileInput TileInput::whole(const Sites& sites) {
 
 std::unique_ptr<Backend> make_backend(std::string_view name, Status& error) {
   if (name == "boost") return make_boost_backend();
-  error = Status::usage("unknown backend '" + std::string(name) + "'; available: boost");
+  if (name == "cgal") return make_cgal_backend();
+  error = Status::usage("unknown backend '" + std::string(name) + "'; available: boost, cgal");
   return nullptr;
 }
 
-std::vector<std::string> backend_names() { return {"boost"}; }
+std::vector<std::string> backend_names() { return {"boost", "cgal"}; }
 
 }  // namespace tecm

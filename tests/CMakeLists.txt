@@ -33,3 +33,4 @@ tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::E
 tecm_test(deps_cgal_test deps/deps_cgal_test.cpp deps CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
 
 tecm_test(inside_index_test tiler/inside_index_test.cpp unit tecm::tiler tecm::gen)
+tecm_test(backends_test backends/backends_test.cpp unit tecm::check tecm::pipeline tecm::gen)

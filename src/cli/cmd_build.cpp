@@ -127,8 +127,8 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  On one tile they share the medial axis stage")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default)")
-      ->check(CLI::IsMember({"boost"}))
+  cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default) or cgal (CGAL Segment_Delaunay_graph_2, the exact reference)")
+      ->check(CLI::IsMember({"boost", "cgal"}))
       ->capture_default_str();
   cmd->add_option("--grid", o->grid,
                   "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "

@@ -257,6 +257,11 @@ TEST(CliCheckDiff, CheckPassesABuildAndFailsAPlantedFault) {
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_TRUE(contains(r.out, "same ECM")) << r.out;
 
+  const std::string exact = dir.file("cgal.ecm.h5");
+  ASSERT_EQ(run(scene + " -q --backend cgal -o " + exact, dir).code, 0);
+  r = run("diff " + good + " " + exact, dir);
+  EXPECT_EQ(r.code, 0) << "boost and cgal agree: " << r.out;
+
   ASSERT_TRUE(read_ecm_h5(good, f).ok());
   f.ecm.vertices[3].x += 1;  // a vertex moved by one world unit
   for (EcmEdge& e : f.ecm.edges) {

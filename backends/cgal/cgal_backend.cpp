@@ -1,0 +1,110 @@
+#include "backends/cgal/cgal_backend.h"
+
+#include <CGAL/Segment_Delaunay_graph_2.h>
+#include <CGAL/Segment_Delaunay_graph_filtered_traits_2.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace tecm {
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Gt = CGAL::Segment_Delaunay_graph_filtered_traits_without_intersections_2<K>;
+using SDG = CGAL::Segment_Delaunay_graph_2<Gt>;
+
+std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return static_cast<std::uint64_t>(a) << 32 | b;
+}
+
+class CgalBackend final : public Backend {
+ public:
+  std::string_view name() const override { return "cgal"; }
+
+  Status build(const TileInput& in, Diagram& out) const override {
+    try {
+      return build_or_throw(in, out);
+    } catch (const std::exception& e) {
+      return Status::internal(std::string("CGAL Segment_Delaunay_graph_2 failed: ") + e.what());
+    }
+  }
+
+ private:
+  static Status build_or_throw(const TileInput& in, Diagram& out) {
+    const Sites& s = *in.sites;
+    // The tile's points (segment ends and isolated points), by global index.
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t j : in.segments) {
+      ids.push_back(s.segments[j].a);
+      ids.push_back(s.segments[j].b);
+    }
+    ids.insert(ids.end(), in.points.begin(), in.points.end());
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    std::vector<Gt::Point_2> points;
+    points.reserve(ids.size());
+    for (std::uint32_t i : ids)
+      points.emplace_back(static_cast<double>(s.points[i].x), static_cast<double>(s.points[i].y));
+    auto local = [&](std::uint32_t global) {
+      return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), global) - ids.begin());
+    };
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    std::unordered_map<std::uint64_t, std::uint32_t> segment_of;
+    pairs.reserve(in.segments.size());
+    for (std::uint32_t j : in.segments) {
+      pairs.emplace_back(local(s.segments[j].a), local(s.segments[j].b));
+      segment_of.emplace(pair_key(s.segments[j].a, s.segments[j].b), j);
+    }
+    SDG sdg;
+    sdg.insert_segments(points, pairs.begin(), pairs.end());
+
+    auto point_id = [&](const Gt::Point_2& p) -> std::uint32_t {
+      const IPoint q{static_cast<std::int64_t>(p.x()), static_cast<std::int64_t>(p.y())};
+      return static_cast<std::uint32_t>(std::lower_bound(s.points.begin(), s.points.end(), q) - s.points.begin());
+    };
+    auto site_of = [&](const SDG::Vertex_handle& v) -> SiteId {
+      const SDG::Site_2& site = v->site();
+      if (site.is_point()) return point_site(point_id(site.point()));
+      const auto it = segment_of.find(pair_key(point_id(site.source()), point_id(site.target())));
+      if (it == segment_of.end()) throw std::runtime_error("a segment site that is not an input segment");
+      return segment_site(it->second);
+    };
+
+    Diagram d;
+    std::unordered_map<const void*, std::uint32_t> face_index;
+    std::vector<SiteId> three;
+    for (auto f = sdg.finite_faces_begin(); f != sdg.finite_faces_end(); ++f) {
+      face_index.emplace(&*f, static_cast<std::uint32_t>(d.vertex_hint.size()));
+      three = {site_of(f->vertex(0)), site_of(f->vertex(1)), site_of(f->vertex(2))};
+      std::sort(three.begin(), three.end());
+      three.erase(std::unique(three.begin(), three.end()), three.end());
+      d.vertex_sites.insert(d.vertex_sites.end(), three.begin(), three.end());
+      d.vertex_offset.push_back(static_cast<std::uint32_t>(d.vertex_sites.size()));
+      const Gt::Point_2 c = sdg.circumcenter(SDG::Face_handle(f));
+      d.vertex_hint.push_back({c.x(), c.y()});
+    }
+    auto vertex_of = [&](const SDG::Face_handle& f) {
+      if (sdg.is_infinite(f)) return Diagram::kNone;
+      return face_index.at(&*f);
+    };
+    for (auto e = sdg.finite_edges_begin(); e != sdg.finite_edges_end(); ++e) {
+      const SDG::Face_handle f = e->first;
+      const int i = e->second;
+      const SiteId a = site_of(f->vertex(SDG::ccw(i))), b = site_of(f->vertex(SDG::cw(i)));
+      const SiteId seg = is_segment_site(a) ? a : b, pt = is_segment_site(a) ? b : a;
+      const bool secondary = is_segment_site(seg) && !is_segment_site(pt) &&
+                             (s.segments[site_index(seg)].a == site_index(pt) || s.segments[site_index(seg)].b == site_index(pt));
+      d.edges.push_back({a, b, vertex_of(f), vertex_of(f->neighbor(i)), secondary});
+    }
+    out = std::move(d);
+    return {};
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_cgal_backend() { return std::make_unique<CgalBackend>(); }
+
+}  // namespace tecm

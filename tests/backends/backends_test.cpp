@@ -1,0 +1,61 @@
+// One test body over every backend: each family's ECM passes the checker and
+// equals the Boost backend's ECM exactly (the backends decide topology, the
+// core computes every number from the defining sites).
+#include <gtest/gtest.h>
+
+#include "src/check/checker.h"
+#include "src/pipeline.h"
+#include "tests/test_util.h"
+
+namespace tecm {
+namespace {
+
+class Backends : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Backends, EveryFamilyPassesCheckAndEqualsBoostExactly) {
+  using gen::Family;
+  std::vector<gen::GenConfig> cases;
+  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16},
+                                                                   {Family::degpoints, 4},
+                                                                   {Family::degpoints, 100},
+                                                                   {Family::degsegments, 5},
+                                                                   {Family::degsegments, 64},
+                                                                   {Family::mccmp, 3},
+                                                                   {Family::city, 300},
+                                                                   {Family::overlap, 120},
+                                                                   {Family::plaza, 1536}})
+    cases.push_back(test::config(f, n, 3));
+  for (auto kind : {gen::RandomKind::star, gen::RandomKind::two_opt}) {
+    gen::GenConfig c = test::config(Family::random, 300, 7);
+    c.random_kind = kind;
+    cases.push_back(c);
+  }
+  for (const gen::GenConfig& c : cases) {
+    const Scene scene = test::generated(c);
+    BuildOptions reference, mine;
+    mine.backend = GetParam();
+    BuildResult a, b;
+    ASSERT_TRUE(build_single_tile(scene, reference, a).ok());
+    const Status s = build_single_tile(scene, mine, b);
+    ASSERT_TRUE(s.ok()) << gen::describe(c) << ": " << s.to_string();
+    EXPECT_TRUE(a.ecm == b.ecm) << gen::describe(c) << ": " << GetParam() << " differs from boost";
+    EcmFile file;
+    set_obstacles(b.sites, file);
+    file.ecm = b.ecm;
+    CheckReport r;
+    ASSERT_TRUE(check_ecm(scene, file, {}, r).ok());
+    EXPECT_TRUE(r.ok()) << gen::describe(c) << " with " << GetParam() << ": " << (r.failures.empty() ? "" : r.failures[0]);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Backends, ::testing::ValuesIn(backend_names()));
+
+TEST(Backends, UnknownNameIsAUsageError) {
+  Status error;
+  EXPECT_EQ(make_backend("vroni", error), nullptr);
+  EXPECT_EQ(error.code(), StatusCode::usage);
+  EXPECT_NE(error.message().find("available: boost, cgal"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tecm
