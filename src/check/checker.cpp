@@ -57,7 +57,7 @@ class SiteIndex {
 
   /// The least distance from q to any site, looking within radius r (returns
   /// r if nothing is closer).
-  LD nearest(const Vec2& q, LD r) const {
+  LD nearest(const Vec2& q, LD r, SiteId* which = nullptr) const {
     LD best = r;
     const auto [x0, y0] = cell_of(q.x - static_cast<double>(r), q.y - static_cast<double>(r));
     const auto [x1, y1] = cell_of(q.x + static_cast<double>(r), q.y + static_cast<double>(r));
@@ -65,7 +65,11 @@ class SiteIndex {
       for (std::int64_t gx = x0; gx <= x1; ++gx)
         for (std::uint32_t k : grid_[static_cast<std::size_t>(gy * cells_ + gx)]) {
           const Seg& s = k & 1u ? segs_[k >> 1] : Seg{(*site_points_)[points_[k >> 1]], (*site_points_)[points_[k >> 1]]};
-          best = std::min(best, dist_to(s, q));
+          const LD d = dist_to(s, q);
+          if (d < best) {
+            best = d;
+            if (which) *which = k & 1u ? segment_site(k >> 1) : point_site(points_[k >> 1]);
+          }
         }
     return best;
   }
@@ -207,6 +211,17 @@ double held(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y
   return 1.0 - std::sqrt(ratio.get_d());
 }
 
+/// Whether the distance from q to a site is below `limit`, decided exactly
+/// (GMP) when long double cannot: d^2 < limit^2 with every input an exact
+/// rational.  For limits at or below zero nothing is below.
+bool below_exactly(const EcmFile& f, SiteId id, const Vec2& q, LD d_approx, LD limit) {
+  const LD band = 1e-12L * (std::fabs(limit) + 1);
+  if (std::fabs(d_approx - limit) > band) return d_approx < limit;
+  if (limit <= 0) return false;
+  const mpq_class l(static_cast<double>(limit));
+  return exact_d2(f, id, q.x, q.y) < l * l;
+}
+
 class Checker {
  public:
   Checker(const Scene& scene, const EcmFile& f, const CheckOptions& o, CheckReport& r)
@@ -249,8 +264,9 @@ class Checker {
         sites_.distance(right, {rx, ry}) > tol_)
       return fail(name + " at " + at(x, y) + ": a closest point " + at(lx, ly) + " or " + at(rx, ry) +
                   " is not the nearest point of its site");
-    const LD nearest = sites_.nearest(q, static_cast<LD>(clearance));
-    if (nearest < static_cast<LD>(clearance) - tol_)
+    SiteId near_site = left;
+    const LD nearest = sites_.nearest(q, static_cast<LD>(clearance), &near_site);
+    if (below_exactly(f_, near_site, q, nearest, static_cast<LD>(clearance) - tol_))
       fail(name + " at " + at(x, y) + ": a site is nearer (" + format_double(static_cast<double>(nearest)) +
            ") than its clearance " + format_double(clearance));
   }
@@ -348,10 +364,11 @@ class Checker {
           const Vec2 q = onto_bisector(u.left_site, u.right_site, {u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}, n, len);
           ++r_.samples;
           const LD d = sites_.distance(u.left_site, q);
-          const LD nearest = sites_.nearest(q, d);
+          SiteId near_site = u.left_site;
+          const LD nearest = sites_.nearest(q, d, &near_site);
           const std::string name = "edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " +
                                    std::to_string(k + 1) + " at " + at(q.x, q.y);
-          if (nearest < d - tol_) {
+          if (below_exactly(f_, near_site, q, nearest, d - tol_)) {
             fail(name + ": a site is nearer (" + format_double(static_cast<double>(nearest)) + ") than the edge's own (" +
                  format_double(static_cast<double>(d)) + "): not on the medial axis");
           } else if (d > margin && !space_.free_at(q)) {

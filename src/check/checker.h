@@ -4,7 +4,8 @@
 //
 //   - every node (vertex and event point) is equidistant to its left and
 //     right closest points, those lie on the named sites, and no site is
-//     nearer (a uniform grid of the sites; tolerance 1e-9 of the extent);
+//     nearer (a uniform grid of the sites; tolerance 1e-9 of the extent; a
+//     comparison too close for long double to call is decided in GMP);
 //   - points sampled along every edge piece (pulled onto the bisector of the
 //     piece's two sites, so curved pieces are followed) lie in free space of
 //     the scene as written (its polygons, holes, rects, circles, boundary),
