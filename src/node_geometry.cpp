@@ -157,7 +157,10 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
     }
   }
   const std::size_t m = eqs.size();
-  for (std::size_t i = 0; i < m; ++i)
+  // Three independent conditions need one that involves r (a segment's);
+  // co-circular points give only differences, which never do.
+  const bool any_r = std::any_of(eqs.begin(), eqs.end(), [](const Linear& e) { return e.c != 0; });
+  for (std::size_t i = 0; i < m && any_r; ++i)
     for (std::size_t j = i + 1; j < m; ++j)
       for (std::size_t k = j + 1; k < m; ++k)
         if (solve3(eqs[i], eqs[j], eqs[k], out)) return true;
