@@ -14,6 +14,10 @@
 //      get one at their canonically smallest node.
 //   5. Canonical order: vertices by defining-site keys, edges by their ends
 //      and sites; components numbered in vertex order.
+//
+// The loops over vertices, edges and chains run with tbb::parallel_for in the
+// caller's arena and write by index.  TECM_TRACE_MA=1 in the environment
+// prints each phase's seconds to stderr (for profiling).
 #pragma once
 
 #include "backends/backend.h"

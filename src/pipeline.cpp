@@ -33,15 +33,18 @@ Status build_in_arena(const Scene& scene, const BuildOptions& options, BuildResu
   n.source = options.source;
   TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
   out.seconds_normalize = since(t);
+  if (options.on_stage) options.on_stage("normalize", out.seconds_normalize);
 
   t = std::chrono::steady_clock::now();
   Diagram diagram;
   TECM_RETURN_IF_ERROR(backend->build(TileInput::whole(out.sites), diagram));
   out.seconds_voronoi = since(t);
+  if (options.on_stage) options.on_stage("voronoi", out.seconds_voronoi);
 
   t = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(build_ecm(out.sites, diagram, out.ecm, &out.medial_axis));
   out.seconds_medial_axis = since(t);
+  if (options.on_stage) options.on_stage("medial axis", out.seconds_medial_axis);
   return {};
 }
 

@@ -3,7 +3,9 @@
 // seconds are reported; the tiled build (issue 4) replaces the middle.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "src/ecm.h"
 #include "src/medial_axis.h"
@@ -16,6 +18,8 @@ struct BuildOptions {
   std::string backend = "boost";  ///< backend name (backends/backend.h)
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
+  /// Called as each stage ends, with its name and seconds (progress for long builds).
+  std::function<void(std::string_view stage, double seconds)> on_stage;
 };
 
 struct BuildResult {

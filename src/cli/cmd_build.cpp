@@ -57,6 +57,10 @@ Status run_build(const BuildCommand& o) {
   options.backend = o.backend;
   options.source = o.scene;
   options.threads = o.threads;
+  if (!o.quiet)  // progress on stderr, so that stdout keeps the report
+    options.on_stage = [](std::string_view stage, double seconds) {
+      std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s\n", static_cast<int>(stage.size()), stage.data(), seconds);
+    };
   BuildResult result;
   TECM_RETURN_IF_ERROR(build_single_tile(scene, options, result));
 
