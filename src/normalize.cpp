@@ -86,6 +86,24 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
         if (bad_pair(i, j)) return std::make_pair(i, j);
     return std::nullopt;
   }
+  // Fast acceptance, O(n log n): no vertex repeats, and splitting the edges at
+  // every crossing or touching point (as normalization does anyway) leaves
+  // them whole.  Only a ring that fails looks for the pair to report.
+  {
+    Ring sorted = r;
+    std::sort(sorted.begin(), sorted.end());
+    bool repeats = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+    if (!repeats) {
+      std::vector<BSegment> edges;
+      edges.reserve(n);
+      for (std::size_t i = 0; i < n; ++i)
+        edges.emplace_back(BPoint(static_cast<int>(r[i].x), static_cast<int>(r[i].y)),
+                           BPoint(static_cast<int>(r[(i + 1) % n].x), static_cast<int>(r[(i + 1) % n].y)));
+      std::vector<std::pair<std::size_t, BSegment>> parts;
+      bp::intersect_segments(parts, edges.begin(), edges.end());
+      if (parts.size() == n) return std::nullopt;
+    }
+  }
   const auto [x0, x1, y0, y1] = int_box(r);
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));

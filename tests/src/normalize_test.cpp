@@ -214,3 +214,32 @@ TEST(Normalize, DisjointObstaclesSkipTheBooleanWithTheSameResult) {
 
 }  // namespace
 }  // namespace tecm
+
+namespace tecm {
+namespace {
+
+TEST(Normalize, LargeSelfIntersectingPolygonsAreFoundToo) {
+  // A 500-gon: simple as generated; refused once two vertices swap places
+  // (its edges then cross) or once a vertex repeats far along the ring.
+  gen::GenConfig c = test::config(gen::Family::random, 500, 2);
+  const Scene simple = test::generated(c);
+  Sites s;
+  NormalizeReport r;
+  ASSERT_TRUE(normalize(simple, {}, s, r).ok());
+  const auto v = simple.values(simple.primitives()[0]);
+  std::vector<double> swapped(v.begin(), v.end()), repeated(v.begin(), v.end());
+  std::swap(swapped[20], swapped[400]);
+  std::swap(swapped[21], swapped[401]);
+  repeated[600] = repeated[100];
+  repeated[601] = repeated[101];
+  for (const auto& ring : {swapped, repeated}) {
+    Scene bad;
+    ASSERT_TRUE(bad.add(Kind::polygon, ring, 7).ok());
+    const Status st = normalize(bad, {}, s, r);
+    EXPECT_EQ(st.code(), StatusCode::bad_input);
+    EXPECT_NE(st.message().find("polygon at line 7 intersects itself"), std::string::npos) << st.message();
+  }
+}
+
+}  // namespace
+}  // namespace tecm
