@@ -52,25 +52,22 @@ class FreeSides {
       rays_[seg.b].push_back({angle(seg.b, seg.a), j, false});
     }
     for (auto& r : rays_) std::sort(r.begin(), r.end(), [](const Ray& x, const Ray& y) { return x.angle < y.angle; });
+    trace_faces();
   }
 
-  /// The cluster of free sectors around point `pt` that contains the direction
-  /// to m: sectors separated only by thin walls form one cluster (so the dead
-  /// ends of walls meeting at a point join there), sectors separated by an
-  /// obstacle do not (two rooms touching at a corner stay apart).
+  /// The face of the site graph around point `pt` that contains the
+  /// direction to m (an id of its boundary cycle).  Corner nodes at one point
+  /// are one node per face: walls meeting at a point inside one room give one
+  /// vertex there, while rooms touching at a corner, or a room closed off by
+  /// walls, stay apart.
   std::uint32_t cluster_at(std::uint32_t pt, const LPoint& m) const {
     const auto& rays = rays_[pt];
     if (rays.empty()) return 0;
     const IPoint p = sites_.points[pt];
     const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
     auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](double t, const Ray& r) { return t < r.angle; });
-    std::size_t k = it == rays.begin() ? rays.size() - 1 : static_cast<std::size_t>(it - rays.begin()) - 1;
-    // Walk clockwise to the ray that opens this cluster: the first obstacle edge.
-    for (std::size_t steps = 0; steps < rays.size(); ++steps) {
-      if (sites_.segments[rays[k].segment].side != SegmentSide::both) return static_cast<std::uint32_t>(k);
-      k = k == 0 ? rays.size() - 1 : k - 1;
-    }
-    return 0;  // only thin walls meet here: one cluster
+    const Ray& cw = it == rays.begin() ? rays.back() : *(it - 1);
+    return cycle_[half_edge(cw)];  // the face left of the ray just clockwise of m
   }
 
   /// Whether m, whose nearest site is `site`, lies in F.
@@ -105,8 +102,38 @@ class FreeSides {
     const IPoint a = sites_.points[from], b = sites_.points[to];
     return std::atan2(static_cast<double>(b.y - a.y), static_cast<double>(b.x - a.x));
   }
+  /// Half-edge 2j runs a -> b along segment j, 2j + 1 runs b -> a; a ray is
+  /// the half-edge leaving its point.
+  static std::uint32_t half_edge(const Ray& r) { return 2 * r.segment + (r.outward ? 0u : 1u); }
+
+  /// Boundary cycles of the faces: next(h) leaves h's head just clockwise of
+  /// h's twin, keeping the face on the left.
+  void trace_faces() {
+    const std::size_t nh = 2 * sites_.segments.size();
+    std::vector<std::uint32_t> position(nh);
+    for (const auto& rays : rays_)
+      for (std::uint32_t k = 0; k < rays.size(); ++k) position[half_edge(rays[k])] = k;
+    auto head = [&](std::uint32_t h) {
+      const SiteSegment& seg = sites_.segments[h >> 1];
+      return (h & 1u) ? seg.a : seg.b;
+    };
+    auto next = [&](std::uint32_t h) {
+      const auto& rays = rays_[head(h)];
+      const std::uint32_t p = position[h ^ 1u];
+      return half_edge(rays[p == 0 ? rays.size() - 1 : p - 1]);
+    };
+    cycle_.assign(nh, ~0u);
+    std::uint32_t cycles = 0;
+    for (std::uint32_t h0 = 0; h0 < nh; ++h0) {
+      if (cycle_[h0] != ~0u) continue;
+      for (std::uint32_t h = h0; cycle_[h] == ~0u; h = next(h)) cycle_[h] = cycles;
+      ++cycles;
+    }
+  }
+
   const Sites& sites_;
   std::vector<std::vector<Ray>> rays_;
+  std::vector<std::uint32_t> cycle_;
 };
 
 /// A node of MA(F) after collapsing: its sites (in a shared array; the first

@@ -98,14 +98,36 @@ SiteShape site_shape(const Sites& sites, SiteId id) {
   return s;
 }
 
+namespace {
+bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out);
+}  // namespace
+
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
   // Scratch space reused across calls (one per thread): most nodes have
   // three sites, and allocating per node costs more than solving it.
   thread_local std::vector<SiteShape> shapes;
-  thread_local std::vector<Linear> eqs;
   shapes.clear();
-  eqs.clear();
   for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
+  // Solve relative to the first site's point: the squares below then stay
+  // small for a small configuration far from the origin (a scene spanning
+  // 2^30 steps has coordinates near 2^30, whose squares would eat the long
+  // double's 64 bits).  The shift is exact, in integers, and canonical.
+  const IPoint ref = shapes[0].p;
+  for (SiteShape& sh : shapes) {
+    sh.p = {sh.p.x - ref.x, sh.p.y - ref.y};
+    sh.q = {sh.q.x - ref.x, sh.q.y - ref.y};
+  }
+  const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
+  const bool solved = solve_local(shapes, local_hint, out);
+  if (solved) out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
+  return solved;
+}
+
+namespace {
+
+bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out) {
+  thread_local std::vector<Linear> eqs;
+  eqs.clear();
 
   // A corner: every site passes through one point P (two or more segments
   // with the common endpoint P, and perhaps P itself).  No circle of positive
@@ -170,6 +192,8 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
       if (solve2q(eqs[i], eqs[j], *first_point, hint, out)) return true;
   return false;
 }
+
+}  // namespace
 
 LPoint closest_point(const SiteShape& s, const LPoint& q) {
   if (!s.segment) return lp(s.p);
