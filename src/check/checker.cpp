@@ -351,6 +351,38 @@ class Checker {
     return {q.x + s * n.x, q.y + s * n.y};
   }
 
+  /// A point of the piece from node u to node w: on a parabola (a point and a
+  /// segment) the point over the fraction t of the feet on the segment's line,
+  /// which follows even a long thin arc around its apex; elsewhere the chord
+  /// point pulled onto the bisector.
+  Vec2 sample(const EcmNode& u, const EcmNode& w, double t, const Vec2& n, double len) const {
+    const bool ls = is_segment_site(u.left_site), rs = is_segment_site(u.right_site);
+    if (ls != rs) {
+      const SiteId seg = ls ? u.left_site : u.right_site, pt = ls ? u.right_site : u.left_site;
+      const Seg& s = sites_.segments()[site_index(seg)];
+      const Vec2 f = f_.site_points[site_index(pt)];
+      const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
+      const LD l = std::sqrt(dx * dx + dy * dy);
+      const LD ux = dx / l, uy = dy / l;
+      auto along = [&](double x, double y) { return (x - static_cast<LD>(s.a.x)) * ux + (y - static_cast<LD>(s.a.y)) * uy; };
+      const LD ef = along(f.x, f.y);
+      LD nx = -uy, ny = ux;
+      LD h = (f.x - static_cast<LD>(s.a.x)) * nx + (f.y - static_cast<LD>(s.a.y)) * ny;
+      if (h < 0) {
+        h = -h;
+        nx = -nx;
+        ny = -ny;
+      }
+      if (h > 0) {
+        const LD e = (1 - t) * (along(u.x, u.y) - ef) + t * (along(w.x, w.y) - ef);
+        const LD y = (e * e + h * h) / (2 * h);
+        const LD fx = s.a.x + (ef + e) * ux, fy = s.a.y + (ef + e) * uy;
+        return {static_cast<double>(fx + y * nx), static_cast<double>(fy + y * ny)};
+      }
+    }
+    return onto_bisector(u.left_site, u.right_site, {u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}, n, len);
+  }
+
   void check_samples() {
     const double margin = 4 * f_.info.grid;  // nearer than this to an obstacle, snapping decides
     for (std::size_t i = 0; i < e_.edges.size(); ++i) {
@@ -361,7 +393,7 @@ class Checker {
         if (!(len > tol_)) continue;
         const Vec2 n{-(w.y - u.y) / len, (w.x - u.x) / len};
         for (double t : {0.25, 0.5, 0.75}) {
-          const Vec2 q = onto_bisector(u.left_site, u.right_site, {u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}, n, len);
+          const Vec2 q = sample(u, w, t, n, len);
           ++r_.samples;
           const LD d = sites_.distance(u.left_site, q);
           SiteId near_site = u.left_site;
