@@ -42,7 +42,11 @@ bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hi
   const LD a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
   const LD a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
   if (!(dd > 1e-26L * a00 * a11)) return false;
-  const LD g = a00 * a11 - a01 * a01;
+  // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
+  // product avoids cancelling two huge numbers when the planes are nearly
+  // parallel (two close points far from a third); its terms are products of
+  // integers, exact in long double.
+  const LD g = dd;
   const LD c0 = (e0.h * a11 - e1.h * a01) / g, c1 = (e1.h * a00 - e0.h * a01) / g;
   LD x0[3];
   for (int i = 0; i < 3; ++i) x0[i] = c0 * n0[i] + c1 * n1[i];
@@ -125,7 +129,29 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
 
 namespace {
 
+/// The circumcentre of three points (local coordinates, below 2^32 in
+/// magnitude), from numerators and denominator exact in 128-bit integers, so
+/// that two close points far from the third lose nothing.
+bool circumcentre(const IPoint& a, const IPoint& b, const IPoint& c, NodeSolution& out) {
+  const Int128 bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
+  const Int128 d = 2 * (bx * cy - by * cx);
+  if (d == 0) return false;
+  const Int128 b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+  const Int128 ux = cy * b2 - by * c2, uy = bx * c2 - cx * b2;
+  const LD x = static_cast<LD>(ux) / static_cast<LD>(d), y = static_cast<LD>(uy) / static_cast<LD>(d);
+  out.q = {static_cast<LD>(a.x) + x, static_cast<LD>(a.y) + y};
+  out.r = std::sqrt(x * x + y * y);
+  return true;
+}
+
 bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out) {
+  // Only points: the circumcentre of the first three that are not collinear.
+  if (std::none_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; })) {
+    for (std::size_t i = 2; i < shapes.size(); ++i)
+      for (std::size_t j = 1; j < i; ++j)
+        if (circumcentre(shapes[0].p, shapes[j].p, shapes[i].p, out)) return true;
+    return false;
+  }
   thread_local std::vector<Linear> eqs;
   eqs.clear();
 
