@@ -6,8 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <array>
 #include <map>
 #include <cmath>
@@ -157,12 +155,11 @@ double to_world(LD v, double origin, double step) { return static_cast<double>(s
 Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats* stats,
                  std::vector<EdgeSample>* samples) {
   MedialAxisStats st;
-  static const bool trace = std::getenv("TECM_TRACE_MA") != nullptr;
   auto t0 = std::chrono::steady_clock::now();
-  auto lap = [&](const char* what) {
-    if (!trace) return;
+  std::size_t phase = 0;
+  auto lap = [&](const char*) {
     const auto t1 = std::chrono::steady_clock::now();
-    std::fprintf(stderr, "  medial axis: %s %.3f s\n", what, std::chrono::duration<double>(t1 - t0).count());
+    if (phase < MedialAxisStats::kPhases) st.phase_seconds[phase++] = std::chrono::duration<double>(t1 - t0).count();
     t0 = t1;
   };
   st.diagram_vertices = d.vertex_count();

@@ -16,8 +16,8 @@
 //      and sites; components numbered in vertex order.
 //
 // The loops over vertices, edges and chains run with tbb::parallel_for in the
-// caller's arena and write by index.  TECM_TRACE_MA=1 in the environment
-// prints each phase's seconds to stderr (for profiling).
+// caller's arena and write by index.  MedialAxisStats reports each phase's
+// seconds (for profiling).
 #pragma once
 
 #include "backends/backend.h"
@@ -31,6 +31,10 @@ struct MedialAxisStats {
   std::uint64_t diagram_vertices = 0, diagram_edges = 0;
   std::uint64_t kept_edges = 0;       ///< edges of MA(F)
   std::uint64_t collapsed_edges = 0;  ///< zero-length edges collapsed
+  /// Seconds of: place and keep, corners, collapse and keys, order and
+  /// pieces, chains, output.
+  static constexpr std::size_t kPhases = 6;
+  double phase_seconds[kPhases] = {};
 };
 
 /// The F test's decision for one finite, non-secondary diagram edge: the
