@@ -12,6 +12,7 @@
 #include <numeric>
 
 #include "src/node_geometry.h"
+#include "src/free_sides.h"
 
 namespace tecm {
 namespace {
@@ -39,121 +40,30 @@ struct UnionFind {
   }
 };
 
-/// The free sectors around each point site (DESIGN.md §1: F is left of every
-/// boundary segment, on both sides of a wall).
-class FreeSides {
- public:
-  explicit FreeSides(const Sites& s) : sites_(s), rays_(s.points.size()) {
-    for (std::uint32_t j = 0; j < s.segments.size(); ++j) {
-      const SiteSegment& seg = s.segments[j];
-      rays_[seg.a].push_back({angle(seg.a, seg.b), j, true});
-      rays_[seg.b].push_back({angle(seg.b, seg.a), j, false});
-    }
-    for (auto& r : rays_) std::sort(r.begin(), r.end(), [](const Ray& x, const Ray& y) { return x.angle < y.angle; });
-    trace_faces();
-  }
-
-  /// The face of the site graph around point `pt` that contains the
-  /// direction to m (an id of its boundary cycle).  Corner nodes at one point
-  /// are one node per face: walls meeting at a point inside one room give one
-  /// vertex there, while rooms touching at a corner, or a room closed off by
-  /// walls, stay apart.
-  std::uint32_t cluster_at(std::uint32_t pt, const LPoint& m) const {
-    const auto& rays = rays_[pt];
-    if (rays.empty()) return 0;
-    const IPoint p = sites_.points[pt];
-    const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
-    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](double t, const Ray& r) { return t < r.angle; });
-    const Ray& cw = it == rays.begin() ? rays.back() : *(it - 1);
-    return cycle_[half_edge(cw)];  // the face left of the ray just clockwise of m
-  }
-
-  /// Whether m, whose nearest site is `site`, lies in F.
-  bool free_at(SiteId site, const LPoint& m) const {
-    if (is_segment_site(site)) {
-      const SiteSegment& seg = sites_.segments[site_index(site)];
-      if (seg.side == SegmentSide::both) return true;
-      const IPoint a = sites_.points[seg.a], b = sites_.points[seg.b];
-      const LD cross = static_cast<LD>(b.x - a.x) * (m.y - a.y) - static_cast<LD>(b.y - a.y) * (m.x - a.x);
-      return cross > 0;
-    }
-    const auto& rays = rays_[site_index(site)];
-    if (rays.empty()) return true;  // an isolated point
-    const IPoint p = sites_.points[site_index(site)];
-    const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
-    // The ray just clockwise of the direction to m bounds m's sector from below.
-    auto it = std::upper_bound(rays.begin(), rays.end(), theta, [](double t, const Ray& r) { return t < r.angle; });
-    const Ray& cw = it == rays.begin() ? rays.back() : *(it - 1);
-    if (sites_.segments[cw.segment].side == SegmentSide::both) return true;
-    return cw.outward;
-  }
-
- private:
-  // Directions need not be exact: m is well away from every ray (it is
-  // nearer to the site than to any other, at positive clearance).
-  struct Ray {
-    double angle;
-    std::uint32_t segment;
-    bool outward;  // the segment starts at this point
-  };
-  double angle(std::uint32_t from, std::uint32_t to) const {
-    const IPoint a = sites_.points[from], b = sites_.points[to];
-    return std::atan2(static_cast<double>(b.y - a.y), static_cast<double>(b.x - a.x));
-  }
-  /// Half-edge 2j runs a -> b along segment j, 2j + 1 runs b -> a; a ray is
-  /// the half-edge leaving its point.
-  static std::uint32_t half_edge(const Ray& r) { return 2 * r.segment + (r.outward ? 0u : 1u); }
-
-  /// Boundary cycles of the faces: next(h) leaves h's head just clockwise of
-  /// h's twin, keeping the face on the left.
-  void trace_faces() {
-    const std::size_t nh = 2 * sites_.segments.size();
-    std::vector<std::uint32_t> position(nh);
-    for (const auto& rays : rays_)
-      for (std::uint32_t k = 0; k < rays.size(); ++k) position[half_edge(rays[k])] = k;
-    auto head = [&](std::uint32_t h) {
-      const SiteSegment& seg = sites_.segments[h >> 1];
-      return (h & 1u) ? seg.a : seg.b;
-    };
-    auto next = [&](std::uint32_t h) {
-      const auto& rays = rays_[head(h)];
-      const std::uint32_t p = position[h ^ 1u];
-      return half_edge(rays[p == 0 ? rays.size() - 1 : p - 1]);
-    };
-    cycle_.assign(nh, ~0u);
-    std::uint32_t cycles = 0;
-    for (std::uint32_t h0 = 0; h0 < nh; ++h0) {
-      if (cycle_[h0] != ~0u) continue;
-      for (std::uint32_t h = h0; cycle_[h] == ~0u; h = next(h)) cycle_[h] = cycles;
-      ++cycles;
-    }
-  }
-
-  const Sites& sites_;
-  std::vector<std::vector<Ray>> rays_;
-  std::vector<std::uint32_t> cycle_;
-};
-
-/// A node of MA(F) after collapsing: its sites (in a shared array; the first
-/// four copied here, so that sorting rarely leaves the record) and position.
+/// A node during ordering: its graph record and its index before sorting.
 struct NodeRec {
-  SiteId head[4];
-  std::uint32_t key_offset, key_count;
+  MaNode n;
   std::uint32_t original;
-  LPoint q;
-};
-
-struct PieceRec {
-  std::uint32_t n0, n1;  // node indices
-  SiteId a, b;
 };
 
 double to_world(LD v, double origin, double step) { return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v); }
 
 }  // namespace
 
-Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats* stats,
-                 std::vector<EdgeSample>* samples) {
+std::uint32_t MaGraph::add_node(std::span<const SiteId> key, const LPoint& q) {
+  MaNode n;
+  n.key_offset = static_cast<std::uint32_t>(key_sites.size());
+  n.key_count = static_cast<std::uint32_t>(key.size());
+  for (std::size_t j = 0; j < 4; ++j) n.head[j] = j < key.size() ? key[j] : 0;
+  key_sites.insert(key_sites.end(), key.begin(), key.end());
+  n.q = q;
+  nodes.push_back(n);
+  return static_cast<std::uint32_t>(nodes.size() - 1);
+}
+
+Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, MedialAxisStats* stats,
+                  std::vector<EdgeSample>* samples, DiagramPlacement* placement) {
+  const Sites& sites = free_sides.sites();
   MedialAxisStats st;
   auto t0 = std::chrono::steady_clock::now();
   std::size_t phase = 0;
@@ -164,7 +74,6 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   };
   st.diagram_vertices = d.vertex_count();
   st.diagram_edges = d.edges.size();
-  const FreeSides free_sides(sites);
 
   // 1-2. Edges of MA(F), with their vertices placed canonically.  Both loops
   // write by index, so the result does not depend on the schedule.
@@ -217,6 +126,11 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   }
   mid = {};
   st.kept_edges = kept.size();
+  if (placement) {
+    placement->place = place;
+    placement->placed.assign(needed.begin(), needed.end());
+    placement->in_free = in_free;
+  }
   lap("place and keep");
 
   // Ends of kept edges.  A node of clearance 0 sits on a point site p (a
@@ -290,9 +204,10 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
       }
     }
   std::sort(members.begin(), members.end());
-  std::vector<NodeRec> recs(root_of.size());
-  std::vector<SiteId> key_sites, scratch;
-  for (std::size_t i = 0, m = 0; i < recs.size(); ++i) {
+  MaGraph g;
+  g.nodes.reserve(root_of.size());
+  std::vector<SiteId> scratch;
+  for (std::size_t i = 0, m = 0; i < root_of.size(); ++i) {
     scratch.clear();
     for (; m < members.size() && members[m].first == i; ++m) {
       const std::uint32_t v = members[m].second;
@@ -305,29 +220,50 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     }
     std::sort(scratch.begin(), scratch.end());
     scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
-    NodeRec& n = recs[i];
-    n.key_offset = static_cast<std::uint32_t>(key_sites.size());
-    n.key_count = static_cast<std::uint32_t>(scratch.size());
-    for (std::size_t j = 0; j < 4; ++j) n.head[j] = j < scratch.size() ? scratch[j] : 0;
-    key_sites.insert(key_sites.end(), scratch.begin(), scratch.end());
-    n.original = static_cast<std::uint32_t>(i);
     const std::uint32_t r = root_of[i];
-    n.q = position(r);
+    LPoint q = position(r);
     // A merged node is placed from all its sites; a single one keeps its solution.
     if (r < nv && scratch.size() != d.sites_of(r).size()) {
       NodeSolution sol;
-      if (!solve_node(sites, scratch, {static_cast<double>(n.q.x), static_cast<double>(n.q.y)}, sol))
+      if (!solve_node(sites, scratch, {static_cast<double>(q.x), static_cast<double>(q.y)}, sol))
         return Status::internal("cannot place a collapsed node of " + std::to_string(scratch.size()) + " sites");
-      n.q = sol.q;
+      q = sol.q;
     }
+    g.add_node(scratch, q);
+  }
+  g.pieces.reserve(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const Diagram::Edge& e = d.edges[kept[k]];
+    const std::uint32_t n0 = node_index[uf.find(ends[k][0])], n1 = node_index[uf.find(ends[k][1])];
+    if (n0 == n1) continue;
+    g.pieces.push_back({n0, n1, std::min(e.a, e.b), std::max(e.a, e.b)});
   }
   lap("collapse and keys");
+  if (stats) *stats = st;
+  out = std::move(g);
+  return {};
+}
 
+Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
+  MedialAxisStats st;
+  if (stats) st = *stats;
+  auto t0 = std::chrono::steady_clock::now();
+  std::size_t phase = 3;
+  auto lap = [&](const char*) {
+    const auto t1 = std::chrono::steady_clock::now();
+    if (phase < MedialAxisStats::kPhases) st.phase_seconds[phase++] = std::chrono::duration<double>(t1 - t0).count();
+    t0 = t1;
+  };
+  const std::vector<SiteId>& key_sites = graph.key_sites;
+  std::vector<NodeRec> recs(graph.nodes.size());
+  for (std::uint32_t i = 0; i < recs.size(); ++i) recs[i] = {graph.nodes[i], i};
+  graph.nodes = {};
   // Canonical node order.
-  auto key_of = [&](const NodeRec& n) {
+  auto key_of = [&](const MaNode& n) {
     return std::span<const SiteId>(key_sites.data() + n.key_offset, n.key_count);
   };
-  std::sort(recs.begin(), recs.end(), [&](const NodeRec& x, const NodeRec& y) {
+  std::sort(recs.begin(), recs.end(), [&](const NodeRec& rx, const NodeRec& ry) {
+    const MaNode &x = rx.n, &y = ry.n;
     for (int j = 0; j < 4; ++j)
       if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
     if (x.key_count != y.key_count || x.key_count > 4) {
@@ -341,22 +277,20 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   std::vector<std::uint32_t> rank(recs.size());
   for (std::uint32_t i = 0; i < recs.size(); ++i) rank[recs[i].original] = i;
 
-  std::vector<PieceRec> pieces;
-  pieces.reserve(kept.size());
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    const Diagram::Edge& e = d.edges[kept[k]];
-    const std::uint32_t n0 = rank[node_index[uf.find(ends[k][0])]], n1 = rank[node_index[uf.find(ends[k][1])]];
-    if (n0 == n1) continue;
-    pieces.push_back({std::min(n0, n1), std::max(n0, n1), std::min(e.a, e.b), std::max(e.a, e.b)});
+  std::vector<MaPiece> pieces = std::move(graph.pieces);
+  for (MaPiece& p : pieces) {
+    const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
+    p.n0 = std::min(n0, n1);
+    p.n1 = std::max(n0, n1);
   }
-  auto piece_tie = [](const PieceRec& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
-  std::sort(pieces.begin(), pieces.end(), [&](const PieceRec& x, const PieceRec& y) { return piece_tie(x) < piece_tie(y); });
+  auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
+  std::sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
-                           [&](const PieceRec& x, const PieceRec& y) { return piece_tie(x) == piece_tie(y); }),
+                           [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) == piece_tie(y); }),
                pieces.end());
   // Incident pieces of each node (compressed rows).
   std::vector<std::uint32_t> inc_offset(recs.size() + 1, 0), inc(2 * pieces.size());
-  for (const PieceRec& p : pieces) {
+  for (const MaPiece& p : pieces) {
     ++inc_offset[p.n0 + 1];
     ++inc_offset[p.n1 + 1];
   }
@@ -376,7 +310,7 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   const GridSpec& g = sites.grid;
   auto wx = [&](LD v) { return to_world(v, g.origin.x, g.step); };
   auto wy = [&](LD v) { return to_world(v, g.origin.y, g.step); };
-  auto clearance_of = [&](const NodeRec& n) {
+  auto clearance_of = [&](const MaNode& n) {
     return static_cast<double>(site_distance(site_shape(sites, key_sites[n.key_offset]), n.q) * g.step);
   };
 
@@ -395,7 +329,7 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     for (;;) {
       used[via] = 1;
       chain_pieces.push_back(via);
-      const PieceRec& p = pieces[via];
+      const MaPiece& p = pieces[via];
       at = p.n0 == at ? p.n1 : p.n0;
       chain_nodes.push_back(at);
       if (is_vertex[at]) break;
@@ -446,13 +380,13 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
     if (!is_vertex[v]) continue;
     vertex_id[v] = static_cast<std::uint32_t>(ecm.vertices.size());
     EcmVertex ev;
-    ev.x = wx(recs[v].q.x);
-    ev.y = wy(recs[v].q.y);
-    ev.clearance = clearance_of(recs[v]);
+    ev.x = wx(recs[v].n.q.x);
+    ev.y = wy(recs[v].n.q.y);
+    ev.clearance = clearance_of(recs[v].n);
     ev.degree = degree(v);
     ev.site_offset = static_cast<std::uint32_t>(ecm.vertex_sites.size());
-    ev.site_count = recs[v].key_count;
-    const auto key = key_of(recs[v]);
+    ev.site_count = recs[v].n.key_count;
+    const auto key = key_of(recs[v].n);
     ecm.vertex_sites.insert(ecm.vertex_sites.end(), key.begin(), key.end());
     ecm.vertices.push_back(ev);
   }
@@ -479,14 +413,14 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
       LD length = 0, min_clear = 1e300L;
       for (std::size_t k = 0; k < c_nodes.size(); ++k) {
         const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
-        const PieceRec& p = pieces[c_pieces[piece_k]];
-        const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
+        const MaPiece& p = pieces[c_pieces[piece_k]];
+        const LPoint u = recs[c_nodes[piece_k]].n.q, w = recs[c_nodes[piece_k + 1]].n.q;
         const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
         const LPoint m = piece_midpoint(sa, sb, u, w);
         const LPoint ca = closest_point(sa, m);
         const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
         const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-        const NodeRec& n = recs[c_nodes[k]];
+        const MaNode& n = recs[c_nodes[k]].n;
         const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
         ecm.nodes[e.node_offset + k] = {wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y),
                                         left, right};
@@ -520,6 +454,17 @@ Status build_ecm(const Sites& sites, const Diagram& d, Ecm& out, MedialAxisStats
   std::string problem = ecm.validate();
   if (!problem.empty()) return Status::internal("the ECM is inconsistent: " + problem);
   out = std::move(ecm);
+  return {};
+}
+
+Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats,
+                 std::vector<EdgeSample>* samples) {
+  const FreeSides free_sides(sites);
+  MaGraph graph;
+  MedialAxisStats st;
+  TECM_RETURN_IF_ERROR(extract_ma(free_sides, diagram, graph, &st, samples));
+  TECM_RETURN_IF_ERROR(form_ecm(sites, std::move(graph), out, &st));
+  if (stats) *stats = st;
   return {};
 }
 

@@ -15,13 +15,22 @@
 //   5. Canonical order: vertices by defining-site keys, edges by their ends
 //      and sites; components numbered in vertex order.
 //
+// Steps 1-3 (extract_ma) work on one diagram: the whole scene's, or a tile's
+// (the tiler then clips the graph to the tile's core, merge/ joins the tiles).
+// Steps 4-5 (form_ecm) work on the MA graph of the whole scene.  build_ecm is
+// both, for a single tile.
+//
 // The loops over vertices, edges and chains run with tbb::parallel_for in the
 // caller's arena and write by index.  MedialAxisStats reports each phase's
 // seconds (for profiling).
 #pragma once
 
+#include <span>
+
 #include "backends/backend.h"
 #include "src/ecm.h"
+#include "src/free_sides.h"
+#include "src/node_geometry.h"
 #include "src/sites.h"
 #include "src/status.h"
 
@@ -45,8 +54,51 @@ struct EdgeSample {
   bool in_free_space = false;
 };
 
-/// `samples`, if given, receives every decision (tests cross-check them with
-/// the Embree inside-obstacle index).
+/// A node of MA(F) after collapsing: its defining sites (sorted, unique; the
+/// first four copied into `head` for fast ordering) and position in grid units.
+/// Its identity is (key, q): two Voronoi vertices of the same sites (the two
+/// circles through them) are two nodes.
+struct MaNode {
+  SiteId head[4] = {0, 0, 0, 0};
+  std::uint32_t key_offset = 0, key_count = 0;
+  LPoint q;
+};
+
+/// A bisector piece of MA(F) between two nodes (indices), of sites a < b.
+struct MaPiece {
+  std::uint32_t n0 = 0, n1 = 0;
+  SiteId a = 0, b = 0;
+};
+
+/// MA(F) as a graph: nodes, their keys, and the pieces between them.
+struct MaGraph {
+  std::vector<MaNode> nodes;
+  std::vector<SiteId> key_sites;
+  std::vector<MaPiece> pieces;
+
+  std::span<const SiteId> key(const MaNode& n) const { return {key_sites.data() + n.key_offset, n.key_count}; }
+  /// Appends a node with `key` (sorted, unique) at q; returns its index.
+  std::uint32_t add_node(std::span<const SiteId> key, const LPoint& q);
+};
+
+/// What extract_ma decided about every diagram element, for the tiler's
+/// finality rule: each vertex's placement (valid where `placed`) and each
+/// edge's F decision (0 not decided: secondary or infinite; 1 in F; 2 not).
+struct DiagramPlacement {
+  std::vector<NodeSolution> place;
+  std::vector<char> placed;
+  std::vector<char> in_free;
+};
+
+/// Steps 1-3 on one diagram.  `samples`, if given, receives every F decision
+/// (tests cross-check them with the Embree inside-obstacle index).
+Status extract_ma(const FreeSides& free_sides, const Diagram& diagram, MaGraph& out, MedialAxisStats* stats = nullptr,
+                  std::vector<EdgeSample>* samples = nullptr, DiagramPlacement* placement = nullptr);
+
+/// Steps 4-5 on the whole scene's MA graph (consumed).
+Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats = nullptr);
+
+/// Both, for a single tile.
 Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats = nullptr,
                  std::vector<EdgeSample>* samples = nullptr);
 

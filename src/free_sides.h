@@ -1,0 +1,51 @@
+// Where free space F lies around each site (DESIGN.md §1): on the left of a
+// boundary segment, on both sides of a thin wall, and in the free sectors
+// around a point.  Built once from the whole scene's sites and shared read-only
+// by every tile, so that tiles decide "is this piece in F" and "which corner
+// node does this edge end at" the same way the single-tile build does.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "backends/backend.h"
+#include "src/node_geometry.h"
+#include "src/sites.h"
+
+namespace tecm {
+
+class FreeSides {
+ public:
+  explicit FreeSides(const Sites& sites);
+
+  /// Whether m, whose nearest site is `site`, lies in F.
+  bool free_at(SiteId site, const LPoint& m) const;
+
+  /// The face of the site graph around point `pt` that contains the
+  /// direction to m (an id of its boundary cycle).  Corner nodes at one point
+  /// are one node per face: walls meeting at a point inside one room give one
+  /// vertex there, while rooms touching at a corner, or a room closed off by
+  /// walls, stay apart.
+  std::uint32_t cluster_at(std::uint32_t pt, const LPoint& m) const;
+
+  const Sites& sites() const { return sites_; }
+
+ private:
+  // Directions need not be exact: m is well away from every ray (it is
+  // nearer to the site than to any other, at positive clearance).
+  struct Ray {
+    double angle;
+    std::uint32_t segment;
+    bool outward;  // the segment starts at this point
+  };
+  const Ray* ray_clockwise_of(std::uint32_t pt, const LPoint& m) const;
+  static std::uint32_t half_edge(const Ray& r) { return 2 * r.segment + (r.outward ? 0u : 1u); }
+  void trace_faces();
+
+  const Sites& sites_;
+  std::vector<std::uint32_t> offset_;  ///< point i's rays: rays_[offset_[i], offset_[i + 1]), by angle
+  std::vector<Ray> rays_;
+  std::vector<std::uint32_t> cycle_;   ///< face cycle of each half-edge
+};
+
+}  // namespace tecm
