@@ -11,4 +11,4 @@ target_link_libraries(tecm_backends PUBLIC tecm::core PRIVATE Boost::headers tec
 # The single-tile pipeline (scene -> sites -> diagram -> ECM) stands on the backends.
 add_library(tecm_pipeline STATIC ${PROJECT_SOURCE_DIR}/src/pipeline.cpp)
 add_library(tecm::pipeline ALIAS tecm_pipeline)
-target_link_libraries(tecm_pipeline PUBLIC tecm::backends tecm::core PRIVATE TBB::tbb)
+target_link_libraries(tecm_pipeline PUBLIC tecm::backends tecm::core PRIVATE tecm::merge tecm::tiler TBB::tbb)

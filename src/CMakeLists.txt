@@ -2,6 +2,7 @@
 add_library(tecm_core STATIC
   geometry.cpp
   grid.cpp
+  bisector.cpp
   free_sides.cpp
   medial_axis.cpp
   node_geometry.cpp

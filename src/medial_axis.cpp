@@ -13,6 +13,7 @@
 
 #include "src/node_geometry.h"
 #include "src/free_sides.h"
+#include "src/bisector.h"
 
 namespace tecm {
 namespace {
@@ -79,8 +80,11 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   // write by index, so the result does not depend on the schedule.
   const std::size_t nvert = d.vertex_count(), nedge = d.edges.size();
   std::vector<char> needed(nvert, 0);
-  for (const Diagram::Edge& e : d.edges)
-    if (!e.secondary && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) needed[e.v0] = needed[e.v1] = 1;
+  for (const Diagram::Edge& e : d.edges) {
+    if (!placement && (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone)) continue;
+    if (e.v0 != Diagram::kNone) needed[e.v0] = 1;  // the finality rule needs every vertex
+    if (e.v1 != Diagram::kNone) needed[e.v1] = 1;
+  }
   std::vector<NodeSolution> place(nvert);
   std::atomic<std::size_t> unplaced{nvert};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvert, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -125,6 +129,42 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
     }
   }
   mid = {};
+  // In a tile, an infinite edge in F may cross the core: its rays become
+  // pieces to virtual nodes (no sites) far beyond any window, which the
+  // tiler clips away.
+  constexpr LD kFar = 17179869184.0L;  // 2^34 grid units
+  std::vector<std::array<LPoint, 2>> far_end;  // per kept edge from here on
+  std::vector<std::array<char, 2>> far_side;
+  const std::size_t finite_kept = kept.size();
+  if (placement) {
+    for (std::uint32_t i = 0; i < nedge; ++i) {
+      const Diagram::Edge& e = d.edges[i];
+      if (e.secondary || (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone)) continue;
+      Bisector c;
+      EdgeRay rays[2];
+      const int n = infinite_edge_rays(sites, d, place, e, c, rays);
+      if (n == 0) return Status::internal("an infinite Voronoi edge whose bisector is not a line");
+      const LPoint sample = ray_point(c, rays[0], 1);
+      if (!free_sides.free_at(e.a, sample)) continue;
+      kept.push_back(i);
+      kept_mid.push_back(sample);
+      std::array<LPoint, 2> far{};
+      std::array<char, 2> is_far{0, 0};
+      // The edge runs v0 -> v1; a missing end is the far point of its ray.
+      if (n == 2) {
+        far = {ray_point(c, rays[1], kFar), ray_point(c, rays[0], kFar)};
+        is_far = {1, 1};
+      } else if (e.v0 == Diagram::kNone) {
+        far[0] = ray_point(c, rays[0], kFar);
+        is_far[0] = 1;
+      } else {
+        far[1] = ray_point(c, rays[0], kFar);
+        is_far[1] = 1;
+      }
+      far_end.push_back(far);
+      far_side.push_back(is_far);
+    }
+  }
   st.kept_edges = kept.size();
   if (placement) {
     placement->place = place;
@@ -146,6 +186,12 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
     const Diagram::Edge& e = d.edges[kept[k]];
     const LPoint m = kept_mid[k];
     for (int side = 0; side < 2; ++side) {
+      if (k >= finite_kept && far_side[k - finite_kept][side]) {
+        ends[k][side] = nv + static_cast<std::uint32_t>(extra_keys.size());
+        extra_keys.push_back({});
+        extra_place.push_back(far_end[k - finite_kept][side]);
+        continue;
+      }
       const std::uint32_t v = side == 0 ? e.v0 : e.v1;
       ends[k][side] = v;
       if (place[v].r != 0) continue;

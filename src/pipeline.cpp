@@ -1,51 +1,161 @@
 #include "src/pipeline.h"
 
 #include <chrono>
+#include <cmath>
+#include <mutex>
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include "backends/backend.h"
+#include "merge/merge.h"
+#include "src/free_sides.h"
+#include "src/text.h"
+#include "tiler/site_index.h"
+#include "tiler/tile_build.h"
 
 namespace tecm {
 namespace {
+
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
-}  // namespace
 
-Status build_in_arena(const Scene& scene, const BuildOptions& options, BuildResult& out);
+/// Most tiles one build may have.
+constexpr std::uint64_t kMaxTiles = 1u << 22;
 
-Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
-  if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
-  tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
-  Status result;
-  arena.execute([&] { result = build_in_arena(scene, options, out); });
-  return result;
-}
-
-Status build_in_arena(const Scene& scene, const BuildOptions& options, BuildResult& out) {
-  Status error;
-  const auto backend = make_backend(options.backend, error);
-  if (!backend) return error;
-  auto t = std::chrono::steady_clock::now();
+Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildResult& out) {
+  const auto t = std::chrono::steady_clock::now();
   NormalizeOptions n;
   n.grid = options.grid;
   n.source = options.source;
   TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
   out.seconds_normalize = since(t);
   if (options.on_stage) options.on_stage("normalize", out.seconds_normalize);
+  return {};
+}
 
-  t = std::chrono::steady_clock::now();
+Status single_tile(const Backend& backend, const BuildOptions& options, BuildResult& out) {
+  auto t = std::chrono::steady_clock::now();
   Diagram diagram;
-  TECM_RETURN_IF_ERROR(backend->build(TileInput::whole(out.sites), diagram));
+  TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
   out.seconds_voronoi = since(t);
   if (options.on_stage) options.on_stage("voronoi", out.seconds_voronoi);
-
   t = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(build_ecm(out.sites, diagram, out.ecm, &out.medial_axis));
   out.seconds_medial_axis = since(t);
   if (options.on_stage) options.on_stage("medial axis", out.seconds_medial_axis);
   return {};
+}
+
+Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& out) {
+  const Sites& sites = out.sites;
+  const double step = sites.grid.step;
+  const IBox bounds = site_bounds(sites);
+  // A tile larger than the scene is the whole scene (one tile, its window all sites).
+  const double span = static_cast<double>(std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0)) + 1;
+  const double tile_steps = std::min(std::round(options.tile / step), span);
+  if (!(tile_steps >= 1))
+    return Status::usage("--tile " + format_double(options.tile) + " is less than one grid step (" +
+                         format_double(step) + " world units); expected a tile of at least one step");
+  const double overlap = options.overlap < 0 ? options.tile / 8 : options.overlap;
+  const std::int64_t halo = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::min(std::ceil(overlap / step), 4.0 * span)));
+  const TileGrid grid = TileGrid::covering(bounds, static_cast<std::int64_t>(tile_steps));
+  if (grid.count() > kMaxTiles)
+    return Status::usage("--tile " + format_double(options.tile) + " cuts the scene into " + std::to_string(grid.nx) +
+                         " x " + std::to_string(grid.ny) + " tiles; at most " + std::to_string(kMaxTiles) +
+                         " are allowed: choose a larger tile");
+  out.tile_size = grid.size;
+  out.halo = halo;
+  out.tiles_x = grid.nx;
+  out.tiles_y = grid.ny;
+
+  auto t = std::chrono::steady_clock::now();
+  const FreeSides free_sides(sites);
+  const SiteIndex index(sites, grid.size);
+  TileContext ctx;
+  ctx.free_sides = &free_sides;
+  ctx.index = &index;
+  ctx.backend = &backend;
+  ctx.grid = grid;
+  ctx.halo = halo;
+  std::vector<TileOutput> outputs(grid.count());
+  std::vector<Status> failures(grid.count());
+  std::mutex progress;
+  std::uint64_t done = 0;
+  const std::vector<std::uint32_t> order = grid.morton_order();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::uint32_t id = order[k];
+      failures[id] = run_tile(ctx, id, outputs[id]);
+      if (options.on_tile) {
+        std::lock_guard lock(progress);
+        options.on_tile(++done, grid.count());
+      }
+    }
+  });
+  for (const Status& s : failures)
+    if (!s.ok()) return s;
+  out.seconds_tiles = since(t);
+  out.tiles.resize(outputs.size());
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const TileOutput& o = outputs[i];
+    TileSummary& s = out.tiles[i];
+    const std::int64_t c[4] = {o.core.x0, o.core.y0, o.core.x1, o.core.y1}, w[4] = {o.window.x0, o.window.y0, o.window.x1, o.window.y1};
+    std::copy(c, c + 4, s.core);
+    std::copy(w, w + 4, s.window);
+    s.sites = o.sites;
+    s.nodes = o.owned.nodes.size();
+    s.fragments = o.fragments.size();
+    s.iterations = o.iterations;
+    s.seconds = o.seconds;
+  }
+  if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
+
+  t = std::chrono::steady_clock::now();
+  MaGraph graph;
+  MergeStats merge;
+  TECM_RETURN_IF_ERROR(merge_tiles(grid, outputs, graph, &merge));
+  outputs = {};
+  out.seam_points = merge.seam_points;
+  out.seconds_merge = since(t);
+  if (options.on_stage) options.on_stage("merge", out.seconds_merge);
+  t = std::chrono::steady_clock::now();
+  TECM_RETURN_IF_ERROR(form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis));
+  out.seconds_medial_axis = since(t);
+  if (options.on_stage) options.on_stage("ECM", out.seconds_medial_axis);
+  return {};
+}
+
+Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single) {
+  if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
+  if (!(options.tile >= 0) || !std::isfinite(options.tile))
+    return Status::usage("--tile " + format_double(options.tile) + ": expected 0 (one tile) or a positive size");
+  if (options.tile > 0 && options.overlap >= 0 && !(options.overlap > 0))
+    return Status::usage("--overlap must be positive");
+  Status error;
+  const auto backend = make_backend(options.backend, error);
+  if (!backend) return error;
+  tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
+  Status result;
+  arena.execute([&] {
+    result = normalize_stage(scene, options, out);
+    if (!result.ok()) return;
+    result = force_single || options.tile == 0 ? single_tile(*backend, options, out) : tiled(*backend, options, out);
+  });
+  return result;
+}
+
+}  // namespace
+
+Status build(const Scene& scene, const BuildOptions& options, BuildResult& out) {
+  return run(scene, options, out, false);
+}
+
+Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
+  return run(scene, options, out, true);
 }
 
 }  // namespace tecm

@@ -1,11 +1,18 @@
-// The whole build on one tile (the single-tile reference of DESIGN.md §2):
-// scene -> normalized sites -> diagram (a backend) -> ECM.  Each stage's
-// seconds are reported; the tiled build (issue 4) replaces the middle.
+// The whole build: scene -> normalized sites -> diagram(s) -> ECM.
+//
+//  - tile == 0: the single-tile reference (DESIGN.md §2): one diagram of all
+//    sites, then build_ecm.
+//  - tile > 0: the tiled parallel build (DESIGN.md §3): tiles run in parallel
+//    in one TBB arena (tiler/tile_build.h), merge/ joins them, form_ecm makes
+//    the ECM.  The result equals the single-tile one.
+// Each stage's seconds are reported.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "src/ecm.h"
 #include "src/medial_axis.h"
@@ -18,8 +25,21 @@ struct BuildOptions {
   std::string backend = "boost";  ///< backend name (backends/backend.h)
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
+  double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
+  double overlap = -1;            ///< halo in world units; < 0: tile / 8
   /// Called as each stage ends, with its name and seconds (progress for long builds).
   std::function<void(std::string_view stage, double seconds)> on_stage;
+  /// Called (from worker threads, one at a time) as each tile ends.
+  std::function<void(std::uint64_t done, std::uint64_t total)> on_tile;
+};
+
+/// Per tile, in grid units (see io/ecm_h5.h for the file's world units).
+struct TileSummary {
+  std::int64_t core[4] = {0, 0, 0, 0};    ///< x0 y0 x1 y1
+  std::int64_t window[4] = {0, 0, 0, 0};  ///< the final window
+  std::uint64_t sites = 0, nodes = 0, fragments = 0;
+  std::uint32_t iterations = 0;
+  double seconds = 0;
 };
 
 struct BuildResult {
@@ -28,8 +48,17 @@ struct BuildResult {
   MedialAxisStats medial_axis;
   Ecm ecm;
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
+  // The tiled build: tiles in id order (row-major from the lower left).
+  std::int64_t tile_size = 0, halo = 0;  ///< grid units; 0 for a single tile
+  std::uint32_t tiles_x = 1, tiles_y = 1;
+  std::vector<TileSummary> tiles;
+  std::uint64_t seam_points = 0;
+  double seconds_tiles = 0, seconds_merge = 0;
 };
 
+Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);
+
+/// The single-tile reference whatever options.tile says.
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out);
 
 }  // namespace tecm

@@ -1,6 +1,8 @@
-// `tiled_ecm [build] SCENE.pri`: the whole pipeline on one tile (normalize,
-// Voronoi, medial axis), written to SCENE.ecm.h5.  The tiled parallel build
-// (--tile > 0) arrives with issue 4; until then --tile must be 0.
+// `tiled_ecm [build] SCENE.pri`: the whole pipeline (normalize, tiles of
+// Voronoi and medial axis in parallel, merge, ECM), written to SCENE.ecm.h5.
+// --tile 0 builds the single-tile reference.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,7 +21,8 @@ struct BuildCommand {
   std::string scene;
   std::string output;
   double grid = 0;
-  double tile = 0;
+  double tile = 4096;
+  double overlap = -1;
   int threads = 0;
   std::string backend = "boost";
   int deflate = 0;
@@ -40,11 +43,39 @@ std::string grid_text(const GridSpec& g) {
          format_double(std::round(g.span_steps)) + " steps";
 }
 
+/// Tiles done / total, rate and ETA on stderr: one line redrawn on a
+/// terminal, else a plain line every 10% (or 10 s).
+class TileProgress {
+ public:
+  TileProgress() : tty_(::isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
+  void update(std::uint64_t done, std::uint64_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double since_last = std::chrono::duration<double>(now - last_).count();
+    const bool end = done == total;
+    if (tty_) {
+      if (!end && since_last < 0.1) return;
+    } else {
+      const std::uint64_t decile = total ? done * 10 / total : 10;
+      if (!end && decile == last_decile_ && since_last < 10) return;
+      last_decile_ = decile;
+    }
+    last_ = now;
+    const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
+    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
+    std::fprintf(stderr, "%stiled_ecm: tiles %llu/%llu (%.1f%%), %.1f tiles/s, ETA %.0f s%s", tty_ ? "\r" : "",
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total),
+                 total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta,
+                 tty_ ? (end ? "\n" : "\x1b[K") : "\n");
+  }
+
+ private:
+  bool tty_;
+  std::chrono::steady_clock::time_point start_, last_;
+  std::uint64_t last_decile_ = 0;
+};
+
 Status run_build(const BuildCommand& o) {
-  if (o.tile != 0)
-    return Status::usage("--tile " + format_double(o.tile) +
-                         ": the tiled parallel build is not in this version (issue 4); use --tile 0, the whole "
-                         "scene as one tile");
   const auto start = std::chrono::steady_clock::now();
   Scene scene;
   PriReadOptions read;
@@ -57,30 +88,49 @@ Status run_build(const BuildCommand& o) {
   options.backend = o.backend;
   options.source = o.scene;
   options.threads = o.threads;
+  options.tile = o.tile;
+  options.overlap = o.overlap;
+  auto progress = std::make_shared<TileProgress>();
+  if (!o.quiet) options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
   if (!o.quiet)  // progress on stderr, so that stdout keeps the report
     options.on_stage = [](std::string_view stage, double seconds) {
       std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s\n", static_cast<int>(stage.size()), stage.data(), seconds);
     };
   BuildResult result;
-  TECM_RETURN_IF_ERROR(build_single_tile(scene, options, result));
+  TECM_RETURN_IF_ERROR(build(scene, options, result));
 
   const auto write_start = std::chrono::steady_clock::now();
   EcmFile file;
   file.info.source = o.scene;
   file.info.backend = o.backend;
-  file.info.tile = 0;
-  file.info.overlap = 0;
   set_obstacles(result.sites, file);
   file.ecm = result.ecm;
-  TileStats tile;
-  for (int i = 0; i < 2; ++i) {
-    tile.core[i] = tile.window[i] = file.info.bbox[i];
-    tile.core[i + 2] = tile.window[i + 2] = file.info.bbox[i + 2];
+  const GridSpec& g = result.sites.grid;
+  file.info.tile = o.tile;
+  file.info.overlap = static_cast<double>(result.halo) * g.step;
+  std::uint32_t max_iterations = 1;
+  if (result.tiles.empty()) {  // the single tile: the sites' box
+    TileStats tile;
+    for (int i = 0; i < 4; ++i) tile.core[i] = tile.window[i] = file.info.bbox[i];
+    tile.sites = result.sites.points.size() + result.sites.segments.size();
+    tile.nodes = result.ecm.nodes.size();
+    tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
+    file.tiles.push_back(tile);
   }
-  tile.sites = result.sites.points.size() + result.sites.segments.size();
-  tile.nodes = result.ecm.nodes.size();
-  tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
-  file.tiles.push_back(tile);
+  for (const TileSummary& t : result.tiles) {
+    TileStats tile;
+    for (int i = 0; i < 4; ++i) {
+      const double origin = i % 2 == 0 ? g.origin.x : g.origin.y;
+      tile.core[i] = origin + static_cast<double>(t.core[i]) * g.step;
+      tile.window[i] = origin + static_cast<double>(t.window[i]) * g.step;
+    }
+    tile.sites = t.sites;
+    tile.nodes = t.nodes;
+    tile.iterations = t.iterations;
+    tile.seconds = t.seconds;
+    max_iterations = std::max(max_iterations, t.iterations);
+    file.tiles.push_back(tile);
+  }
   const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
   H5WriteOptions h5;
   h5.deflate = o.deflate;
@@ -93,8 +143,22 @@ Status run_build(const BuildCommand& o) {
     std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
     std::printf("  normalized: %s\n", describe(result.normalize).c_str());
     for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
-    std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,
-                result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, write_seconds);
+    if (result.tiles.empty()) {
+      std::printf("  one tile (--tile 0)\n");
+      std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,
+                  result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, write_seconds);
+    } else {
+      std::uint64_t grown = 0;
+      for (const TileSummary& t : result.tiles) grown += t.iterations > 1;
+      std::printf("  %u x %u tiles of %s world units, halo %s; %llu grew their window (at most %u windows); %llu seam "
+                  "points joined\n",
+                  result.tiles_x, result.tiles_y, format_double(file.info.tile).c_str(),
+                  format_double(file.info.overlap).c_str(), static_cast<unsigned long long>(grown), max_iterations,
+                  static_cast<unsigned long long>(result.seam_points));
+      std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n", read_seconds,
+                  result.seconds_normalize, result.seconds_tiles, result.seconds_merge, result.seconds_medial_axis,
+                  write_seconds);
+    }
     const Ecm& e = result.ecm;
     std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
                 "components, %.3f s, peak memory %.1f MiB\n",
@@ -123,12 +187,18 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("-o,--output", o->output, "The HDF5 file to write.  Default: the scene's name with .ecm.h5 for .pri")
       ->type_name("OUT.ecm.h5");
   cmd->add_option("--tile", o->tile,
-                  "Tile side in world units; 0 (the default for now) builds the whole scene as one tile, the "
-                  "single-tile reference.  Tiles > 0 come with the tiled build (issue 4)")
+                  "Tile side in world units: the scene is cut into square cores of this side, built in parallel "
+                  "and merged; the result equals the single-tile build.  Aim for 2k-50k sites per tile.  0 builds "
+                  "the whole scene as one tile (the single-tile reference)")
       ->check(CLI::NonNegativeNumber)
       ->type_name("UNITS")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  On one tile they share the medial axis stage")
+  cmd->add_option("--overlap", o->overlap,
+                  "Halo around each core, world units (default: tile / 8).  A tile whose window is too small for "
+                  "the finality rule grows it by itself, so this only trades first-try success against work")
+      ->check(CLI::PositiveNumber)
+      ->type_name("UNITS");
+  cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default) or cgal (CGAL Segment_Delaunay_graph_2, the exact reference)")

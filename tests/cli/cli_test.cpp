@@ -212,26 +212,61 @@ TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
   EXPECT_TRUE(contains(r.err, "no free space")) << r.err;
 }
 
-TEST(CliBuild, OutputIsTheSameForAnyThreadCount) {
+/// h5dump of the ECM datasets, without the line that names the file.
+std::string dump_ecm(const std::string& file, const test::TempDir& dir) {
+  const std::string out = dir.file(".dump");
+  const std::string cmd = "h5dump -d /ecm/vertices -d /ecm/vertex_sites -d /ecm/edges -d /ecm/edge_nodes -d "
+                          "/ecm/components " + file + " >" + out + " 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << test::slurp(out);
+  std::string text = test::slurp(out);
+  std::filesystem::remove(out);
+  return text.substr(text.find('\n') + 1);
+}
+
+TEST(CliBuild, TiledOutputIsBitwiseTheSameForAnyThreadCountAndEqualsOneTile) {
   test::TempDir dir;
   const std::string scene = dir.file("city.pri");
   ASSERT_EQ(run("gen city 3000 --seed 8 -o " + scene, dir).code, 0);
-  ASSERT_EQ(run(scene + " -q --threads 1 -o " + dir.file("one.h5"), dir).code, 0);
-  ASSERT_EQ(run(scene + " -q --threads 2 -o " + dir.file("two.h5"), dir).code, 0);
-  EcmFile one, two;
-  ASSERT_TRUE(read_ecm_h5(dir.file("one.h5"), one).ok());
-  ASSERT_TRUE(read_ecm_h5(dir.file("two.h5"), two).ok());
-  EXPECT_TRUE(one.ecm == two.ecm) << "bitwise equal arrays";
-  EXPECT_EQ(one.site_points.size(), two.site_points.size());
-  EXPECT_EQ(one.segment_ends, two.segment_ends);
+  ASSERT_EQ(run(scene + " -q --tile 173.5 --threads 1 -o " + dir.file("one.h5"), dir).code, 0);
+  ASSERT_EQ(run(scene + " -q --tile 173.5 --threads 2 -o " + dir.file("two.h5"), dir).code, 0);
+  ASSERT_EQ(run(scene + " -q --tile 0 -o " + dir.file("single.h5"), dir).code, 0);
+  const std::string one = dump_ecm(dir.file("one.h5"), dir);
+  EXPECT_GT(one.size(), 100000u) << one.substr(0, 400);
+  EXPECT_TRUE(one == dump_ecm(dir.file("two.h5"), dir)) << "the datasets differ between --threads 1 and 2";
+  EXPECT_TRUE(one == dump_ecm(dir.file("single.h5"), dir)) << "the tiled datasets differ from the single tile's";
+  EcmFile tiled;
+  ASSERT_TRUE(read_ecm_h5(dir.file("two.h5"), tiled).ok());
+  EXPECT_GE(tiled.tiles.size(), 64u);
+  EXPECT_EQ(tiled.info.tile, 173.5);
+  const Outcome d = run("diff " + dir.file("one.h5") + " " + dir.file("single.h5"), dir);
+  EXPECT_EQ(d.code, 0) << d.out << d.err;
 }
 
-TEST(CliBuild, TiledBuildIsRefusedUntilItExists) {
+TEST(CliBuild, TiledBuildReportsProgressAndTiles) {
   test::TempDir dir;
-  const Outcome r = run(std::string(TECM_SOURCE_DIR) + "/data/default.pri --tile 64 -o " + dir.file("x.h5"), dir);
-  EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(contains(r.err, "--tile 64: the tiled parallel build is not in this version")) << r.err;
-  EXPECT_TRUE(dir.entries().empty());
+  const std::string scene = std::string(TECM_SOURCE_DIR) + "/data/default.pri";
+  const Outcome r = run(scene + " --tile 64 --overlap 4 -o " + dir.file("x.h5"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // stderr is not a terminal here: plain lines, the last at 100%.
+  EXPECT_TRUE(contains(r.err, "tiles/s, ETA")) << r.err;
+  EXPECT_TRUE(contains(r.err, "(100.0%)")) << r.err;
+  EXPECT_FALSE(contains(r.err, "\r")) << "no carriage returns off a terminal";
+  EXPECT_TRUE(contains(r.out, "tiles of 64 world units, halo 4")) << r.out;
+  EcmFile f;
+  ASSERT_TRUE(read_ecm_h5(dir.file("x.h5"), f).ok());
+  ASSERT_GT(f.tiles.size(), 1u);
+  for (const TileStats& t : f.tiles) {
+    EXPECT_NEAR(t.core[2] - t.core[0], 64, 1e-9);
+    EXPECT_LE(t.window[0], t.core[0] - 4 + 1e-9);
+    EXPECT_GE(t.iterations, 1u);
+  }
+  const Outcome quiet = run(scene + " -q --tile 64 -o " + dir.file("y.h5"), dir);
+  EXPECT_EQ(quiet.code, 0);
+  EXPECT_EQ(quiet.out + quiet.err, "");
+  const Outcome bad = run(scene + " --tile 1e-12 -o " + dir.file("z.h5"), dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(contains(bad.err, "--tile 1e-12 is less than one grid step")) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("z.h5")));
 }
 
 TEST(CliCheckDiff, CheckPassesABuildAndFailsAPlantedFault) {

@@ -1,0 +1,258 @@
+#include "merge/merge.h"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
+#include <oneapi/tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <numeric>
+
+namespace tecm {
+namespace {
+
+using LD = long double;
+
+/// An open seam end: its key, data, and where it is (tile, fragment end).
+struct OpenEnd {
+  SeamKey key;
+  LPoint q;
+  std::uint32_t tile;
+  std::uint64_t end;  ///< 2 * global fragment + side
+};
+
+struct Partial {
+  std::vector<OpenEnd> open;  ///< sorted by key
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> matched;
+  std::string error;
+};
+
+std::string describe(const TileGrid& g, const OpenEnd& e) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "the seam point of sites %u and %u on %c = %lld (crossing %u, near %.3Lf, %.3Lf)",
+                e.key.a, e.key.b, e.key.axis == 0 ? 'x' : 'y', static_cast<long long>(e.key.coord), e.key.ordinal,
+                e.q.x, e.q.y);
+  return std::string(buf) + " from " + tile_name(g, e.tile);
+}
+
+/// Matches equal keys of two sorted lists: the merge step of the tree.
+void join_into(const TileGrid& g, Partial& left, Partial&& right) {
+  if (!left.error.empty()) return;
+  if (!right.error.empty()) {
+    left.error = std::move(right.error);
+    return;
+  }
+  std::vector<OpenEnd> merged;
+  merged.reserve(left.open.size() + right.open.size());
+  std::size_t i = 0, j = 0;
+  while (i < left.open.size() || j < right.open.size()) {
+    if (j == right.open.size() || (i < left.open.size() && left.open[i].key < right.open[j].key)) {
+      merged.push_back(left.open[i++]);
+    } else if (i == left.open.size() || right.open[j].key < left.open[i].key) {
+      merged.push_back(right.open[j++]);
+    } else {
+      const OpenEnd &x = left.open[i++], &y = right.open[j++];
+      if (x.q.x != y.q.x || x.q.y != y.q.y) {
+        left.error = describe(g, x) + " and " + tile_name(g, y.tile) + " disagree on its position (" +
+                     std::to_string(static_cast<double>(y.q.x)) + ", " + std::to_string(static_cast<double>(y.q.y)) + ")";
+        return;
+      }
+      left.matched.push_back({x.end, y.end});
+    }
+  }
+  left.open = std::move(merged);
+  left.matched.insert(left.matched.end(), right.matched.begin(), right.matched.end());
+}
+
+/// Identity of a node: key and position.
+struct NodeLess {
+  const MaGraph* g;
+  bool operator()(const MaNode& x, const MaNode& y) const {
+    for (int j = 0; j < 4; ++j)
+      if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
+    const auto kx = g->key(x), ky = g->key(y);
+    if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+      return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
+    if (x.q.x != y.q.x) return x.q.x < y.q.x;
+    return x.q.y < y.q.y;
+  }
+};
+
+}  // namespace
+
+Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph& out, MergeStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  MergeStats st;
+  // 1. The nodes: every owned node, in canonical order.
+  MaGraph g;
+  std::vector<std::uint32_t> owner;
+  for (TileOutput& t : tiles) {
+    for (const MaNode& n : t.owned.nodes) {
+      g.add_node(t.owned.key(n), n.q);
+      owner.push_back(t.id);
+    }
+    t.owned = {};
+  }
+  std::vector<std::uint32_t> order(g.nodes.size());
+  std::iota(order.begin(), order.end(), 0u);
+  const NodeLess less{&g};
+  tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return less(g.nodes[x], g.nodes[y]); });
+  {
+    std::vector<MaNode> sorted(order.size());
+    std::vector<std::uint32_t> sorted_owner(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      sorted[i] = g.nodes[order[i]];
+      sorted_owner[i] = owner[order[i]];
+    }
+    g.nodes = std::move(sorted);
+    owner = std::move(sorted_owner);
+  }
+  for (std::size_t i = 1; i < g.nodes.size(); ++i)
+    if (!less(g.nodes[i - 1], g.nodes[i]))
+      return Status::internal(tile_name(grid, owner[i - 1]) + " and " + tile_name(grid, owner[i]) +
+                              " both own the node at (" + std::to_string(static_cast<double>(g.nodes[i].q.x)) + ", " +
+                              std::to_string(static_cast<double>(g.nodes[i].q.y)) + ")");
+
+  // 2. Fragments with their node ends resolved (in parallel over tiles).
+  std::vector<std::uint64_t> first(tiles.size() + 1, 0);
+  for (std::size_t t = 0; t < tiles.size(); ++t) first[t + 1] = first[t] + tiles[t].fragments.size();
+  const std::uint64_t nfrag = first.back();
+  st.fragments = nfrag;
+  constexpr std::uint32_t kSeam = 0xffffffffu;
+  std::vector<std::uint32_t> node_at(2 * nfrag, kSeam);  // per fragment end: its node, or kSeam
+  std::vector<std::pair<SiteId, SiteId>> sites_of(nfrag);
+  std::vector<std::string> errors(tiles.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) {
+      const TileOutput& tile = tiles[t];
+      MaGraph probe;  // one node at a time, to search with the comparator
+      for (std::size_t f = 0; f < tile.fragments.size(); ++f) {
+        const Fragment& fr = tile.fragments[f];
+        const std::uint64_t gf = first[t] + f;
+        sites_of[gf] = {fr.a, fr.b};
+        for (int side = 0; side < 2; ++side) {
+          if (fr.end[side].seam) continue;
+          const MaNode& ref = tile.refs.nodes[fr.end[side].index];
+          // Search with a comparator across the two graphs' key stores.
+          auto key_less = [&](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
+            for (int j = 0; j < 4; ++j)
+              if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
+            const auto kx = gx.key(x), ky = gy.key(y);
+            if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+              return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
+            if (x.q.x != y.q.x) return x.q.x < y.q.x;
+            return x.q.y < y.q.y;
+          };
+          auto it = std::lower_bound(g.nodes.begin(), g.nodes.end(), ref,
+                                     [&](const MaNode& x, const MaNode& y) { return key_less(x, g, y, tile.refs); });
+          if (it == g.nodes.end() || key_less(ref, tile.refs, *it, g)) {
+            if (errors[t].empty())
+              errors[t] = tile_name(grid, tile.id) + " has a piece of sites " + std::to_string(fr.a) + " and " +
+                          std::to_string(fr.b) + " ending at a node at (" + std::to_string(static_cast<double>(ref.q.x)) +
+                          ", " + std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
+                          " sites that no tile owns";
+            continue;
+          }
+          node_at[2 * gf + side] = static_cast<std::uint32_t>(it - g.nodes.begin());
+        }
+      }
+    }
+  });
+  for (const std::string& e : errors)
+    if (!e.empty()) return Status::internal("merge: " + e);
+
+  // 3. Seam points matched up the tree.
+  std::vector<std::uint32_t> morton = grid.morton_order();
+  Partial root = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, morton.size(), 1), Partial{},
+      [&](const tbb::blocked_range<std::size_t>& r, Partial acc) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const TileOutput& tile = tiles[morton[k]];
+          Partial leaf;
+          const std::uint64_t base = first[morton[k]];
+          for (std::size_t f = 0; f < tile.fragments.size(); ++f)
+            for (int side = 0; side < 2; ++side)
+              if (tile.fragments[f].end[side].seam) {
+                const SeamPoint& s = tile.seams[tile.fragments[f].end[side].index];
+                leaf.open.push_back({s.key, s.q, tile.id, 2 * (base + f) + side});
+              }
+          std::sort(leaf.open.begin(), leaf.open.end(), [](const OpenEnd& x, const OpenEnd& y) { return x.key < y.key; });
+          // A tile may hold both ends of a seam point (a piece touching its core's boundary).
+          Partial self;
+          for (std::size_t i = 0; i < leaf.open.size(); ++i) {
+            if (i + 1 < leaf.open.size() && leaf.open[i].key == leaf.open[i + 1].key) {
+              Partial one, two;
+              one.open = {leaf.open[i]};
+              two.open = {leaf.open[i + 1]};
+              join_into(grid, one, std::move(two));
+              if (!one.error.empty()) self.error = one.error;
+              self.matched.insert(self.matched.end(), one.matched.begin(), one.matched.end());
+              ++i;
+            } else {
+              self.open.push_back(leaf.open[i]);
+            }
+          }
+          join_into(grid, acc, std::move(self));
+        }
+        return acc;
+      },
+      [&](Partial a, Partial b) {
+        join_into(grid, a, std::move(b));
+        return a;
+      });
+  if (!root.error.empty()) return Status::internal("merge: " + root.error);
+  if (!root.open.empty()) return Status::internal("merge: " + describe(grid, root.open.front()) + " has no partner");
+  st.seam_points = root.matched.size();
+  std::vector<std::uint64_t> partner(2 * nfrag, ~std::uint64_t{0});
+  for (const auto& [x, y] : root.matched) {
+    partner[x] = y;
+    partner[y] = x;
+  }
+  root = {};
+
+  // 4. Chains of fragments through seam points are the pieces.
+  std::vector<char> used(nfrag, 0);
+  for (std::uint64_t f = 0; f < nfrag; ++f) {
+    if (used[f]) continue;
+    int side = -1;
+    if (node_at[2 * f] != kSeam) side = 0;
+    else if (node_at[2 * f + 1] != kSeam) side = 1;
+    if (side < 0) continue;  // an inner fragment: reached from a chain's end
+    const std::uint32_t n0 = node_at[2 * f + side];
+    std::uint64_t cur = f;
+    int enter = side;
+    for (;;) {
+      used[cur] = 1;
+      if (sites_of[cur] != sites_of[f])
+        return Status::internal("merge: a chain of fragments changes sites at a seam (sites " +
+                                std::to_string(sites_of[f].first) + ", " + std::to_string(sites_of[f].second) + ")");
+      const std::uint64_t exit = 2 * cur + (1 - enter);
+      if (node_at[exit] != kSeam) {
+        const std::uint32_t n1 = node_at[exit];
+        if (n0 != n1) g.pieces.push_back({n0, n1, sites_of[f].first, sites_of[f].second});
+        break;
+      }
+      const std::uint64_t next = partner[exit];
+      if (next == ~std::uint64_t{0}) return Status::internal("merge: an unmatched seam end");
+      cur = next / 2;
+      enter = static_cast<int>(next % 2);
+      if (used[cur]) return Status::internal("merge: a chain of fragments runs into itself");
+    }
+  }
+  for (std::uint64_t f = 0; f < nfrag; ++f)
+    if (!used[f]) return Status::internal("merge: a closed loop of seam points without a node");
+  st.pieces = g.pieces.size();
+  for (TileOutput& t : tiles) {
+    t.refs = {};
+    t.seams = {};
+    t.fragments = {};
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (stats) *stats = st;
+  out = std::move(g);
+  return {};
+}
+
+}  // namespace tecm

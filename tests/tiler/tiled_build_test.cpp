@@ -1,0 +1,105 @@
+// The contract of DESIGN.md §2 for the tiled build: for every family, tile
+// size (the scene's extent over 1, 2, 3.7, 8 and 16, so that cores align with
+// nothing) and thread count, the ECM equals the single-tile ECM exactly, and
+// passes the independent checker.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "src/check/checker.h"
+#include "src/pipeline.h"
+#include "tests/test_util.h"
+#include "tiler/site_index.h"
+
+namespace tecm {
+namespace {
+
+using gen::Family;
+
+double extent_of(const Sites& s) {
+  const IBox b = site_bounds(s);
+  return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
+}
+
+std::string first_difference(const Ecm& a, const Ecm& b) {
+  if (a.vertices.size() != b.vertices.size())
+    return "vertices " + std::to_string(a.vertices.size()) + " vs " + std::to_string(b.vertices.size());
+  if (a.edges.size() != b.edges.size()) return "edges " + std::to_string(a.edges.size()) + " vs " + std::to_string(b.edges.size());
+  if (a.nodes.size() != b.nodes.size()) return "nodes " + std::to_string(a.nodes.size()) + " vs " + std::to_string(b.nodes.size());
+  for (std::size_t i = 0; i < a.vertices.size(); ++i)
+    if (!(a.vertices[i] == b.vertices[i])) return "vertex " + std::to_string(i);
+  for (std::size_t i = 0; i < a.edges.size(); ++i)
+    if (!(a.edges[i] == b.edges[i])) return "edge " + std::to_string(i);
+  for (std::size_t i = 0; i < a.nodes.size(); ++i)
+    if (!(a.nodes[i] == b.nodes[i])) return "node " + std::to_string(i);
+  return a == b ? "" : "components or sites";
+}
+
+void expect_checked(const Scene& scene, const BuildResult& r, const std::string& what) {
+  EcmFile file;
+  set_obstacles(r.sites, file);
+  file.ecm = r.ecm;
+  CheckReport report;
+  ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
+  EXPECT_TRUE(report.ok()) << what << ": " << (report.failures.empty() ? "" : report.failures[0]);
+}
+
+std::vector<gen::GenConfig> families() {
+  std::vector<gen::GenConfig> cases;
+  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16},
+                                                                   {Family::degpoints, 100},
+                                                                   {Family::degsegments, 64},
+                                                                   {Family::mccmp, 3},
+                                                                   {Family::city, 400},
+                                                                   {Family::overlap, 120},
+                                                                   {Family::plaza, 1536},
+                                                                   {Family::huge, 3000}})
+    cases.push_back(test::config(f, n, 5));
+  for (auto kind : {gen::RandomKind::star, gen::RandomKind::two_opt}) {
+    gen::GenConfig c = test::config(Family::random, 400, 9);
+    c.random_kind = kind;
+    cases.push_back(c);
+  }
+  gen::GenConfig smooth = test::config(Family::random, 400, 11);
+  smooth.smooth = true;
+  cases.push_back(smooth);
+  return cases;
+}
+
+class TiledFamily : public ::testing::TestWithParam<gen::GenConfig> {};
+
+TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
+  const gen::GenConfig c = GetParam();
+  const Scene scene = test::generated(c);
+  BuildOptions single;
+  BuildResult ref;
+  ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
+  expect_checked(scene, ref, gen::describe(c));
+  const double extent = extent_of(ref.sites);
+  std::uint64_t most_tiles = 0;
+  for (double k : {1.0, 2.0, 3.7, 8.0, 16.0})
+    for (int threads : {1, 2}) {
+      BuildOptions o;
+      o.tile = extent / k;
+      o.threads = threads;
+      BuildResult r;
+      const std::string what = gen::describe(c) + ", tile extent/" + std::to_string(k) + ", " + std::to_string(threads) + " threads";
+      const Status s = build(scene, o, r);
+      ASSERT_TRUE(s.ok()) << what << ": " << s.to_string();
+      most_tiles = std::max<std::uint64_t>(most_tiles, r.tiles.size());
+      EXPECT_EQ(first_difference(ref.ecm, r.ecm), "") << what;
+      if (k == 3.7 && threads == 2) expect_checked(scene, r, what);
+    }
+  EXPECT_GE(most_tiles, 16u) << "the finest tiling must really cut the scene";
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, TiledFamily, ::testing::ValuesIn(families()),
+                         [](const auto& info) {
+                           std::string name = gen::describe(info.param);
+                           for (char& ch : name)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return name + "_" + std::to_string(info.index);
+                         });
+
+}  // namespace
+}  // namespace tecm

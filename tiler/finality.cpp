@@ -1,0 +1,150 @@
+#include "tiler/finality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "src/bisector.h"
+#include "src/node_geometry.h"
+
+namespace tecm {
+namespace {
+
+using LD = long double;
+
+class Checker {
+ public:
+  Checker(const IBox& core, const IBox& window) : core_(core), w_(window) {}
+
+  void disk(const LPoint& q, LD r) {
+    ++report.checked;
+    if (q.x - r > w_.x0 && q.x + r < w_.x1 && q.y - r > w_.y0 && q.y + r < w_.y1) return;
+    if (report.failed++ == 0) {
+      report.need_x0 = q.x - r;
+      report.need_y0 = q.y - r;
+      report.need_x1 = q.x + r;
+      report.need_y1 = q.y + r;
+    } else {
+      report.need_x0 = std::min(report.need_x0, q.x - r);
+      report.need_y0 = std::min(report.need_y0, q.y - r);
+      report.need_x1 = std::max(report.need_x1, q.x + r);
+      report.need_y1 = std::max(report.need_y1, q.y + r);
+    }
+    report.final = false;
+  }
+  bool near_core(const LPoint& q) const {
+    return q.x >= core_.x0 - 1 && q.x <= core_.x1 + 1 && q.y >= core_.y0 - 1 && q.y <= core_.y1 + 1;
+  }
+  /// Disks at the crossings of curve c, for t in [t0, t1], with the closed core's boundary.
+  void crossings(const Bisector& c, const SiteShape& site, LD t0, LD t1) {
+    const std::int64_t lines[4] = {core_.x0, core_.x1, core_.y0, core_.y1};
+    for (int l = 0; l < 4; ++l) {
+      const int axis = l / 2;
+      Crossing x[2];
+      const int n = bisector_crossings(c, axis, lines[l], x);
+      for (int i = 0; i < n; ++i) {
+        if (x[i].t < t0 || x[i].t > t1) continue;
+        const LD along = axis == 0 ? x[i].q.y : x[i].q.x;
+        const LD lo = axis == 0 ? core_.y0 : core_.x0, hi = axis == 0 ? core_.y1 : core_.x1;
+        if (along < lo || along > hi) continue;
+        disk(x[i].q, site_distance(site, x[i].q));
+      }
+    }
+  }
+
+  FinalityReport report;
+
+ private:
+  IBox core_, w_;
+};
+
+
+}  // namespace
+
+FinalityReport check_finality(const FreeSides& free_sides, const TileInput& input, const Diagram& d,
+                              const DiagramPlacement& pl, const IBox& core, const IBox& window) {
+  const Sites& sites = free_sides.sites();
+  Checker check(core, window);
+  // Vertices of MA(F) near the core.
+  std::vector<char> in_f(d.vertex_count(), 0);
+  for (std::size_t i = 0; i < d.edges.size(); ++i)
+    if (pl.in_free[i] == 1) in_f[d.edges[i].v0] = in_f[d.edges[i].v1] = 1;
+  for (std::size_t v = 0; v < d.vertex_count(); ++v)
+    if (in_f[v] && check.near_core(pl.place[v].q)) check.disk(pl.place[v].q, pl.place[v].r);
+
+  // Edges in F crossing the core's boundary.
+  for (std::size_t i = 0; i < d.edges.size(); ++i) {
+    const Diagram::Edge& e = d.edges[i];
+    if (pl.in_free[i] == 2) continue;
+    const SiteShape sa = site_shape(sites, e.a), sb = site_shape(sites, e.b);
+    const SiteId seg_site = is_segment_site(e.a) ? e.a : e.b;
+    const bool finite = e.v0 != Diagram::kNone && e.v1 != Diagram::kNone;
+    if (finite) {
+      const LPoint q0 = pl.place[e.v0].q, q1 = pl.place[e.v1].q;
+      LPoint mid = piece_midpoint(sa, sb, q0, q1);
+      if (pl.in_free[i] == 0) {  // secondary: in F on the free side of its segment
+        mid = {(q0.x + q1.x) / 2, (q0.y + q1.y) / 2};
+        if (!free_sides.free_at(seg_site, mid)) continue;
+      }
+      const Bisector c = make_bisector(sites, e.a, e.b, mid);
+      if (c.kind == Bisector::Kind::none) continue;
+      const LD t0 = bisector_param(c, q0), t1 = bisector_param(c, q1);
+      check.crossings(c, sa, std::min(t0, t1), std::max(t0, t1));
+      continue;
+    }
+    // Infinite: a ray (or a whole line) of a line bisector.
+    Bisector c;
+    EdgeRay rays[2];
+    const int nrays = infinite_edge_rays(sites, d, pl.place, e, c, rays);
+    if (nrays == 0) {  // not expected: be safe, grow
+      check.report.final = false;
+      check.report.unbounded = true;
+      continue;
+    }
+    const LD inf = std::numeric_limits<LD>::infinity();
+    for (int k = 0; k < nrays; ++k) {
+      const LPoint x = ray_point(c, rays[k], 1);
+      const SiteId judge = is_segment_site(e.a) || is_segment_site(e.b) ? seg_site : e.a;
+      if (!free_sides.free_at(judge, x)) continue;
+      const LD tr = bisector_param(c, rays[k].from);
+      check.crossings(c, sa, rays[k].sign > 0 ? tr : -inf, rays[k].sign > 0 ? inf : tr);
+    }
+  }
+
+  // Core corners in F: their nearest site among the tile's input.
+  const LPoint corners[4] = {{static_cast<LD>(core.x0), static_cast<LD>(core.y0)},
+                             {static_cast<LD>(core.x1), static_cast<LD>(core.y0)},
+                             {static_cast<LD>(core.x1), static_cast<LD>(core.y1)},
+                             {static_cast<LD>(core.x0), static_cast<LD>(core.y1)}};
+  for (const LPoint& q : corners) {
+    LD best = std::numeric_limits<LD>::infinity();
+    SiteId best_id = 0;
+    auto consider = [&](SiteId id, LD dist) {
+      if (dist < best) {
+        best = dist;
+        best_id = id;
+      }
+    };
+    for (std::uint32_t i : input.points) consider(point_site(i), site_distance(site_shape(sites, point_site(i)), q));
+    for (std::uint32_t j : input.segments) {
+      const SiteSegment& s = sites.segments[j];
+      const SiteShape sh = site_shape(sites, segment_site(j));
+      const LPoint cp = closest_point(sh, q);
+      const LD dist = std::hypot(cp.x - q.x, cp.y - q.y);
+      SiteId id = segment_site(j);
+      if (cp.x == sites.points[s.a].x && cp.y == sites.points[s.a].y) id = point_site(s.a);
+      else if (cp.x == sites.points[s.b].x && cp.y == sites.points[s.b].y) id = point_site(s.b);
+      consider(id, dist);
+    }
+    if (best == std::numeric_limits<LD>::infinity()) {
+      check.report.final = false;
+      check.report.unbounded = true;
+      continue;
+    }
+    if (best == 0 || !free_sides.free_at(best_id, q)) continue;
+    check.disk(q, best);
+  }
+  return check.report;
+}
+
+}  // namespace tecm

@@ -1,0 +1,84 @@
+// One tile of the tiled build (DESIGN.md §3): gather the window's sites,
+// compute their diagram and MA(F), apply the finality rule, grow the window
+// over the disks that failed until it holds (adaptive halo), then clip MA(F)
+// to the core.  The clipped output is what merge/ joins:
+//
+//  - the nodes the core owns (half-open: x0 <= x < x1, y0 <= y < y1);
+//  - fragments: the stretches of each piece that lie in the core, between
+//    breakpoints that are nodes or seam points (the piece's crossings with the
+//    core's boundary lines, from src/bisector.h).  A fragment names its ends:
+//    a node by (key, position), wherever it is owned, or a seam point by its
+//    key.  Two tiles compute a shared seam point bitwise equal.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "backends/backend.h"
+#include "src/free_sides.h"
+#include "src/medial_axis.h"
+#include "src/status.h"
+#include "tiler/site_index.h"
+#include "tiler/tile_grid.h"
+
+namespace tecm {
+
+/// A seam point's identity: the crossing number `ordinal` (by the curve's
+/// parameter) of the bisector of sites a < b (`sides` for two segments) with
+/// the line {axis coordinate == coord}.
+struct SeamKey {
+  SiteId a = 0, b = 0;
+  std::uint8_t sides = 0, axis = 0, ordinal = 0;
+  std::int64_t coord = 0;
+  friend auto operator<=>(const SeamKey&, const SeamKey&) = default;
+  friend bool operator==(const SeamKey&, const SeamKey&) = default;
+};
+
+struct SeamPoint {
+  SeamKey key;
+  LPoint q;  ///< grid units; the data both tiles must agree on
+};
+
+/// A fragment's end: a node (index into TileOutput::refs) or a seam point
+/// (index into TileOutput::seams).
+struct FragmentEnd {
+  bool seam = false;
+  std::uint32_t index = 0;
+};
+
+struct Fragment {
+  FragmentEnd end[2];
+  SiteId a = 0, b = 0;
+};
+
+struct TileOutput {
+  std::uint32_t id = 0;
+  IBox core, window;            ///< the final window
+  std::uint64_t sites = 0;      ///< sites in the final window
+  std::uint32_t iterations = 0; ///< windows tried
+  double seconds = 0;
+  MaGraph owned;                ///< nodes owned by the core (no pieces)
+  MaGraph refs;                 ///< nodes that fragments end at (no pieces)
+  std::vector<SeamPoint> seams;
+  std::vector<Fragment> fragments;
+};
+
+struct TileContext {
+  const FreeSides* free_sides = nullptr;
+  const SiteIndex* index = nullptr;
+  const Backend* backend = nullptr;
+  TileGrid grid;
+  std::int64_t halo = 1;  ///< grid units
+  std::uint32_t max_iterations = 64;
+};
+
+/// Runs tile `id` of ctx.grid.  A backend failure is reported with the tile's
+/// name and the backend's message.
+Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out);
+
+/// Clips a (final) MA graph to `core`: owned nodes, fragments, seam points.
+/// seam[l] says whether side l (x0, x1, y0, y1) is shared with another tile;
+/// a side that is not bounds nothing (the grid's outer sides).
+Status clip_to_core(const Sites& sites, const MaGraph& graph, const IBox& core, const bool seam[4], TileOutput& out);
+
+}  // namespace tecm
