@@ -66,28 +66,24 @@ void join_into(const TileGrid& g, Partial& left, Partial&& right) {
   left.matched.insert(left.matched.end(), right.matched.begin(), right.matched.end());
 }
 
-/// Identity of a node: key and position.
-struct NodeLess {
-  const MaGraph* g;
-  bool operator()(const MaNode& x, const MaNode& y) const {
-    for (int j = 0; j < 4; ++j)
-      if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
-    const auto kx = g->key(x), ky = g->key(y);
-    if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
-      return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
-    if (x.q.x != y.q.x) return x.q.x < y.q.x;
-    return x.q.y < y.q.y;
-  }
-};
-
 }  // namespace
 
 Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph& out, MergeStats* stats) {
   const auto start = std::chrono::steady_clock::now();
   MergeStats st;
-  // 1. The nodes: every owned node, in canonical order.
+  // 1. The nodes: every tile's owned nodes, one after another (form_ecm
+  // orders them canonically and refuses duplicates).
   MaGraph g;
+  std::vector<std::uint32_t> node_base(tiles.size() + 1, 0);
+  std::size_t total_keys = 0;
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    node_base[t + 1] = node_base[t] + static_cast<std::uint32_t>(tiles[t].owned.nodes.size());
+    total_keys += tiles[t].owned.key_sites.size();
+  }
+  g.nodes.reserve(node_base.back());
+  g.key_sites.reserve(total_keys);
   std::vector<std::uint32_t> owner;
+  owner.reserve(node_base.back());
   for (TileOutput& t : tiles) {
     for (const MaNode& n : t.owned.nodes) {
       g.add_node(t.owned.key(n), n.q);
@@ -95,27 +91,9 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     }
     t.owned = {};
   }
-  std::vector<std::uint32_t> order(g.nodes.size());
-  std::iota(order.begin(), order.end(), 0u);
-  const NodeLess less{&g};
-  tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return less(g.nodes[x], g.nodes[y]); });
-  {
-    std::vector<MaNode> sorted(order.size());
-    std::vector<std::uint32_t> sorted_owner(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      sorted[i] = g.nodes[order[i]];
-      sorted_owner[i] = owner[order[i]];
-    }
-    g.nodes = std::move(sorted);
-    owner = std::move(sorted_owner);
-  }
-  for (std::size_t i = 1; i < g.nodes.size(); ++i)
-    if (!less(g.nodes[i - 1], g.nodes[i]))
-      return Status::internal(tile_name(grid, owner[i - 1]) + " and " + tile_name(grid, owner[i]) +
-                              " both own the node at (" + std::to_string(static_cast<double>(g.nodes[i].q.x)) + ", " +
-                              std::to_string(static_cast<double>(g.nodes[i].q.y)) + ")");
 
-  // 2. Fragments with their node ends resolved (in parallel over tiles).
+  // 2. Fragments with their node ends resolved.  Ends at a node another tile
+  // owns (on the closed boundary of the core) are looked up among all nodes.
   std::vector<std::uint64_t> first(tiles.size() + 1, 0);
   for (std::size_t t = 0; t < tiles.size(); ++t) first[t + 1] = first[t] + tiles[t].fragments.size();
   const std::uint64_t nfrag = first.back();
@@ -123,45 +101,56 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   constexpr std::uint32_t kSeam = 0xffffffffu;
   std::vector<std::uint32_t> node_at(2 * nfrag, kSeam);  // per fragment end: its node, or kSeam
   std::vector<std::pair<SiteId, SiteId>> sites_of(nfrag);
-  std::vector<std::string> errors(tiles.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t t = r.begin(); t != r.end(); ++t) {
-      const TileOutput& tile = tiles[t];
-      MaGraph probe;  // one node at a time, to search with the comparator
-      for (std::size_t f = 0; f < tile.fragments.size(); ++f) {
-        const Fragment& fr = tile.fragments[f];
-        const std::uint64_t gf = first[t] + f;
-        sites_of[gf] = {fr.a, fr.b};
-        for (int side = 0; side < 2; ++side) {
-          if (fr.end[side].seam) continue;
-          const MaNode& ref = tile.refs.nodes[fr.end[side].index];
-          // Search with a comparator across the two graphs' key stores.
-          auto key_less = [&](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
-            for (int j = 0; j < 4; ++j)
-              if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
-            const auto kx = gx.key(x), ky = gy.key(y);
-            if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
-              return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
-            if (x.q.x != y.q.x) return x.q.x < y.q.x;
-            return x.q.y < y.q.y;
-          };
-          auto it = std::lower_bound(g.nodes.begin(), g.nodes.end(), ref,
-                                     [&](const MaNode& x, const MaNode& y) { return key_less(x, g, y, tile.refs); });
-          if (it == g.nodes.end() || key_less(ref, tile.refs, *it, g)) {
-            if (errors[t].empty())
-              errors[t] = tile_name(grid, tile.id) + " has a piece of sites " + std::to_string(fr.a) + " and " +
-                          std::to_string(fr.b) + " ending at a node at (" + std::to_string(static_cast<double>(ref.q.x)) +
-                          ", " + std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
-                          " sites that no tile owns";
-            continue;
-          }
-          node_at[2 * gf + side] = static_cast<std::uint32_t>(it - g.nodes.begin());
-        }
+  struct Foreign {
+    std::uint32_t tile, ref;
+    std::uint64_t end;
+  };
+  std::vector<Foreign> foreign;
+  for (std::size_t t = 0; t < tiles.size(); ++t) {
+    const TileOutput& tile = tiles[t];
+    for (std::size_t f = 0; f < tile.fragments.size(); ++f) {
+      const Fragment& fr = tile.fragments[f];
+      const std::uint64_t gf = first[t] + f;
+      sites_of[gf] = {fr.a, fr.b};
+      for (int side = 0; side < 2; ++side) {
+        if (fr.end[side].kind == FragmentEnd::owned) node_at[2 * gf + side] = node_base[t] + fr.end[side].index;
+        else if (fr.end[side].kind == FragmentEnd::ref)
+          foreign.push_back({static_cast<std::uint32_t>(t), fr.end[side].index, 2 * gf + side});
       }
     }
-  });
-  for (const std::string& e : errors)
-    if (!e.empty()) return Status::internal("merge: " + e);
+  }
+  if (!foreign.empty()) {
+    // Sort the owned nodes' ids once, then search each foreign reference.
+    auto key_less = [](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
+      for (int j = 0; j < 4; ++j)
+        if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
+      const auto kx = gx.key(x), ky = gy.key(y);
+      if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+        return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
+      if (x.q.x != y.q.x) return x.q.x < y.q.x;
+      return x.q.y < y.q.y;
+    };
+    std::vector<std::uint32_t> order(g.nodes.size());
+    std::iota(order.begin(), order.end(), 0u);
+    tbb::parallel_sort(order.begin(), order.end(),
+                       [&](std::uint32_t x, std::uint32_t y) { return key_less(g.nodes[x], g, g.nodes[y], g); });
+    for (const Foreign& fe : foreign) {
+      const MaGraph& refs = tiles[fe.tile].refs;
+      const MaNode& ref = refs.nodes[fe.ref];
+      auto it = std::lower_bound(order.begin(), order.end(), ref, [&](std::uint32_t x, const MaNode& y) {
+        return key_less(g.nodes[x], g, y, refs);
+      });
+      if (it == order.end() || key_less(ref, refs, g.nodes[*it], g))
+        return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
+                                std::to_string(sites_of[fe.end / 2].first) + " and " +
+                                std::to_string(sites_of[fe.end / 2].second) + " ending at a node at (" +
+                                std::to_string(static_cast<double>(ref.q.x)) + ", " +
+                                std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
+                                " sites that no tile owns");
+      node_at[fe.end] = *it;
+    }
+  }
+  st.foreign_ends = foreign.size();
 
   // 3. Seam points matched up the tree.
   std::vector<std::uint32_t> morton = grid.morton_order();
@@ -174,7 +163,7 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
           const std::uint64_t base = first[morton[k]];
           for (std::size_t f = 0; f < tile.fragments.size(); ++f)
             for (int side = 0; side < 2; ++side)
-              if (tile.fragments[f].end[side].seam) {
+              if (tile.fragments[f].end[side].kind == FragmentEnd::seam) {
                 const SeamPoint& s = tile.seams[tile.fragments[f].end[side].index];
                 leaf.open.push_back({s.key, s.q, tile.id, 2 * (base + f) + side});
               }

@@ -21,6 +21,7 @@ namespace tecm {
 struct MergeStats {
   std::uint64_t seam_points = 0;  ///< matched pairs
   std::uint64_t fragments = 0;
+  std::uint64_t foreign_ends = 0;  ///< fragment ends at a node another tile owns
   std::uint64_t pieces = 0;
   double seconds = 0;
 };

@@ -320,6 +320,13 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     if (x.q.x != y.q.x) return x.q.x < y.q.x;
     return x.q.y < y.q.y;
   });
+  for (std::size_t i = 1; i < recs.size(); ++i) {  // a node is one record (tiles own disjoint sets)
+    const MaNode &x = recs[i - 1].n, &y = recs[i].n;
+    const auto kx = key_of(x), ky = key_of(y);
+    if (x.q.x == y.q.x && x.q.y == y.q.y && std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+      return Status::internal("two records of the node at (" + std::to_string(static_cast<double>(x.q.x)) + ", " +
+                              std::to_string(static_cast<double>(x.q.y)) + ")");
+  }
   std::vector<std::uint32_t> rank(recs.size());
   for (std::uint32_t i = 0; i < recs.size(); ++i) rank[recs[i].original] = i;
 

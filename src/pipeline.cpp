@@ -111,6 +111,7 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     s.fragments = o.fragments.size();
     s.iterations = o.iterations;
     s.seconds = o.seconds;
+    for (int k = 0; k < TileOutput::kPhases; ++k) out.tile_phase_seconds[k] += o.phase_seconds[k];
   }
   if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
 

@@ -54,6 +54,9 @@ struct BuildResult {
   std::vector<TileSummary> tiles;
   std::uint64_t seam_points = 0;
   double seconds_tiles = 0, seconds_merge = 0;
+  /// Seconds summed over tiles (CPU time, not wall): gathering sites, the
+  /// backend, MA(F), the finality rule, clipping.
+  double tile_phase_seconds[5] = {};
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);

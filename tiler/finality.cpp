@@ -32,6 +32,13 @@ class Checker {
     }
     report.final = false;
   }
+  bool away_from_lines(const LPoint& q0, LD r0, const LPoint& q1, LD r1) const {
+    const LD bx0 = std::min(q0.x - r0, q1.x - r1), bx1 = std::max(q0.x + r0, q1.x + r1);
+    const LD by0 = std::min(q0.y - r0, q1.y - r1), by1 = std::max(q0.y + r0, q1.y + r1);
+    const bool inside = bx0 > core_.x0 && bx1 < core_.x1 && by0 > core_.y0 && by1 < core_.y1;
+    const bool apart = bx1 < core_.x0 || bx0 > core_.x1 || by1 < core_.y0 || by0 > core_.y1;
+    return inside || apart;
+  }
   bool near_core(const LPoint& q) const {
     return q.x >= core_.x0 - 1 && q.x <= core_.x1 + 1 && q.y >= core_.y0 - 1 && q.y <= core_.y1 + 1;
   }
@@ -81,6 +88,9 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
     const bool finite = e.v0 != Diagram::kNone && e.v1 != Diagram::kNone;
     if (finite) {
       const LPoint q0 = pl.place[e.v0].q, q1 = pl.place[e.v1].q;
+      // The edge lies in the hull of its end disks: it crosses no core line
+      // when their box is strictly inside the core or misses it.
+      if (check.away_from_lines(q0, pl.place[e.v0].r, q1, pl.place[e.v1].r)) continue;
       LPoint mid = piece_midpoint(sa, sb, q0, q1);
       if (pl.in_free[i] == 0) {  // secondary: in F on the free side of its segment
         mid = {(q0.x + q1.x) / 2, (q0.y + q1.y) / 2};

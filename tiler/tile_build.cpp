@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "src/bisector.h"
 #include "tiler/finality.h"
@@ -32,17 +30,23 @@ std::int64_t ceil_ld(LD v) { return static_cast<std::int64_t>(std::ceil(v)); }
 
 Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out) {
   const Sides sides{{seam[0], seam[1], seam[2], seam[3]}};
-  auto owns = [&](const IBox& box, const LPoint& q) { return tecm::owns(box, sides, q); };
-  for (const MaNode& n : g.nodes)  // virtual far nodes (no sites) are nobody's
-    if (n.key_count > 0 && owns(core, n.q)) out.owned.add_node(g.key(n), n.q);
-  std::vector<std::int64_t> ref_of(g.nodes.size(), -1);
+  auto owns = [&](const LPoint& q) { return tecm::owns(core, sides, q); };
+  // Each node once: owned by this tile, referred to, or not needed (-1).
+  std::vector<FragmentEnd> end_of(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u});
+  std::vector<LD> radius(g.nodes.size(), -1);  // clearance; -1 for virtual far nodes
+  for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
+    const MaNode& n = g.nodes[i];
+    if (n.key_count == 0) continue;  // virtual far nodes (no sites) are nobody's
+    radius[i] = site_distance(site_shape(sites, g.key(n)[0]), n.q);
+    if (owns(n.q)) end_of[i] = {FragmentEnd::owned, out.owned.add_node(g.key(n), n.q)};
+  }
   std::string problem;
   auto node_end = [&](std::uint32_t n) {
     if (g.nodes[n].key_count == 0 && problem.empty())
-      problem = "a piece of MA(F) in the core runs to infinity near (" + std::to_string(static_cast<double>(g.nodes[n].q.x)) + ", " +
-                std::to_string(static_cast<double>(g.nodes[n].q.y)) + ")";
-    if (ref_of[n] < 0) ref_of[n] = out.refs.add_node(g.key(g.nodes[n]), g.nodes[n].q);
-    return FragmentEnd{false, static_cast<std::uint32_t>(ref_of[n])};
+      problem = "a piece of MA(F) in the core runs to infinity near (" + std::to_string(static_cast<double>(g.nodes[n].q.x)) +
+                ", " + std::to_string(static_cast<double>(g.nodes[n].q.y)) + ")";
+    if (end_of[n].index == ~0u) end_of[n] = {FragmentEnd::ref, out.refs.add_node(g.key(g.nodes[n]), g.nodes[n].q)};
+    return end_of[n];
   };
   const std::int64_t lines[4] = {core.x0, core.x1, core.y0, core.y1};
   struct Break {
@@ -54,6 +58,21 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   for (const MaPiece& p : g.pieces) {
     std::uint32_t n0 = p.n0, n1 = p.n1;
     LPoint q0 = g.nodes[n0].q, q1 = g.nodes[n1].q;
+    // The piece lies in the hull of its end disks: when their box is strictly
+    // inside the core, or misses it, nothing crosses a seam.
+    if (radius[n0] >= 0 && radius[n1] >= 0) {
+      const LD bx0 = std::min(q0.x - radius[n0], q1.x - radius[n1]), bx1 = std::max(q0.x + radius[n0], q1.x + radius[n1]);
+      const LD by0 = std::min(q0.y - radius[n0], q1.y - radius[n1]), by1 = std::max(q0.y + radius[n0], q1.y + radius[n1]);
+      const bool inside = (!sides.active[0] || bx0 > core.x0) && (!sides.active[1] || bx1 < core.x1) &&
+                          (!sides.active[2] || by0 > core.y0) && (!sides.active[3] || by1 < core.y1);
+      if (inside) {
+        out.fragments.push_back({{node_end(n0), node_end(n1)}, p.a, p.b});
+        continue;
+      }
+      const bool apart = (sides.active[0] && bx1 < core.x0) || (sides.active[1] && bx0 > core.x1) ||
+                         (sides.active[2] && by1 < core.y0) || (sides.active[3] && by0 > core.y1);
+      if (apart) continue;
+    }
     const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
     const Bisector c = make_bisector(sites, p.a, p.b, piece_midpoint(sa, sb, q0, q1));
     if (c.kind == Bisector::Kind::none)
@@ -76,23 +95,13 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
                             SeamKey{c.a, c.b, c.sides, static_cast<std::uint8_t>(l / 2), static_cast<std::uint8_t>(k), lines[l]},
                             roots[l][k].q});
     }
-    const bool own0 = owns(core, q0), own1 = owns(core, q1);
-    if (const char* dbg = std::getenv("TECM_DEBUG_SEAM")) {
-      unsigned da = 0, db = 0;
-      if (std::sscanf(dbg, "%u,%u", &da, &db) == 2 && (da == c.a || db == c.b)) {
-        std::fprintf(stderr, "sites %u %u ", c.a, c.b);
-        std::fprintf(stderr, "core [%lld,%lld]x[%lld,%lld] piece (%.6Lf,%.6Lf)->(%.6Lf,%.6Lf) t %.6Lg..%.6Lg own %d %d keys %u %u\n",
-                     (long long)core.x0, (long long)core.x1, (long long)core.y0, (long long)core.y1, q0.x, q0.y, q1.x,
-                     q1.y, t0, t1, own0, own1, g.nodes[n0].key_count, g.nodes[n1].key_count);
-        for (int l = 0; l < 4; ++l)
-          for (int k = 0; k < nroots[l]; ++k)
-            std::fprintf(stderr, "  line %d root t %.6Lg at (%.6Lf,%.6Lf)\n", l, roots[l][k].t, roots[l][k].q.x, roots[l][k].q.y);
-      }
-    }
+    const bool own0 = owns(q0), own1 = owns(q1);
     std::sort(breaks.begin(), breaks.end(), [](const Break& x, const Break& y) {
       if (x.t != y.t) return x.t < y.t;
       return x.key < y.key;
     });
+    // Which side of each seam line a stretch is on, by counting crossings:
+    // the same answer in both tiles of the seam, however close to the line.
     auto stretch_in = [&](LD ta, LD tb) {
       const LD t = ta + (tb - ta) / 2;
       for (int l = 0; l < 4; ++l)
@@ -103,18 +112,17 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
     // Points P0 .. P(k+1) (ends and breaks) alternate with stretches S0 .. Sk.
     const std::size_t npts = breaks.size() + 2;
     auto point_t = [&](std::size_t i) { return i == 0 ? t0 : (i == npts - 1 ? t1 : breaks[i - 1].t); };
-    auto point_in = [&](std::size_t i) {
-      return i == 0 ? own0 : (i == npts - 1 ? own1 : owns(core, breaks[i - 1].q));
-    };
+    auto point_in = [&](std::size_t i) { return i == 0 ? own0 : (i == npts - 1 ? own1 : owns(breaks[i - 1].q)); };
     auto point_end = [&](std::size_t i) -> FragmentEnd {
       if (i == 0) return node_end(n0);
       if (i == npts - 1) return node_end(n1);
       out.seams.push_back({breaks[i - 1].key, breaks[i - 1].q});
-      return {true, static_cast<std::uint32_t>(out.seams.size() - 1)};
+      return {FragmentEnd::seam, static_cast<std::uint32_t>(out.seams.size() - 1)};
     };
     // A run of elements in the core that holds a stretch is a fragment; its
-    // ends are the points that bound it (inside the core or not).
-    std::size_t start = 0;  // the point a run in progress began at
+    // ends are the points that bound it (inside the core or not).  A point
+    // outside the core splits a run even between two stretches inside.
+    std::size_t start = 0;
     bool open = false;
     for (std::size_t s = 0; s + 1 < npts; ++s) {
       const bool in = stretch_in(point_t(s), point_t(s + 1));
@@ -125,7 +133,6 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
         out.fragments.push_back({{point_end(start), point_end(s)}, c.a, c.b});
         open = false;
       }
-      // A point outside the core splits a run even between two stretches inside.
       if (open && in && s + 1 < npts - 1 && !point_in(s + 1)) {
         out.fragments.push_back({{point_end(start), point_end(s + 1)}, c.a, c.b});
         open = false;
@@ -148,23 +155,33 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   out.id = id;
   out.core = core;
   MaGraph graph;
+  auto lap_start = std::chrono::steady_clock::now();
+  auto lap = [&](int phase) {
+    const auto now = std::chrono::steady_clock::now();
+    out.phase_seconds[phase] += std::chrono::duration<double>(now - lap_start).count();
+    lap_start = now;
+  };
   for (std::uint32_t it = 1;; ++it) {
     const bool complete = window.contains(all);
     const TileInput input = ctx.index->gather(window);
+    lap(0);
     Diagram diagram;
     if (Status s = ctx.backend->build(input, diagram); !s.ok())
       return Status::internal(tile_name(ctx.grid, id) + ", window [" + std::to_string(window.x0) + ", " +
                               std::to_string(window.x1) + "] x [" + std::to_string(window.y0) + ", " +
                               std::to_string(window.y1) + "]: " + s.message());
+    lap(1);
     DiagramPlacement placement;
     graph = {};
     if (Status s = extract_ma(fs, diagram, graph, nullptr, nullptr, &placement); !s.ok())
       return Status::internal(tile_name(ctx.grid, id) + ": " + s.message());
+    lap(2);
     out.iterations = it;
     out.sites = input.points.size() + input.segments.size();
     out.window = window;
     if (complete) break;
     const FinalityReport f = check_finality(fs, input, diagram, placement, core, window);
+    lap(3);
     if (f.final) break;
     if (it >= ctx.max_iterations) {
       window = all.grown(1);  // the last resort: the whole scene
@@ -187,7 +204,9 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   }
   const std::uint32_t ix = id % ctx.grid.nx, iy = id / ctx.grid.nx;
   const bool seam[4] = {ix > 0, ix + 1 < ctx.grid.nx, iy > 0, iy + 1 < ctx.grid.ny};
+  lap_start = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(clip_to_core(sites, graph, core, seam, out));
+  lap(4);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return {};
 }

@@ -39,10 +39,12 @@ struct SeamPoint {
   LPoint q;  ///< grid units; the data both tiles must agree on
 };
 
-/// A fragment's end: a node (index into TileOutput::refs) or a seam point
+/// A fragment's end: a node the tile owns (index into TileOutput::owned), a
+/// node another tile owns (index into TileOutput::refs) or a seam point
 /// (index into TileOutput::seams).
 struct FragmentEnd {
-  bool seam = false;
+  enum Kind : std::uint8_t { owned, ref, seam };
+  Kind kind = owned;
   std::uint32_t index = 0;
 };
 
@@ -57,6 +59,9 @@ struct TileOutput {
   std::uint64_t sites = 0;      ///< sites in the final window
   std::uint32_t iterations = 0; ///< windows tried
   double seconds = 0;
+  /// Seconds of: gathering sites, the backend, MA(F), the finality rule, clipping.
+  static constexpr int kPhases = 5;
+  double phase_seconds[kPhases] = {};
   MaGraph owned;                ///< nodes owned by the core (no pieces)
   MaGraph refs;                 ///< nodes that fragments end at (no pieces)
   std::vector<SeamPoint> seams;

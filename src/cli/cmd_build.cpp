@@ -158,6 +158,10 @@ Status run_build(const BuildCommand& o) {
       std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n", read_seconds,
                   result.seconds_normalize, result.seconds_tiles, result.seconds_merge, result.seconds_medial_axis,
                   write_seconds);
+      const double* p = result.tile_phase_seconds;
+      std::printf("  tile seconds, summed over tiles: sites %.3f, voronoi %.3f, medial axis %.3f, finality %.3f, clip "
+                  "%.3f\n",
+                  p[0], p[1], p[2], p[3], p[4]);
     }
     const Ecm& e = result.ecm;
     std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
