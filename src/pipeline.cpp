@@ -73,6 +73,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   out.tiles_y = grid.ny;
 
   auto t = std::chrono::steady_clock::now();
+  MaGraph graph;
+  {  // what only the tiles need is freed before the ECM stage
   const FreeSides free_sides(sites);
   const SiteIndex index(sites, grid.size);
   TileContext ctx;
@@ -116,11 +118,10 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
 
   t = std::chrono::steady_clock::now();
-  MaGraph graph;
   MergeStats merge;
   TECM_RETURN_IF_ERROR(merge_tiles(grid, outputs, graph, &merge));
-  outputs = {};
   out.seam_points = merge.seam_points;
+  }
   out.seconds_merge = since(t);
   if (options.on_stage) options.on_stage("merge", out.seconds_merge);
   t = std::chrono::steady_clock::now();
@@ -130,7 +131,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   return {};
 }
 
-Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single) {
+Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
+           const std::function<void()>& release = {}) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
     return Status::usage("--tile " + format_double(options.tile) + ": expected 0 (one tile) or a positive size");
@@ -144,6 +146,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   arena.execute([&] {
     result = normalize_stage(scene, options, out);
     if (!result.ok()) return;
+    if (release) release();
     result = force_single || options.tile == 0 ? single_tile(*backend, options, out) : tiled(*backend, options, out);
   });
   return result;
@@ -153,6 +156,10 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out) {
   return run(scene, options, out, false);
+}
+
+Status build(Scene&& scene, const BuildOptions& options, BuildResult& out) {
+  return run(scene, options, out, false, [&scene] { scene = Scene{}; });
 }
 
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {

@@ -60,6 +60,8 @@ struct BuildResult {
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);
+/// The same, releasing the scene's memory once it is normalized.
+Status build(Scene&& scene, const BuildOptions& options, BuildResult& out);
 
 /// The single-tile reference whatever options.tile says.
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out);

@@ -94,17 +94,19 @@ Status run_build(const BuildCommand& o) {
   if (!o.quiet) options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
   if (!o.quiet)  // progress on stderr, so that stdout keeps the report
     options.on_stage = [](std::string_view stage, double seconds) {
-      std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s\n", static_cast<int>(stage.size()), stage.data(), seconds);
+      std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
+                   static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
     };
   BuildResult result;
-  TECM_RETURN_IF_ERROR(build(scene, options, result));
+  const std::string counts = describe_counts(scene.counts());
+  TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene after normalizing
 
   const auto write_start = std::chrono::steady_clock::now();
   EcmFile file;
   file.info.source = o.scene;
   file.info.backend = o.backend;
   set_obstacles(result.sites, file);
-  file.ecm = result.ecm;
+  file.ecm = std::move(result.ecm);
   const GridSpec& g = result.sites.grid;
   file.info.tile = o.tile;
   file.info.overlap = static_cast<double>(result.halo) * g.step;
@@ -113,7 +115,7 @@ Status run_build(const BuildCommand& o) {
     TileStats tile;
     for (int i = 0; i < 4; ++i) tile.core[i] = tile.window[i] = file.info.bbox[i];
     tile.sites = result.sites.points.size() + result.sites.segments.size();
-    tile.nodes = result.ecm.nodes.size();
+    tile.nodes = file.ecm.nodes.size();
     tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
     file.tiles.push_back(tile);
   }
@@ -139,7 +141,7 @@ Status run_build(const BuildCommand& o) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   if (!o.quiet) {
-    std::printf("%s: %s\n", o.scene.c_str(), describe_counts(scene.counts()).c_str());
+    std::printf("%s: %s\n", o.scene.c_str(), counts.c_str());
     std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
     std::printf("  normalized: %s\n", describe(result.normalize).c_str());
     for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
@@ -163,7 +165,7 @@ Status run_build(const BuildCommand& o) {
                   "%.3f\n",
                   p[0], p[1], p[2], p[3], p[4]);
     }
-    const Ecm& e = result.ecm;
+    const Ecm& e = file.ecm;
     std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
                 "components, %.3f s, peak memory %.1f MiB\n",
                 output.c_str(), result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
@@ -174,6 +176,15 @@ Status run_build(const BuildCommand& o) {
 }
 
 }  // namespace
+
+double current_rss_mib() {
+  long pages = 0, resident = 0;
+  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
 
 double peak_rss_mib() {
   rusage usage{};

@@ -18,5 +18,7 @@ void add_diff_command(CLI::App& app, std::function<Status()>& run);
 
 /// Peak resident memory of this process so far, in MiB.
 double peak_rss_mib();
+/// Resident memory now, MiB.
+double current_rss_mib();
 
 }  // namespace tecm::cli

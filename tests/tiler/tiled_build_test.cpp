@@ -94,12 +94,31 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, TiledFamily, ::testing::ValuesIn(families()),
-                         [](const auto& info) {
-                           std::string name = gen::describe(info.param);
+                         [](const auto& param_info) {
+                           std::string name = gen::describe(param_info.param);
                            for (char& ch : name)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return name + "_" + std::to_string(info.index);
+                           return name + "_" + std::to_string(param_info.index);
                          });
+
+// Issue 5: tiles computed by CGAL merge into the ECM of one Boost tile.
+TEST(TiledBackends, TiledCgalEqualsSingleTileBoost) {
+  for (const auto& [f, n] : std::vector<std::pair<Family, std::uint64_t>>{
+           {Family::city, 400}, {Family::aa, 12}, {Family::mccmp, 3}, {Family::random, 300}, {Family::degsegments, 64}}) {
+    const gen::GenConfig c = test::config(f, n, 4);
+    const Scene scene = test::generated(c);
+    BuildOptions boost_single, cgal_tiled;
+    BuildResult ref, r;
+    ASSERT_TRUE(build_single_tile(scene, boost_single, ref).ok());
+    cgal_tiled.backend = "cgal";
+    cgal_tiled.tile = extent_of(ref.sites) / 3.7;
+    cgal_tiled.threads = 2;
+    const Status s = build(scene, cgal_tiled, r);
+    ASSERT_TRUE(s.ok()) << gen::describe(c) << ": " << s.to_string();
+    EXPECT_GE(r.tiles.size(), 9u);
+    EXPECT_EQ(first_difference(ref.ecm, r.ecm), "") << gen::describe(c) << " tiled with cgal";
+  }
+}
 
 }  // namespace
 }  // namespace tecm

@@ -1,0 +1,159 @@
+// The tiled build on the cases that make tiling hard (issue 4): a plaza whose
+// first windows fail the finality rule, a corridor whose edge crosses whole
+// tiles without a node, sites and vertices exactly on seams, seams through
+// co-circular junctions, and the finality rule itself on a hand-made tile.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "backends/backend.h"
+#include "io/pri_reader.h"
+#include "src/free_sides.h"
+#include "src/medial_axis.h"
+#include "src/normalize.h"
+#include "src/pipeline.h"
+#include "tests/test_util.h"
+#include "tiler/finality.h"
+#include "tiler/site_index.h"
+
+namespace tecm {
+namespace {
+
+Scene scene_of(const std::string& text) {
+  Scene scene;
+  const Status s = read_pri_text(text, "test.pri", scene);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  return scene;
+}
+
+/// Builds the single tile and the tiled ECM (grid 1: world = grid units) and
+/// expects them equal; returns the tiled result.
+BuildResult expect_tiled_equals_single(const Scene& scene, double tile, double overlap, const std::string& what) {
+  BuildOptions single;
+  single.grid = 1;
+  BuildResult ref, r;
+  EXPECT_TRUE(build_single_tile(scene, single, ref).ok());
+  BuildOptions o = single;
+  o.tile = tile;
+  o.overlap = overlap;
+  o.threads = 2;
+  const Status s = build(scene, o, r);
+  EXPECT_TRUE(s.ok()) << what << ": " << s.to_string();
+  EXPECT_TRUE(ref.ecm == r.ecm) << what << ": tiled " << r.ecm.vertices.size() << " vertices, " << r.ecm.edges.size()
+                                << " edges; single " << ref.ecm.vertices.size() << ", " << ref.ecm.edges.size();
+  EXPECT_GT(r.ecm.vertices.size(), 0u);
+  return r;
+}
+
+TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
+  const Scene scene = test::generated(test::config(gen::Family::plaza, 1536, 2));
+  BuildOptions single, tiled;
+  BuildResult ref, r;
+  ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
+  const IBox b = site_bounds(ref.sites);
+  const double extent = static_cast<double>(b.x1 - b.x0) * ref.sites.grid.step;
+  tiled.tile = extent / 6;  // central tiles lie in the open plaza; halo tile/8
+  ASSERT_TRUE(build(scene, tiled, r).ok());
+  EXPECT_TRUE(ref.ecm == r.ecm);
+  // The tile holding the scene's centre failed its first window.
+  const std::int64_t cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
+  bool found = false;
+  std::uint32_t most = 0;
+  for (const TileSummary& t : r.tiles) {
+    most = std::max(most, t.iterations);
+    if (t.core[0] <= cx && cx < t.core[2] && t.core[1] <= cy && cy < t.core[3]) {
+      found = true;
+      EXPECT_GT(t.iterations, 1u) << "the central tile's first window should fail the finality rule";
+      EXPECT_LT(t.window[0], t.core[0] - r.halo) << "and its window should have grown";
+    }
+  }
+  EXPECT_TRUE(found);
+  EXPECT_GT(most, 1u);
+}
+
+TEST(TileCases, CorridorEdgeCrossesWholeTilesWithoutANode) {
+  const Scene scene = scene_of("boundary 0 0 4000 0 4000 10 0 10\n");
+  const BuildResult r = expect_tiled_equals_single(scene, 100, -1, "corridor");
+  std::size_t empty_but_crossed = 0;
+  for (const TileSummary& t : r.tiles) empty_but_crossed += t.nodes == 0 && t.fragments > 0;
+  EXPECT_GE(empty_but_crossed, 30u) << "tiles in the corridor's middle hold a stretch of an edge and no node";
+  // One long edge along the middle, joined across every seam.
+  double longest = 0;
+  for (const EcmEdge& e : r.ecm.edges) longest = std::max(longest, e.length);
+  EXPECT_GT(longest, 3980);
+  EXPECT_GE(r.seam_points, 39u);
+}
+
+TEST(TileCases, SitesAndVerticesExactlyOnSeams) {
+  // Tiles of 16 from x = 0: seams at x, y = 16, 32, 48.  The squares' edges
+  // lie on seams, a square's corner sits on a seam crossing, and the two
+  // symmetric squares put their bisector (and its vertices) on x = 32.
+  const Scene scene = scene_of(
+      "boundary 0 0 64 0 64 64 0 64\n"
+      "rect 20 16 28 32\n"
+      "rect 36 16 44 32\n"
+      "rect 48 40 56 48\n"
+      "polyline 8 48 24 48 24 56\n"
+      "point 32 8\n");
+  for (double tile : {16.0, 8.0, 32.0}) {
+    const BuildResult r = expect_tiled_equals_single(scene, tile, 2, "tile " + std::to_string(tile));
+    std::size_t on_seam = 0;
+    for (const EcmVertex& v : r.ecm.vertices)
+      on_seam += std::fmod(v.x, tile) == 0 || std::fmod(v.y, tile) == 0;
+    EXPECT_GT(on_seam, 0u) << "some ECM vertex lies exactly on a seam (tile " << tile << ")";
+  }
+}
+
+TEST(TileCases, SeamsThroughCoCircularJunctions) {
+  // aa: squares of side 8 at pitch 16; the streets' junctions at multiples of
+  // 16 are co-circular (four corners).  Tiles of 16, 32 and 48 put seams
+  // through them and along the streets' centre lines; 12 and 20 cut elsewhere.
+  const Scene scene = test::generated(test::config(gen::Family::aa, 7));
+  for (double tile : {16.0, 32.0, 48.0, 12.0, 20.0, 4.0}) {
+    const BuildResult r = expect_tiled_equals_single(scene, tile, -1, "aa 7, tile " + std::to_string(tile));
+    std::size_t junctions_on_seams = 0;
+    for (const EcmVertex& v : r.ecm.vertices)
+      junctions_on_seams += v.degree >= 4 && (std::fmod(v.x, tile) == 0 || std::fmod(v.y, tile) == 0);
+    if (std::fmod(tile, 16) == 0) {
+      EXPECT_GE(junctions_on_seams, 6u) << "tile " << tile;
+    }
+  }
+}
+
+/// The finality rule on a hand-made tile: core [40, 60]^2 with a point A in
+/// it; a point S at (50, 63), just outside the window [38, 62]^2, is what makes
+/// the diagram in the core what it is (their bisector y = 53.5 crosses it).
+TEST(Finality, AMissingSiteFailsTheRuleUntilTheWindowHoldsIt) {
+  const Scene scene = scene_of("boundary 0 0 100 0 100 100 0 100\npoint 50 44\npoint 50 63\n");
+  Sites sites;
+  NormalizeReport report;
+  NormalizeOptions n;
+  n.grid = 1;
+  ASSERT_TRUE(normalize(scene, n, sites, report).ok());
+  ASSERT_EQ(sites.grid.origin.x, 0);  // grid units are world units here
+  const FreeSides free_sides(sites);
+  const SiteIndex index(sites, 16);
+  Status error;
+  const auto backend = make_backend("boost", error);
+  const IBox core{40, 40, 60, 60};
+  auto final_for = [&](const IBox& window, std::size_t expect_sites) {
+    const TileInput input = index.gather(window);
+    EXPECT_EQ(input.points.size() + input.segments.size(), expect_sites);
+    Diagram d;
+    EXPECT_TRUE(backend->build(input, d).ok());
+    MaGraph g;
+    DiagramPlacement placement;
+    EXPECT_TRUE(extract_ma(free_sides, d, g, nullptr, nullptr, &placement).ok());
+    return check_finality(free_sides, input, d, placement, core, window);
+  };
+  const FinalityReport small = final_for(core.grown(2), 1);  // A alone: S is missing
+  EXPECT_FALSE(small.final);
+  EXPECT_GT(small.failed, 0u);
+  EXPECT_GT(small.need_y1, 62) << "the failed disks reach past the window, towards S";
+  const FinalityReport grown = final_for(core.grown(20), 2);  // A and S; the boundary is still outside
+  EXPECT_TRUE(grown.final) << grown.failed << " disks failed";
+  EXPECT_GT(grown.checked, 4u);
+}
+
+}  // namespace
+}  // namespace tecm
