@@ -19,3 +19,5 @@ if(TECM_BUILD_TESTS)
   add_test(NAME bench.build_stages COMMAND build_stages 5000)
   set_tests_properties(bench.build_stages PROPERTIES LABELS "bench")
 endif()
+
+tecm_benchmark(bare_voronoi src/bare_voronoi.cpp tecm::io tecm::core Boost::headers)

@@ -130,25 +130,34 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       if (x.q.x != y.q.x) return x.q.x < y.q.x;
       return x.q.y < y.q.y;
     };
-    std::vector<std::uint32_t> order(g.nodes.size());
+    // Few ends point at another tile's node: sort them, then look every
+    // owned node up among them (in parallel).
+    std::vector<std::uint32_t> order(foreign.size());
     std::iota(order.begin(), order.end(), 0u);
-    tbb::parallel_sort(order.begin(), order.end(),
-                       [&](std::uint32_t x, std::uint32_t y) { return key_less(g.nodes[x], g, g.nodes[y], g); });
-    for (const Foreign& fe : foreign) {
-      const MaGraph& refs = tiles[fe.tile].refs;
-      const MaNode& ref = refs.nodes[fe.ref];
-      auto it = std::lower_bound(order.begin(), order.end(), ref, [&](std::uint32_t x, const MaNode& y) {
-        return key_less(g.nodes[x], g, y, refs);
-      });
-      if (it == order.end() || key_less(ref, refs, g.nodes[*it], g))
+    auto ref_of = [&](std::uint32_t i) -> const MaNode& { return tiles[foreign[i].tile].refs.nodes[foreign[i].ref]; };
+    auto refs_of = [&](std::uint32_t i) -> const MaGraph& { return tiles[foreign[i].tile].refs; };
+    std::sort(order.begin(), order.end(),
+              [&](std::uint32_t x, std::uint32_t y) { return key_less(ref_of(x), refs_of(x), ref_of(y), refs_of(y)); });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t n = r.begin(); n != r.end(); ++n) {
+        const MaNode& node = g.nodes[n];
+        auto it = std::lower_bound(order.begin(), order.end(), n, [&](std::uint32_t x, std::size_t) {
+          return key_less(ref_of(x), refs_of(x), node, g);
+        });
+        for (; it != order.end() && !key_less(node, g, ref_of(*it), refs_of(*it)); ++it)
+          node_at[foreign[*it].end] = static_cast<std::uint32_t>(n);
+      }
+    });
+    for (const Foreign& fe : foreign)
+      if (node_at[fe.end] == kSeam) {
+        const MaNode& ref = tiles[fe.tile].refs.nodes[fe.ref];
         return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
                                 std::to_string(sites_of[fe.end / 2].first) + " and " +
                                 std::to_string(sites_of[fe.end / 2].second) + " ending at a node at (" +
                                 std::to_string(static_cast<double>(ref.q.x)) + ", " +
                                 std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
                                 " sites that no tile owns");
-      node_at[fe.end] = *it;
-    }
+      }
   }
   st.foreign_ends = foreign.size();
 

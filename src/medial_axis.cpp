@@ -2,6 +2,7 @@
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <atomic>
@@ -308,7 +309,7 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   auto key_of = [&](const MaNode& n) {
     return std::span<const SiteId>(key_sites.data() + n.key_offset, n.key_count);
   };
-  std::sort(recs.begin(), recs.end(), [&](const NodeRec& rx, const NodeRec& ry) {
+  tbb::parallel_sort(recs.begin(), recs.end(), [&](const NodeRec& rx, const NodeRec& ry) {
     const MaNode &x = rx.n, &y = ry.n;
     for (int j = 0; j < 4; ++j)
       if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
@@ -337,7 +338,7 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     p.n1 = std::max(n0, n1);
   }
   auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
-  std::sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
+  tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
                            [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) == piece_tie(y); }),
                pieces.end());
@@ -420,7 +421,7 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   }
   std::vector<std::uint32_t> chain_order(chain_count);
   std::iota(chain_order.begin(), chain_order.end(), 0u);
-  std::sort(chain_order.begin(), chain_order.end(), [&](std::uint32_t x, std::uint32_t y) {
+  tbb::parallel_sort(chain_order.begin(), chain_order.end(), [&](std::uint32_t x, std::uint32_t y) {
     const auto a = chain_span(x), b = chain_span(y);
     if (a.front() != b.front()) return a.front() < b.front();
     if (a.back() != b.back()) return a.back() < b.back();

@@ -83,6 +83,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   ctx.backend = &backend;
   ctx.grid = grid;
   ctx.halo = halo;
+  HaloHint learn(halo);  // --overlap given: every first window uses it
+  if (options.overlap < 0) ctx.learn = &learn;
   std::vector<TileOutput> outputs(grid.count());
   std::vector<Status> failures(grid.count());
   std::mutex progress;

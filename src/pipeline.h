@@ -26,7 +26,11 @@ struct BuildOptions {
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
   double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
-  double overlap = -1;            ///< halo in world units; < 0: tile / 8
+  /// Halo of every tile's first window, world units.  < 0 (the default): each
+  /// tile's first halo is learned from the tiles done before it (a quarter
+  /// more than the farthest their clearance disks reached past their cores),
+  /// at most tile / 8; the first tiles use tile / 8.
+  double overlap = -1;
   /// Called as each stage ends, with its name and seconds (progress for long builds).
   std::function<void(std::string_view stage, double seconds)> on_stage;
   /// Called (from worker threads, one at a time) as each tile ends.

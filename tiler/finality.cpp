@@ -18,6 +18,8 @@ class Checker {
 
   void disk(const LPoint& q, LD r) {
     ++report.checked;
+    report.reach = std::max({report.reach, core_.x0 - (q.x - r), (q.x + r) - core_.x1, core_.y0 - (q.y - r),
+                             (q.y + r) - core_.y1});
     if (q.x - r > w_.x0 && q.x + r < w_.x1 && q.y - r > w_.y0 && q.y + r < w_.y1) return;
     if (report.failed++ == 0) {
       report.need_x0 = q.x - r;

@@ -23,6 +23,9 @@ struct FinalityReport {
   std::uint64_t checked = 0;   ///< disks looked at
   std::uint64_t failed = 0;    ///< disks that reach W's boundary or beyond
   bool unbounded = false;      ///< a core corner with no site at all in the window
+  /// How far the checked disks reach past the core (grid units): the least
+  /// halo this tile needed.
+  long double reach = 0;
   /// The bounding box of the failed disks (grid units), to grow W over.
   long double need_x0 = 0, need_y0 = 0, need_x1 = 0, need_y1 = 0;
 };

@@ -149,7 +149,8 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   const FreeSides& fs = *ctx.free_sides;
   const Sites& sites = fs.sites();
   const IBox core = ctx.grid.core(id % ctx.grid.nx, id / ctx.grid.nx);
-  IBox window = core.grown(ctx.halo);
+  const std::int64_t first_halo = ctx.learn ? ctx.learn->first_halo() : ctx.halo;
+  IBox window = core.grown(first_halo);
   const IBox& all = ctx.index->bounds();
   out = TileOutput{};
   out.id = id;
@@ -182,7 +183,10 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     if (complete) break;
     const FinalityReport f = check_finality(fs, input, diagram, placement, core, window);
     lap(3);
-    if (f.final) break;
+    if (f.final) {
+      if (ctx.learn) ctx.learn->tile_done(f.reach);
+      break;
+    }
     if (it >= ctx.max_iterations) {
       window = all.grown(1);  // the last resort: the whole scene
       continue;

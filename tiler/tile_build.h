@@ -11,6 +11,9 @@
 //    key.  Two tiles compute a shared seam point bitwise equal.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -68,12 +71,38 @@ struct TileOutput {
   std::vector<Fragment> fragments;
 };
 
+/// The first halo of tiles not yet started, learned from the tiles that are
+/// done (shared by all workers): a little more than the farthest any final
+/// tile's disks reached past its core, never more than the configured halo.
+class HaloHint {
+ public:
+  explicit HaloHint(std::int64_t cap) : cap_(cap) {}
+  std::int64_t first_halo() const {
+    const std::int64_t seen = reach_.load(std::memory_order_relaxed);
+    if (done_.load(std::memory_order_relaxed) < 2) return cap_;
+    return std::clamp<std::int64_t>(seen + seen / 4 + 2, 1, cap_);
+  }
+  void tile_done(long double reach) {
+    const std::int64_t r = static_cast<std::int64_t>(std::ceil(std::max<long double>(reach, 0)));
+    std::int64_t cur = reach_.load(std::memory_order_relaxed);
+    while (r > cur && !reach_.compare_exchange_weak(cur, r, std::memory_order_relaxed)) {
+    }
+    done_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+ private:
+  std::int64_t cap_;
+  std::atomic<std::int64_t> reach_{0};
+  std::atomic<std::uint64_t> done_{0};
+};
+
 struct TileContext {
   const FreeSides* free_sides = nullptr;
   const SiteIndex* index = nullptr;
   const Backend* backend = nullptr;
   TileGrid grid;
-  std::int64_t halo = 1;  ///< grid units
+  std::int64_t halo = 1;  ///< grid units: the first window's halo, and the margin when growing
+  HaloHint* learn = nullptr;  ///< if set, the first halo comes from here (at most `halo`)
   std::uint32_t max_iterations = 64;
 };
 

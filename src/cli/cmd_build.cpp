@@ -164,6 +164,8 @@ Status run_build(const BuildCommand& o) {
       std::printf("  tile seconds, summed over tiles: sites %.3f, voronoi %.3f, medial axis %.3f, finality %.3f, clip "
                   "%.3f\n",
                   p[0], p[1], p[2], p[3], p[4]);
+      const double* m = result.medial_axis.phase_seconds;
+      std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m[3], m[4], m[5]);
     }
     const Ecm& e = file.ecm;
     std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
