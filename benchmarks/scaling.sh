@@ -42,20 +42,26 @@ for scene in "${scenes[@]}"; do
   read -r family size <<<"$scene"
   pri="$work/$family$size.pri"
   "$bin" gen "$family" "$size" --scale 3 -o "$pri" >/dev/null
-  segs=$(grep -c . "$pri" >/dev/null; "$bin" "$pri" --tile 0 --threads 2 -o "$work/single.h5" | sed -n 's/.* sites (\([0-9]*\) points, \([0-9]*\) segments).*/\2/p')
-  read -r sw sc sr <<<"$(measure "$bin" "$pri" -q --tile 0 --threads 1 -o "$work/single.h5")"
+  read -r sw sc sr <<<"$(measure "$bin" "$pri" --tile 0 --threads 1 -o "$work/single.h5")"
+  segs=$(sed -n 's/.* sites (\([0-9]*\) points, \([0-9]*\) segments).*/\2/p' "$work/out")
   printf '| %s %s | %s | single tile | 1 | %s | %s | %s | 1 | 1 | 1 | 1 | 0 |\n' "$family" "$size" "$segs" "$sw" "$sc" "$sr"
   read -r bw br nsites < <("$bare" "$pri")
   printf '| %s %s | %s | bare construct_voronoi | 1 | %s | %s | %s | %.2f | %.2f | %.2f | | |\n' "$family" "$size" "$segs" \
     "$bw" "$bw" "${br%.*}" "$(echo "$bw / $sw" | bc -l)" "$(echo "$bw / $sc" | bc -l)" "$(echo "${br%.*} / $sr" | bc -l)"
-  for tile in "${tiles[@]}"; do
-    for t in "${threads[@]}"; do
-      read -r w c r <<<"$(measure "$bin" "$pri" --tile "$tile" --threads "$t" -o "$work/tiled.h5")"
+  # Every tile size and thread count with the learned first halo (the
+  # default), then tile 4096 with a fixed halo of tile/8 (--overlap 512).
+  configs=()
+  for tile in "${tiles[@]}"; do for t in "${threads[@]}"; do configs+=("$tile $t auto"); done; done
+  configs+=("4096 2 512")
+  for config in "${configs[@]}"; do
+      read -r tile t overlap <<<"$config"
+      extra=(); label="tile $tile"
+      if [[ $overlap != auto ]]; then extra=(--overlap "$overlap"); label="tile $tile, --overlap $overlap"; fi
+      read -r w c r <<<"$(measure "$bin" "$pri" --tile "$tile" --threads "$t" "${extra[@]}" -o "$work/tiled.h5")"
       info=$(sed -n 's/^  \([0-9]*\) x \([0-9]*\) tiles.*; \([0-9]*\) grew.*/\1x\2 \3/p' "$work/out")
       "$bin" diff "$work/single.h5" "$work/tiled.h5" >/dev/null ||
         { echo "scaling.sh: tiled ECM differs from the single tile ($scene, tile $tile)" >&2; exit 1; }
-      printf '| %s %s | %s | tile %s | %s | %s | %s | %s | %.2f | %.2f | %.2f | %s | %s |\n' "$family" "$size" "$segs" "$tile" "$t" \
+      printf '| %s %s | %s | %s | %s | %s | %s | %s | %.2f | %.2f | %.2f | %s | %s |\n' "$family" "$size" "$segs" "$label" "$t" \
         "$w" "$c" "$r" "$(echo "$w / $sw" | bc -l)" "$(echo "$c / $sc" | bc -l)" "$(echo "$r / $sr" | bc -l)" ${info:-"? ?"}
-    done
   done
 done
