@@ -1,5 +1,9 @@
 #include "src/normalize.h"
 
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_sort.h>
+
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/segment_utils.hpp>
 
@@ -299,26 +303,41 @@ std::vector<Piece> split(const std::vector<Piece>& in, NormalizeReport& report) 
 /// Removes duplicate pieces (an obstacle edge wins over a thin wall on it).
 void dedupe(std::vector<Piece>& pieces) {
   auto key = [](const Piece& p) { return p.a < p.b ? std::make_pair(p.a, p.b) : std::make_pair(p.b, p.a); };
-  std::sort(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) {
+  // A total order (left before both, then direction), so that any sort keeps
+  // the same piece of a duplicate group.
+  tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) {
     if (key(p) != key(q)) return key(p) < key(q);
-    return p.side < q.side;  // left before both
+    if (p.side != q.side) return p.side < q.side;
+    return p.a < q.a;
   });
   pieces.erase(std::unique(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) { return key(p) == key(q); }),
                pieces.end());
 }
 
-/// Merges pairs of collinear pieces that meet at a vertex of degree two.
+/// Merges pairs of collinear pieces that meet at a vertex of degree two,
+/// visiting vertices in increasing order.
 void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, NormalizeReport& report) {
-  std::map<IPoint, std::vector<std::uint32_t>> at;
-  for (std::uint32_t i = 0; i < pieces.size(); ++i) {
-    at[pieces[i].a].push_back(i);
-    at[pieces[i].b].push_back(i);
-  }
+  // (vertex, piece) for both ends of every piece, sorted: a vertex's pieces are a run.
+  std::vector<std::pair<IPoint, std::uint32_t>> at(2 * pieces.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      at[2 * i] = {pieces[i].a, static_cast<std::uint32_t>(i)};
+      at[2 * i + 1] = {pieces[i].b, static_cast<std::uint32_t>(i)};
+    }
+  });
+  tbb::parallel_sort(at.begin(), at.end());
   std::vector<bool> dead(pieces.size(), false);
-  for (auto& [v, list] : at) {
-    if (list.size() != 2 || std::binary_search(keep.begin(), keep.end(), v)) continue;
-    Piece& p = pieces[list[0]];
-    Piece& q = pieces[list[1]];
+  for (std::size_t lo = 0; lo < at.size();) {
+    std::size_t hi = lo + 1;
+    while (hi < at.size() && at[hi].first == at[lo].first) ++hi;
+    const IPoint v = at[lo].first;
+    const std::size_t count = hi - lo;
+    const std::size_t first = lo;
+    lo = hi;
+    if (count != 2 || std::binary_search(keep.begin(), keep.end(), v)) continue;
+    const std::uint32_t i0 = at[first].second, i1 = at[first + 1].second;
+    Piece& p = pieces[i0];
+    Piece& q = pieces[i1];
     if (p.side != q.side) continue;
     const IPoint u = p.a == v ? p.b : p.a, w = q.a == v ? q.b : q.a;
     if (orient(u, v, w) != 0) continue;
@@ -332,14 +351,17 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
       const Piece& out_piece = p.b == v ? q : p;
       merged = {in.a, out_piece.b, p.side};
     }
-    const std::uint32_t gone = list[1];
     p = merged;
-    dead[gone] = true;
-    auto& far = at[w];
-    std::replace(far.begin(), far.end(), gone, list[0]);
+    dead[i1] = true;
+    // The far end w now meets piece i0 instead of i1 (its run keeps its place).
+    auto range = std::equal_range(at.begin(), at.end(), std::make_pair(w, std::uint32_t{0}),
+                                  [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (auto it = range.first; it != range.second; ++it)
+      if (it->second == i1) it->second = i0;
     ++report.collinear_vertices;
   }
   std::vector<Piece> out;
+  out.reserve(pieces.size());
   for (std::uint32_t i = 0; i < pieces.size(); ++i)
     if (!dead[i]) out.push_back(pieces[i]);
   pieces = std::move(out);
@@ -455,11 +477,18 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const bool fast = !options.force_boolean && disjoint_inside(sn);
   if (fast) {
     add_ring(sn.boundary, true);
-    for (const BPolygonH& p : sn.areal) {
-      BPolygon outer;
-      outer.set(p.begin(), p.end());
-      add_ring(from_boost(outer), false);
-    }
+    std::vector<Ring> rings(sn.areal.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rings.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        BPolygon outer;
+        outer.set(sn.areal[i].begin(), sn.areal[i].end());
+        rings[i] = from_boost(outer);
+      }
+    });
+    std::size_t total = pieces.size();
+    for (const Ring& r : rings) total += r.size();
+    pieces.reserve(total);
+    for (Ring& r : rings) add_ring(std::move(r), false);
   } else {
     TECM_RETURN_IF_ERROR(free_space_rings(sn, options, report, add_ring));
   }
@@ -474,6 +503,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   if (!fast || !sn.walls.empty()) pieces = split(pieces, report);
   // Thin walls count only where they are in F.
   std::vector<Piece> kept;
+  kept.reserve(pieces.size());
   for (const Piece& p : pieces) {
     if (p.side == SegmentSide::both && classify_doubled({p.a.x + p.b.x, p.a.y + p.b.y}, free_rings) <= 0) {
       ++report.hidden_walls;
@@ -484,12 +514,12 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   dedupe(kept);
 
   // Point obstacles: only where they are in F and on no other site.
-  std::vector<IPoint> ends;
-  for (const Piece& p : kept) {
-    ends.push_back(p.a);
-    ends.push_back(p.b);
+  std::vector<IPoint> ends(2 * kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    ends[2 * i] = kept[i].a;
+    ends[2 * i + 1] = kept[i].b;
   }
-  std::sort(ends.begin(), ends.end());
+  tbb::parallel_sort(ends.begin(), ends.end());
   ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
   std::vector<IPoint> isolated;
   std::sort(sn.points.begin(), sn.points.end());
@@ -518,13 +548,17 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
     sites.points.push_back(p.b);
   }
   sites.points.insert(sites.points.end(), isolated.begin(), isolated.end());
-  std::sort(sites.points.begin(), sites.points.end());
+  tbb::parallel_sort(sites.points.begin(), sites.points.end());
   sites.points.erase(std::unique(sites.points.begin(), sites.points.end()), sites.points.end());
   auto index = [&](const IPoint& q) {
     return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) - sites.points.begin());
   };
-  for (const Piece& p : kept) sites.segments.push_back({index(p.a), index(p.b), p.side});
-  std::sort(sites.segments.begin(), sites.segments.end(), [](const SiteSegment& x, const SiteSegment& y) {
+  sites.segments.resize(kept.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) sites.segments[i] = {index(kept[i].a), index(kept[i].b), kept[i].side};
+  });
+  // Distinct endpoint pairs (dedupe): a total order.
+  tbb::parallel_sort(sites.segments.begin(), sites.segments.end(), [](const SiteSegment& x, const SiteSegment& y) {
     return std::minmax(x.a, x.b) < std::minmax(y.a, y.b);
   });
   for (const IPoint& q : isolated) sites.isolated.push_back(index(q));
