@@ -80,17 +80,22 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     node_base[t + 1] = node_base[t] + static_cast<std::uint32_t>(tiles[t].owned.nodes.size());
     total_keys += tiles[t].owned.key_sites.size();
   }
-  g.nodes.reserve(node_base.back());
-  g.key_sites.reserve(total_keys);
-  std::vector<std::uint32_t> owner;
-  owner.reserve(node_base.back());
-  for (TileOutput& t : tiles) {
-    for (const MaNode& n : t.owned.nodes) {
-      g.add_node(t.owned.key(n), n.q);
-      owner.push_back(t.id);
+  std::vector<std::size_t> key_base(tiles.size() + 1, 0);
+  for (std::size_t t = 0; t < tiles.size(); ++t) key_base[t + 1] = key_base[t] + tiles[t].owned.key_sites.size();
+  g.nodes.resize(node_base.back());
+  g.key_sites.resize(total_keys);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) {
+      MaGraph& own = tiles[t].owned;
+      std::copy(own.key_sites.begin(), own.key_sites.end(), g.key_sites.begin() + static_cast<std::ptrdiff_t>(key_base[t]));
+      for (std::size_t i = 0; i < own.nodes.size(); ++i) {
+        MaNode n = own.nodes[i];
+        n.key_offset += static_cast<std::uint32_t>(key_base[t]);
+        g.nodes[node_base[t] + i] = n;
+      }
+      own = {};
     }
-    t.owned = {};
-  }
+  });
 
   // 2. Fragments with their node ends resolved.  Ends at a node another tile
   // owns (on the closed boundary of the core) are looked up among all nodes.
@@ -100,7 +105,12 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   st.fragments = nfrag;
   constexpr std::uint32_t kSeam = 0xffffffffu;
   std::vector<std::uint32_t> node_at(2 * nfrag, kSeam);  // per fragment end: its node, or kSeam
-  std::vector<std::pair<SiteId, SiteId>> sites_of(nfrag);
+  // A global fragment's sites, read from its tile (fragments stay there until the end).
+  auto sites_of = [&](std::uint64_t gf) {
+    const std::size_t t = static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), gf) - first.begin()) - 1;
+    const Fragment& fr = tiles[t].fragments[gf - first[t]];
+    return std::make_pair(fr.a, fr.b);
+  };
   struct Foreign {
     std::uint32_t tile, ref;
     std::uint64_t end;
@@ -111,7 +121,6 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     for (std::size_t f = 0; f < tile.fragments.size(); ++f) {
       const Fragment& fr = tile.fragments[f];
       const std::uint64_t gf = first[t] + f;
-      sites_of[gf] = {fr.a, fr.b};
       for (int side = 0; side < 2; ++side) {
         if (fr.end[side].kind == FragmentEnd::owned) node_at[2 * gf + side] = node_base[t] + fr.end[side].index;
         else if (fr.end[side].kind == FragmentEnd::ref)
@@ -122,8 +131,6 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   if (!foreign.empty()) {
     // Sort the owned nodes' ids once, then search each foreign reference.
     auto key_less = [](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
-      for (int j = 0; j < 4; ++j)
-        if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
       const auto kx = gx.key(x), ky = gy.key(y);
       if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
         return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
@@ -152,8 +159,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       if (node_at[fe.end] == kSeam) {
         const MaNode& ref = tiles[fe.tile].refs.nodes[fe.ref];
         return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
-                                std::to_string(sites_of[fe.end / 2].first) + " and " +
-                                std::to_string(sites_of[fe.end / 2].second) + " ending at a node at (" +
+                                std::to_string(sites_of(fe.end / 2).first) + " and " +
+                                std::to_string(sites_of(fe.end / 2).second) + " ending at a node at (" +
                                 std::to_string(static_cast<double>(ref.q.x)) + ", " +
                                 std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
                                 " sites that no tile owns");
@@ -203,17 +210,51 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   if (!root.error.empty()) return Status::internal("merge: " + root.error);
   if (!root.open.empty()) return Status::internal("merge: " + describe(grid, root.open.front()) + " has no partner");
   st.seam_points = root.matched.size();
-  std::vector<std::uint64_t> partner(2 * nfrag, ~std::uint64_t{0});
+  // Seam ends and their partners, sorted (few next to the fragments).
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> partner;
+  partner.reserve(2 * root.matched.size());
   for (const auto& [x, y] : root.matched) {
-    partner[x] = y;
-    partner[y] = x;
+    partner.push_back({x, y});
+    partner.push_back({y, x});
   }
   root = {};
+  tbb::parallel_sort(partner.begin(), partner.end());
+  auto partner_of = [&](std::uint64_t end) {
+    auto it = std::lower_bound(partner.begin(), partner.end(), std::make_pair(end, std::uint64_t{0}));
+    return it != partner.end() && it->first == end ? it->second : ~std::uint64_t{0};
+  };
 
-  // 4. Chains of fragments through seam points are the pieces.
+  // 4. Pieces: a fragment between two nodes is one (most are: in parallel,
+  // per tile); chains of fragments through seam points are the others.
+  {
+    std::vector<std::uint64_t> count(tiles.size() + 1, 0);
+    auto direct = [&](std::uint64_t f) {
+      return node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam && node_at[2 * f] != node_at[2 * f + 1];
+    };
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t t = r.begin(); t != r.end(); ++t)
+        for (std::uint64_t f = first[t]; f < first[t + 1]; ++f) count[t + 1] += direct(f);
+    });
+    for (std::size_t t = 0; t < tiles.size(); ++t) count[t + 1] += count[t];
+    g.pieces.resize(count.back());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t t = r.begin(); t != r.end(); ++t) {
+        std::uint64_t at = count[t];
+        for (std::uint64_t f = first[t]; f < first[t + 1]; ++f)
+          if (direct(f)) {
+            const Fragment& fr = tiles[t].fragments[f - first[t]];
+            g.pieces[at++] = {node_at[2 * f], node_at[2 * f + 1], fr.a, fr.b};
+          }
+      }
+    });
+  }
   std::vector<char> used(nfrag, 0);
   for (std::uint64_t f = 0; f < nfrag; ++f) {
     if (used[f]) continue;
+    if (node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam) {  // done above (or a loop at one node)
+      used[f] = 1;
+      continue;
+    }
     int side = -1;
     if (node_at[2 * f] != kSeam) side = 0;
     else if (node_at[2 * f + 1] != kSeam) side = 1;
@@ -223,16 +264,17 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     int enter = side;
     for (;;) {
       used[cur] = 1;
-      if (sites_of[cur] != sites_of[f])
+      const auto sites = sites_of(cur);
+      if (sites != sites_of(f))
         return Status::internal("merge: a chain of fragments changes sites at a seam (sites " +
-                                std::to_string(sites_of[f].first) + ", " + std::to_string(sites_of[f].second) + ")");
+                                std::to_string(sites.first) + ", " + std::to_string(sites.second) + ")");
       const std::uint64_t exit = 2 * cur + (1 - enter);
       if (node_at[exit] != kSeam) {
         const std::uint32_t n1 = node_at[exit];
-        if (n0 != n1) g.pieces.push_back({n0, n1, sites_of[f].first, sites_of[f].second});
+        if (n0 != n1) g.pieces.push_back({n0, n1, sites.first, sites.second});
         break;
       }
-      const std::uint64_t next = partner[exit];
+      const std::uint64_t next = partner_of(exit);
       if (next == ~std::uint64_t{0}) return Status::internal("merge: an unmatched seam end");
       cur = next / 2;
       enter = static_cast<int>(next % 2);

@@ -42,12 +42,6 @@ struct UnionFind {
   }
 };
 
-/// A node during ordering: its graph record and its index before sorting.
-struct NodeRec {
-  MaNode n;
-  std::uint32_t original;
-};
-
 double to_world(LD v, double origin, double step) { return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v); }
 
 }  // namespace
@@ -56,7 +50,6 @@ std::uint32_t MaGraph::add_node(std::span<const SiteId> key, const LPoint& q) {
   MaNode n;
   n.key_offset = static_cast<std::uint32_t>(key_sites.size());
   n.key_count = static_cast<std::uint32_t>(key.size());
-  for (std::size_t j = 0; j < 4; ++j) n.head[j] = j < key.size() ? key[j] : 0;
   key_sites.insert(key_sites.end(), key.begin(), key.end());
   n.q = q;
   nodes.push_back(n);
@@ -302,34 +295,51 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     t0 = t1;
   };
   const std::vector<SiteId>& key_sites = graph.key_sites;
-  std::vector<NodeRec> recs(graph.nodes.size());
-  for (std::uint32_t i = 0; i < recs.size(); ++i) recs[i] = {graph.nodes[i], i};
-  graph.nodes = {};
-  // Canonical node order.
+  // Canonical node order: sort indices (no copy of the nodes), then permute
+  // the nodes in place.
+  std::vector<MaNode>& recs = graph.nodes;
   auto key_of = [&](const MaNode& n) {
     return std::span<const SiteId>(key_sites.data() + n.key_offset, n.key_count);
   };
-  tbb::parallel_sort(recs.begin(), recs.end(), [&](const NodeRec& rx, const NodeRec& ry) {
-    const MaNode &x = rx.n, &y = ry.n;
-    for (int j = 0; j < 4; ++j)
-      if (x.head[j] != y.head[j]) return x.head[j] < y.head[j];
-    if (x.key_count != y.key_count || x.key_count > 4) {
-      const auto kx = key_of(x), ky = key_of(y);
-      if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
-        return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
-    }
+  std::vector<std::uint32_t> order(recs.size());
+  std::iota(order.begin(), order.end(), 0u);
+  tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t ix, std::uint32_t iy) {
+    const MaNode &x = recs[ix], &y = recs[iy];
+    const auto kx = key_of(x), ky = key_of(y);
+    const auto [mx, my] = std::mismatch(kx.begin(), kx.end(), ky.begin(), ky.end());
+    if (mx != kx.end() || my != ky.end())  // the keys differ: lexicographic
+      return my != ky.end() && (mx == kx.end() || *mx < *my);
     if (x.q.x != y.q.x) return x.q.x < y.q.x;
     return x.q.y < y.q.y;
   });
+  std::vector<std::uint32_t> rank(recs.size());
+  for (std::uint32_t i = 0; i < recs.size(); ++i) rank[order[i]] = i;
+  {  // sorted[i] = nodes[order[i]], cycle by cycle
+    std::vector<char> placed(recs.size(), 0);
+    for (std::uint32_t i = 0; i < recs.size(); ++i) {
+      if (placed[i]) continue;
+      const MaNode first = recs[i];
+      std::uint32_t j = i;
+      for (;;) {
+        placed[j] = 1;
+        const std::uint32_t k = order[j];
+        if (k == i) {
+          recs[j] = first;
+          break;
+        }
+        recs[j] = recs[k];
+        j = k;
+      }
+    }
+  }
+  order = {};
   for (std::size_t i = 1; i < recs.size(); ++i) {  // a node is one record (tiles own disjoint sets)
-    const MaNode &x = recs[i - 1].n, &y = recs[i].n;
+    const MaNode &x = recs[i - 1], &y = recs[i];
     const auto kx = key_of(x), ky = key_of(y);
     if (x.q.x == y.q.x && x.q.y == y.q.y && std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
       return Status::internal("two records of the node at (" + std::to_string(static_cast<double>(x.q.x)) + ", " +
                               std::to_string(static_cast<double>(x.q.y)) + ")");
   }
-  std::vector<std::uint32_t> rank(recs.size());
-  for (std::uint32_t i = 0; i < recs.size(); ++i) rank[recs[i].original] = i;
 
   std::vector<MaPiece> pieces = std::move(graph.pieces);
   for (MaPiece& p : pieces) {
@@ -434,13 +444,13 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     if (!is_vertex[v]) continue;
     vertex_id[v] = static_cast<std::uint32_t>(ecm.vertices.size());
     EcmVertex ev;
-    ev.x = wx(recs[v].n.q.x);
-    ev.y = wy(recs[v].n.q.y);
-    ev.clearance = clearance_of(recs[v].n);
+    ev.x = wx(recs[v].q.x);
+    ev.y = wy(recs[v].q.y);
+    ev.clearance = clearance_of(recs[v]);
     ev.degree = degree(v);
     ev.site_offset = static_cast<std::uint32_t>(ecm.vertex_sites.size());
-    ev.site_count = recs[v].n.key_count;
-    const auto key = key_of(recs[v].n);
+    ev.site_count = recs[v].key_count;
+    const auto key = key_of(recs[v]);
     ecm.vertex_sites.insert(ecm.vertex_sites.end(), key.begin(), key.end());
     ecm.vertices.push_back(ev);
   }
@@ -468,13 +478,13 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
       for (std::size_t k = 0; k < c_nodes.size(); ++k) {
         const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
         const MaPiece& p = pieces[c_pieces[piece_k]];
-        const LPoint u = recs[c_nodes[piece_k]].n.q, w = recs[c_nodes[piece_k + 1]].n.q;
+        const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
         const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
         const LPoint m = piece_midpoint(sa, sb, u, w);
         const LPoint ca = closest_point(sa, m);
         const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
         const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-        const MaNode& n = recs[c_nodes[k]].n;
+        const MaNode& n = recs[c_nodes[k]];
         const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
         ecm.nodes[e.node_offset + k] = {wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y),
                                         left, right};

@@ -54,12 +54,11 @@ struct EdgeSample {
   bool in_free_space = false;
 };
 
-/// A node of MA(F) after collapsing: its defining sites (sorted, unique; the
-/// first four copied into `head` for fast ordering) and position in grid units.
-/// Its identity is (key, q): two Voronoi vertices of the same sites (the two
-/// circles through them) are two nodes.
+/// A node of MA(F) after collapsing: its defining sites (sorted, unique, in
+/// the graph's key_sites) and position in grid units.  Its identity is
+/// (key, q): two Voronoi vertices of the same sites (the two circles through
+/// them) are two nodes.  48 bytes: whole scenes hold tens of millions.
 struct MaNode {
-  SiteId head[4] = {0, 0, 0, 0};
   std::uint32_t key_offset = 0, key_count = 0;
   LPoint q;
 };

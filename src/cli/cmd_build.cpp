@@ -11,6 +11,7 @@
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "src/cli/commands.h"
+#include "src/cli/memory.h"
 #include "src/pipeline.h"
 #include "src/text.h"
 
@@ -92,11 +93,13 @@ Status run_build(const BuildCommand& o) {
   options.overlap = o.overlap;
   auto progress = std::make_shared<TileProgress>();
   if (!o.quiet) options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
-  if (!o.quiet)  // progress on stderr, so that stdout keeps the report
-    options.on_stage = [](std::string_view stage, double seconds) {
+  const bool quiet = o.quiet;  // progress on stderr, so that stdout keeps the report
+  options.on_stage = [quiet](std::string_view stage, double seconds) {
+    release_free_memory();
+    if (!quiet)
       std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
                    static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
-    };
+  };
   BuildResult result;
   const std::string counts = describe_counts(scene.counts());
   TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene after normalizing

@@ -20,4 +20,14 @@ inline void tune_allocator() {
 #endif
 }
 
+/// Gives the free memory inside the heap back to the kernel.  Called between
+/// build stages: each stage's temporaries (normalization's, the tiles', the
+/// merge's) are freed by then, and keeping them resident would add them to
+/// the next stage's peak.  Within a stage, freed blocks are reused as above.
+inline void release_free_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
 }  // namespace tecm::cli
