@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <numeric>
+#include <unordered_map>
 
 namespace tecm {
 namespace {
@@ -137,22 +138,29 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       if (x.q.x != y.q.x) return x.q.x < y.q.x;
       return x.q.y < y.q.y;
     };
-    // Few ends point at another tile's node: sort them, then look every
-    // owned node up among them (in parallel).
-    std::vector<std::uint32_t> order(foreign.size());
-    std::iota(order.begin(), order.end(), 0u);
-    auto ref_of = [&](std::uint32_t i) -> const MaNode& { return tiles[foreign[i].tile].refs.nodes[foreign[i].ref]; };
-    auto refs_of = [&](std::uint32_t i) -> const MaGraph& { return tiles[foreign[i].tile].refs; };
-    std::sort(order.begin(), order.end(),
-              [&](std::uint32_t x, std::uint32_t y) { return key_less(ref_of(x), refs_of(x), ref_of(y), refs_of(y)); });
+    // Few ends point at another tile's node: hash them by position, then
+    // look every owned node up among them (in parallel).
+    struct PosHash {
+      std::size_t operator()(const std::pair<double, double>& p) const {
+        return std::hash<double>()(p.first) * 0x9E3779B97F4A7C15ULL ^ std::hash<double>()(p.second);
+      }
+    };
+    std::unordered_multimap<std::pair<double, double>, std::uint32_t, PosHash> by_position;
+    by_position.reserve(foreign.size());
+    for (std::uint32_t i = 0; i < foreign.size(); ++i) {
+      const MaNode& ref = tiles[foreign[i].tile].refs.nodes[foreign[i].ref];
+      by_position.emplace(std::make_pair(static_cast<double>(ref.q.x), static_cast<double>(ref.q.y)), i);
+    }
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
       for (std::size_t n = r.begin(); n != r.end(); ++n) {
         const MaNode& node = g.nodes[n];
-        auto it = std::lower_bound(order.begin(), order.end(), n, [&](std::uint32_t x, std::size_t) {
-          return key_less(ref_of(x), refs_of(x), node, g);
-        });
-        for (; it != order.end() && !key_less(node, g, ref_of(*it), refs_of(*it)); ++it)
-          node_at[foreign[*it].end] = static_cast<std::uint32_t>(n);
+        const auto [lo, hi] = by_position.equal_range({static_cast<double>(node.q.x), static_cast<double>(node.q.y)});
+        for (auto it = lo; it != hi; ++it) {
+          const Foreign& fe = foreign[it->second];
+          const MaGraph& refs = tiles[fe.tile].refs;
+          const MaNode& ref = refs.nodes[fe.ref];
+          if (!key_less(ref, refs, node, g) && !key_less(node, g, ref, refs)) node_at[fe.end] = static_cast<std::uint32_t>(n);
+        }
       }
     });
     for (const Foreign& fe : foreign)
