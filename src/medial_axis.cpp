@@ -342,11 +342,14 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   }
 
   std::vector<MaPiece> pieces = std::move(graph.pieces);
-  for (MaPiece& p : pieces) {
-    const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
-    p.n0 = std::min(n0, n1);
-    p.n1 = std::max(n0, n1);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      MaPiece& p = pieces[i];
+      const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
+      p.n0 = std::min(n0, n1);
+      p.n1 = std::max(n0, n1);
+    }
+  });
   auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
   tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
@@ -439,21 +442,38 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   });
 
   Ecm ecm;
-  std::vector<std::uint32_t> vertex_id(node_count, Diagram::kNone);
+  // Vertex ids and site offsets by prefix sums; the vertices are then filled in parallel.
+  std::vector<std::uint32_t> vertex_id(node_count, Diagram::kNone), vertex_node;
+  std::size_t site_total = 0;
   for (std::uint32_t v = 0; v < node_count; ++v) {
     if (!is_vertex[v]) continue;
-    vertex_id[v] = static_cast<std::uint32_t>(ecm.vertices.size());
-    EcmVertex ev;
-    ev.x = wx(recs[v].q.x);
-    ev.y = wy(recs[v].q.y);
-    ev.clearance = clearance_of(recs[v]);
-    ev.degree = degree(v);
-    ev.site_offset = static_cast<std::uint32_t>(ecm.vertex_sites.size());
-    ev.site_count = recs[v].key_count;
-    const auto key = key_of(recs[v]);
-    ecm.vertex_sites.insert(ecm.vertex_sites.end(), key.begin(), key.end());
-    ecm.vertices.push_back(ev);
+    vertex_id[v] = static_cast<std::uint32_t>(vertex_node.size());
+    vertex_node.push_back(v);
+    site_total += recs[v].key_count;
   }
+  ecm.vertices.resize(vertex_node.size());
+  ecm.vertex_sites.resize(site_total);
+  {
+    std::uint32_t offset = 0;
+    for (std::size_t i = 0; i < vertex_node.size(); ++i) {
+      ecm.vertices[i].site_offset = offset;
+      offset += recs[vertex_node[i]].key_count;
+    }
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_node.size(), kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const std::uint32_t v = vertex_node[i];
+      EcmVertex& ev = ecm.vertices[i];
+      ev.x = wx(recs[v].q.x);
+      ev.y = wy(recs[v].q.y);
+      ev.clearance = clearance_of(recs[v]);
+      ev.degree = degree(v);
+      ev.site_count = recs[v].key_count;
+      const auto key = key_of(recs[v]);
+      std::copy(key.begin(), key.end(), ecm.vertex_sites.begin() + ev.site_offset);
+    }
+  });
+  vertex_node = {};
   UnionFind comp(ecm.vertices.size());
   // Each edge's nodes go to a precomputed offset: edges are filled in parallel.
   ecm.edges.resize(chain_count);

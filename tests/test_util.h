@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "io/pri_reader.h"
 #include "src/gen/generator.h"
 #include "src/scene.h"
 
@@ -23,6 +24,14 @@ inline Scene generated(const gen::GenConfig& config) {
   Scene scene;
   ValidatingSink checked(scene);
   const Status s = gen::generate(config, checked);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  return scene;
+}
+
+/// The scene of a .pri text (the test links tecm::io), checked on the way in.
+inline Scene parsed(const std::string& text, const std::string& name = "test.pri") {
+  Scene scene;
+  const Status s = read_pri_text(text, name, scene);
   EXPECT_TRUE(s.ok()) << s.to_string();
   return scene;
 }

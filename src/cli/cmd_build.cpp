@@ -214,8 +214,10 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->type_name("UNITS")
       ->capture_default_str();
   cmd->add_option("--overlap", o->overlap,
-                  "Halo around each core, world units (default: tile / 8).  A tile whose window is too small for "
-                  "the finality rule grows it by itself, so this only trades first-try success against work")
+                  "Halo of every tile's first window around its core, world units.  Default: learned from the "
+                  "tiles already done (a quarter more than the farthest their clearance disks reached past their "
+                  "cores), at most tile / 8, which the first tiles use.  A window too small for the finality rule "
+                  "grows by itself, so this trades first-try success against work, never correctness")
       ->check(CLI::PositiveNumber)
       ->type_name("UNITS");
   cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")

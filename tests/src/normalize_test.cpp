@@ -8,12 +8,7 @@
 namespace tecm {
 namespace {
 
-Scene parse(const std::string& text) {
-  Scene s;
-  const Status st = read_pri_text(text, "n.pri", s);
-  EXPECT_TRUE(st.ok()) << st.to_string();
-  return s;
-}
+Scene parse(const std::string& text) { return test::parsed(text, "n.pri"); }
 
 Sites norm(const std::string& text, NormalizeReport* report_out = nullptr, double grid = 1) {
   Sites sites;

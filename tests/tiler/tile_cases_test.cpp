@@ -19,13 +19,6 @@
 namespace tecm {
 namespace {
 
-Scene scene_of(const std::string& text) {
-  Scene scene;
-  const Status s = read_pri_text(text, "test.pri", scene);
-  EXPECT_TRUE(s.ok()) << s.to_string();
-  return scene;
-}
-
 /// Builds the single tile and the tiled ECM (grid 1: world = grid units) and
 /// expects them equal; returns the tiled result.
 BuildResult expect_tiled_equals_single(const Scene& scene, double tile, double overlap, const std::string& what) {
@@ -72,7 +65,7 @@ TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
 }
 
 TEST(TileCases, CorridorEdgeCrossesWholeTilesWithoutANode) {
-  const Scene scene = scene_of("boundary 0 0 4000 0 4000 10 0 10\n");
+  const Scene scene = test::parsed("boundary 0 0 4000 0 4000 10 0 10\n");
   const BuildResult r = expect_tiled_equals_single(scene, 100, -1, "corridor");
   std::size_t empty_but_crossed = 0;
   for (const TileSummary& t : r.tiles) empty_but_crossed += t.nodes == 0 && t.fragments > 0;
@@ -88,7 +81,7 @@ TEST(TileCases, SitesAndVerticesExactlyOnSeams) {
   // Tiles of 16 from x = 0: seams at x, y = 16, 32, 48.  The squares' edges
   // lie on seams, a square's corner sits on a seam crossing, and the two
   // symmetric squares put their bisector (and its vertices) on x = 32.
-  const Scene scene = scene_of(
+  const Scene scene = test::parsed(
       "boundary 0 0 64 0 64 64 0 64\n"
       "rect 20 16 28 32\n"
       "rect 36 16 44 32\n"
@@ -124,7 +117,7 @@ TEST(TileCases, SeamsThroughCoCircularJunctions) {
 /// it; a point S at (50, 63), just outside the window [38, 62]^2, is what makes
 /// the diagram in the core what it is (their bisector y = 53.5 crosses it).
 TEST(Finality, AMissingSiteFailsTheRuleUntilTheWindowHoldsIt) {
-  const Scene scene = scene_of("boundary 0 0 100 0 100 100 0 100\npoint 50 44\npoint 50 63\n");
+  const Scene scene = test::parsed("boundary 0 0 100 0 100 100 0 100\npoint 50 44\npoint 50 63\n");
   Sites sites;
   NormalizeReport report;
   NormalizeOptions n;
