@@ -1,5 +1,7 @@
 #include "merge/merge.h"
 
+#include "src/memory.h"
+
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
@@ -97,6 +99,7 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       own = {};
     }
   });
+  release_free_memory();  // the tiles' copies of the nodes
 
   // 2. Fragments with their node ends resolved.  Ends at a node another tile
   // owns (on the closed boundary of the core) are looked up among all nodes.

@@ -5,6 +5,7 @@ add_library(tecm_core STATIC
   bisector.cpp
   free_sides.cpp
   medial_axis.cpp
+  memory.cpp
   node_geometry.cpp
   normalize.cpp
   scene.cpp

@@ -14,6 +14,7 @@
 
 #include "src/node_geometry.h"
 #include "src/free_sides.h"
+#include "src/memory.h"
 #include "src/bisector.h"
 
 namespace tecm {
@@ -350,6 +351,7 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
       p.n1 = std::max(n0, n1);
     }
   });
+  rank = {};
   auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
   tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
@@ -474,6 +476,8 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     }
   });
   vertex_node = {};
+  inc = {};  // the output below is the stage's peak: what it does not need goes first
+  inc_offset = {};
   UnionFind comp(ecm.vertices.size());
   // Each edge's nodes go to a precomputed offset: edges are filled in parallel.
   ecm.edges.resize(chain_count);
@@ -488,6 +492,8 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     e.node_count = static_cast<std::uint32_t>(c_nodes.size());
     total_nodes += c_nodes.size();
   }
+  vertex_id = {};
+  release_free_memory();
   ecm.nodes.resize(total_nodes);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chain_count, kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {

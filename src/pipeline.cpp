@@ -11,6 +11,7 @@
 #include "backends/backend.h"
 #include "merge/merge.h"
 #include "src/free_sides.h"
+#include "src/memory.h"
 #include "src/text.h"
 #include "tiler/site_index.h"
 #include "tiler/tile_build.h"
@@ -32,6 +33,7 @@ Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildRes
   n.source = options.source;
   TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
   out.seconds_normalize = since(t);
+  release_free_memory();
   if (options.on_stage) options.on_stage("normalize", out.seconds_normalize);
   return {};
 }
@@ -41,6 +43,7 @@ Status single_tile(const Backend& backend, const BuildOptions& options, BuildRes
   Diagram diagram;
   TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
   out.seconds_voronoi = since(t);
+  release_free_memory();
   if (options.on_stage) options.on_stage("voronoi", out.seconds_voronoi);
   t = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(build_ecm(out.sites, diagram, out.ecm, &out.medial_axis));
@@ -117,6 +120,7 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     s.seconds = o.seconds;
     for (int k = 0; k < TileOutput::kPhases; ++k) out.tile_phase_seconds[k] += o.phase_seconds[k];
   }
+  release_free_memory();
   if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
 
   t = std::chrono::steady_clock::now();
@@ -125,6 +129,7 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   out.seam_points = merge.seam_points;
   }
   out.seconds_merge = since(t);
+  release_free_memory();
   if (options.on_stage) options.on_stage("merge", out.seconds_merge);
   t = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis));

@@ -95,7 +95,6 @@ Status run_build(const BuildCommand& o) {
   if (!o.quiet) options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
   const bool quiet = o.quiet;  // progress on stderr, so that stdout keeps the report
   options.on_stage = [quiet](std::string_view stage, double seconds) {
-    release_free_memory();
     if (!quiet)
       std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
                    static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());

@@ -10,6 +10,7 @@
 
 #include "src/cli/commands.h"
 #include "src/cli/memory.h"
+#include "src/memory.h"
 
 namespace {
 
@@ -31,6 +32,7 @@ bool names_a_command(const std::string& arg) {
 
 int main(int argc, char** argv) {
   tecm::cli::tune_allocator();
+  tecm::set_release_hook(&tecm::cli::release_free_memory);
   std::vector<std::string> args(argv, argv + argc);
   if (args.size() > 1 && !names_a_command(args[1])) args.insert(args.begin() + 1, "build");
   std::vector<char*> argv2;
