@@ -18,6 +18,7 @@ bin="$build/tiled_ecm"
 bare="$build/benchmarks/bare_voronoi"
 [[ -x $bin && -x $bare ]] || { echo "scaling.sh: build $bin and $bare first" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "scaling.sh: needs /usr/bin/time (Debian package time)" >&2; exit 2; }
+command -v bc >/dev/null || { echo "scaling.sh: needs bc (Debian package bc)" >&2; exit 2; }
 work=$(mktemp -d "${TMPDIR:-/tmp}/tecm_scaling.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 

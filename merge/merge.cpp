@@ -40,6 +40,17 @@ std::string describe(const TileGrid& g, const OpenEnd& e) {
   return std::string(buf) + " from " + tile_name(g, e.tile);
 }
 
+/// Records two ends of one seam key as matched, or the disagreement.
+bool match(const TileGrid& g, const OpenEnd& x, const OpenEnd& y, Partial& into) {
+  if (x.q.x != y.q.x || x.q.y != y.q.y) {
+    into.error = describe(g, x) + " and " + tile_name(g, y.tile) + " disagree on its position (" +
+                 std::to_string(static_cast<double>(y.q.x)) + ", " + std::to_string(static_cast<double>(y.q.y)) + ")";
+    return false;
+  }
+  into.matched.push_back({x.end, y.end});
+  return true;
+}
+
 /// Matches equal keys of two sorted lists: the merge step of the tree.
 void join_into(const TileGrid& g, Partial& left, Partial&& right) {
   if (!left.error.empty()) return;
@@ -55,14 +66,8 @@ void join_into(const TileGrid& g, Partial& left, Partial&& right) {
       merged.push_back(left.open[i++]);
     } else if (i == left.open.size() || right.open[j].key < left.open[i].key) {
       merged.push_back(right.open[j++]);
-    } else {
-      const OpenEnd &x = left.open[i++], &y = right.open[j++];
-      if (x.q.x != y.q.x || x.q.y != y.q.y) {
-        left.error = describe(g, x) + " and " + tile_name(g, y.tile) + " disagree on its position (" +
-                     std::to_string(static_cast<double>(y.q.x)) + ", " + std::to_string(static_cast<double>(y.q.y)) + ")";
-        return;
-      }
-      left.matched.push_back({x.end, y.end});
+    } else if (!match(g, left.open[i++], right.open[j++], left)) {
+      return;
     }
   }
   left.open = std::move(merged);
@@ -199,12 +204,7 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
           Partial self;
           for (std::size_t i = 0; i < leaf.open.size(); ++i) {
             if (i + 1 < leaf.open.size() && leaf.open[i].key == leaf.open[i + 1].key) {
-              Partial one, two;
-              one.open = {leaf.open[i]};
-              two.open = {leaf.open[i + 1]};
-              join_into(grid, one, std::move(two));
-              if (!one.error.empty()) self.error = one.error;
-              self.matched.insert(self.matched.end(), one.matched.begin(), one.matched.end());
+              if (!match(grid, leaf.open[i], leaf.open[i + 1], self)) break;
               ++i;
             } else {
               self.open.push_back(leaf.open[i]);

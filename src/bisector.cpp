@@ -75,22 +75,6 @@ long double bisector_param(const Bisector& c, const LPoint& m) {
   return (m.x - c.o.x) * c.d.x + (m.y - c.o.y) * c.d.y;
 }
 
-LPoint bisector_point(const Bisector& c, long double t) {
-  if (c.kind == Bisector::Kind::parabola) {
-    // The foot f on the directrix, then the height h toward the focus with
-    // |f + h u - focus| = h for the unit normal u.
-    const LD dd = static_cast<LD>(c.dir.x) * c.dir.x + static_cast<LD>(c.dir.y) * c.dir.y;
-    const LD fx = c.base.x + c.dir.x * (t / dd), fy = c.base.y + c.dir.y * (t / dd);
-    const LD len = std::sqrt(static_cast<LD>(c.toward.x) * c.toward.x + static_cast<LD>(c.toward.y) * c.toward.y);
-    const LD ux = c.toward.x / len, uy = c.toward.y / len;
-    const LD gx = fx - c.focus.x, gy = fy - c.focus.y;
-    const LD h = (gx * gx + gy * gy) / (-2 * (ux * gx + uy * gy));
-    return {fx + h * ux, fy + h * uy};
-  }
-  const LD dd = c.d.x * c.d.x + c.d.y * c.d.y;
-  return {c.o.x + c.d.x * (t / dd), c.o.y + c.d.y * (t / dd)};
-}
-
 int bisector_crossings(const Bisector& c, int axis, std::int64_t line, Crossing out[2]) {
   const int other = 1 - axis;
   if (c.kind == Bisector::Kind::line) {

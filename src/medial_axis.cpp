@@ -163,7 +163,6 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   st.kept_edges = kept.size();
   if (placement) {
     placement->place = place;
-    placement->placed.assign(needed.begin(), needed.end());
     placement->in_free = in_free;
   }
   lap("place and keep");

@@ -81,11 +81,10 @@ struct MaGraph {
 };
 
 /// What extract_ma decided about every diagram element, for the tiler's
-/// finality rule: each vertex's placement (valid where `placed`) and each
-/// edge's F decision (0 not decided: secondary or infinite; 1 in F; 2 not).
+/// finality rule: every vertex's placement and each edge's F decision (0 not
+/// decided: secondary or infinite; 1 in F; 2 not).
 struct DiagramPlacement {
   std::vector<NodeSolution> place;
-  std::vector<char> placed;
   std::vector<char> in_free;
 };
 
