@@ -21,6 +21,15 @@ class Handle {
   Handle(const Handle&) = delete;
   Handle& operator=(const Handle&) = delete;
   Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      if (id_ >= 0) close_(id_);
+      id_ = o.id_;
+      close_ = o.close_;
+      o.id_ = -1;
+    }
+    return *this;
+  }
   ~Handle() {
     if (id_ >= 0) close_(id_);
   }
@@ -180,21 +189,6 @@ Status write_all(hid_t f, const std::string& path, const EcmFile& file, int defl
   return w.dataset("/tiles", tile_type().get(), file.tiles.data(), file.tiles.size());
 }
 
-template <typename T>
-Status read_rows(hid_t f, const char* name, hid_t type, std::vector<T>& out, hsize_t per_row, const std::string& path) {
-  Handle set(H5Dopen2(f, name, H5P_DEFAULT), H5Dclose);
-  if (!set.ok()) return Status::bad_input(std::string("missing dataset ") + name, SourceLocation{path});
-  Handle space(H5Dget_space(set.get()), H5Sclose);
-  hsize_t dims[2] = {0, 1};
-  const int rank = H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-  if (rank < 1 || (rank == 2 && dims[1] != per_row) || (rank == 1 && per_row != 1))
-    return Status::bad_input(std::string("dataset ") + name + " has an unexpected shape", SourceLocation{path});
-  out.resize(dims[0] * per_row);
-  if (!out.empty() && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    return failed(std::string("read ") + name, path);
-  return {};
-}
-
 Status read_attribute(hid_t on, const char* name, hid_t type, void* value, const std::string& path) {
   Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
   if (!a.ok() || H5Aread(a.get(), type, value) < 0)
@@ -255,43 +249,208 @@ Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteO
   return out.commit();
 }
 
-Status read_ecm_h5(const std::string& path, EcmFile& out) {
+namespace {
+
+// The datasets EcmReader opens, in this order, with their row width.
+struct DatasetSpec {
+  const char* name;
+  hsize_t cols;
+};
+constexpr DatasetSpec kDatasets[] = {
+    {"/obstacles/vertices", 2}, {"/obstacles/segments", 2}, {"/obstacles/segment_sides", 1},
+    {"/obstacles/points", 1},   {"/ecm/vertices", 1},       {"/ecm/vertex_sites", 1},
+    {"/ecm/edges", 1},          {"/ecm/edge_nodes", 1},     {"/ecm/components", 1},
+    {"/tiles", 1}};
+constexpr int kSides = 2;  // segment_sides, read with segments
+constexpr std::size_t kDatasetCount = sizeof kDatasets / sizeof kDatasets[0];
+
+int dataset_index(EcmReader::Dataset d) {
+  switch (d) {
+    case EcmReader::Dataset::vertices: return 0;
+    case EcmReader::Dataset::segments: return 1;
+    case EcmReader::Dataset::points: return 3;
+    case EcmReader::Dataset::ecm_vertices: return 4;
+    case EcmReader::Dataset::vertex_sites: return 5;
+    case EcmReader::Dataset::edges: return 6;
+    case EcmReader::Dataset::nodes: return 7;
+    case EcmReader::Dataset::components: return 8;
+    case EcmReader::Dataset::tiles: return 9;
+  }
+  return 0;
+}
+
+Handle memory_type(int index) {
+  switch (index) {
+    case 0: return Handle(H5Tcopy(H5T_NATIVE_DOUBLE), H5Tclose);
+    case 1: case 3: case 5: return Handle(H5Tcopy(H5T_NATIVE_UINT32), H5Tclose);
+    case 2: return Handle(H5Tcopy(H5T_NATIVE_UINT8), H5Tclose);
+    case 4: return vertex_type();
+    case 6: return edge_type();
+    case 7: return node_type();
+    case 8: return component_type();
+    default: return tile_type();
+  }
+}
+
+}  // namespace
+
+struct EcmReader::Impl {
+  struct Set {
+    Handle set{-1, H5Dclose};
+    Handle type{-1, H5Tclose};
+    hsize_t rows = 0;
+  };
+  Handle file{-1, H5Fclose};
+  Set sets[kDatasetCount];
+};
+
+EcmReader::EcmReader() = default;
+EcmReader::~EcmReader() = default;
+
+Status EcmReader::open(const std::string& path) {
   silence_hdf5();
+  path_ = path;
+  impl_.reset();
   if (H5Fis_hdf5(path.c_str()) <= 0)
     return Status::bad_input("not an HDF5 file (expected a .ecm.h5 written by tiled_ecm)", SourceLocation{path});
-  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!f.ok()) return Status::bad_input("cannot open the HDF5 file", SourceLocation{path});
-  EcmFile r;
+  auto impl = std::make_unique<Impl>();
+  impl->file = Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  const hid_t f = impl->file.get();
+  if (!impl->file.ok()) return Status::bad_input("cannot open the HDF5 file", SourceLocation{path});
+  EcmFileInfo info;
   std::string format;
-  TECM_RETURN_IF_ERROR(read_string(f.get(), "format", format, path));
+  TECM_RETURN_IF_ERROR(read_string(f, "format", format, path));
   int version = 0;
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "format_version", H5T_NATIVE_INT, &version, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "format_version", H5T_NATIVE_INT, &version, path));
   if (format != "tiled_ecm" || version != kFormatVersion)
     return Status::bad_input("format '" + format + "' version " + std::to_string(version) +
                                  "; expected tiled_ecm version 1",
                              SourceLocation{path});
-  TECM_RETURN_IF_ERROR(read_string(f.get(), "source", r.info.source, path));
-  TECM_RETURN_IF_ERROR(read_string(f.get(), "backend", r.info.backend, path));
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "grid", H5T_NATIVE_DOUBLE, &r.info.grid, path));
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "grid_origin", H5T_NATIVE_DOUBLE, r.info.origin, path));
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "bbox", H5T_NATIVE_DOUBLE, r.info.bbox, path));
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "tile", H5T_NATIVE_DOUBLE, &r.info.tile, path));
-  TECM_RETURN_IF_ERROR(read_attribute(f.get(), "overlap", H5T_NATIVE_DOUBLE, &r.info.overlap, path));
+  TECM_RETURN_IF_ERROR(read_string(f, "source", info.source, path));
+  TECM_RETURN_IF_ERROR(read_string(f, "backend", info.backend, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "grid", H5T_NATIVE_DOUBLE, &info.grid, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "grid_origin", H5T_NATIVE_DOUBLE, info.origin, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile, path));
+  TECM_RETURN_IF_ERROR(read_attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap, path));
+  for (std::size_t i = 0; i < kDatasetCount; ++i) {
+    const DatasetSpec& spec = kDatasets[i];
+    Impl::Set& s = impl->sets[i];
+    s.set = Handle(H5Dopen2(f, spec.name, H5P_DEFAULT), H5Dclose);
+    if (!s.set.ok()) return Status::bad_input(std::string("missing dataset ") + spec.name, SourceLocation{path});
+    Handle space(H5Dget_space(s.set.get()), H5Sclose);
+    hsize_t dims[2] = {0, 1};
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space.get(), dims, nullptr) != rank ||
+        (rank == 2 && dims[1] != spec.cols) || (rank == 1 && spec.cols != 1))
+      return Status::bad_input(std::string("dataset ") + spec.name + " has an unexpected shape (expected " +
+                                   (spec.cols == 1 ? std::string("N") : "N x " + std::to_string(spec.cols)) + ")",
+                               SourceLocation{path});
+    s.rows = dims[0];
+    s.type = memory_type(static_cast<int>(i));
+  }
+  if (impl->sets[kSides].rows != impl->sets[1].rows)
+    return Status::bad_input("/obstacles/segment_sides has " + std::to_string(impl->sets[kSides].rows) +
+                                 " rows; expected one per segment (" + std::to_string(impl->sets[1].rows) + ")",
+                             SourceLocation{path});
+  Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
+  TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &event_points_, path));
+  info_ = std::move(info);
+  impl_ = std::move(impl);
+  return {};
+}
 
-  std::vector<double> xy;
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/vertices", H5T_NATIVE_DOUBLE, xy, 2, path));
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2) r.site_points.push_back({xy[i], xy[i + 1]});
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/segments", H5T_NATIVE_UINT32, r.segment_ends, 2, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/segment_sides", H5T_NATIVE_UINT8, r.segment_sides, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/obstacles/points", H5T_NATIVE_UINT32, r.isolated, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/vertices", vertex_type().get(), r.ecm.vertices, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/vertex_sites", H5T_NATIVE_UINT32, r.ecm.vertex_sites, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/edges", edge_type().get(), r.ecm.edges, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/edge_nodes", node_type().get(), r.ecm.nodes, 1, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/ecm/components", component_type().get(), r.ecm.components, 1, path));
-  Handle ecm_group(H5Gopen2(f.get(), "/ecm", H5P_DEFAULT), H5Gclose);
-  TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &r.ecm.event_points, path));
-  TECM_RETURN_IF_ERROR(read_rows(f.get(), "/tiles", tile_type().get(), r.tiles, 1, path));
+std::uint64_t EcmReader::rows(Dataset d) const { return impl_ ? impl_->sets[dataset_index(d)].rows : 0; }
+
+Status EcmReader::read(Dataset d, std::uint64_t first, std::uint64_t count, void* out) const {
+  return read_index(dataset_index(d), first, count, out);
+}
+
+Status EcmReader::read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const {
+  if (!impl_) return Status::internal("EcmReader: read before a successful open");
+  const Impl::Set& s = impl_->sets[index];
+  const DatasetSpec& spec = kDatasets[index];
+  if (first > s.rows || count > s.rows - first)
+    return Status::bad_input(std::string("rows ") + std::to_string(first) + ".." + std::to_string(first + count) +
+                                 " of " + spec.name + " requested; it has " + std::to_string(s.rows),
+                             SourceLocation{path_});
+  if (count == 0) return {};
+  Handle file_space(H5Dget_space(s.set.get()), H5Sclose);
+  const hsize_t start[2] = {first, 0}, extent[2] = {count, spec.cols};
+  const int rank = spec.cols > 1 ? 2 : 1;
+  if (H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, extent, nullptr) < 0)
+    return failed(std::string("select rows of ") + spec.name, path_);
+  Handle memory_space(H5Screate_simple(rank, extent, nullptr), H5Sclose);
+  if (H5Dread(s.set.get(), s.type.get(), memory_space.get(), file_space.get(), H5P_DEFAULT, out) < 0)
+    return failed(std::string("read ") + spec.name, path_);
+  return {};
+}
+
+Status EcmReader::read_site_points(std::uint64_t first, std::uint64_t count, std::vector<Vec2>& out) const {
+  static_assert(sizeof(Vec2) == 2 * sizeof(double));
+  out.resize(count);
+  return read(Dataset::vertices, first, count, out.data());
+}
+
+Status EcmReader::read_segments(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& ends,
+                                std::vector<std::uint8_t>& sides) const {
+  ends.resize(2 * count);
+  sides.resize(count);
+  TECM_RETURN_IF_ERROR(read(Dataset::segments, first, count, ends.data()));
+  return read_index(kSides, first, count, sides.data());
+}
+
+Status EcmReader::read_isolated(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& out) const {
+  out.resize(count);
+  return read(Dataset::points, first, count, out.data());
+}
+
+Status EcmReader::read_vertices(std::uint64_t first, std::uint64_t count, std::vector<EcmVertex>& out) const {
+  out.resize(count);
+  return read(Dataset::ecm_vertices, first, count, out.data());
+}
+
+Status EcmReader::read_vertex_sites(std::uint64_t first, std::uint64_t count, std::vector<SiteId>& out) const {
+  out.resize(count);
+  return read(Dataset::vertex_sites, first, count, out.data());
+}
+
+Status EcmReader::read_edges(std::uint64_t first, std::uint64_t count, std::vector<EcmEdge>& out) const {
+  out.resize(count);
+  return read(Dataset::edges, first, count, out.data());
+}
+
+Status EcmReader::read_nodes(std::uint64_t first, std::uint64_t count, std::vector<EcmNode>& out) const {
+  out.resize(count);
+  return read(Dataset::nodes, first, count, out.data());
+}
+
+Status EcmReader::read_components(std::uint64_t first, std::uint64_t count, std::vector<EcmComponent>& out) const {
+  out.resize(count);
+  return read(Dataset::components, first, count, out.data());
+}
+
+Status EcmReader::read_tiles(std::uint64_t first, std::uint64_t count, std::vector<TileStats>& out) const {
+  out.resize(count);
+  return read(Dataset::tiles, first, count, out.data());
+}
+
+Status read_ecm_h5(const std::string& path, EcmFile& out) {
+  EcmReader reader;
+  TECM_RETURN_IF_ERROR(reader.open(path));
+  using D = EcmReader::Dataset;
+  EcmFile r;
+  r.info = reader.info();
+  TECM_RETURN_IF_ERROR(reader.read_site_points(0, reader.rows(D::vertices), r.site_points));
+  TECM_RETURN_IF_ERROR(reader.read_segments(0, reader.rows(D::segments), r.segment_ends, r.segment_sides));
+  TECM_RETURN_IF_ERROR(reader.read_isolated(0, reader.rows(D::points), r.isolated));
+  TECM_RETURN_IF_ERROR(reader.read_vertices(0, reader.rows(D::ecm_vertices), r.ecm.vertices));
+  TECM_RETURN_IF_ERROR(reader.read_vertex_sites(0, reader.rows(D::vertex_sites), r.ecm.vertex_sites));
+  TECM_RETURN_IF_ERROR(reader.read_edges(0, reader.rows(D::edges), r.ecm.edges));
+  TECM_RETURN_IF_ERROR(reader.read_nodes(0, reader.rows(D::nodes), r.ecm.nodes));
+  TECM_RETURN_IF_ERROR(reader.read_components(0, reader.rows(D::components), r.ecm.components));
+  TECM_RETURN_IF_ERROR(reader.read_tiles(0, reader.rows(D::tiles), r.tiles));
+  r.ecm.event_points = reader.event_points();
   const std::string problem = r.ecm.validate();
   if (!problem.empty()) return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
   out = std::move(r);

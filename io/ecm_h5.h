@@ -4,6 +4,7 @@
 // written under a temporary name and renamed when complete.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,49 @@ struct H5WriteOptions {
 };
 
 Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options = {});
+/// Reads the whole file and checks the ECM's invariants (Ecm::validate).
 Status read_ecm_h5(const std::string& path, EcmFile& out);
+
+/// Reads a .ecm.h5 file a range of rows at a time, for files too big to hold
+/// in memory (render streams the ECM of a 10M-segment world this way).  open()
+/// checks the format and reads the root attributes; each read_* call fills
+/// `out` with rows [first, first + count) of one dataset.
+class EcmReader {
+ public:
+  /// The datasets, for rows().
+  enum class Dataset { vertices, segments, points, ecm_vertices, vertex_sites, edges, nodes, components, tiles };
+
+  EcmReader();
+  ~EcmReader();
+  EcmReader(const EcmReader&) = delete;
+  EcmReader& operator=(const EcmReader&) = delete;
+
+  Status open(const std::string& path);
+  const EcmFileInfo& info() const { return info_; }
+  std::uint64_t event_points() const { return event_points_; }
+  /// Rows of a dataset (segments: one row per segment).
+  std::uint64_t rows(Dataset d) const;
+
+  Status read_site_points(std::uint64_t first, std::uint64_t count, std::vector<Vec2>& out) const;
+  /// Two ends per segment in `ends`, one side code per segment in `sides`.
+  Status read_segments(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& ends,
+                       std::vector<std::uint8_t>& sides) const;
+  Status read_isolated(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& out) const;
+  Status read_vertices(std::uint64_t first, std::uint64_t count, std::vector<EcmVertex>& out) const;
+  Status read_vertex_sites(std::uint64_t first, std::uint64_t count, std::vector<SiteId>& out) const;
+  Status read_edges(std::uint64_t first, std::uint64_t count, std::vector<EcmEdge>& out) const;
+  Status read_nodes(std::uint64_t first, std::uint64_t count, std::vector<EcmNode>& out) const;
+  Status read_components(std::uint64_t first, std::uint64_t count, std::vector<EcmComponent>& out) const;
+  Status read_tiles(std::uint64_t first, std::uint64_t count, std::vector<TileStats>& out) const;
+
+ private:
+  struct Impl;
+  Status read(Dataset d, std::uint64_t first, std::uint64_t count, void* out) const;
+  Status read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const;
+  std::string path_;
+  EcmFileInfo info_;
+  std::uint64_t event_points_ = 0;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace tecm

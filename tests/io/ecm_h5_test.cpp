@@ -57,6 +57,35 @@ TEST(EcmH5, SameEcmSameDatasetBytes) {
   EXPECT_EQ(test::slurp(dir.file("a.h5")), test::slurp(dir.file("b.h5")));
 }
 
+TEST(EcmH5, ReaderRangesAddUpToTheWholeFile) {
+  test::TempDir dir;
+  const EcmFile f = built(gen::Family::city, 60);
+  ASSERT_TRUE(write_ecm_h5(dir.file("a.h5"), f).ok());
+  EcmReader reader;
+  ASSERT_TRUE(reader.open(dir.file("a.h5")).ok());
+  using D = EcmReader::Dataset;
+  ASSERT_EQ(reader.rows(D::nodes), f.ecm.nodes.size());
+  ASSERT_EQ(reader.rows(D::segments), f.segment_sides.size());
+  EXPECT_EQ(reader.event_points(), f.ecm.event_points);
+  // Odd-sized ranges, across HDF5 chunk boundaries.
+  std::vector<EcmNode> nodes, part;
+  for (std::uint64_t first = 0; first < f.ecm.nodes.size(); first += 997) {
+    const std::uint64_t count = std::min<std::uint64_t>(997, f.ecm.nodes.size() - first);
+    ASSERT_TRUE(reader.read_nodes(first, count, part).ok());
+    nodes.insert(nodes.end(), part.begin(), part.end());
+  }
+  EXPECT_TRUE(nodes == f.ecm.nodes);
+  std::vector<std::uint32_t> ends;
+  std::vector<std::uint8_t> sides;
+  ASSERT_TRUE(reader.read_segments(5, 7, ends, sides).ok());
+  EXPECT_EQ(ends, std::vector<std::uint32_t>(f.segment_ends.begin() + 10, f.segment_ends.begin() + 24));
+  EXPECT_EQ(sides, std::vector<std::uint8_t>(f.segment_sides.begin() + 5, f.segment_sides.begin() + 12));
+  std::vector<EcmEdge> edges;
+  const Status past = reader.read_edges(f.ecm.edges.size() - 1, 2, edges);
+  EXPECT_EQ(past.code(), StatusCode::bad_input);
+  EXPECT_NE(past.message().find("/ecm/edges"), std::string::npos) << past.message();
+}
+
 TEST(EcmH5, RefusesWhatIsNotAnEcmFile) {
   test::TempDir dir;
   EcmFile f;
