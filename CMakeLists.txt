@@ -40,6 +40,7 @@ add_subdirectory(tiler)
 add_subdirectory(merge)
 add_subdirectory(src/gen)
 add_subdirectory(src/check)
+add_subdirectory(src/render)
 add_subdirectory(src/cli)
 
 if(TECM_BUILD_TESTS)

@@ -70,6 +70,7 @@ class EcmReader {
   EcmReader& operator=(const EcmReader&) = delete;
 
   Status open(const std::string& path);
+  const std::string& path() const { return path_; }
   const EcmFileInfo& info() const { return info_; }
   std::uint64_t event_points() const { return event_points_; }
   /// Rows of a dataset (segments: one row per segment).

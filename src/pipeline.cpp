@@ -151,6 +151,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
   Status result;
   arena.execute([&] {
+    out.threads = tbb::this_task_arena::max_concurrency();
     result = normalize_stage(scene, options, out);
     if (!result.ok()) return;
     if (release) release();

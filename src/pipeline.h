@@ -51,6 +51,7 @@ struct BuildResult {
   NormalizeReport normalize;
   MedialAxisStats medial_axis;
   Ecm ecm;
+  int threads = 0;  ///< worker threads the arena had
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
   // The tiled build: tiles in id order (row-major from the lower left).
   std::int64_t tile_size = 0, halo = 0;  ///< grid units; 0 for a single tile

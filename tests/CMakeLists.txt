@@ -37,3 +37,4 @@ tecm_test(backends_test backends/backends_test.cpp unit tecm::check tecm::pipeli
 tecm_test(tiled_build_test tiler/tiled_build_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::gen)
 tecm_test(tile_cases_test tiler/tile_cases_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::core)
+tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pipeline PkgConfig::CAIRO)

@@ -3,14 +3,18 @@
 // --tile 0 builds the single-tile reference.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <type_traits>
 #include <cmath>
 #include <cstdio>
 #include <sys/resource.h>
 
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
+#include "io/atomic_file.h"
 #include "src/cli/commands.h"
+#include "src/cli/json.h"
 #include "src/cli/memory.h"
 #include "src/pipeline.h"
 #include "src/text.h"
@@ -27,6 +31,7 @@ struct BuildCommand {
   int threads = 0;
   std::string backend = "boost";
   int deflate = 0;
+  std::string stats;
   bool quiet = false;
 };
 
@@ -76,6 +81,134 @@ class TileProgress {
   std::uint64_t last_decile_ = 0;
 };
 
+/// min, median and max of one per-tile quantity.
+template <typename T>
+void spread(JsonWriter& j, std::string_view key, std::vector<T> values) {
+  j.key(key).begin_object();
+  if (!values.empty()) {
+    std::sort(values.begin(), values.end());
+    j.field("min", values.front());
+    const std::size_t n = values.size();
+    if constexpr (std::is_floating_point_v<T>) {
+      j.field("median", n % 2 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2);
+    } else {
+      j.field("median", values[n / 2]);  // the upper median: a value some tile has
+    }
+    j.field("max", values.back());
+  }
+  j.end_object();
+}
+
+/// Everything the summary lines say, as JSON with stable keys (docs/FORMAT.md
+/// "Build statistics").
+std::string stats_json(const BuildCommand& o, const std::string& output, const SceneCounts& counts,
+                       const BuildResult& r, const EcmFile& file, const double seconds[4]) {
+  JsonWriter j;
+  j.begin_object();
+  j.field("format", "tiled_ecm build stats").field("version", 1);
+  j.key("scene").begin_object();
+  j.field("file", o.scene);
+  j.key("primitives").begin_object();
+  for (int i = 0; i < kKindCount; ++i) j.field(kind_name(static_cast<Kind>(i)), counts.by_kind[i]);
+  j.end_object();
+  j.field("vertices", counts.vertices).field("segments", counts.segments).field("points", counts.points);
+  j.end_object();
+
+  const NormalizeReport& n = r.normalize;
+  j.key("normalization").begin_object();
+  j.field("obstacles_in", n.obstacles_in)
+      .field("degenerate_polygons", n.degenerate_polygons)
+      .field("duplicate_points", n.duplicate_points)
+      .field("zero_length_segments", n.zero_length_segments)
+      .field("collinear_vertices", n.collinear_vertices)
+      .field("split_pieces", n.split_pieces)
+      .field("outside_boundary", n.outside_boundary)
+      .field("clipped", n.clipped)
+      .field("hidden_walls", n.hidden_walls)
+      .field("hidden_points", n.hidden_points);
+  j.key("warnings").begin_array();
+  for (const std::string& w : n.warnings) j.value(w);
+  j.end_array();
+  j.end_object();
+
+  const GridSpec& g = r.sites.grid;
+  j.key("grid").begin_object();
+  j.field("step", g.step).field("automatic", g.automatic);
+  j.key("origin").begin_array().value(g.origin.x).value(g.origin.y).end_array();
+  j.end_object();
+
+  std::uint64_t wall_segments = 0;
+  for (const SiteSegment& seg : r.sites.segments) wall_segments += seg.side == SegmentSide::both;
+  j.key("sites").begin_object();
+  j.field("points", static_cast<std::uint64_t>(r.sites.points.size()))
+      .field("segments", static_cast<std::uint64_t>(r.sites.segments.size()))
+      .field("thin_wall_segments", wall_segments)
+      .field("point_obstacles", static_cast<std::uint64_t>(r.sites.isolated.size()));
+  j.end_object();
+
+  j.key("build").begin_object();
+  j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
+  j.field("halo", file.info.overlap).field("tiles_x", r.tiles_x).field("tiles_y", r.tiles_y);
+  j.field("output", output);
+  j.end_object();
+
+  std::vector<std::uint64_t> sites, nodes;
+  std::vector<std::uint32_t> iterations;
+  std::vector<double> tile_seconds;
+  std::uint64_t grown = 0;
+  for (const TileStats& t : file.tiles) {
+    sites.push_back(t.sites);
+    nodes.push_back(t.nodes);
+    iterations.push_back(t.iterations);
+    tile_seconds.push_back(t.seconds);
+    grown += t.iterations > 1;
+  }
+  j.key("tiles").begin_object();
+  j.field("count", static_cast<std::uint64_t>(file.tiles.size())).field("grown", grown);
+  j.field("seam_points", r.seam_points);
+  spread(j, "sites", sites);
+  spread(j, "nodes", nodes);
+  spread(j, "iterations", iterations);
+  spread(j, "seconds", tile_seconds);
+  j.key("phase_seconds").begin_object();
+  static constexpr std::string_view kPhases[5] = {"sites", "voronoi", "medial_axis", "finality", "clip"};
+  for (int i = 0; i < 5; ++i) j.field(kPhases[i], r.tile_phase_seconds[i]);
+  j.end_object();
+  j.end_object();
+
+  const bool single = r.tiles.empty();
+  j.key("seconds").begin_object();
+  j.field("read", seconds[0]).field("normalize", r.seconds_normalize);
+  j.field("voronoi", single ? r.seconds_voronoi : 0.0);
+  j.field("tiles", single ? 0.0 : r.seconds_tiles).field("merge", single ? 0.0 : r.seconds_merge);
+  j.field("ecm", r.seconds_medial_axis).field("write", seconds[1]).field("total", seconds[2]);
+  j.end_object();
+
+  j.key("memory").begin_object();
+  j.field("peak_rss_mib", seconds[3]);
+  j.end_object();
+
+  const Ecm& e = file.ecm;
+  j.key("ecm").begin_object();
+  j.field("vertices", static_cast<std::uint64_t>(e.vertices.size()))
+      .field("edges", static_cast<std::uint64_t>(e.edges.size()))
+      .field("nodes", static_cast<std::uint64_t>(e.nodes.size()))
+      .field("event_points", e.event_points)
+      .field("components", static_cast<std::uint64_t>(e.components.size()))
+      .field("vertex_sites", static_cast<std::uint64_t>(e.vertex_sites.size()));
+  j.end_object();
+  j.end_object();
+  return j.text();
+}
+
+Status write_text_file(const std::string& path, const std::string& text) {
+  AtomicFile out(path);
+  TECM_RETURN_IF_ERROR(out.open());
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())
+    return Status::io_error("cannot write the statistics", SourceLocation{path});
+  return out.commit();
+}
+
 Status run_build(const BuildCommand& o) {
   const auto start = std::chrono::steady_clock::now();
   Scene scene;
@@ -100,7 +233,8 @@ Status run_build(const BuildCommand& o) {
                    static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
   };
   BuildResult result;
-  const std::string counts = describe_counts(scene.counts());
+  const SceneCounts scene_counts = scene.counts();
+  const std::string counts = describe_counts(scene_counts);
   TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene after normalizing
 
   const auto write_start = std::chrono::steady_clock::now();
@@ -141,6 +275,10 @@ Status run_build(const BuildCommand& o) {
   TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
   const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!o.stats.empty()) {
+    const double seconds[4] = {read_seconds, write_seconds, total, peak_rss_mib()};
+    TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, seconds)));
+  }
 
   if (!o.quiet) {
     std::printf("%s: %s\n", o.scene.c_str(), counts.c_str());
@@ -235,6 +373,11 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--deflate", o->deflate, "zlib compression level of the HDF5 datasets, 0 (none) to 9")
       ->check(CLI::Range(0, 9))
       ->capture_default_str();
+  cmd->add_option("--stats", o->stats,
+                  "Also write the build's statistics as JSON: scene counts, normalization changes, seconds per "
+                  "stage, peak memory, per-tile spread (min/median/max sites, nodes, iterations), threads, "
+                  "backend and ECM counts.  Keys are stable (docs/FORMAT.md \"Build statistics\")")
+      ->type_name("FILE.json");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
   cmd->callback([o, &run] { run = [o] { return run_build(*o); }; });
 }

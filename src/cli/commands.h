@@ -15,6 +15,7 @@ void add_build_command(CLI::App& app, std::function<Status()>& run);
 void add_gen_command(CLI::App& app, std::function<Status()>& run);
 void add_check_command(CLI::App& app, std::function<Status()>& run);
 void add_diff_command(CLI::App& app, std::function<Status()>& run);
+void add_render_command(CLI::App& app, std::function<Status()>& run);
 
 /// Peak resident memory of this process so far, in MiB.
 double peak_rss_mib();

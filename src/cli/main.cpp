@@ -20,11 +20,12 @@ constexpr const char* kDescription =
     "  tiled_ecm SCENE.pri [options]            build (the default command; see 'tiled_ecm build --help')\n"
     "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n"
     "  tiled_ecm check SCENE.pri FILE.ecm.h5    verify an ECM against its scene\n"
-    "  tiled_ecm diff A.ecm.h5 B.ecm.h5         compare two ECMs by their defining sites\n\n"
+    "  tiled_ecm diff A.ecm.h5 B.ecm.h5         compare two ECMs by their defining sites\n"
+    "  tiled_ecm render FILE.ecm.h5 -o OUT.png  draw an ECM (PNG or SVG)\n\n"
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
 bool names_a_command(const std::string& arg) {
-  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "-h" || arg == "--help" ||
+  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "render" || arg == "-h" || arg == "--help" ||
          arg == "--version";
 }
 
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   tecm::cli::add_gen_command(app, run);
   tecm::cli::add_check_command(app, run);
   tecm::cli::add_diff_command(app, run);
+  tecm::cli::add_render_command(app, run);
 
   try {
     app.parse(static_cast<int>(argv2.size()), argv2.data());

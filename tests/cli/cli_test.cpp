@@ -192,8 +192,9 @@ TEST(CliBuild, DefaultSceneBuildsAndWritesTheEcm) {
 TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
   test::TempDir dir;
   const std::string bow = dir.write("bow.pri", "boundary 0 0 30 0 30 30 0 30\npolygon 5 5 20 20 20 5 5 20\n");
-  Outcome r = run(bow, dir);
+  Outcome r = run(bow + " --stats " + dir.file("bow.json"), dir);
   EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bow.json"))) << "no statistics of a failed build";
   EXPECT_TRUE(contains(r.err, bow + ":2: error: polygon at line 2 intersects itself")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("bow.ecm.h5")));
 
@@ -324,6 +325,44 @@ TEST(CliCheckDiff, TouchingSquaresAndTheirUnionDiffEqual) {
   const Outcome r = run("diff " + dir.file("grid.ecm.h5") + " " + dir.file("whole.ecm.h5"), dir);
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(run("check " + grid + " " + dir.file("grid.ecm.h5"), dir).code, 0);
+}
+
+}  // namespace
+}  // namespace tecm
+
+namespace tecm {
+namespace {
+
+TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
+  test::TempDir dir;
+  ASSERT_EQ(run("gen city 30 -o " + dir.file("c.pri"), dir).code, 0);
+  ASSERT_EQ(run(dir.file("c.pri") + " -q --stats " + dir.file("c.json"), dir).code, 0);
+  EXPECT_TRUE(contains(test::slurp(dir.file("c.json")), "\"format\": \"tiled_ecm build stats\""));
+  Outcome r = run("render " + dir.file("c.ecm.h5") + " -o " + dir.file("c.png") + " --width 400 --tiles --clearance", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "c.png: 400 x ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "clearance colours from")) << r.out;
+  EXPECT_EQ(test::slurp(dir.file("c.png")).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+
+  r = run("render --help", dir);
+  EXPECT_EQ(r.code, 0);
+  for (const char* option : {"--width", "--view", "--tiles", "--clearance", "--markers"})
+    EXPECT_TRUE(contains(r.out, option)) << option << "\n" << r.out;
+
+  r = run("render " + dir.file("c.ecm.h5") + " -o " + dir.file("d.png") + " --view 0 0 10", dir);
+  EXPECT_EQ(r.code, 2) << "--view takes four numbers";
+  r = run("render " + dir.file("c.ecm.h5") + " -o " + dir.file("d.png") + " --view 5 0 1 10", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "expected x0 < x1 and y0 < y1")) << r.err;
+  r = run("render " + dir.file("c.ecm.h5") + " -o " + dir.file("d.gif"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "d.gif': expected a name ending in .png or .svg")) << r.err;
+  r = run("render " + dir.file("c.pri") + " -o " + dir.file("d.png"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, dir.file("c.pri") + ": error: not an HDF5 file")) << r.err;
+  r = run("render " + dir.file("c.ecm.h5") + " -o /nonexistent-dir/d.png", dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("d.png")));
 }
 
 }  // namespace

@@ -1,0 +1,83 @@
+// `tiled_ecm render FILE.ecm.h5 -o OUT.png|OUT.svg`: the ECM and its
+// obstacles drawn with Cairo (src/render/render.h).
+#include <chrono>
+#include <cstdio>
+
+#include "src/cli/commands.h"
+#include "src/render/render.h"
+#include "src/text.h"
+
+namespace tecm::cli {
+namespace {
+
+struct RenderCommand {
+  std::string input;
+  RenderOptions options;
+  std::vector<double> view;
+  std::string markers = "auto";
+  bool quiet = false;
+};
+
+Status run_render(RenderCommand& o) {
+  if (!o.view.empty()) {
+    o.options.has_view = true;
+    std::copy(o.view.begin(), o.view.end(), o.options.view);
+  }
+  o.options.markers = o.markers == "on"    ? RenderOptions::Markers::on
+                      : o.markers == "off" ? RenderOptions::Markers::off
+                                           : RenderOptions::Markers::automatic;
+  const auto start = std::chrono::steady_clock::now();
+  RenderReport r;
+  TECM_RETURN_IF_ERROR(render_ecm(o.input, o.options, &r));
+  if (!o.quiet) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%s: %d x %d pixels of the view %s %s %s %s (%s pixels per unit)\n", o.options.output.c_str(), r.width,
+                r.height, format_double(r.view[0]).c_str(), format_double(r.view[1]).c_str(),
+                format_double(r.view[2]).c_str(), format_double(r.view[3]).c_str(), format_double(r.scale).c_str());
+    std::printf("  drawn: %llu obstacle loops, %llu thin walls, %llu point obstacles, %llu ECM edges, %llu vertices, "
+                "%llu event points%s\n",
+                static_cast<unsigned long long>(r.obstacle_loops), static_cast<unsigned long long>(r.walls),
+                static_cast<unsigned long long>(r.points), static_cast<unsigned long long>(r.edges),
+                static_cast<unsigned long long>(r.vertices), static_cast<unsigned long long>(r.event_points),
+                r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
+    if (o.options.clearance)
+      std::printf("  clearance colours from %.6g to %.6g\n", r.clearance_min, r.clearance_max);
+    std::printf("  %.3f s\n", seconds);
+  }
+  return {};
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, std::function<Status()>& run) {
+  auto o = std::make_shared<RenderCommand>();
+  CLI::App* cmd = app.add_subcommand(
+      "render",
+      "Draw an ECM file: obstacles filled, free space white, ECM edges exact (parabolic pieces sampled, not chords), "
+      "vertices (red) and event points (orange) marked.  The file is streamed, so huge worlds render in bounded memory");
+  cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build'")
+      ->required()
+      ->type_name("FILE.ecm.h5");
+  cmd->add_option("-o,--output", o->options.output, "The image to write: .png (raster) or .svg (vector)")
+      ->required()
+      ->type_name("OUT.png|OUT.svg");
+  cmd->add_option("--width", o->options.width, "Image width in pixels; the height follows the view's aspect")
+      ->check(CLI::Range(16, 32767))
+      ->capture_default_str();
+  cmd->add_option("--view", o->view, "The part of the world to draw, x0 y0 x1 y1 in world units.  Default: the "
+                                     "obstacles' bounding box with a 2% margin")
+      ->expected(4)
+      ->type_name("X0 Y0 X1 Y1");
+  cmd->add_flag("--tiles", o->options.tiles, "Draw the tile cores (dashed green): the tile grid and its seams");
+  cmd->add_flag("--clearance", o->options.clearance,
+                "Colour the edges by clearance (dark violet = narrow to yellow = wide), with a legend");
+  cmd->add_option("--markers", o->markers,
+                  "Mark vertices and event points: on, off, or auto (unless the view holds more than one vertex "
+                  "per 16 x 16 pixels)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
+  cmd->callback([o, &run] { run = [o] { return run_render(*o); }; });
+}
+
+}  // namespace tecm::cli

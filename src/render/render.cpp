@@ -1,0 +1,655 @@
+#include "src/render/render.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <span>
+#include <vector>
+
+#include "io/atomic_file.h"
+#include "io/ecm_h5.h"
+#include "src/text.h"
+
+namespace tecm {
+namespace {
+
+constexpr std::uint64_t kChunkRows = std::uint64_t{1} << 18;
+constexpr std::int64_t kMaxSide = 32767;                       // Cairo's limit
+constexpr std::int64_t kMaxPixels = std::int64_t{1} << 28;     // 1 GiB of ARGB32
+
+struct Rgb {
+  double r, g, b;
+};
+constexpr Rgb kObstacle{0.36, 0.36, 0.40};
+constexpr Rgb kFree{1, 1, 1};
+constexpr Rgb kEdge{0.0, 0.33, 0.86};
+constexpr Rgb kVertex{0.86, 0.08, 0.08};
+constexpr Rgb kEvent{1.0, 0.58, 0.0};
+constexpr Rgb kTile{0.05, 0.6, 0.2};
+
+// A viridis-like ramp for clearance, low to high.
+constexpr std::array<Rgb, 5> kRamp{{{0.267, 0.005, 0.329},
+                                    {0.229, 0.322, 0.546},
+                                    {0.128, 0.567, 0.551},
+                                    {0.369, 0.789, 0.383},
+                                    {0.993, 0.906, 0.144}}};
+constexpr int kClearanceBins = 48;
+
+Rgb ramp(double t) {
+  t = std::clamp(t, 0.0, 1.0) * static_cast<double>(kRamp.size() - 1);
+  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(t), kRamp.size() - 2);
+  const double f = t - static_cast<double>(i);
+  const Rgb &a = kRamp[i], &b = kRamp[i + 1];
+  return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b)};
+}
+
+struct Box {
+  double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL;
+  void add(const Vec2& p) {
+    xmin = std::min(xmin, p.x);
+    ymin = std::min(ymin, p.y);
+    xmax = std::max(xmax, p.x);
+    ymax = std::max(ymax, p.y);
+  }
+  void grow(double d) {
+    xmin -= d;
+    ymin -= d;
+    xmax += d;
+    ymax += d;
+  }
+};
+
+/// World to pixel: x right, y down.
+struct Transform {
+  double x0 = 0, y1 = 0, s = 1;
+  Box world;  ///< the view, grown by a few pixels: what can show
+  double px(double x) const { return (x - x0) * s; }
+  double py(double y) const { return (y1 - y) * s; }
+  bool shows(const Box& b) const {
+    return b.xmax >= world.xmin && b.xmin <= world.xmax && b.ymax >= world.ymin && b.ymin <= world.ymax;
+  }
+  bool shows(const Vec2& p) const {
+    return p.x >= world.xmin && p.x <= world.xmax && p.y >= world.ymin && p.y <= world.ymax;
+  }
+};
+
+struct CairoDeleter {
+  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
+  void operator()(cairo_t* c) const { cairo_destroy(c); }
+};
+using SurfacePtr = std::unique_ptr<cairo_surface_t, CairoDeleter>;
+using ContextPtr = std::unique_ptr<cairo_t, CairoDeleter>;
+
+void set_colour(cairo_t* cr, const Rgb& c) { cairo_set_source_rgb(cr, c.r, c.g, c.b); }
+
+bool ends_with(const std::string& s, const char* suffix) {
+  const std::size_t n = std::char_traits<char>::length(suffix);
+  if (s.size() < n) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + i])) != suffix[i]) return false;
+  return true;
+}
+
+/// Boundary loops of the obstacles: the one-sided segments reversed (so the
+/// obstacle is on the left) and chained; at a vertex where several loops touch
+/// the walk takes the first segment clockwise from where it came, so each
+/// loop bounds one face.
+struct Loops {
+  std::vector<std::uint64_t> offsets{0};
+  std::vector<std::uint32_t> points;  ///< vertex indices
+};
+
+Loops chain_loops(std::span<const Vec2> pts, std::span<const std::uint32_t> ends, std::span<const std::uint8_t> sides) {
+  const std::size_t n = pts.size(), m = sides.size();
+  std::vector<std::uint32_t> out_begin(n + 1, 0);
+  for (std::size_t e = 0; e < m; ++e)
+    if (sides[e] == 1) ++out_begin[ends[2 * e + 1] + 1];
+  for (std::size_t v = 0; v < n; ++v) out_begin[v + 1] += out_begin[v];
+  std::vector<std::uint32_t> out(out_begin[n]), fill(out_begin.begin(), out_begin.end() - 1);
+  for (std::size_t e = 0; e < m; ++e)
+    if (sides[e] == 1) out[fill[ends[2 * e + 1]]++] = static_cast<std::uint32_t>(e);
+  const auto from = [&](std::uint32_t e) { return ends[2 * e + 1]; };
+  const auto to = [&](std::uint32_t e) { return ends[2 * e]; };
+  std::vector<std::uint8_t> used(m, 0);
+  Loops loops;
+  const auto next_edge = [&](std::uint32_t prev, std::uint32_t cur) -> std::int64_t {
+    const std::uint32_t b = out_begin[cur], e = out_begin[cur + 1];
+    std::int64_t best = -1;
+    if (e - b == 1) return used[out[b]] ? -1 : out[b];
+    const double back = std::atan2(pts[prev].y - pts[cur].y, pts[prev].x - pts[cur].x);
+    double best_turn = HUGE_VAL;
+    for (std::uint32_t k = b; k < e; ++k) {
+      if (used[out[k]]) continue;
+      const Vec2& q = pts[to(out[k])];
+      double turn = back - std::atan2(q.y - pts[cur].y, q.x - pts[cur].x);  // clockwise from `back`
+      while (turn <= 0) turn += 2 * std::numbers::pi;
+      while (turn > 2 * std::numbers::pi) turn -= 2 * std::numbers::pi;
+      if (turn < best_turn) best_turn = turn, best = out[k];
+    }
+    return best;
+  };
+  for (std::size_t s = 0; s < m; ++s) {
+    if (sides[s] != 1 || used[s]) continue;
+    const std::uint32_t start = from(static_cast<std::uint32_t>(s));
+    used[s] = 1;
+    loops.points.push_back(start);
+    std::uint32_t prev = start, cur = to(static_cast<std::uint32_t>(s));
+    while (cur != start) {
+      loops.points.push_back(cur);
+      const std::int64_t f = next_edge(prev, cur);
+      if (f < 0) break;  // an open chain (not from a normalized scene): closed as it is
+      used[static_cast<std::size_t>(f)] = 1;
+      prev = cur;
+      cur = to(static_cast<std::uint32_t>(f));
+    }
+    loops.offsets.push_back(loops.points.size());
+  }
+  return loops;
+}
+
+class Renderer {
+ public:
+  Renderer(const EcmReader& reader, const RenderOptions& options, cairo_t* cr, const Transform& t, RenderReport& r)
+      : reader_(reader), options_(options), cr_(cr), t_(t), report_(r) {}
+
+  Status obstacles() {
+    using D = EcmReader::Dataset;
+    std::vector<Vec2> pts;
+    std::vector<std::uint32_t> ends, isolated;
+    std::vector<std::uint8_t> sides;
+    TECM_RETURN_IF_ERROR(reader_.read_site_points(0, reader_.rows(D::vertices), pts));
+    TECM_RETURN_IF_ERROR(reader_.read_segments(0, reader_.rows(D::segments), ends, sides));
+    for (std::size_t e = 0; e < sides.size(); ++e) {
+      if (ends[2 * e] >= pts.size() || ends[2 * e + 1] >= pts.size())
+        return bad("/obstacles/segments row " + std::to_string(e) + " refers to vertex " +
+                   std::to_string(std::max(ends[2 * e], ends[2 * e + 1])) + "; the file has " +
+                   std::to_string(pts.size()) + " vertices");
+      if (sides[e] != 1 && sides[e] != 2)
+        return bad("/obstacles/segment_sides row " + std::to_string(e) + " is " + std::to_string(sides[e]) +
+                   "; expected 1 or 2");
+    }
+    const Loops loops = chain_loops(pts, ends, sides);
+    const std::size_t count = loops.offsets.size() - 1;
+    std::vector<double> area(count);
+    std::vector<Box> boxes(count);
+    for (std::size_t l = 0; l < count; ++l) {
+      const std::span<const std::uint32_t> ring(loops.points.data() + loops.offsets[l],
+                                                loops.offsets[l + 1] - loops.offsets[l]);
+      const Vec2 o = pts[ring[0]];
+      double a = 0;
+      for (std::size_t i = 0; i < ring.size(); ++i) {
+        const Vec2 &p = pts[ring[i]], &q = pts[ring[(i + 1) % ring.size()]];
+        a += (p.x - o.x) * (q.y - o.y) - (q.x - o.x) * (p.y - o.y);
+        boxes[l].add(p);
+      }
+      area[l] = a / 2;
+    }
+    std::vector<std::uint32_t> order(count);
+    for (std::size_t l = 0; l < count; ++l) order[l] = static_cast<std::uint32_t>(l);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return std::abs(area[a]) != std::abs(area[b]) ? std::abs(area[a]) > std::abs(area[b]) : a < b;
+    });
+    // The outermost loop running clockwise is a boundary: outside it is obstacle.
+    if (count > 0 && area[order[0]] < 0) {
+      set_colour(cr_, kObstacle);
+      cairo_paint(cr_);
+    }
+    cairo_set_fill_rule(cr_, CAIRO_FILL_RULE_WINDING);
+    for (const std::uint32_t l : order) {
+      if (!t_.shows(boxes[l])) continue;
+      ++report_.obstacle_loops;
+      const Box& b = boxes[l];
+      const double w = (b.xmax - b.xmin) * t_.s, h = (b.ymax - b.ymin) * t_.s;
+      if (w < 1 && h < 1) {  // below a pixel: a pixel-sized mark, so small obstacles stay visible
+        if (area[l] < 0) continue;
+        cairo_rectangle(cr_, t_.px((b.xmin + b.xmax) / 2) - 0.5, t_.py((b.ymin + b.ymax) / 2) - 0.5, 1, 1);
+      } else {
+        double lx = HUGE_VAL, ly = HUGE_VAL;
+        for (std::uint64_t i = loops.offsets[l]; i < loops.offsets[l + 1]; ++i) {
+          const Vec2& p = pts[loops.points[i]];
+          const double x = t_.px(p.x), y = t_.py(p.y);
+          if (i == loops.offsets[l]) {
+            cairo_move_to(cr_, x, y);
+          } else if (std::abs(x - lx) + std::abs(y - ly) < 0.25) {
+            continue;
+          } else {
+            cairo_line_to(cr_, x, y);
+          }
+          lx = x, ly = y;
+        }
+        cairo_close_path(cr_);
+      }
+      set_colour(cr_, area[l] > 0 ? kObstacle : kFree);
+      cairo_fill(cr_);
+    }
+    // Thin walls and point obstacles.
+    set_colour(cr_, kObstacle);
+    cairo_set_line_width(cr_, 1.5);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    std::uint64_t pending = 0;
+    for (std::size_t e = 0; e < sides.size(); ++e) {
+      if (sides[e] != 2) continue;
+      const Vec2 &a = pts[ends[2 * e]], &b = pts[ends[2 * e + 1]];
+      Box box;
+      box.add(a);
+      box.add(b);
+      if (!t_.shows(box)) continue;
+      ++report_.walls;
+      cairo_move_to(cr_, t_.px(a.x), t_.py(a.y));
+      cairo_line_to(cr_, t_.px(b.x), t_.py(b.y));
+      if (++pending == 20000) cairo_stroke(cr_), pending = 0;
+    }
+    cairo_stroke(cr_);
+    TECM_RETURN_IF_ERROR(reader_.read_isolated(0, reader_.rows(D::points), isolated));
+    for (const std::uint32_t i : isolated) {
+      if (i >= pts.size())
+        return bad("/obstacles/points refers to vertex " + std::to_string(i) + "; the file has " +
+                   std::to_string(pts.size()) + " vertices");
+      if (!t_.shows(pts[i])) continue;
+      ++report_.points;
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(pts[i].x), t_.py(pts[i].y), 2.0, 0, 2 * std::numbers::pi);
+      if (++pending == 20000) cairo_fill(cr_), pending = 0;
+    }
+    cairo_fill(cr_);
+    return {};
+  }
+
+  /// Counts the vertices in view and decides whether markers are drawn.
+  Status count_vertices() {
+    std::uint64_t in_view = 0;
+    TECM_RETURN_IF_ERROR(for_each_vertex([&](const EcmVertex& v) { in_view += t_.shows(Vec2{v.x, v.y}); }));
+    report_.vertices = in_view;
+    const double pixels = static_cast<double>(report_.width) * static_cast<double>(report_.height);
+    report_.markers = options_.markers == RenderOptions::Markers::on ||
+                      (options_.markers == RenderOptions::Markers::automatic &&
+                       static_cast<double>(in_view) <= pixels / 256);
+    return {};
+  }
+
+  /// The clearance range of the edges in view, for the colour scale.
+  Status clearance_range() {
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    TECM_RETURN_IF_ERROR(for_each_edge([&](const EcmEdge& e, std::span<const EcmNode> nodes) {
+      lo = std::min(lo, e.min_clearance);
+      for (const EcmNode& n : nodes) hi = std::max(hi, n.clearance);
+    }));
+    if (lo > hi) lo = hi = 0;
+    if (hi <= lo) hi = lo + 1;
+    report_.clearance_min = lo;
+    report_.clearance_max = hi;
+    return {};
+  }
+
+  Status edges() {
+    cairo_set_line_width(cr_, 1.25);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    cairo_set_line_join(cr_, CAIRO_LINE_JOIN_ROUND);
+    if (options_.clearance) bins_.assign(kClearanceBins, {});
+    std::uint64_t edges = 0;
+    TECM_RETURN_IF_ERROR(for_each_edge([&](const EcmEdge&, std::span<const EcmNode> nodes) {
+      ++edges;
+      for (std::size_t i = 0; i + 1 < nodes.size(); ++i) stretch(nodes[i], nodes[i + 1]);
+      if (!options_.clearance) end_polyline();
+      if (report_.markers)
+        for (std::size_t i = 1; i + 1 < nodes.size(); ++i)
+          if (t_.shows(Vec2{nodes[i].x, nodes[i].y})) events_.push_back({nodes[i].x, nodes[i].y});
+      for (std::size_t i = 1; i + 1 < nodes.size(); ++i) report_.event_points += t_.shows(Vec2{nodes[i].x, nodes[i].y});
+    }));
+    report_.edges = edges;
+    if (options_.clearance) {
+      for (int b = 0; b < kClearanceBins; ++b) flush_bin(b);
+    } else {
+      set_colour(cr_, kEdge);
+      cairo_stroke(cr_);
+    }
+    return {};
+  }
+
+  Status markers() {
+    if (!report_.markers) return {};
+    set_colour(cr_, kEvent);
+    std::uint64_t pending = 0;
+    for (const Vec2& p : events_) {
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(p.x), t_.py(p.y), 1.75, 0, 2 * std::numbers::pi);
+      if (++pending == 20000) cairo_fill(cr_), pending = 0;
+    }
+    cairo_fill(cr_);
+    set_colour(cr_, kVertex);
+    TECM_RETURN_IF_ERROR(for_each_vertex([&](const EcmVertex& v) {
+      if (!t_.shows(Vec2{v.x, v.y})) return;
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(v.x), t_.py(v.y), 2.75, 0, 2 * std::numbers::pi);
+      if (++pending == 20000) cairo_fill(cr_), pending = 0;
+    }));
+    cairo_fill(cr_);
+    return {};
+  }
+
+  Status tiles() {
+    std::vector<TileStats> tiles;
+    TECM_RETURN_IF_ERROR(reader_.read_tiles(0, reader_.rows(EcmReader::Dataset::tiles), tiles));
+    set_colour(cr_, kTile);
+    cairo_set_line_width(cr_, 1.0);
+    const double dash[2] = {6, 4};
+    cairo_set_dash(cr_, dash, 2, 0);
+    for (const TileStats& t : tiles) {
+      Box b;
+      b.add({t.core[0], t.core[1]});
+      b.add({t.core[2], t.core[3]});
+      if (!t_.shows(b)) continue;
+      cairo_rectangle(cr_, t_.px(b.xmin), t_.py(b.ymax), (b.xmax - b.xmin) * t_.s, (b.ymax - b.ymin) * t_.s);
+    }
+    cairo_stroke(cr_);
+    cairo_set_dash(cr_, nullptr, 0, 0);
+    return {};
+  }
+
+  void legend() {
+    const double x = 12, w = std::min(256.0, report_.width - 24.0), h = 12;
+    const double y = report_.height - 40.0;
+    if (w < 32 || y < 0) return;
+    cairo_set_source_rgba(cr_, 1, 1, 1, 0.85);
+    cairo_rectangle(cr_, x - 6, y - 18, w + 12, h + 40);
+    cairo_fill(cr_);
+    cairo_pattern_t* gradient = cairo_pattern_create_linear(x, 0, x + w, 0);
+    for (int i = 0; i <= 16; ++i) {
+      const Rgb c = ramp(i / 16.0);
+      cairo_pattern_add_color_stop_rgb(gradient, i / 16.0, c.r, c.g, c.b);
+    }
+    cairo_set_source(cr_, gradient);
+    cairo_rectangle(cr_, x, y, w, h);
+    cairo_fill(cr_);
+    cairo_pattern_destroy(gradient);
+    cairo_set_source_rgb(cr_, 0, 0, 0);
+    cairo_select_font_face(cr_, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr_, 11);
+    char text[64];
+    cairo_move_to(cr_, x, y - 5);
+    cairo_show_text(cr_, "clearance");
+    std::snprintf(text, sizeof text, "%.4g", report_.clearance_min);
+    cairo_move_to(cr_, x, y + h + 13);
+    cairo_show_text(cr_, text);
+    std::snprintf(text, sizeof text, "%.4g", report_.clearance_max);
+    cairo_text_extents_t ext;
+    cairo_text_extents(cr_, text, &ext);
+    cairo_move_to(cr_, x + w - ext.x_advance, y + h + 13);
+    cairo_show_text(cr_, text);
+  }
+
+ private:
+  Status bad(const std::string& message) const { return Status::bad_input(message, SourceLocation{reader_.path()}); }
+
+  template <typename F>
+  Status for_each_vertex(F&& f) {
+    const std::uint64_t total = reader_.rows(EcmReader::Dataset::ecm_vertices);
+    for (std::uint64_t first = 0; first < total; first += kChunkRows) {
+      TECM_RETURN_IF_ERROR(reader_.read_vertices(first, std::min(kChunkRows, total - first), vertices_));
+      for (const EcmVertex& v : vertices_) f(v);
+    }
+    return {};
+  }
+
+  /// Calls f(edge, its nodes) for every edge that may show in the view.
+  template <typename F>
+  Status for_each_edge(F&& f) {
+    const std::uint64_t total = reader_.rows(EcmReader::Dataset::edges);
+    const std::uint64_t node_rows = reader_.rows(EcmReader::Dataset::nodes);
+    for (std::uint64_t first = 0; first < total; first += kChunkRows) {
+      TECM_RETURN_IF_ERROR(reader_.read_edges(first, std::min(kChunkRows, total - first), edges_));
+      std::uint64_t lo = UINT64_MAX, hi = 0, sum = 0;
+      for (std::size_t k = 0; k < edges_.size(); ++k) {
+        const EcmEdge& e = edges_[k];
+        const std::uint64_t end = std::uint64_t{e.node_offset} + e.node_count;
+        if (e.node_count < 2 || end > node_rows)
+          return bad("/ecm/edges row " + std::to_string(first + k) + " has nodes [" + std::to_string(e.node_offset) +
+                     ", " + std::to_string(end) + "); expected at least 2 within the " + std::to_string(node_rows) +
+                     " rows of /ecm/edge_nodes");
+        lo = std::min<std::uint64_t>(lo, e.node_offset);
+        hi = std::max(hi, end);
+        sum += e.node_count;
+      }
+      if (edges_.empty()) continue;
+      const bool span = hi - lo <= 2 * sum + 1024;  // nodes in edge order (as tiled_ecm writes them)
+      if (span) TECM_RETURN_IF_ERROR(reader_.read_nodes(lo, hi - lo, nodes_));
+      for (const EcmEdge& e : edges_) {
+        std::span<const EcmNode> nodes;
+        if (span) {
+          nodes = std::span<const EcmNode>(nodes_.data() + (e.node_offset - lo), e.node_count);
+        } else {
+          TECM_RETURN_IF_ERROR(reader_.read_nodes(e.node_offset, e.node_count, one_edge_));
+          nodes = one_edge_;
+        }
+        // Every point of a piece is within its largest clearance of the
+        // closest points on its sides, which lie between the nodes' feet.
+        Box b;
+        double reach = 0;
+        for (const EcmNode& n : nodes) {
+          b.add({n.x, n.y});
+          b.add({n.left_x, n.left_y});
+          b.add({n.right_x, n.right_y});
+          reach = std::max(reach, n.clearance);
+        }
+        b.grow(reach);
+        if (t_.shows(b)) f(e, nodes);
+      }
+    }
+    return {};
+  }
+
+  /// One piece between two nodes, sampled exactly: a parabola for a point and
+  /// a segment (from the segment's closest points), else a straight line.
+  void stretch(const EcmNode& a, const EcmNode& b) {
+    const bool left_segment = (a.left_site & 1u) != 0, right_segment = (a.right_site & 1u) != 0;
+    const Vec2 la{a.left_x, a.left_y}, lb{b.left_x, b.left_y}, ra{a.right_x, a.right_y}, rb{b.right_x, b.right_y};
+    Vec2 fa, fb, p;  // the segment's feet and the point, for a parabola
+    bool parabola = false;
+    if (left_segment != right_segment) {
+      fa = left_segment ? la : ra;
+      fb = left_segment ? lb : rb;
+      p = left_segment ? ra : la;
+      parabola = fa.x != fb.x || fa.y != fb.y;
+    }
+    const double chord_px = std::hypot(b.x - a.x, b.y - a.y) * t_.s;
+    int samples = 1;
+    if (parabola) {
+      const double foot_px = std::hypot(fb.x - fa.x, fb.y - fa.y) * t_.s;
+      samples = static_cast<int>(std::clamp(std::ceil(std::max(chord_px, foot_px) / 3.0), 1.0, 512.0));
+    }
+    Vec2 nrm{0, 0};
+    if (parabola) {
+      const double dx = fb.x - fa.x, dy = fb.y - fa.y, len = std::hypot(dx, dy);
+      nrm = {-dy / len, dx / len};
+      if ((a.x - fa.x) * nrm.x + (a.y - fa.y) * nrm.y < 0) nrm = {-nrm.x, -nrm.y};
+    }
+    Vec2 prev{a.x, a.y};
+    double prev_c = a.clearance;
+    if (!options_.clearance && !drawing_) start_polyline(prev);
+    for (int k = 1; k <= samples; ++k) {
+      Vec2 m{b.x, b.y};
+      double c = b.clearance;
+      if (k < samples) {
+        const double s = static_cast<double>(k) / samples;
+        const Vec2 f{fa.x + s * (fb.x - fa.x), fa.y + s * (fb.y - fa.y)};
+        const double dx = p.x - f.x, dy = p.y - f.y, den = 2 * (dx * nrm.x + dy * nrm.y);
+        const double t = den > 0 ? (dx * dx + dy * dy) / den : 0;
+        m = {f.x + t * nrm.x, f.y + t * nrm.y};
+        c = t;
+      }
+      if (options_.clearance) {
+        segment_by_clearance(prev, m, (prev_c + c) / 2);
+      } else {
+        line_to(m, k == samples);
+      }
+      prev = m;
+      prev_c = c;
+    }
+  }
+
+  void start_polyline(const Vec2& p) {
+    lx_ = t_.px(p.x);
+    ly_ = t_.py(p.y);
+    cairo_move_to(cr_, lx_, ly_);
+    drawing_ = true;
+  }
+
+  void line_to(const Vec2& p, bool keep) {
+    const double x = t_.px(p.x), y = t_.py(p.y);
+    if (!keep && std::abs(x - lx_) + std::abs(y - ly_) < 0.3) return;  // below a pixel's resolution
+    cairo_line_to(cr_, x, y);
+    lx_ = x;
+    ly_ = y;
+    ++pending_;
+  }
+
+  void end_polyline() {
+    drawing_ = false;
+    if (pending_ >= 20000) {
+      set_colour(cr_, kEdge);
+      cairo_stroke(cr_);
+      pending_ = 0;
+    }
+  }
+
+  void segment_by_clearance(const Vec2& a, const Vec2& b, double c) {
+    const double t = (c - report_.clearance_min) / (report_.clearance_max - report_.clearance_min);
+    const int bin = std::clamp(static_cast<int>(t * kClearanceBins), 0, kClearanceBins - 1);
+    std::vector<float>& v = bins_[static_cast<std::size_t>(bin)];
+    v.insert(v.end(), {static_cast<float>(t_.px(a.x)), static_cast<float>(t_.py(a.y)), static_cast<float>(t_.px(b.x)),
+                       static_cast<float>(t_.py(b.y))});
+    if (v.size() >= 4 * 16384) flush_bin(bin);
+  }
+
+  void flush_bin(int bin) {
+    std::vector<float>& v = bins_[static_cast<std::size_t>(bin)];
+    if (v.empty()) return;
+    for (std::size_t i = 0; i + 3 < v.size(); i += 4) {
+      cairo_move_to(cr_, v[i], v[i + 1]);
+      cairo_line_to(cr_, v[i + 2], v[i + 3]);
+    }
+    const Rgb c = ramp((bin + 0.5) / kClearanceBins);
+    set_colour(cr_, c);
+    cairo_stroke(cr_);
+    v.clear();
+  }
+
+  const EcmReader& reader_;
+  const RenderOptions& options_;
+  cairo_t* cr_;
+  const Transform& t_;
+  RenderReport& report_;
+  std::vector<EcmVertex> vertices_;
+  std::vector<EcmEdge> edges_;
+  std::vector<EcmNode> nodes_, one_edge_;
+  std::vector<Vec2> events_;
+  std::vector<std::vector<float>> bins_;
+  bool drawing_ = false;
+  double lx_ = 0, ly_ = 0;
+  std::uint64_t pending_ = 0;
+};
+
+Status cairo_failed(cairo_status_t s, const std::string& what, const std::string& path) {
+  return Status::io_error("cannot " + what + ": " + cairo_status_to_string(s), SourceLocation{path});
+}
+
+}  // namespace
+
+Status render_ecm(const std::string& input, const RenderOptions& options, RenderReport* report_out) {
+  const bool svg = ends_with(options.output, ".svg");
+  if (!svg && !ends_with(options.output, ".png"))
+    return Status::usage("output '" + options.output + "': expected a name ending in .png or .svg");
+  if (options.width < 16 || options.width > kMaxSide)
+    return Status::usage("--width " + std::to_string(options.width) + ": expected 16 to " + std::to_string(kMaxSide) +
+                         " pixels");
+  EcmReader reader;
+  TECM_RETURN_IF_ERROR(reader.open(input));
+  const EcmFileInfo& info = reader.info();
+
+  RenderReport report;
+  double v[4];
+  if (options.has_view) {
+    std::copy(options.view, options.view + 4, v);
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(v[i])) return Status::usage("--view: " + format_double(v[i]) + " is not a finite number");
+    if (!(v[2] > v[0]) || !(v[3] > v[1]))
+      return Status::usage("--view " + format_double(v[0]) + " " + format_double(v[1]) + " " + format_double(v[2]) +
+                           " " + format_double(v[3]) + ": expected x0 < x1 and y0 < y1");
+  } else {
+    const double* b = info.bbox;
+    const double extent = std::max({b[2] - b[0], b[3] - b[1], 1e-9});
+    const double margin = 0.02 * extent;
+    const double w = std::max(b[2] - b[0], extent * 1e-3), h = std::max(b[3] - b[1], extent * 1e-3);
+    const double cx = (b[0] + b[2]) / 2, cy = (b[1] + b[3]) / 2;
+    v[0] = cx - w / 2 - margin;
+    v[1] = cy - h / 2 - margin;
+    v[2] = cx + w / 2 + margin;
+    v[3] = cy + h / 2 + margin;
+  }
+  const double scale = options.width / (v[2] - v[0]);
+  const double height_exact = (v[3] - v[1]) * scale;
+  if (!(height_exact <= static_cast<double>(kMaxSide)))
+    return Status::usage("the view's aspect makes the image " + format_double(std::round(height_exact)) +
+                         " pixels high at --width " + std::to_string(options.width) + "; expected at most " +
+                         std::to_string(kMaxSide) + " (lower --width or widen the view)");
+  const int height = std::max(1, static_cast<int>(std::lround(height_exact)));
+  if (!svg && static_cast<std::int64_t>(options.width) * height > kMaxPixels)
+    return Status::usage("a " + std::to_string(options.width) + " x " + std::to_string(height) +
+                         " PNG needs more than 1 GiB; expected at most 2^28 pixels (lower --width, or write .svg)");
+  report.width = options.width;
+  report.height = height;
+  report.scale = scale;
+  std::copy(v, v + 4, report.view);
+
+  Transform t;
+  t.x0 = v[0];
+  t.y1 = v[3];
+  t.s = scale;
+  t.world = {v[0], v[1], v[2], v[3]};
+  t.world.grow(4 / scale);
+
+  AtomicFile out(options.output);
+  out.reserve();
+  SurfacePtr surface(svg ? cairo_svg_surface_create(out.temp_path().c_str(), options.width, height)
+                         : cairo_image_surface_create(CAIRO_FORMAT_RGB24, options.width, height));
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+    return cairo_failed(cairo_surface_status(surface.get()), "create the image", options.output);
+  if (svg) cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
+  ContextPtr cr(cairo_create(surface.get()));
+  set_colour(cr.get(), kFree);
+  cairo_paint(cr.get());
+
+  Renderer r(reader, options, cr.get(), t, report);
+  TECM_RETURN_IF_ERROR(r.obstacles());
+  TECM_RETURN_IF_ERROR(r.count_vertices());
+  if (options.clearance) TECM_RETURN_IF_ERROR(r.clearance_range());
+  TECM_RETURN_IF_ERROR(r.edges());
+  if (options.tiles) TECM_RETURN_IF_ERROR(r.tiles());
+  TECM_RETURN_IF_ERROR(r.markers());
+  if (options.clearance) r.legend();
+
+  if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
+    return cairo_failed(cairo_status(cr.get()), "draw", options.output);
+  cr.reset();
+  if (svg) {
+    cairo_surface_finish(surface.get());
+    if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+      return cairo_failed(cairo_surface_status(surface.get()), "write the SVG", options.output);
+  } else {
+    const cairo_status_t s = cairo_surface_write_to_png(surface.get(), out.temp_path().c_str());
+    if (s != CAIRO_STATUS_SUCCESS) return cairo_failed(s, "write the PNG", options.output);
+  }
+  surface.reset();
+  TECM_RETURN_IF_ERROR(out.commit());
+  if (report_out) *report_out = report;
+  return {};
+}
+
+}  // namespace tecm
