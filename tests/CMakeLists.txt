@@ -38,3 +38,11 @@ tecm_test(tiled_build_test tiler/tiled_build_test.cpp unit tecm::check tecm::pip
 tecm_test(tile_cases_test tiler/tile_cases_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::core)
 tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pipeline PkgConfig::CAIRO)
+
+# The Python side: --stats and tools/ecm_plot.py against the HDF5 file read with
+# h5py, render's SVG parsed as XML.  Debian's python3 (python3-h5py,
+# python3-matplotlib), never a virtualenv's.
+set(TECM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with python3-h5py and python3-matplotlib")
+add_test(NAME tools_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tools_test.py)
+set_tests_properties(tools_test PROPERTIES LABELS cli
+  ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")

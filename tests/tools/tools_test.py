@@ -1,0 +1,169 @@
+#!/usr/bin/python3
+"""The Python side of the file: --stats JSON against the HDF5 file (read with
+h5py, independently of the C++ reader), tools/ecm_plot.py's counts and image,
+and render's SVG parsed as XML.  Run by CTest with Debian's /usr/bin/python3;
+TECM_BINARY and TECM_SOURCE_DIR name the binary and the source tree."""
+
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+BINARY = os.environ["TECM_BINARY"]
+SOURCE = os.environ["TECM_SOURCE_DIR"]
+PLOT = os.path.join(SOURCE, "tools", "ecm_plot.py")
+
+# A scene with every kind of site: polygons, a hole, thin walls, point obstacles.
+SCENE = """pri 1
+boundary 0 0 400 0 400 300 0 300
+polygon 40 40 120 40 120 120 40 120
+hole 60 60 100 60 100 100 60 100
+rect 200 50 260 90
+polyline 150 200 250 220 330 180
+segment 300 40 360 100
+point 80 240
+point 350 250
+circle 300 150 20 12
+"""
+
+STATS_KEYS = {
+    "format", "version", "scene", "normalization", "grid", "sites", "build", "tiles", "seconds", "memory", "ecm"}
+
+
+def run(*args, check=True):
+    r = subprocess.run([*args], capture_output=True, text=True)
+    if check and r.returncode != 0:
+        raise AssertionError(f"{args} exited {r.returncode}\n{r.stdout}\n{r.stderr}")
+    return r
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    return struct.unpack(">II", head[16:24])
+
+
+class Tools(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        cls.scene = os.path.join(d, "level.pri")
+        with open(cls.scene, "w") as f:
+            f.write(SCENE)
+        cls.ecm = os.path.join(d, "level.ecm.h5")
+        cls.stats_path = os.path.join(d, "level.json")
+        run(BINARY, cls.scene, "-q", "--tile", "64", "--threads", "2", "--stats", cls.stats_path)
+        with open(cls.stats_path) as f:
+            cls.stats = json.load(f)
+        cls.h5 = h5py.File(cls.ecm, "r")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.h5.close()
+        cls.tmp.cleanup()
+
+    def test_stats_has_the_documented_keys(self):
+        s = self.stats
+        self.assertEqual(set(s), STATS_KEYS)
+        self.assertEqual(s["format"], "tiled_ecm build stats")
+        self.assertEqual(s["version"], 1)
+        self.assertEqual(s["build"]["backend"], "boost")
+        self.assertEqual(s["build"]["threads"], 2)
+        self.assertEqual(s["build"]["tile"], 64)
+        self.assertEqual(s["scene"]["file"], self.scene)
+        prim = s["scene"]["primitives"]
+        self.assertEqual((prim["boundary"], prim["polygon"], prim["hole"], prim["rect"], prim["polyline"],
+                          prim["segment"], prim["point"], prim["circle"]), (1, 1, 1, 1, 1, 1, 2, 1))
+        for k in ("read", "normalize", "tiles", "merge", "ecm", "write", "total"):
+            self.assertGreaterEqual(s["seconds"][k], 0, k)
+        self.assertGreater(s["memory"]["peak_rss_mib"], 1)
+
+    def test_stats_counts_equal_the_hdf5_file(self):
+        s, f = self.stats, self.h5
+        self.assertEqual(s["ecm"]["vertices"], len(f["/ecm/vertices"]))
+        self.assertEqual(s["ecm"]["edges"], len(f["/ecm/edges"]))
+        self.assertEqual(s["ecm"]["nodes"], len(f["/ecm/edge_nodes"]))
+        self.assertEqual(s["ecm"]["vertex_sites"], len(f["/ecm/vertex_sites"]))
+        self.assertEqual(s["ecm"]["components"], len(f["/ecm/components"]))
+        self.assertEqual(s["ecm"]["event_points"], int(f["/ecm"].attrs["event_points"]))
+        self.assertEqual(s["sites"]["points"], len(f["/obstacles/vertices"]))
+        self.assertEqual(s["sites"]["segments"], len(f["/obstacles/segments"]))
+        self.assertEqual(s["sites"]["point_obstacles"], len(f["/obstacles/points"]))
+        self.assertEqual(s["sites"]["point_obstacles"], 2)
+        self.assertEqual(s["sites"]["thin_wall_segments"], int(np.count_nonzero(f["/obstacles/segment_sides"][...] == 2)))
+        self.assertGreater(s["sites"]["thin_wall_segments"], 0)
+        tiles = f["/tiles"][...]
+        t = s["tiles"]
+        self.assertEqual(t["count"], len(tiles))
+        self.assertEqual(t["count"], s["build"]["tiles_x"] * s["build"]["tiles_y"])
+        self.assertGreater(t["count"], 4)
+        for key in ("sites", "nodes", "iterations"):
+            col = np.sort(tiles[key])
+            self.assertEqual((t[key]["min"], t[key]["median"], t[key]["max"]),
+                             (int(col[0]), int(col[len(col) // 2]), int(col[-1])), key)
+        self.assertEqual(t["grown"], int(np.count_nonzero(tiles["iterations"] > 1)))
+        self.assertEqual(s["grid"]["step"], float(f.attrs["grid"]))
+        self.assertEqual(s["build"]["halo"], float(f.attrs["overlap"]))
+        # Interior nodes are the event points.
+        edges = f["/ecm/edges"][...]
+        self.assertEqual(int(np.sum(edges["node_count"].astype(np.int64) - 2)), s["ecm"]["event_points"])
+
+    def test_ecm_plot_reads_the_counts_and_writes_the_image(self):
+        out = os.path.join(self.tmp.name, "plot.png")
+        r = run(PLOT, self.ecm, "-o", out, "--width", "640", "--counts")
+        c = json.loads(r.stdout)
+        f = self.h5
+        self.assertEqual(c["vertices"], len(f["/ecm/vertices"]))
+        self.assertEqual(c["edges"], self.stats["ecm"]["edges"])
+        self.assertEqual(c["nodes"], self.stats["ecm"]["nodes"])
+        self.assertEqual(c["event_points"], self.stats["ecm"]["event_points"])
+        self.assertEqual(c["components"], self.stats["ecm"]["components"])
+        self.assertEqual(c["segments"], self.stats["sites"]["segments"])
+        self.assertEqual(c["point_obstacles"], 2)
+        self.assertEqual(c["tiles"], self.stats["tiles"]["count"])
+        bbox = f.attrs["bbox"]
+        w, h = png_size(out)
+        self.assertEqual(w, 640)
+        m = 0.02 * max(bbox[2] - bbox[0], bbox[3] - bbox[1])  # the default view's margin
+        self.assertEqual(h, round(640 * (bbox[3] - bbox[1] + 2 * m) / (bbox[2] - bbox[0] + 2 * m)))
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image
+        img = matplotlib.image.imread(out)[..., :3]
+        blue = (img[..., 2] > 0.6) & (img[..., 0] < 0.3)
+        red = (img[..., 0] > 0.6) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)
+        self.assertGreater(np.count_nonzero(blue), 500, "ECM edges drawn")
+        self.assertGreater(np.count_nonzero(red), 20, "vertices marked")
+
+    def test_ecm_plot_refuses_what_is_not_an_ecm(self):
+        r = run(PLOT, self.scene, "--counts", check=False)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn(self.scene + ": error:", r.stderr)
+        r = run(PLOT, self.ecm, check=False)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("nothing to do", r.stderr)
+
+    def test_render_svg_is_valid_xml_of_the_requested_size(self):
+        out = os.path.join(self.tmp.name, "level.svg")
+        run(BINARY, "render", self.ecm, "-o", out, "--width", "500", "--view", "0", "0", "400", "300", "-q")
+        root = ET.parse(out).getroot()
+        self.assertTrue(root.tag.endswith("svg"), root.tag)
+        self.assertEqual(root.get("width"), "500px")
+        self.assertEqual(root.get("height"), "375px")
+        paths = [e for e in root.iter() if e.tag.endswith("path")]
+        self.assertGreater(len(paths), 3)
+        self.assertTrue(any("stroke:rgb(0%,33%,86%)" in (p.get("style") or "") for p in paths), "ECM edges stroked")
+        self.assertGreater(sum(len(p.get("d") or "") for p in paths), 5000)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
