@@ -42,6 +42,7 @@ add_subdirectory(src/gen)
 add_subdirectory(src/check)
 add_subdirectory(src/render)
 add_subdirectory(src/cli)
+add_subdirectory(docs/examples)
 
 if(TECM_BUILD_TESTS)
   enable_testing()

@@ -45,4 +45,4 @@ tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pi
 set(TECM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with python3-h5py and python3-matplotlib")
 add_test(NAME tools_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tools_test.py)
 set_tests_properties(tools_test PROPERTIES LABELS cli
-  ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
+  ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_READ_EXAMPLE=$<TARGET_FILE:read_ecm_example>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")

@@ -13,7 +13,7 @@ namespace {
 struct RenderCommand {
   std::string input;
   RenderOptions options;
-  std::vector<double> view;
+  std::vector<double> view, clearance_range;
   std::string markers = "auto";
   bool quiet = false;
 };
@@ -22,6 +22,12 @@ Status run_render(RenderCommand& o) {
   if (!o.view.empty()) {
     o.options.has_view = true;
     std::copy(o.view.begin(), o.view.end(), o.options.view);
+  }
+  if (!o.clearance_range.empty()) {
+    o.options.clearance = true;
+    o.options.has_clearance_range = true;
+    o.options.clearance_range[0] = o.clearance_range[0];
+    o.options.clearance_range[1] = o.clearance_range[1];
   }
   o.options.markers = o.markers == "on"    ? RenderOptions::Markers::on
                       : o.markers == "off" ? RenderOptions::Markers::off
@@ -41,7 +47,8 @@ Status run_render(RenderCommand& o) {
                 static_cast<unsigned long long>(r.vertices), static_cast<unsigned long long>(r.event_points),
                 r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
     if (o.options.clearance)
-      std::printf("  clearance colours from %.6g to %.6g\n", r.clearance_min, r.clearance_max);
+      std::printf("  clearance colours from %.6g to %.6g%s\n", r.clearance_min, r.clearance_max,
+                  r.clearance_clamped ? " (wider clearances clamped to the top colour)" : "");
     std::printf("  %.3f s\n", seconds);
   }
   return {};
@@ -71,6 +78,11 @@ void add_render_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_flag("--tiles", o->options.tiles, "Draw the tile cores (dashed green): the tile grid and its seams");
   cmd->add_flag("--clearance", o->options.clearance,
                 "Colour the edges by clearance (dark violet = narrow to yellow = wide), with a legend");
+  cmd->add_option("--clearance-range", o->clearance_range,
+                  "The clearance scale's range in world units (implies --clearance).  Default: the least clearance "
+                  "in view to the 98th percentile of the nodes in view; wider clearances take the top colour")
+      ->expected(2)
+      ->type_name("LO HI");
   cmd->add_option("--markers", o->markers,
                   "Mark vertices and event points: on, off, or auto (unless the view holds more than one vertex "
                   "per 16 x 16 pixels)")

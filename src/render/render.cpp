@@ -274,17 +274,41 @@ class Renderer {
     return {};
   }
 
-  /// The clearance range of the edges in view, for the colour scale.
+  /// The clearance range of the nodes in view, for the colour scale: the
+  /// least to the 98th percentile, estimated from a fixed-seed reservoir sample
+  /// of at most a million nodes (bounded memory on any file).
   Status clearance_range() {
+    constexpr std::size_t kSample = 1 << 20;
+    std::vector<double> sample;
+    std::uint64_t seen = 0, rng = 0x9e3779b97f4a7c15ull;
     double lo = HUGE_VAL, hi = -HUGE_VAL;
-    TECM_RETURN_IF_ERROR(for_each_edge([&](const EcmEdge& e, std::span<const EcmNode> nodes) {
-      lo = std::min(lo, e.min_clearance);
-      for (const EcmNode& n : nodes) hi = std::max(hi, n.clearance);
+    TECM_RETURN_IF_ERROR(for_each_edge([&](const EcmEdge&, std::span<const EcmNode> nodes) {
+      for (const EcmNode& n : nodes) {
+        if (!t_.shows(Vec2{n.x, n.y})) continue;
+        lo = std::min(lo, n.clearance);
+        hi = std::max(hi, n.clearance);
+        ++seen;
+        if (sample.size() < kSample) {
+          sample.push_back(n.clearance);
+        } else {
+          rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+          if (const std::uint64_t j = rng % seen; j < kSample) sample[j] = n.clearance;
+        }
+      }
     }));
-    if (lo > hi) lo = hi = 0;
-    if (hi <= lo) hi = lo + 1;
-    report_.clearance_min = lo;
-    report_.clearance_max = hi;
+    if (options_.has_clearance_range) {
+      report_.clearance_min = options_.clearance_range[0];
+      report_.clearance_max = options_.clearance_range[1];
+    } else if (sample.empty()) {
+      report_.clearance_min = 0;
+      report_.clearance_max = 1;
+    } else {
+      const std::size_t k = std::min(sample.size() - 1, static_cast<std::size_t>(0.98 * static_cast<double>(sample.size())));
+      std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(k), sample.end());
+      report_.clearance_min = lo;
+      report_.clearance_max = std::max(sample[k], lo + 1e-9 * std::max(1.0, std::abs(lo)));
+    }
+    report_.clearance_clamped = hi > report_.clearance_max;
     return {};
   }
 
@@ -378,7 +402,7 @@ class Renderer {
     std::snprintf(text, sizeof text, "%.4g", report_.clearance_min);
     cairo_move_to(cr_, x, y + h + 13);
     cairo_show_text(cr_, text);
-    std::snprintf(text, sizeof text, "%.4g", report_.clearance_max);
+    std::snprintf(text, sizeof text, "%s%.4g", report_.clearance_clamped ? ">= " : "", report_.clearance_max);
     cairo_text_extents_t ext;
     cairo_text_extents(cr_, text, &ext);
     cairo_move_to(cr_, x + w - ext.x_advance, y + h + 13);
@@ -569,6 +593,11 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   if (options.width < 16 || options.width > kMaxSide)
     return Status::usage("--width " + std::to_string(options.width) + ": expected 16 to " + std::to_string(kMaxSide) +
                          " pixels");
+  if (options.has_clearance_range &&
+      !(std::isfinite(options.clearance_range[0]) && std::isfinite(options.clearance_range[1]) &&
+        options.clearance_range[1] > options.clearance_range[0]))
+    return Status::usage("--clearance-range " + format_double(options.clearance_range[0]) + " " +
+                         format_double(options.clearance_range[1]) + ": expected two finite numbers, LO < HI");
   EcmReader reader;
   TECM_RETURN_IF_ERROR(reader.open(input));
   const EcmFileInfo& info = reader.info();

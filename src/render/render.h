@@ -24,6 +24,11 @@ struct RenderOptions {
   double view[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1, world units
   bool tiles = false;      ///< draw the tile cores: the grid and its seams
   bool clearance = false;  ///< colour edges by clearance, with a legend
+  /// The colour scale's range; unless set, from the least clearance of the
+  /// nodes in view to the 98th percentile of theirs (higher ones clamp to it,
+  /// so that one open plaza does not wash out the streets).
+  bool has_clearance_range = false;
+  double clearance_range[2] = {0, 0};
   enum class Markers { automatic, on, off };
   /// Vertex and event point markers; automatic draws them unless the view
   /// holds more than one vertex per 16 x 16 pixels.
@@ -39,6 +44,7 @@ struct RenderReport {
   std::uint64_t edges = 0, vertices = 0, event_points = 0;  ///< those in the view
   bool markers = false;
   double clearance_min = 0, clearance_max = 0;  ///< the legend's range (with clearance)
+  bool clearance_clamped = false;               ///< some clearance in view exceeds clearance_max
 };
 
 Status render_ecm(const std::string& input, const RenderOptions& options, RenderReport* report = nullptr);

@@ -157,16 +157,25 @@ TEST(Render, MarkersTilesAndClearance) {
   o.markers = RenderOptions::Markers::off;
   o.clearance = true;
   const RenderReport c = rendered(file, dir.file("c.png"), o);
-  double most = 0;
-  for (const EcmNode& n : f.ecm.nodes) most = std::max(most, n.clearance);
-  EXPECT_DOUBLE_EQ(c.clearance_max, most);
-  EXPECT_GE(c.clearance_min, 0);
+  std::vector<double> cl;
+  for (const EcmNode& n : f.ecm.nodes) cl.push_back(n.clearance);
+  std::sort(cl.begin(), cl.end());
+  EXPECT_EQ(c.clearance_min, cl.front());
+  EXPECT_LE(c.clearance_max, cl.back());
+  EXPECT_GE(c.clearance_max, cl[cl.size() * 9 / 10]) << "the 98th percentile";
   const Image ci(dir.file("c.png"));
   // Clearance 20 at the apex, 25 on the flank at x = 30 (y = 45): the ramp
   // turns from violet through blue and green to yellow, its hue falling.
   const Pixel apex = ci.world(c, 50, 40), flank = ci.world(c, 30, 45);
   EXPECT_FALSE(white(apex));
   EXPECT_FALSE(white(flank));
+  o.has_clearance_range = true;
+  o.clearance_range[0] = 15;
+  o.clearance_range[1] = 25;
+  const RenderReport fixed = rendered(file, dir.file("f.png"), o);
+  EXPECT_EQ(fixed.clearance_min, 15);
+  EXPECT_EQ(fixed.clearance_max, 25);
+  EXPECT_TRUE(fixed.clearance_clamped) << "the corners reach clearance " << cl.back();
   EXPECT_GT(hue(apex), hue(flank) + 5) << "apex " << hue(apex) << ", flank " << hue(flank) << ", range "
                                        << c.clearance_min << ".." << c.clearance_max;
 }

@@ -152,6 +152,17 @@ class Tools(unittest.TestCase):
         self.assertEqual(r.returncode, 2)
         self.assertIn("nothing to do", r.stderr)
 
+    def test_the_guides_cpp_and_python_examples_agree(self):
+        cpp = run(os.environ["TECM_READ_EXAMPLE"], self.ecm, "3").stdout.splitlines()
+        py = run(os.path.join(SOURCE, "docs", "examples", "read_ecm.py"), self.ecm, "3").stdout.splitlines()
+        self.assertEqual(cpp[0], py[0])
+        self.assertEqual(cpp[0], f"{self.stats['ecm']['vertices']} vertices, {self.stats['ecm']['edges']} edges, "
+                                 f"{self.stats['ecm']['nodes']} nodes")
+        self.assertEqual(cpp[1], py[1])
+        self.assertEqual(cpp[-1], py[-1] + ", streamed")
+        edges = self.h5["/ecm/edges"][...]
+        self.assertIn(f"radius 3: {np.count_nonzero(edges['min_clearance'] >= 3)} edges", cpp[1])
+
     def test_render_svg_is_valid_xml_of_the_requested_size(self):
         out = os.path.join(self.tmp.name, "level.svg")
         run(BINARY, "render", self.ecm, "-o", out, "--width", "500", "--view", "0", "0", "400", "300", "-q")
