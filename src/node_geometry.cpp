@@ -34,8 +34,9 @@ bool solve3(const Linear& e0, const Linear& e1, const Linear& e2, NodeSolution& 
   return true;
 }
 
-/// Two planes and |q - p|^2 = r^2: the root nearest the hint with r >= 0.
-bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hint, NodeSolution& out) {
+/// Two planes and |q - p|^2 = r^2: the root nearest the hint with r >= 0
+/// (pick 1: the other one, where there are two).
+bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hint, NodeSolution& out, int pick = 0) {
   const LD n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
   const LD dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
   const LD dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
@@ -76,7 +77,7 @@ bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hi
     const LD x = x0[0] + t * dir[0], y = x0[1] + t * dir[1], r = x0[2] + t * dir[2];
     if (r < -1e-9L * (std::fabs(x) + std::fabs(y) + 1)) continue;
     const LD dist = (x - hint.x) * (x - hint.x) + (y - hint.y) * (y - hint.y);
-    if (!found || dist < best) {
+    if (!found || (pick == 0 ? dist < best : dist > best)) {
       found = true;
       best = dist;
       out.q = {x, y};
@@ -104,6 +105,8 @@ SiteShape site_shape(const Sites& sites, SiteId id) {
 
 namespace {
 bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out);
+bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s);
+bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out);
 }  // namespace
 
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
@@ -152,8 +155,6 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
         if (circumcentre(shapes[0].p, shapes[j].p, shapes[i].p, out)) return true;
     return false;
   }
-  thread_local std::vector<Linear> eqs;
-  eqs.clear();
 
   // A corner: every site passes through one point P (two or more segments
   // with the common endpoint P, and perhaps P itself).  No circle of positive
@@ -180,16 +181,63 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
     }
   }
 
+  NodeSolution first;
+  const bool have = solve_sides(shapes, hint, 0, 0, first);
+  if (have && touches_all(shapes, first)) {
+    out = first;
+    return true;
+  }
+  // The hint (the backend's own position, in doubles) may be too coarse to
+  // tell which side of a segment's line the node is on: a tiny corner far from
+  // the origin.  Then try every choice of sides and roots, and keep the circle
+  // that really touches every site, nearest the hint.
+  const int flips = std::min(segment_count, 6);
+  bool found = false;
+  LD best = 0;
+  for (unsigned mask = 0; mask < (1u << flips); ++mask)
+    for (int root = 0; root < 2; ++root) {
+      NodeSolution sol;
+      if ((mask == 0 && root == 0) || !solve_sides(shapes, hint, mask, root, sol) || !touches_all(shapes, sol)) continue;
+      const LD dist = (sol.q.x - hint.x) * (sol.q.x - hint.x) + (sol.q.y - hint.y) * (sol.q.y - hint.y);
+      if (!found || dist < best) {
+        found = true;
+        best = dist;
+        out = sol;
+      }
+    }
+  if (found) return true;
+  if (have) out = first;
+  return have;
+}
+
+/// Whether the circle touches every site: its distance to each (a segment
+/// clamped to its ends) is its radius.
+bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s) {
+  const LD tol = 1e-9L * std::max<LD>({1, s.r, 1e-6L * (std::fabs(s.q.x) + std::fabs(s.q.y))});
+  for (const SiteShape& sh : shapes)
+    if (!(std::fabs(site_distance(sh, s.q) - s.r) <= tol)) return false;
+  return true;
+}
+
+/// The node's equations with each segment's side taken from the hint, except
+/// those flipped by `flip` (bit i: the i-th segment), solved; `root` picks
+/// between two roots of the quadratic case.
+bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
+  thread_local std::vector<Linear> eqs;
+  eqs.clear();
   const IPoint* first_point = nullptr;
+  int segment = 0;
   for (const SiteShape& s : shapes) {
     if (s.segment) {
       const LD nx = -static_cast<LD>(s.q.y - s.p.y), ny = static_cast<LD>(s.q.x - s.p.x);
       const LD len = std::sqrt(nx * nx + ny * ny);
-      const LD side = nx * (static_cast<LD>(hint.x) - static_cast<LD>(s.p.x)) +
-                              ny * (static_cast<LD>(hint.y) - static_cast<LD>(s.p.y)) >=
-                          0
-                      ? 1
-                      : -1;
+      LD side = nx * (static_cast<LD>(hint.x) - static_cast<LD>(s.p.x)) +
+                        ny * (static_cast<LD>(hint.y) - static_cast<LD>(s.p.y)) >=
+                    0
+                ? 1
+                : -1;
+      if (segment < 32 && (flip >> segment & 1u) != 0) side = -side;
+      ++segment;
       eqs.push_back({nx, ny, -side * len, nx * s.p.x + ny * s.p.y});
       for (const SiteShape& pt : shapes)  // endpoints among the sites: the perpendicular there
         if (!pt.segment && (pt.p == s.p || pt.p == s.q)) {
@@ -215,7 +263,7 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
   if (!first_point) return false;
   for (std::size_t i = 0; i < m; ++i)
     for (std::size_t j = i + 1; j < m; ++j)
-      if (solve2q(eqs[i], eqs[j], *first_point, hint, out)) return true;
+      if (solve2q(eqs[i], eqs[j], *first_point, hint, out, root)) return true;
   return false;
 }
 

@@ -3,6 +3,10 @@
 // core computes every number from the defining sites).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "io/pri_reader.h"
+
 #include "src/check/checker.h"
 #include "src/pipeline.h"
 #include "tests/test_util.h"
@@ -46,6 +50,33 @@ TEST_P(Backends, EveryFamilyPassesCheckAndEqualsBoostExactly) {
     ASSERT_TRUE(check_ecm(scene, file, {}, r).ok());
     EXPECT_TRUE(r.ok()) << gen::describe(c) << " with " << GetParam() << ": " << (r.failures.empty() ? "" : r.failures[0]);
   }
+}
+
+// Random scenes from fuzzing (tests/data/near_degenerate/): walls one grid step
+// apart far from the origin, where CGAL's double positions are too coarse to
+// pick a node's root.  Every backend gives Boost's ECM and passes the checker.
+TEST_P(Backends, NearDegenerateFuzzScenesEqualBoostExactly) {
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("tests/data/near_degenerate")) {
+    const std::string path = entry.path().string();
+    Scene scene;
+    ASSERT_TRUE(read_pri_file(path, scene).ok()) << path;
+    BuildOptions reference, mine;
+    mine.backend = GetParam();
+    BuildResult a, b;
+    ASSERT_TRUE(build_single_tile(scene, reference, a).ok()) << path;
+    const Status s = build_single_tile(scene, mine, b);
+    ASSERT_TRUE(s.ok()) << path << ": " << s.to_string();
+    EXPECT_TRUE(a.ecm == b.ecm) << path << ": " << GetParam() << " differs from boost";
+    EcmFile file;
+    set_obstacles(b.sites, file);
+    file.ecm = b.ecm;
+    CheckReport r;
+    ASSERT_TRUE(check_ecm(scene, file, {}, r).ok());
+    EXPECT_TRUE(r.ok()) << path << " with " << GetParam() << ": " << (r.failures.empty() ? "" : r.failures[0]);
+    ++scenes;
+  }
+  EXPECT_EQ(scenes, 9);
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Backends, ::testing::ValuesIn(backend_names()));

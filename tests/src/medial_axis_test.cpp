@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "io/pri_reader.h"
+#include "src/node_geometry.h"
 #include "src/pipeline.h"
 #include "tests/test_util.h"
 
@@ -28,6 +29,26 @@ std::vector<const EcmVertex*> with_degree(const Ecm& e, std::uint32_t degree) {
   for (const EcmVertex& v : e.vertices)
     if (v.degree == degree) out.push_back(&v);
   return out;
+}
+
+// A channel one grid step wide far from the origin: the circle touching its
+// two walls and its floor is centred half a step above the floor.  CGAL's
+// double-precision position there came out 2.5 steps *below* it (found by
+// fuzzing), which picked the mirror-image root; the solver must still find the
+// circle that touches the segments themselves, not just their lines.
+TEST(NodeGeometry, ACoarseHintStillGivesTheCircleThatTouchesTheSegments) {
+  const std::int64_t X = -103803596, Y = -495545517;
+  Sites sites;
+  sites.points = {{X, Y}, {X, Y + 123}, {X + 1, Y}, {X + 1, Y + 123}};
+  sites.segments = {{1, 0, SegmentSide::left}, {0, 2, SegmentSide::left}, {2, 3, SegmentSide::left}};
+  const SiteId ids[3] = {segment_site(0), segment_site(1), segment_site(2)};
+  for (const Vec2 hint : {Vec2{X + 0.5, Y + 0.5}, Vec2{X + 0.5041, Y - 2.4959}, Vec2{X + 0.5, Y - 40.0}}) {
+    NodeSolution sol;
+    ASSERT_TRUE(solve_node(sites, ids, hint, sol));
+    EXPECT_EQ(sol.q.x, static_cast<long double>(X) + 0.5L) << "hint y - Y = " << hint.y - Y;
+    EXPECT_EQ(sol.q.y, static_cast<long double>(Y) + 0.5L) << "hint y - Y = " << hint.y - Y;
+    EXPECT_EQ(sol.r, 0.5L);
+  }
 }
 
 TEST(MedialAxis, SquareRoomWithASquareObstacle) {
