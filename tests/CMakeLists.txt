@@ -36,7 +36,7 @@ tecm_test(inside_index_test tiler/inside_index_test.cpp unit tecm::tiler tecm::g
 tecm_test(backends_test backends/backends_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(tiled_build_test tiler/tiled_build_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::gen)
 tecm_test(tile_cases_test tiler/tile_cases_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
-tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::core)
+tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::backends tecm::core)
 tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pipeline PkgConfig::CAIRO)
 
 # The Python side: --stats and tools/ecm_plot.py against the HDF5 file read with

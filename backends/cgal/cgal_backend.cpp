@@ -5,6 +5,7 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <unordered_map>
 
 namespace tecm {
@@ -43,10 +44,21 @@ class CgalBackend final : public Backend {
     ids.insert(ids.end(), in.points.begin(), in.points.end());
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    // Coordinates relative to the middle of the tile's points (an exact integer
+    // shift): CGAL's constructions are doubles, and the positions it reports
+    // (hints for the canonical solver) are finer near 0.
+    std::int64_t xmin = INT64_MAX, xmax = INT64_MIN, ymin = INT64_MAX, ymax = INT64_MIN;
+    for (std::uint32_t i : ids) {
+      xmin = std::min(xmin, s.points[i].x);
+      xmax = std::max(xmax, s.points[i].x);
+      ymin = std::min(ymin, s.points[i].y);
+      ymax = std::max(ymax, s.points[i].y);
+    }
+    const std::int64_t ox = ids.empty() ? 0 : xmin + (xmax - xmin) / 2, oy = ids.empty() ? 0 : ymin + (ymax - ymin) / 2;
     std::vector<Gt::Point_2> points;
     points.reserve(ids.size());
     for (std::uint32_t i : ids)
-      points.emplace_back(static_cast<double>(s.points[i].x), static_cast<double>(s.points[i].y));
+      points.emplace_back(static_cast<double>(s.points[i].x - ox), static_cast<double>(s.points[i].y - oy));
     auto local = [&](std::uint32_t global) {
       return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), global) - ids.begin());
     };
@@ -59,9 +71,19 @@ class CgalBackend final : public Backend {
     }
     SDG sdg;
     sdg.insert_segments(points, pairs.begin(), pairs.end());
+    // The study found CGAL silently dropping parts of its input; with the
+    // no-intersection traits it skips a segment that crosses another (which
+    // normalized input never has).  Every site must be a vertex.
+    const std::size_t expected = ids.size() + in.segments.size();
+    if (sdg.number_of_vertices() != expected)
+      return Status::internal("CGAL Segment_Delaunay_graph_2 kept " + std::to_string(sdg.number_of_vertices()) +
+                              " of the tile's " + std::to_string(expected) + " sites (" + std::to_string(ids.size()) +
+                              " points, " + std::to_string(in.segments.size()) +
+                              " segments): its input broke the backend contract (crossing segments, or a point "
+                              "inside a segment)");
 
     auto point_id = [&](const Gt::Point_2& p) -> std::uint32_t {
-      const IPoint q{static_cast<std::int64_t>(p.x()), static_cast<std::int64_t>(p.y())};
+      const IPoint q{static_cast<std::int64_t>(p.x()) + ox, static_cast<std::int64_t>(p.y()) + oy};
       return static_cast<std::uint32_t>(std::lower_bound(s.points.begin(), s.points.end(), q) - s.points.begin());
     };
     auto site_of = [&](const SDG::Vertex_handle& v) -> SiteId {
@@ -83,7 +105,7 @@ class CgalBackend final : public Backend {
       d.vertex_sites.insert(d.vertex_sites.end(), three.begin(), three.end());
       d.vertex_offset.push_back(static_cast<std::uint32_t>(d.vertex_sites.size()));
       const Gt::Point_2 c = sdg.circumcenter(SDG::Face_handle(f));
-      d.vertex_hint.push_back({c.x(), c.y()});
+      d.vertex_hint.push_back({c.x() + static_cast<double>(ox), c.y() + static_cast<double>(oy)});
     }
     auto vertex_of = [&](const SDG::Face_handle& f) {
       if (sdg.is_infinite(f)) return Diagram::kNone;

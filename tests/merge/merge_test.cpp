@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "merge/merge.h"
+#include "backends/backend.h"
 #include "src/free_sides.h"
 #include "src/normalize.h"
 #include "tiler/site_index.h"
@@ -120,6 +121,38 @@ TEST(Merge, AFailedTileIsReportedWithItsNameAndTheBackendsText) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("tile (2, 1)"), std::string::npos) << s.message();
   EXPECT_NE(s.message().find("precondition violation! (a deliberately broken tile)"), std::string::npos) << s.message();
+}
+
+// The real CGAL backend on input that breaks the backend contract (two
+// crossing segments, which normalization never lets through): the tile fails
+// with its name and CGAL's complaint; nothing crashes.
+TEST(Merge, CgalOnCrossingSegmentsFailsItsTileWithItsName) {
+  Sites sites;
+  sites.grid.step = 1;
+  sites.points = {{0, 0}, {0, 40}, {40, 0}, {40, 40}};
+  sites.segments = {{0, 3, SegmentSide::both}, {1, 2, SegmentSide::both}};
+  Status error;
+  const auto cgal = make_backend("cgal", error);
+  ASSERT_NE(cgal, nullptr);
+  Diagram d;
+  const Status direct = cgal->build(TileInput::whole(sites), d);
+  ASSERT_FALSE(direct.ok());
+  EXPECT_NE(direct.message().find("kept 5 of the tile's 6 sites"), std::string::npos) << direct.message();
+  EXPECT_NE(direct.message().find("crossing segments"), std::string::npos) << direct.message();
+
+  const FreeSides free_sides(sites);
+  const SiteIndex index(sites, 16);
+  TileContext ctx;
+  ctx.free_sides = &free_sides;
+  ctx.index = &index;
+  ctx.backend = cgal.get();
+  ctx.grid = TileGrid::covering(index.bounds(), 32);
+  ctx.halo = 4;
+  TileOutput out;
+  const Status s = run_tile(ctx, 0, out);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("tile (0, 0)"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("CGAL Segment_Delaunay_graph_2 kept"), std::string::npos) << s.message();
 }
 
 }  // namespace
