@@ -2,7 +2,8 @@
 # Backend comparison like the study's (issue 5): for scene families at
 # growing sizes, per backend: whole-build seconds, peak RSS, ECM vertex count,
 # and Held's imprecision (mean, max) from `tiled_ecm check`, plus whether the
-# two backends' ECMs are the same (`tiled_ecm diff`).
+# two backends' ECMs are the same (`tiled_ecm diff`).  Each builds the whole
+# scene as one tile (--tile 0), as the study ran its backends.
 #
 #   benchmarks/backends.sh [build/tiled_ecm] [small|full]
 set -euo pipefail
@@ -12,7 +13,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 if [ "$size" = full ]; then
-  cases=("aa 128" "aa 512" "city 10000" "city 100000" "random 10000" "random 100000" "degpoints 729" "degsegments 729" "mccmp 16")
+  cases=("aa 32" "aa 128" "aa 512" "city 1000" "city 10000" "city 100000" "random 1000" "random 10000" "random 100000"
+         "degpoints 64" "degpoints 729" "degsegments 64" "degsegments 729" "mccmp 16")
 else
   cases=("aa 64" "city 2000" "random 2000" "degpoints 512" "degsegments 512" "mccmp 8")
 fi
@@ -24,7 +26,7 @@ for c in "${cases[@]}"; do
   "$bin" gen "$1" "$2" -o "$scene" > /dev/null
   for backend in boost cgal; do
     out="$work/$1_$2.$backend.ecm.h5"
-    /usr/bin/time -f '%e %M' -o "$work/time" "$bin" "$scene" -q --backend "$backend" -o "$out"
+    /usr/bin/time -f '%e %M' -o "$work/time" "$bin" "$scene" -q --tile 0 --backend "$backend" -o "$out"
     read -r seconds kib < "$work/time"
     vertices=$(h5dump -H -d /ecm/vertices "$out" | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1)
     held=$("$bin" check "$scene" "$out" | sed -n 's/.*mean \([^,]*\), max \(.*\)/\1 \2/p')

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include <oneapi/tbb/blocked_range.h>
@@ -70,6 +71,21 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     return Status::usage("--tile " + format_double(options.tile) + " cuts the scene into " + std::to_string(grid.nx) +
                          " x " + std::to_string(grid.ny) + " tiles; at most " + std::to_string(kMaxTiles) +
                          " are allowed: choose a larger tile");
+  // Far more tiles than sites: most of the work is empty tiles growing their
+  // windows (a sparse scene spanning millions of units).  Say which tile would
+  // give about 25000 sites each.
+  const double site_count = static_cast<double>(sites.points.size() + sites.segments.size());
+  if (grid.count() >= 256 && site_count < 64.0 * static_cast<double>(grid.count())) {
+    const double area = static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
+    const double suggested = std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%llu tiles for %.0f sites (%.2f per tile): empty tiles dominate the work; --tile %s would give "
+                  "about 25000 sites per tile, --tile 0 builds one tile",
+                  static_cast<unsigned long long>(grid.count()), site_count, site_count / static_cast<double>(grid.count()),
+                  format_double(suggested).c_str());
+    out.warnings.emplace_back(buf);
+  }
   out.tile_size = grid.size;
   out.halo = halo;
   out.tiles_x = grid.nx;

@@ -52,6 +52,7 @@ struct BuildResult {
   MedialAxisStats medial_axis;
   Ecm ecm;
   int threads = 0;  ///< worker threads the arena had
+  std::vector<std::string> warnings;  ///< about the build's settings, one line each
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
   // The tiled build: tiles in id order (row-major from the lower left).
   std::int64_t tile_size = 0, halo = 0;  ///< grid units; 0 for a single tile

@@ -150,6 +150,9 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
   j.field("halo", file.info.overlap).field("tiles_x", r.tiles_x).field("tiles_y", r.tiles_y);
   j.field("output", output);
+  j.key("warnings").begin_array();
+  for (const std::string& w : r.warnings) j.value(w);
+  j.end_array();
   j.end_object();
 
   std::vector<std::uint64_t> sites, nodes;
@@ -285,6 +288,7 @@ Status run_build(const BuildCommand& o) {
     std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
     std::printf("  normalized: %s\n", describe(result.normalize).c_str());
     for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
+    for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
     if (result.tiles.empty()) {
       std::printf("  one tile (--tile 0)\n");
       std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,

@@ -32,6 +32,11 @@ Status run_render(RenderCommand& o) {
   o.options.markers = o.markers == "on"    ? RenderOptions::Markers::on
                       : o.markers == "off" ? RenderOptions::Markers::off
                                            : RenderOptions::Markers::automatic;
+  if (!o.quiet)
+    o.options.on_stage = [](std::string_view stage, double seconds) {
+      std::fprintf(stderr, "tiled_ecm: render: %.*s done in %.3f s\n", static_cast<int>(stage.size()), stage.data(),
+                   seconds);
+    };
   const auto start = std::chrono::steady_clock::now();
   RenderReport r;
   TECM_RETURN_IF_ERROR(render_ecm(o.input, o.options, &r));

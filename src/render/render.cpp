@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -656,13 +657,25 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   cairo_paint(cr.get());
 
   Renderer r(reader, options, cr.get(), t, report);
+  auto lap = std::chrono::steady_clock::now();
+  const auto stage = [&](std::string_view name) {
+    const auto now = std::chrono::steady_clock::now();
+    if (options.on_stage) options.on_stage(name, std::chrono::duration<double>(now - lap).count());
+    lap = now;
+  };
   TECM_RETURN_IF_ERROR(r.obstacles());
+  stage("obstacles");
   TECM_RETURN_IF_ERROR(r.count_vertices());
-  if (options.clearance) TECM_RETURN_IF_ERROR(r.clearance_range());
+  if (options.clearance) {
+    TECM_RETURN_IF_ERROR(r.clearance_range());
+    stage("clearance range");
+  }
   TECM_RETURN_IF_ERROR(r.edges());
+  stage("edges");
   if (options.tiles) TECM_RETURN_IF_ERROR(r.tiles());
   TECM_RETURN_IF_ERROR(r.markers());
   if (options.clearance) r.legend();
+  stage("markers");
 
   if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
     return cairo_failed(cairo_status(cr.get()), "draw", options.output);
@@ -677,6 +690,7 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   }
   surface.reset();
   TECM_RETURN_IF_ERROR(out.commit());
+  stage("write");
   if (report_out) *report_out = report;
   return {};
 }

@@ -11,7 +11,9 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <string_view>
 
 #include "src/status.h"
 
@@ -33,6 +35,9 @@ struct RenderOptions {
   /// Vertex and event point markers; automatic draws them unless the view
   /// holds more than one vertex per 16 x 16 pixels.
   Markers markers = Markers::automatic;
+  /// Called as each drawing stage ends, with its name and seconds (progress on
+  /// huge files).
+  std::function<void(std::string_view stage, double seconds)> on_stage;
 };
 
 /// What was drawn, for the summary line and tests.

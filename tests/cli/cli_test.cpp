@@ -333,6 +333,21 @@ TEST(CliCheckDiff, TouchingSquaresAndTheirUnionDiffEqual) {
 namespace tecm {
 namespace {
 
+TEST(CliBuild, FarMoreTilesThanSitesIsWarnedAbout) {
+  test::TempDir dir;
+  // Four small rooms 300000 units apart: about 5000 tiles of 4096 for 20 sites.
+  const std::string sparse = dir.write("sparse.pri", "rect 0 0 10 10\nrect 300000 0 300010 10\n"
+                                                     "rect 0 300000 10 300010\nrect 300000 300000 300010 300010\n");
+  Outcome r = run(sparse + " --tile 4096 --stats " + dir.file("s.json"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "warning: ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "empty tiles dominate the work; --tile ")) << r.out;
+  EXPECT_TRUE(contains(test::slurp(dir.file("s.json")), "empty tiles dominate")) << "in the statistics too";
+  r = run(sparse + " --tile 0", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(contains(r.out, "empty tiles")) << r.out;
+}
+
 TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
   test::TempDir dir;
   ASSERT_EQ(run("gen city 30 -o " + dir.file("c.pri"), dir).code, 0);
@@ -342,6 +357,7 @@ TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "c.png: 400 x ")) << r.out;
   EXPECT_TRUE(contains(r.out, "clearance colours from")) << r.out;
+  EXPECT_TRUE(contains(r.err, "tiled_ecm: render: edges done in")) << r.err;
   EXPECT_EQ(test::slurp(dir.file("c.png")).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
 
   r = run("render --help", dir);
