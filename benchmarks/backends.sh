@@ -6,14 +6,17 @@
 # scene as one tile (--tile 0), as the study ran its backends.
 #
 #   benchmarks/backends.sh [build/tiled_ecm] [small|full]
+#   CASES="aa 64,city 1000" benchmarks/backends.sh build/tiled_ecm    (chosen cases)
 set -euo pipefail
 bin=${1:-build/tiled_ecm}
 size=${2:-small}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-if [ "$size" = full ]; then
-  cases=("aa 32" "aa 128" "aa 512" "city 1000" "city 10000" "city 100000" "random 1000" "random 10000" "random 100000"
+if [ -n "${CASES:-}" ]; then
+  IFS=, read -r -a cases <<< "$CASES"    # CASES="aa 64,city 1000"
+elif [ "$size" = full ]; then
+  cases=("aa 32" "aa 128" "aa 512" "city 1000" "city 10000" "city 100000" "random 1000" "random 10000" "random 30000"
          "degpoints 64" "degpoints 729" "degsegments 64" "degsegments 729" "mccmp 16")
 else
   cases=("aa 64" "city 2000" "random 2000" "degpoints 512" "degsegments 512" "mccmp 8")

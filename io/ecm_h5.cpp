@@ -367,13 +367,9 @@ Status EcmReader::read(Dataset d, std::uint64_t first, std::uint64_t count, void
 }
 
 Status EcmReader::read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const {
-  if (!impl_) return Status::internal("EcmReader: read before a successful open");
+  TECM_RETURN_IF_ERROR(check_range(index, first, count));
   const Impl::Set& s = impl_->sets[index];
   const DatasetSpec& spec = kDatasets[index];
-  if (first > s.rows || count > s.rows - first)
-    return Status::bad_input(std::string("rows ") + std::to_string(first) + ".." + std::to_string(first + count) +
-                                 " of " + spec.name + " requested; it has " + std::to_string(s.rows),
-                             SourceLocation{path_});
   if (count == 0) return {};
   Handle file_space(H5Dget_space(s.set.get()), H5Sclose);
   const hsize_t start[2] = {first, 0}, extent[2] = {count, spec.cols};
@@ -386,53 +382,25 @@ Status EcmReader::read_index(int index, std::uint64_t first, std::uint64_t count
   return {};
 }
 
-Status EcmReader::read_site_points(std::uint64_t first, std::uint64_t count, std::vector<Vec2>& out) const {
-  static_assert(sizeof(Vec2) == 2 * sizeof(double));
-  out.resize(count);
-  return read(Dataset::vertices, first, count, out.data());
+Status EcmReader::check_range(int index, std::uint64_t first, std::uint64_t count) const {
+  if (!impl_) return Status::internal("EcmReader: read before a successful open");
+  const std::uint64_t rows = impl_->sets[index].rows;
+  if (first > rows || count > rows - first)
+    return Status::bad_input(std::string("rows ") + std::to_string(first) + ".." + std::to_string(first + count) +
+                                 " of " + kDatasets[index].name + " requested; it has " + std::to_string(rows),
+                             SourceLocation{path_});
+  return {};
 }
+
+int EcmReader::index_of(Dataset d) { return dataset_index(d); }
 
 Status EcmReader::read_segments(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& ends,
                                 std::vector<std::uint8_t>& sides) const {
+  TECM_RETURN_IF_ERROR(check_range(kSides, first, count));
   ends.resize(2 * count);
   sides.resize(count);
   TECM_RETURN_IF_ERROR(read(Dataset::segments, first, count, ends.data()));
   return read_index(kSides, first, count, sides.data());
-}
-
-Status EcmReader::read_isolated(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& out) const {
-  out.resize(count);
-  return read(Dataset::points, first, count, out.data());
-}
-
-Status EcmReader::read_vertices(std::uint64_t first, std::uint64_t count, std::vector<EcmVertex>& out) const {
-  out.resize(count);
-  return read(Dataset::ecm_vertices, first, count, out.data());
-}
-
-Status EcmReader::read_vertex_sites(std::uint64_t first, std::uint64_t count, std::vector<SiteId>& out) const {
-  out.resize(count);
-  return read(Dataset::vertex_sites, first, count, out.data());
-}
-
-Status EcmReader::read_edges(std::uint64_t first, std::uint64_t count, std::vector<EcmEdge>& out) const {
-  out.resize(count);
-  return read(Dataset::edges, first, count, out.data());
-}
-
-Status EcmReader::read_nodes(std::uint64_t first, std::uint64_t count, std::vector<EcmNode>& out) const {
-  out.resize(count);
-  return read(Dataset::nodes, first, count, out.data());
-}
-
-Status EcmReader::read_components(std::uint64_t first, std::uint64_t count, std::vector<EcmComponent>& out) const {
-  out.resize(count);
-  return read(Dataset::components, first, count, out.data());
-}
-
-Status EcmReader::read_tiles(std::uint64_t first, std::uint64_t count, std::vector<TileStats>& out) const {
-  out.resize(count);
-  return read(Dataset::tiles, first, count, out.data());
 }
 
 Status read_ecm_h5(const std::string& path, EcmFile& out) {

@@ -76,22 +76,48 @@ class EcmReader {
   /// Rows of a dataset (segments: one row per segment).
   std::uint64_t rows(Dataset d) const;
 
-  Status read_site_points(std::uint64_t first, std::uint64_t count, std::vector<Vec2>& out) const;
+  Status read_site_points(std::uint64_t first, std::uint64_t count, std::vector<Vec2>& out) const {
+    static_assert(sizeof(Vec2) == 2 * sizeof(double));
+    return read_into(Dataset::vertices, first, count, out);
+  }
   /// Two ends per segment in `ends`, one side code per segment in `sides`.
   Status read_segments(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& ends,
                        std::vector<std::uint8_t>& sides) const;
-  Status read_isolated(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& out) const;
-  Status read_vertices(std::uint64_t first, std::uint64_t count, std::vector<EcmVertex>& out) const;
-  Status read_vertex_sites(std::uint64_t first, std::uint64_t count, std::vector<SiteId>& out) const;
-  Status read_edges(std::uint64_t first, std::uint64_t count, std::vector<EcmEdge>& out) const;
-  Status read_nodes(std::uint64_t first, std::uint64_t count, std::vector<EcmNode>& out) const;
-  Status read_components(std::uint64_t first, std::uint64_t count, std::vector<EcmComponent>& out) const;
-  Status read_tiles(std::uint64_t first, std::uint64_t count, std::vector<TileStats>& out) const;
+  Status read_isolated(std::uint64_t first, std::uint64_t count, std::vector<std::uint32_t>& out) const {
+    return read_into(Dataset::points, first, count, out);
+  }
+  Status read_vertices(std::uint64_t first, std::uint64_t count, std::vector<EcmVertex>& out) const {
+    return read_into(Dataset::ecm_vertices, first, count, out);
+  }
+  Status read_vertex_sites(std::uint64_t first, std::uint64_t count, std::vector<SiteId>& out) const {
+    return read_into(Dataset::vertex_sites, first, count, out);
+  }
+  Status read_edges(std::uint64_t first, std::uint64_t count, std::vector<EcmEdge>& out) const {
+    return read_into(Dataset::edges, first, count, out);
+  }
+  Status read_nodes(std::uint64_t first, std::uint64_t count, std::vector<EcmNode>& out) const {
+    return read_into(Dataset::nodes, first, count, out);
+  }
+  Status read_components(std::uint64_t first, std::uint64_t count, std::vector<EcmComponent>& out) const {
+    return read_into(Dataset::components, first, count, out);
+  }
+  Status read_tiles(std::uint64_t first, std::uint64_t count, std::vector<TileStats>& out) const {
+    return read_into(Dataset::tiles, first, count, out);
+  }
 
  private:
   struct Impl;
   Status read(Dataset d, std::uint64_t first, std::uint64_t count, void* out) const;
   Status read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const;
+  Status check_range(int index, std::uint64_t first, std::uint64_t count) const;
+  static int index_of(Dataset d);
+  /// Range checked before the vector grows, so a wild count is an error, not an allocation.
+  template <typename T>
+  Status read_into(Dataset d, std::uint64_t first, std::uint64_t count, std::vector<T>& out) const {
+    TECM_RETURN_IF_ERROR(check_range(index_of(d), first, count));
+    out.resize(count);
+    return read(d, first, count, out.data());
+  }
   std::string path_;
   EcmFileInfo info_;
   std::uint64_t event_points_ = 0;
