@@ -117,6 +117,18 @@ class Tools(unittest.TestCase):
         edges = f["/ecm/edges"][...]
         self.assertEqual(int(np.sum(edges["node_count"].astype(np.int64) - 2)), s["ecm"]["event_points"])
 
+    def test_stats_of_a_scene_whose_name_is_not_utf8_still_parse(self):
+        d = os.fsencode(self.tmp.name)
+        scene = os.path.join(d, b"caf\xe9 \xc3\xa9.pri")  # Latin-1 e-acute, then a real UTF-8 one
+        with open(scene, "w") as f:
+            f.write("rect 0 0 10 10\nrect 20 0 30 10\n")
+        stats = os.path.join(d, b"latin1.json")
+        r = subprocess.run([os.fsencode(BINARY), scene, b"-q", b"--stats", stats], capture_output=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(stats, encoding="utf-8") as f:
+            s = json.load(f)
+        self.assertTrue(s["scene"]["file"].endswith("caf\ufffd \u00e9.pri"), s["scene"]["file"])
+
     def test_ecm_plot_reads_the_counts_and_writes_the_image(self):
         out = os.path.join(self.tmp.name, "plot.png")
         r = run(PLOT, self.ecm, "-o", out, "--width", "640", "--counts")
