@@ -99,10 +99,15 @@ void spread(JsonWriter& j, std::string_view key, std::vector<T> values) {
   j.end_object();
 }
 
+/// What the CLI measures around the pipeline.
+struct RunTotals {
+  double read_seconds = 0, write_seconds = 0, total_seconds = 0, peak_rss_mib = 0;
+};
+
 /// Everything the summary lines say, as JSON with stable keys (docs/FORMAT.md
 /// "Build statistics").
 std::string stats_json(const BuildCommand& o, const std::string& output, const SceneCounts& counts,
-                       const BuildResult& r, const EcmFile& file, const double seconds[4]) {
+                       const BuildResult& r, const EcmFile& file, const RunTotals& run) {
   JsonWriter j;
   j.begin_object();
   j.field("format", "tiled_ecm build stats").field("version", 1);
@@ -181,14 +186,14 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
 
   const bool single = r.tiles.empty();
   j.key("seconds").begin_object();
-  j.field("read", seconds[0]).field("normalize", r.seconds_normalize);
+  j.field("read", run.read_seconds).field("normalize", r.seconds_normalize);
   j.field("voronoi", single ? r.seconds_voronoi : 0.0);
   j.field("tiles", single ? 0.0 : r.seconds_tiles).field("merge", single ? 0.0 : r.seconds_merge);
-  j.field("ecm", r.seconds_medial_axis).field("write", seconds[1]).field("total", seconds[2]);
+  j.field("ecm", r.seconds_medial_axis).field("write", run.write_seconds).field("total", run.total_seconds);
   j.end_object();
 
   j.key("memory").begin_object();
-  j.field("peak_rss_mib", seconds[3]);
+  j.field("peak_rss_mib", run.peak_rss_mib);
   j.end_object();
 
   const Ecm& e = file.ecm;
@@ -279,8 +284,8 @@ Status run_build(const BuildCommand& o) {
   const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!o.stats.empty()) {
-    const double seconds[4] = {read_seconds, write_seconds, total, peak_rss_mib()};
-    TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, seconds)));
+    const RunTotals run{read_seconds, write_seconds, total, peak_rss_mib()};
+    TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, run)));
   }
 
   if (!o.quiet) {

@@ -323,10 +323,12 @@ class Renderer {
       ++edges;
       for (std::size_t i = 0; i + 1 < nodes.size(); ++i) stretch(nodes[i], nodes[i + 1]);
       if (!options_.clearance) end_polyline();
-      if (report_.markers)
-        for (std::size_t i = 1; i + 1 < nodes.size(); ++i)
-          if (t_.shows(Vec2{nodes[i].x, nodes[i].y})) events_.push_back({nodes[i].x, nodes[i].y});
-      for (std::size_t i = 1; i + 1 < nodes.size(); ++i) report_.event_points += t_.shows(Vec2{nodes[i].x, nodes[i].y});
+      for (std::size_t i = 1; i + 1 < nodes.size(); ++i) {  // the event points
+        const Vec2 p{nodes[i].x, nodes[i].y};
+        if (!t_.shows(p)) continue;
+        ++report_.event_points;
+        if (report_.markers) events_.push_back(p);
+      }
     }));
     report_.edges = edges;
     if (options_.clearance) {

@@ -16,6 +16,24 @@ namespace {
 
 class Backends : public ::testing::TestWithParam<std::string> {};
 
+/// The scene's single-tile ECM with `backend` equals Boost's in every array
+/// and passes the independent checker.
+void expect_boosts_ecm_and_checked(const Scene& scene, const std::string& backend, const std::string& name) {
+  BuildOptions reference, mine;
+  mine.backend = backend;
+  BuildResult a, b;
+  ASSERT_TRUE(build_single_tile(scene, reference, a).ok()) << name;
+  const Status s = build_single_tile(scene, mine, b);
+  ASSERT_TRUE(s.ok()) << name << ": " << s.to_string();
+  EXPECT_TRUE(a.ecm == b.ecm) << name << ": " << backend << " differs from boost";
+  EcmFile file;
+  set_obstacles(b.sites, file);
+  file.ecm = b.ecm;
+  CheckReport r;
+  ASSERT_TRUE(check_ecm(scene, file, {}, r).ok()) << name;
+  EXPECT_TRUE(r.ok()) << name << " with " << backend << ": " << (r.failures.empty() ? "" : r.failures[0]);
+}
+
 TEST_P(Backends, EveryFamilyPassesCheckAndEqualsBoostExactly) {
   using gen::Family;
   std::vector<gen::GenConfig> cases;
@@ -34,22 +52,7 @@ TEST_P(Backends, EveryFamilyPassesCheckAndEqualsBoostExactly) {
     c.random_kind = kind;
     cases.push_back(c);
   }
-  for (const gen::GenConfig& c : cases) {
-    const Scene scene = test::generated(c);
-    BuildOptions reference, mine;
-    mine.backend = GetParam();
-    BuildResult a, b;
-    ASSERT_TRUE(build_single_tile(scene, reference, a).ok());
-    const Status s = build_single_tile(scene, mine, b);
-    ASSERT_TRUE(s.ok()) << gen::describe(c) << ": " << s.to_string();
-    EXPECT_TRUE(a.ecm == b.ecm) << gen::describe(c) << ": " << GetParam() << " differs from boost";
-    EcmFile file;
-    set_obstacles(b.sites, file);
-    file.ecm = b.ecm;
-    CheckReport r;
-    ASSERT_TRUE(check_ecm(scene, file, {}, r).ok());
-    EXPECT_TRUE(r.ok()) << gen::describe(c) << " with " << GetParam() << ": " << (r.failures.empty() ? "" : r.failures[0]);
-  }
+  for (const gen::GenConfig& c : cases) expect_boosts_ecm_and_checked(test::generated(c), GetParam(), gen::describe(c));
 }
 
 // Random scenes from fuzzing (tests/data/near_degenerate/): walls one grid step
@@ -61,19 +64,7 @@ TEST_P(Backends, NearDegenerateFuzzScenesEqualBoostExactly) {
     const std::string path = entry.path().string();
     Scene scene;
     ASSERT_TRUE(read_pri_file(path, scene).ok()) << path;
-    BuildOptions reference, mine;
-    mine.backend = GetParam();
-    BuildResult a, b;
-    ASSERT_TRUE(build_single_tile(scene, reference, a).ok()) << path;
-    const Status s = build_single_tile(scene, mine, b);
-    ASSERT_TRUE(s.ok()) << path << ": " << s.to_string();
-    EXPECT_TRUE(a.ecm == b.ecm) << path << ": " << GetParam() << " differs from boost";
-    EcmFile file;
-    set_obstacles(b.sites, file);
-    file.ecm = b.ecm;
-    CheckReport r;
-    ASSERT_TRUE(check_ecm(scene, file, {}, r).ok());
-    EXPECT_TRUE(r.ok()) << path << " with " << GetParam() << ": " << (r.failures.empty() ? "" : r.failures[0]);
+    expect_boosts_ecm_and_checked(scene, GetParam(), path);
     ++scenes;
   }
   EXPECT_EQ(scenes, 9);
