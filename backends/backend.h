@@ -32,6 +32,11 @@ struct TileInput {
   const Sites* sites = nullptr;
   std::vector<std::uint32_t> points;    ///< indices of isolated points (Sites::isolated entries)
   std::vector<std::uint32_t> segments;  ///< indices into Sites::segments
+  /// Where the caller needs the diagram (a tile's window, the scene's box),
+  /// closed, in grid units: a backend that works at a resolution (gpu)
+  /// spends it there.  The diagram must be complete all the same.
+  bool has_focus = false;
+  std::int64_t focus[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1
   /// Everything in `sites`, for the single-tile build.
   static TileInput whole(const Sites& sites);
 };
@@ -49,6 +54,10 @@ struct Diagram {
   std::vector<SiteId> vertex_sites;
   std::vector<Vec2> vertex_hint;  ///< the backend's own position, in grid units
   std::vector<Edge> edges;        ///< each edge once
+  /// The backend could not prove its own answer and this diagram is its
+  /// fallback's (gpu: Boost's), with the reason.
+  bool fallback = false;
+  std::string fallback_reason;
 
   std::size_t vertex_count() const { return vertex_hint.size(); }
   std::span<const SiteId> sites_of(std::uint32_t v) const {
@@ -63,7 +72,14 @@ class Backend {
   virtual Status build(const TileInput& input, Diagram& out) const = 0;
 };
 
-/// The backend of a name ("boost"); nullptr and a usage error for others.
+/// Settings of the backends that have any.
+struct BackendOptions {
+  int gpu_resolution = 4096;  ///< gpu: pixels on the longer side of a tile's rendered box
+};
+
+/// The backend of a name ("boost", "cgal", "gpu"); nullptr and a usage error
+/// for others (gpu: Status::unavailable without an EGL display).
+std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options, Status& error);
 std::unique_ptr<Backend> make_backend(std::string_view name, Status& error);
 
 /// The names make_backend knows, for --help.

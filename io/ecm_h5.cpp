@@ -102,6 +102,7 @@ Handle tile_type() {
   H5Tinsert(t.get(), "sites", HOFFSET(TileStats, sites), H5T_NATIVE_UINT64);
   H5Tinsert(t.get(), "nodes", HOFFSET(TileStats, nodes), H5T_NATIVE_UINT64);
   H5Tinsert(t.get(), "iterations", HOFFSET(TileStats, iterations), H5T_NATIVE_UINT32);
+  H5Tinsert(t.get(), "fallback", HOFFSET(TileStats, fallback), H5T_NATIVE_UINT8);
   H5Tinsert(t.get(), "seconds", HOFFSET(TileStats, seconds), H5T_NATIVE_DOUBLE);
   return t;
 }

@@ -20,6 +20,7 @@ struct TileStats {
   double window[4] = {0, 0, 0, 0};  ///< the final window
   std::uint64_t sites = 0, nodes = 0;
   std::uint32_t iterations = 1;
+  std::uint8_t fallback = 0;  ///< 1: the backend's fallback (gpu: Boost) computed the final window
   double seconds = 0;
 };
 

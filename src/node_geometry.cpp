@@ -35,7 +35,8 @@ bool solve3(const Linear& e0, const Linear& e1, const Linear& e2, NodeSolution& 
 }
 
 /// Two planes and |q - p|^2 = r^2: the root nearest the hint with r >= 0
-/// (pick 1: the other one, where there are two).
+/// (pick 1: the other one, where there are two; pick 2 or 3: the first or
+/// second root as computed, whatever the hint).
 bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hint, NodeSolution& out, int pick = 0) {
   const LD n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
   const LD dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
@@ -73,6 +74,7 @@ bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hi
   bool found = false;
   LD best = 0;
   for (int i = 0; i < count; ++i) {
+    if (pick >= 2 && i != pick - 2) continue;
     const LD t = roots[i];
     const LD x = x0[0] + t * dir[0], y = x0[1] + t * dir[1], r = x0[2] + t * dir[2];
     if (r < -1e-9L * (std::fabs(x) + std::fabs(y) + 1)) continue;
@@ -128,6 +130,57 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
   const bool solved = solve_local(shapes, local_hint, out);
   if (solved) out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
   return solved;
+}
+
+int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution* out, int cap) {
+  thread_local std::vector<SiteShape> shapes;
+  shapes.clear();
+  for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
+  const IPoint ref = shapes[0].p;
+  for (SiteShape& sh : shapes) {
+    sh.p = {sh.p.x - ref.x, sh.p.y - ref.y};
+    sh.q = {sh.q.x - ref.x, sh.q.y - ref.y};
+  }
+  int count = 0;
+  auto add = [&](NodeSolution sol) {
+    for (int i = 0; i < std::min(count, cap); ++i) {
+      const LD tol = 1e-9L * std::max<LD>({1, sol.r, out[i].r});
+      if (std::fabs(out[i].q.x - sol.q.x - ref.x) <= tol && std::fabs(out[i].q.y - sol.q.y - ref.y) <= tol) return;
+    }
+    sol.q = {sol.q.x + static_cast<LD>(ref.x), sol.q.y + static_cast<LD>(ref.y)};
+    if (count < cap) out[count] = sol;
+    ++count;
+  };
+  int segment_count = 0;
+  for (const SiteShape& sh : shapes) segment_count += sh.segment;
+  if (segment_count == 0) {  // points: one circumcentre
+    NodeSolution sol;
+    if (solve_local(shapes, {0, 0}, sol) && touches_all(shapes, sol)) add(sol);
+    return count;
+  }
+  if (segment_count >= 2) {  // a corner: every site passes through one endpoint
+    const IPoint* first_seg = nullptr;
+    for (const SiteShape& sh : shapes)
+      if (sh.segment) {
+        first_seg = &sh.p;
+        break;
+      }
+    for (const IPoint c : {first_seg[0], first_seg[1]}) {
+      bool all = true;
+      for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
+      if (all) {
+        add({lp(c), 0});
+        return count;
+      }
+    }
+  }
+  const int flips = std::min(segment_count, 6);
+  for (unsigned mask = 0; mask < (1u << flips); ++mask)
+    for (int root = 2; root < 4; ++root) {  // each root by index: the hint would not tell them apart
+      NodeSolution sol;
+      if (solve_sides(shapes, {0, 0}, mask, root, sol) && touches_all(shapes, sol)) add(sol);
+    }
+  return count;
 }
 
 namespace {

@@ -46,6 +46,13 @@ struct NodeSolution {
 /// not determine a point (a backend bug or an unsupported degeneracy).
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out);
 
+/// Every circle that touches all of `ids` (sorted, at least 3; a segment
+/// clamped to its ends): each choice of sides and roots of the canonical
+/// equations, solved as solve_node would, without duplicates.  At most `cap`
+/// are written to `out`; returns how many there are (the GPU backend's search
+/// for the next vertex along a bisector).
+int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution* out, int cap);
+
 /// The point of a site nearest to q (segments: the projection, clamped).
 LPoint closest_point(const SiteShape& s, const LPoint& q);
 

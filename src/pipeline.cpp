@@ -43,6 +43,10 @@ Status single_tile(const Backend& backend, const BuildOptions& options, BuildRes
   auto t = std::chrono::steady_clock::now();
   Diagram diagram;
   TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
+  if (diagram.fallback) {
+    out.fallback_tiles = 1;
+    out.fallback_reason = diagram.fallback_reason;
+  }
   out.seconds_voronoi = since(t);
   release_free_memory();
   if (options.on_stage) options.on_stage("voronoi", out.seconds_voronoi);
@@ -133,7 +137,10 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     s.nodes = o.owned.nodes.size();
     s.fragments = o.fragments.size();
     s.iterations = o.iterations;
+    s.fallback = o.fallback;
     s.seconds = o.seconds;
+    if (o.fallback && out.fallback_tiles++ == 0)
+      out.fallback_reason = tile_name(grid, static_cast<std::uint32_t>(i)) + ": " + o.fallback_reason;
     for (int k = 0; k < TileOutput::kPhases; ++k) out.tile_phase_seconds[k] += o.phase_seconds[k];
   }
   release_free_memory();
@@ -162,7 +169,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   if (options.tile > 0 && options.overlap >= 0 && !(options.overlap > 0))
     return Status::usage("--overlap must be positive");
   Status error;
-  const auto backend = make_backend(options.backend, error);
+  const auto backend = make_backend(options.backend, BackendOptions{options.gpu_resolution}, error);
   if (!backend) return error;
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
   Status result;

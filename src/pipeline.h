@@ -23,6 +23,7 @@ namespace tecm {
 struct BuildOptions {
   double grid = 0;                ///< world units per grid step; 0 automatic
   std::string backend = "boost";  ///< backend name (backends/backend.h)
+  int gpu_resolution = 4096;      ///< --gpu-resolution
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
   double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
@@ -43,6 +44,7 @@ struct TileSummary {
   std::int64_t window[4] = {0, 0, 0, 0};  ///< the final window
   std::uint64_t sites = 0, nodes = 0, fragments = 0;
   std::uint32_t iterations = 0;
+  bool fallback = false;  ///< the final window's diagram came from the backend's fallback
   double seconds = 0;
 };
 
@@ -52,6 +54,11 @@ struct BuildResult {
   MedialAxisStats medial_axis;
   Ecm ecm;
   int threads = 0;  ///< worker threads the arena had
+  /// Diagrams the backend could not prove and took from its fallback (gpu:
+  /// Boost): the tiles whose final window did (the single tile: 0 or 1), and
+  /// the first such tile's reason ("tile (i, j): ...").
+  std::uint64_t fallback_tiles = 0;
+  std::string fallback_reason;
   std::vector<std::string> warnings;  ///< about the build's settings, one line each
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
   // The tiled build: tiles in id order (row-major from the lower left).

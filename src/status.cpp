@@ -23,7 +23,8 @@ int Status::exit_code() const {
     case StatusCode::bad_input:
     case StatusCode::usage: return 2;
     case StatusCode::io_error:
-    case StatusCode::internal: return 1;
+    case StatusCode::internal:
+    case StatusCode::unavailable: return 1;
   }
   return 1;
 }

@@ -18,6 +18,7 @@ enum class StatusCode : std::uint8_t {
   usage,      ///< the command line is wrong (exit code 2)
   io_error,   ///< a file could not be read or written (exit code 1)
   internal,   ///< an invariant broke: a bug (exit code 1)
+  unavailable,  ///< a resource the run needs is missing on this machine (an EGL display; exit code 1)
 };
 
 /// Where a problem is.  Empty file / zero line or column mean "not known".
@@ -40,6 +41,9 @@ class [[nodiscard]] Status {
   }
   static Status internal(std::string message) {
     return Status(StatusCode::internal, std::move(message), {});
+  }
+  static Status unavailable(std::string message) {
+    return Status(StatusCode::unavailable, std::move(message), {});
   }
 
   bool ok() const { return code_ == StatusCode::ok; }

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <sys/resource.h>
 
+#include "backends/gpu/gpu_backend.h"
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "io/atomic_file.h"
@@ -30,6 +31,7 @@ struct BuildCommand {
   double overlap = -1;
   int threads = 0;
   std::string backend = "boost";
+  int gpu_resolution = 4096;
   int deflate = 0;
   std::string stats;
   bool quiet = false;
@@ -153,6 +155,8 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
 
   j.key("build").begin_object();
   j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
+  if (o.backend == "gpu") j.field("gpu_resolution", o.gpu_resolution);
+  j.field("fallback_tiles", r.fallback_tiles);
   j.field("halo", file.info.overlap).field("tiles_x", r.tiles_x).field("tiles_y", r.tiles_y);
   j.field("output", output);
   j.key("warnings").begin_array();
@@ -228,6 +232,7 @@ Status run_build(const BuildCommand& o) {
   BuildOptions options;
   options.grid = o.grid;
   options.backend = o.backend;
+  options.gpu_resolution = o.gpu_resolution;
   options.source = o.scene;
   options.threads = o.threads;
   options.tile = o.tile;
@@ -260,6 +265,7 @@ Status run_build(const BuildCommand& o) {
     for (int i = 0; i < 4; ++i) tile.core[i] = tile.window[i] = file.info.bbox[i];
     tile.sites = result.sites.points.size() + result.sites.segments.size();
     tile.nodes = file.ecm.nodes.size();
+    tile.fallback = result.fallback_tiles > 0;
     tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
     file.tiles.push_back(tile);
   }
@@ -273,6 +279,7 @@ Status run_build(const BuildCommand& o) {
     tile.sites = t.sites;
     tile.nodes = t.nodes;
     tile.iterations = t.iterations;
+    tile.fallback = t.fallback;
     tile.seconds = t.seconds;
     max_iterations = std::max(max_iterations, t.iterations);
     file.tiles.push_back(tile);
@@ -294,6 +301,12 @@ Status run_build(const BuildCommand& o) {
     std::printf("  normalized: %s\n", describe(result.normalize).c_str());
     for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
     for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
+    if (o.backend == "gpu") {
+      const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
+      std::printf("  gpu (%s, %d px): %llu of %zu tiles fell back to boost%s%s\n", gpu_device_description().c_str(),
+                  o.gpu_resolution, static_cast<unsigned long long>(result.fallback_tiles), tiles,
+                  result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
+    }
     if (result.tiles.empty()) {
       std::printf("  one tile (--tile 0)\n");
       std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,
@@ -369,8 +382,16 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--backend", o->backend, "Voronoi backend: boost (Boost.Polygon, the default) or cgal (CGAL Segment_Delaunay_graph_2, the exact reference)")
-      ->check(CLI::IsMember({"boost", "cgal"}))
+  cmd->add_option("--backend", o->backend,
+                  "Voronoi backend: boost (Boost.Polygon, the default), cgal (CGAL Segment_Delaunay_graph_2, the "
+                  "exact reference) or gpu (distance functions rendered through headless EGL/OpenGL 4.5 give the "
+                  "topology; every vertex and edge is proven against the sites, and a tile that cannot be proven "
+                  "is computed by boost and counted: the summary line and /tiles fallback)")
+      ->check(CLI::IsMember({"boost", "cgal", "gpu"}))
+      ->capture_default_str();
+  cmd->add_option("--gpu-resolution", o->gpu_resolution,
+                  "gpu: pixels on the longer side of each tile's rendered box (16 .. the device's largest "
+                  "renderbuffer, 16384 on Mesa's llvmpipe).  Features narrower than a few pixels make tiles fall back")
       ->capture_default_str();
   cmd->add_option("--grid", o->grid,
                   "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "

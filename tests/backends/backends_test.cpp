@@ -21,6 +21,7 @@ class Backends : public ::testing::TestWithParam<std::string> {};
 void expect_boosts_ecm_and_checked(const Scene& scene, const std::string& backend, const std::string& name) {
   BuildOptions reference, mine;
   mine.backend = backend;
+  mine.gpu_resolution = 1024;  // gpu: a tile it cannot prove is Boost's; equal either way
   BuildResult a, b;
   ASSERT_TRUE(build_single_tile(scene, reference, a).ok()) << name;
   const Status s = build_single_tile(scene, mine, b);

@@ -1,0 +1,68 @@
+// The GPU backend (DESIGN.md §6): the topology of a tile's segment Voronoi
+// diagram from rendered distance functions, the geometry from the core, and
+// the answer only where it is proven; otherwise the Boost backend's.
+//
+//  1. Render.  Every site (point, segment endpoint, segment interior) draws
+//     its distance function with id = SiteId + 1 into an R32UI colour and
+//     32-bit float depth framebuffer of --gpu-resolution pixels on the longer
+//     side of the tile's focus box; the depth test keeps the nearest site.
+//     The distance is evaluated per pixel in the fragment shader (the cone
+//     and the tent exactly), over a quad that reaches as far as the site can
+//     be nearest (a bound from a coarse nearest-site grid).
+//  2. Topology from pixels.  Every 2x2 block with three or more ids is a
+//     vertex candidate; each triple of its sites is solved by the canonical
+//     routine (all circles, src/node_geometry.h) near the block.
+//  3. Validation.  A candidate is a Voronoi vertex when no site of the tile
+//     input is nearer than its radius (site-grid query); its key is every
+//     site at that distance.  A near tie (between 1e-15 and 1e-7 of the
+//     radius) cannot be decided in long double: the tile falls back.  Each
+//     vertex's star (its edges, from the angular order of its sites' touch
+//     points) is paired along the bisector curves with the next vertex of the
+//     same two sites.  Every edge is proven: two points or a segment and its
+//     endpoint by the disk pencil (the end disks are empty, so are those in
+//     between); a parabola or a line of two segments by certifying, for every
+//     site near it, that it is farther along the whole piece.  An end with no
+//     partner is either a proven ray (no site beyond its line: exact integer
+//     tests) or is completed by searching every site for the first circle
+//     along the curve (vertices outside the rendered box, or missed in
+//     pixels), at most 256 times per tile.  A graph whose vertices are true
+//     vertices with their whole stars and whose edges are all proven is the
+//     whole (connected) diagram.
+//  4. Whatever fails, the tile is computed by the Boost backend, and the
+//     diagram says so (Diagram::fallback, with the reason).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "backends/backend.h"
+
+namespace tecm {
+
+struct GpuOptions {
+  int resolution = 4096;  ///< pixels on the longer side of a tile's rendered box
+};
+
+/// Totals over every build() call of one GPU backend (thread-safe).
+struct GpuCounters {
+  std::atomic<std::uint64_t> calls{0}, fallbacks{0}, completions{0}, candidates{0}, pixels{0};
+  /// Nanoseconds of: drawing, reading back, extraction (pixels to candidates),
+  /// validation (vertices, stars, edges, completion), the Boost fallback.
+  std::atomic<std::uint64_t> nanos[5] = {};
+};
+
+/// The GPU backend, or nullptr and Status::unavailable when no EGL display
+/// with OpenGL 4.5 core can be created, or a usage error for a resolution
+/// outside 16 .. the device's largest renderbuffer.
+std::unique_ptr<Backend> make_gpu_backend(const GpuOptions& options, Status& error);
+
+/// The counters of a backend made by make_gpu_backend (nullptr for others).
+const GpuCounters* gpu_counters(const Backend& backend);
+
+/// "llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6,
+/// surfaceless" or the reason there is no device.
+std::string gpu_device_description();
+
+}  // namespace tecm
