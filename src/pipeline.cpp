@@ -10,6 +10,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include "backends/backend.h"
+#include "backends/gpu/gpu_backend.h"
 #include "merge/merge.h"
 #include "src/free_sides.h"
 #include "src/memory.h"
@@ -180,6 +181,15 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
     if (release) release();
     result = force_single || options.tile == 0 ? single_tile(*backend, options, out) : tiled(*backend, options, out);
   });
+  if (const GpuCounters* g = gpu_counters(*backend)) {
+    out.gpu.used = true;
+    out.gpu.calls = g->calls;
+    out.gpu.fallbacks = g->fallbacks;
+    out.gpu.completions = g->completions;
+    out.gpu.candidates = g->candidates;
+    out.gpu.pixels = g->pixels;
+    for (int i = 0; i < 5; ++i) out.gpu.seconds[i] = static_cast<double>(g->nanos[i].load()) * 1e-9;
+  }
   return result;
 }
 

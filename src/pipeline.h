@@ -59,6 +59,13 @@ struct BuildResult {
   /// the first such tile's reason ("tile (i, j): ...").
   std::uint64_t fallback_tiles = 0;
   std::string fallback_reason;
+  /// gpu: totals over every backend call (each tile window tried).
+  struct GpuTotals {
+    bool used = false;
+    std::uint64_t calls = 0, fallbacks = 0, completions = 0, candidates = 0, pixels = 0;
+    /// Seconds of drawing, reading back, extraction, validation, the Boost fallback.
+    double seconds[5] = {};
+  } gpu;
   std::vector<std::string> warnings;  ///< about the build's settings, one line each
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
   // The tiled build: tiles in id order (row-major from the lower left).

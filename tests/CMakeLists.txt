@@ -38,6 +38,8 @@ tecm_test(tiled_build_test tiler/tiled_build_test.cpp unit tecm::check tecm::pip
 tecm_test(tile_cases_test tiler/tile_cases_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::backends tecm::core)
 tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pipeline PkgConfig::CAIRO)
+# The GPU backend, on Mesa's llvmpipe here and in CI (a real GPU where there is one).
+tecm_test(gpu_test backends/gpu_test.cpp gpu tecm::check tecm::pipeline tecm::tiler tecm::gen)
 
 # The Python side: --stats and tools/ecm_plot.py against the HDF5 file read with
 # h5py, render's SVG parsed as XML.  Debian's python3 (python3-h5py,

@@ -447,6 +447,7 @@ Status GlContext::create(std::unique_ptr<GlContext>& out) {
 
 GlContext::~GlContext() {
   Device& d = device();
+  eglBindAPI(EGL_OPENGL_API);
   if (renderer_) {
     // GL objects are deleted with the context current.
     if (eglMakeCurrent(d.display, EGL_NO_SURFACE, EGL_NO_SURFACE, static_cast<EGLContext>(context_))) {
@@ -460,18 +461,31 @@ GlContext::~GlContext() {
   --alive_;
 }
 
+// The bound API is per thread, and eglMakeCurrent(EGL_NO_CONTEXT) releases
+// only the context of the thread's bound API: a worker thread that never
+// bound OpenGL would keep the context current while another thread takes it.
 Status GlContext::bind() {
+  eglBindAPI(EGL_OPENGL_API);
   if (!eglMakeCurrent(device().display, EGL_NO_SURFACE, EGL_NO_SURFACE, static_cast<EGLContext>(context_)))
     return Status::internal("GPU backend: eglMakeCurrent failed (EGL error " + egl_error() + ")");
   return {};
 }
 
-void GlContext::release() { eglMakeCurrent(device().display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
+// eglReleaseThread too: libglvnd's per-thread state of a worker thread that
+// exits with it still held is freed twice at thread exit (seen with TBB's
+// workers on Debian 12's libglvnd 1.6 and Mesa 22.3).
+void GlContext::release() {
+  eglBindAPI(EGL_OPENGL_API);
+  eglMakeCurrent(device().display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  eglReleaseThread();
+}
 
 ContextPool::~ContextPool() {
   std::lock_guard lock(mu_);
   free_.clear();
+  const bool any = !all_.empty();
   all_.clear();
+  if (any) eglReleaseThread();
 }
 
 ContextPool::Lease::~Lease() {

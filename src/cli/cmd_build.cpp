@@ -155,8 +155,18 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
 
   j.key("build").begin_object();
   j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
-  if (o.backend == "gpu") j.field("gpu_resolution", o.gpu_resolution);
   j.field("fallback_tiles", r.fallback_tiles);
+  if (r.gpu.used) {
+    j.key("gpu").begin_object();
+    j.field("device", gpu_device_description()).field("resolution", o.gpu_resolution);
+    j.field("calls", r.gpu.calls).field("fallbacks", r.gpu.fallbacks).field("completions", r.gpu.completions);
+    j.field("candidates", r.gpu.candidates).field("pixels", r.gpu.pixels);
+    j.key("seconds").begin_object();
+    static constexpr std::string_view kGpuPhases[5] = {"draw", "readback", "extraction", "validation", "fallback"};
+    for (int i = 0; i < 5; ++i) j.field(kGpuPhases[i], r.gpu.seconds[i]);
+    j.end_object();
+    j.end_object();
+  }
   j.field("halo", file.info.overlap).field("tiles_x", r.tiles_x).field("tiles_y", r.tiles_y);
   j.field("output", output);
   j.key("warnings").begin_array();

@@ -270,6 +270,46 @@ TEST(CliBuild, TiledBuildReportsProgressAndTiles) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("z.h5")));
 }
 
+// --backend gpu: the summary says how many tiles fell back and why, /tiles
+// marks them; without any EGL display (libglvnd finds no vendor here) the
+// build stops with exit code 1, a message, and no output file.
+TEST(CliBuildGpu, FallbacksAreCountedAndNoDisplayIsAClearError) {
+  test::TempDir dir;
+  ASSERT_EQ(run("gen overlap -o " + dir.file("deg.pri"), dir).code, 0);  // a near tie: undecidable in long double
+  ASSERT_EQ(run("gen aa 8 -o " + dir.file("aa.pri"), dir).code, 0);
+  Outcome r = run("build " + dir.file("deg.pri") + " --tile 0 --backend gpu --gpu-resolution 1024 -o " + dir.file("deg.h5"), dir);
+  if (r.code == 1 && contains(r.err, "no EGL display")) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "1024 px): 1 of 1 tiles fell back to boost; first: a near tie at a Voronoi vertex near (")) << r.out;
+  EcmFile f;
+  ASSERT_TRUE(read_ecm_h5(dir.file("deg.h5"), f).ok());
+  ASSERT_EQ(f.tiles.size(), 1u);
+  EXPECT_EQ(f.tiles[0].fallback, 1);
+  EXPECT_EQ(f.info.backend, "gpu");
+
+  r = run("build " + dir.file("aa.pri") + " --tile 40 --backend gpu --gpu-resolution 512 -o " + dir.file("aa.h5"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "512 px): 0 of 16 tiles fell back to boost\n")) << r.out;
+  ASSERT_TRUE(read_ecm_h5(dir.file("aa.h5"), f).ok());
+  ASSERT_EQ(f.tiles.size(), 16u);
+  for (const TileStats& t : f.tiles) EXPECT_EQ(t.fallback, 0);
+
+  r = run("build " + dir.file("aa.pri") + " --backend gpu --gpu-resolution 8 -o " + dir.file("bad.h5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--gpu-resolution 8 is outside 16 .. ")) << r.err;
+
+  const std::string cmd = "env __EGL_VENDOR_LIBRARY_FILENAMES=" + dir.file("none.json") + " " + std::string(TECM_BINARY) +
+                          " build " + dir.file("aa.pri") + " --backend gpu -o " + dir.file("none.h5") + " >" +
+                          dir.file(".o") + " 2>" + dir.file(".e");
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = test::slurp(dir.file(".e"));
+  EXPECT_TRUE(contains(err, "no EGL display with OpenGL 4.5 core for --backend gpu")) << err;
+  EXPECT_TRUE(contains(err, "or use --backend boost")) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("none.h5")));
+}
+
 TEST(CliCheckDiff, CheckPassesABuildAndFailsAPlantedFault) {
   test::TempDir dir;
   const std::string scene = std::string(TECM_SOURCE_DIR) + "/data/default.pri";
