@@ -111,21 +111,29 @@ bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s);
 bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out);
 }  // namespace
 
-bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
-  // Scratch space reused across calls (one per thread): most nodes have
-  // three sites, and allocating per node costs more than solving it.
-  thread_local std::vector<SiteShape> shapes;
+namespace {
+/// The shapes of `ids` relative to the first site's point, in scratch space
+/// reused across calls (one per thread: most nodes have three sites, and
+/// allocating per node costs more than solving it).  Solving relative to it
+/// keeps the squares small for a small configuration far from the origin (a
+/// scene spanning 2^30 steps has coordinates near 2^30, whose squares would
+/// eat the long double's 64 bits).  The shift is exact, in integers, and
+/// canonical.  Returns the shift.
+IPoint local_shapes(const Sites& sites, std::span<const SiteId> ids, std::vector<SiteShape>& shapes) {
   shapes.clear();
   for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
-  // Solve relative to the first site's point: the squares below then stay
-  // small for a small configuration far from the origin (a scene spanning
-  // 2^30 steps has coordinates near 2^30, whose squares would eat the long
-  // double's 64 bits).  The shift is exact, in integers, and canonical.
   const IPoint ref = shapes[0].p;
   for (SiteShape& sh : shapes) {
     sh.p = {sh.p.x - ref.x, sh.p.y - ref.y};
     sh.q = {sh.q.x - ref.x, sh.q.y - ref.y};
   }
+  return ref;
+}
+}  // namespace
+
+bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
+  thread_local std::vector<SiteShape> shapes;
+  const IPoint ref = local_shapes(sites, ids, shapes);
   const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
   const bool solved = solve_local(shapes, local_hint, out);
   if (solved) out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
@@ -134,13 +142,7 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
 
 int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution* out, int cap) {
   thread_local std::vector<SiteShape> shapes;
-  shapes.clear();
-  for (SiteId id : ids) shapes.push_back(site_shape(sites, id));
-  const IPoint ref = shapes[0].p;
-  for (SiteShape& sh : shapes) {
-    sh.p = {sh.p.x - ref.x, sh.p.y - ref.y};
-    sh.q = {sh.q.x - ref.x, sh.q.y - ref.y};
-  }
+  const IPoint ref = local_shapes(sites, ids, shapes);
   int count = 0;
   auto add = [&](NodeSolution sol) {
     for (int i = 0; i < std::min(count, cap); ++i) {

@@ -41,6 +41,25 @@ struct Unproven {
   explicit operator bool() const { return !reason.empty(); }
 };
 
+/// How far (grid units) the point of segment s nearest to q, were s a whole
+/// line, lies beyond s's ends (0 or less: inside s).  Points: 0.
+LD beyond_ends(const SiteShape& s, const LPoint& q) {
+  if (!s.segment) return 0;
+  const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
+  const LD len = std::sqrt(dx * dx + dy * dy);
+  const LD along = ((q.x - s.p.x) * dx + (q.y - s.p.y) * dy) / len;
+  return std::max(-along, along - len);
+}
+
+/// Whether a circle centred at q touches each segment of `ids` inside it (a
+/// circle through a segment's end belongs to the end's curves, not the
+/// segment's).
+bool touches_inside(const Sites& sites, std::span<const SiteId> ids, const LPoint& q) {
+  for (SiteId id : ids)
+    if (is_segment_site(id) && beyond_ends(site_shape(sites, id), q) > kFootSlack) return false;
+  return true;
+}
+
 // ---------------------------------------------------------------------------
 // The tile's sites and a uniform grid over them (range queries).
 
@@ -348,14 +367,9 @@ class Validator {
       }
       const LD gap = std::fabs(d - r);
       if (gap > amb) return;
-      if (s.segment) {
-        // The segment's own point there must be inside it (else its endpoint
-        // is the site at that distance).
-        const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
-        const LD u = ((sol.q.x - s.p.x) * dx + (sol.q.y - s.p.y) * dy) / (dx * dx + dy * dy);
-        const LD len = std::sqrt(dx * dx + dy * dy);
-        if (u * len < -on || (u - 1) * len > on) return;
-      }
+      // A segment's own point there must be inside it (else its endpoint is
+      // the site at that distance).
+      if (beyond_ends(s, sol.q) > on) return;
       if (gap <= on) key.push_back(t_.ids[k]);
       else ambiguous = true;
     });
@@ -378,6 +392,18 @@ class Validator {
         !solve_node(*t_.sites, key, {static_cast<double>(sol.q.x), static_cast<double>(sol.q.y)}, canon)) {
       if (!why) why.reason = "no canonical circle for the " + std::to_string(key.size()) + " sites of a vertex near (" + fmt(sol.q.x) + ", " + fmt(sol.q.y) + ")";
       return false;
+    }
+    if (key.size() > 3) {
+      // The core places this vertex from all its sites: that position must
+      // touch them all too, or the core's geometry would not be this vertex.
+      const LD tol = 1e-8L + 1e-10L * canon.r + 1e-15L * (std::fabs(canon.q.x) + std::fabs(canon.q.y));
+      for (SiteId id : key)
+        if (!(std::fabs(site_distance(site_shape(*t_.sites, id), canon.q) - canon.r) <= tol)) {
+          if (!why)
+            why.reason = "the " + std::to_string(key.size()) + " sites of the vertex near (" + fmt(sol.q.x) + ", " +
+                         fmt(sol.q.y) + ") give an ill-conditioned canonical position";
+          return false;
+        }
     }
     out.key = std::move(key);
     out.at = sol;
@@ -677,7 +703,14 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
       for (std::size_t j = i + 1; j < n; ++j)
         for (std::size_t k = j + 1; k < n; ++k) {
           const SiteId tri[3] = {sset[i], sset[j], sset[k]};
-          const int m = std::min(16, solve_node_all(s, tri, sols, 16));
+          // The circle the pixel's hint picks first; every circle only when
+          // that one is not near the block.
+          int m = 0;
+          if (solve_node(s, tri, {static_cast<double>(hint.x), static_cast<double>(hint.y)}, sols[0]) &&
+              std::hypot(sols[0].q.x - hint.x, sols[0].q.y - hint.y) <= near && touches_inside(s, tri, sols[0].q))
+            m = 1;
+          else
+            m = std::min(16, solve_node_all(s, tri, sols, 16));
           for (int q = 0; q < m; ++q) {
             if (std::hypot(sols[q].q.x - hint.x, sols[q].q.y - hint.y) > near) continue;
             Vertex v;
@@ -701,7 +734,17 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
   std::vector<int> half_sign;
   std::vector<LD> half_t;
   std::vector<std::uint32_t> half_group;
-  std::unordered_map<std::string, std::uint32_t> group_of;
+  struct GroupKey {
+    SiteId a, b;
+    std::uint8_t sides;
+    bool operator==(const GroupKey&) const = default;
+  };
+  struct GroupKeyHash {
+    std::size_t operator()(const GroupKey& k) const {
+      return static_cast<std::size_t>((std::uint64_t{k.a} * 0x9e3779b97f4a7c15ull) ^ (std::uint64_t{k.b} << 2) ^ k.sides);
+    }
+  };
+  std::unordered_map<GroupKey, std::uint32_t, GroupKeyHash> group_of;
   std::vector<Group> groups;
   std::uint32_t starred = 0;
   auto add_stars = [&]() -> bool {
@@ -722,10 +765,7 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
           why.reason = "an edge across its own bisector at (" + fmt(q.x) + ", " + fmt(q.y) + ")";
           return false;
         }
-        std::string gk(reinterpret_cast<const char*>(&he.a), sizeof he.a);
-        gk.append(reinterpret_cast<const char*>(&he.b), sizeof he.b);
-        gk.push_back(static_cast<char>(c.c.sides));
-        auto [it, fresh] = group_of.try_emplace(gk, static_cast<std::uint32_t>(groups.size()));
+        auto [it, fresh] = group_of.try_emplace(GroupKey{he.a, he.b, c.c.sides}, static_cast<std::uint32_t>(groups.size()));
         if (fresh) groups.push_back({c, {}});
         const LD tt = bisector_param(groups[it->second].curve.c, q);
         groups[it->second].ends.push_back({tt, static_cast<std::uint32_t>(h)});
@@ -797,18 +837,7 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
         std::sort(tri, tri + 3);
         const int m = std::min(16, solve_node_all(s, tri, sols, 16));
         for (int q = 0; q < m; ++q) {
-          // A circle on this curve touches each segment inside it (a circle
-          // through a segment's end belongs to the end's curves).
-          bool inside = true;
-          for (SiteId id : tri) {
-            if (!is_segment_site(id)) continue;
-            const SiteShape sh = site_shape(s, id);
-            const LD dx = static_cast<LD>(sh.q.x - sh.p.x), dy = static_cast<LD>(sh.q.y - sh.p.y);
-            const LD len = std::sqrt(dx * dx + dy * dy);
-            const LD u = ((sols[q].q.x - sh.p.x) * dx + (sols[q].q.y - sh.p.y) * dy) / (len * len);
-            if (u * len < -kFootSlack || (u - 1) * len > kFootSlack) inside = false;
-          }
-          if (!inside) continue;
+          if (!touches_inside(s, tri, sols[q].q)) continue;
           if (sols[q].r > 0 && c.c.kind == Bisector::Kind::line && is_segment_site(he.a) && is_segment_site(he.b)) {
             const Bisector other = make_bisector(s, he.a, he.b, sols[q].q);
             if (other.sides != c.c.sides) continue;
@@ -893,10 +922,28 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
     bool ok = true;
     std::vector<std::uint32_t> near_sites;
     grid.query(lo.x - R, lo.y - R, hi.x + R, hi.y + R, [&](std::uint32_t k) { near_sites.push_back(k); });
+    // A site farther than R from the piece's box never comes as near as the
+    // two (cheap; most of the query's sites).
+    auto box_distance = [&](const SiteShape& sh) -> LD {
+      auto point_box = [&](LD x, LD y) {
+        const LD dx = std::max<LD>({lo.x - x, 0, x - hi.x}), dy = std::max<LD>({lo.y - y, 0, y - hi.y});
+        return std::hypot(dx, dy);
+      };
+      LD d = std::min(point_box(static_cast<LD>(sh.p.x), static_cast<LD>(sh.p.y)),
+                      point_box(static_cast<LD>(sh.q.x), static_cast<LD>(sh.q.y)));
+      if (!sh.segment || d == 0) return d;
+      const LPoint corners[4] = {{lo.x, lo.y}, {hi.x, lo.y}, {lo.x, hi.y}, {hi.x, hi.y}};
+      for (const LPoint& c4 : corners) d = std::min(d, site_distance(sh, c4));
+      // A segment crossing the box without an end or a corner near it.
+      const LPoint centre{(lo.x + hi.x) / 2, (lo.y + hi.y) / 2};
+      if (site_distance(sh, centre) <= std::hypot(hi.x - lo.x, hi.y - lo.y) / 2) d = std::min<LD>(d, 0);
+      return d;
+    };
     for (std::uint32_t k : near_sites) {
       const SiteId cid = t.ids[k];
       if (cid == e.a || cid == e.b) continue;
       const SiteShape& sc = t.shape[k];
+      if (box_distance(sc) > R) continue;
       const bool at_u = std::binary_search(u.key.begin(), u.key.end(), cid);
       const bool at_z = std::binary_search(z.key.begin(), z.key.end(), cid);
       // h(t) = dist(c, x(t)) - r(x(t)) must be positive inside the piece.
@@ -918,27 +965,13 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
         if (from_z <= eps && at_z) continue;                                  // the vertex z itself
         // A circle on the piece through c: only where c's touch point is
         // inside c (else c's endpoint is the site there, tested on its own).
-        bool feet_inside = true;
-        for (SiteId id : tri) {
-          if (!is_segment_site(id)) continue;
-          const SiteShape sh = site_shape(s, id);
-          const LD dx = static_cast<LD>(sh.q.x - sh.p.x), dy = static_cast<LD>(sh.q.y - sh.p.y);
-          const LD len = std::sqrt(dx * dx + dy * dy);
-          const LD uu = ((sols[q].q.x - sh.p.x) * dx + (sols[q].q.y - sh.p.y) * dy) / (len * len);
-          if (uu * len < -kFootSlack || (uu - 1) * len > kFootSlack) feet_inside = false;
-        }
-        if (!feet_inside) continue;
+        if (!touches_inside(s, tri, sols[q].q)) continue;
         ok = false;
       }
       // The sign at the middle; a segment whose touch point there is its end
       // is its endpoint there, and the endpoint is tested on its own.
-      bool clamped = false;
       const LPoint pm = c.point((t_u + t_z) / 2);
-      if (sc.segment) {
-        const LD dx = static_cast<LD>(sc.q.x - sc.p.x), dy = static_cast<LD>(sc.q.y - sc.p.y);
-        const LD uu = ((pm.x - sc.p.x) * dx + (pm.y - sc.p.y) * dy) / (dx * dx + dy * dy);
-        clamped = uu <= 0 || uu >= 1;
-      }
+      const bool clamped = sc.segment && beyond_ends(sc, pm) >= 0;
       if (ok && !clamped) {
         const LD h = site_distance(sc, pm) - site_distance(sa, pm);
         const LD mag = std::fabs(pm.x) + std::fabs(pm.y);

@@ -5,29 +5,32 @@
 //  1. Render.  Every site (point, segment endpoint, segment interior) draws
 //     its distance function with id = SiteId + 1 into an R32UI colour and
 //     32-bit float depth framebuffer of --gpu-resolution pixels on the longer
-//     side of the tile's focus box; the depth test keeps the nearest site.
-//     The distance is evaluated per pixel in the fragment shader (the cone
-//     and the tent exactly), over a quad that reaches as far as the site can
-//     be nearest (a bound from a coarse nearest-site grid).
+//     side of the tile's focus box (its window, where it holds sites); the
+//     depth test keeps the nearest site.  The distance is evaluated per pixel
+//     in the fragment shader (the cone and the tent exactly, not facets),
+//     over a quad as far as the site's reach, in passes of growing reach
+//     (render_ids in the .cpp says why each pixel then holds its nearest).
 //  2. Topology from pixels.  Every 2x2 block with three or more ids is a
 //     vertex candidate; each triple of its sites is solved by the canonical
-//     routine (all circles, src/node_geometry.h) near the block.
+//     routine (every circle: src/node_geometry.h solve_node_all) near it.
 //  3. Validation.  A candidate is a Voronoi vertex when no site of the tile
-//     input is nearer than its radius (site-grid query); its key is every
-//     site at that distance.  A near tie (between 1e-15 and 1e-7 of the
-//     radius) cannot be decided in long double: the tile falls back.  Each
+//     is nearer than its radius (site-grid query); its key is every site at
+//     that distance.  A near tie (between about 1e-12 and 1e-10 of the
+//     radius) is beyond what long double decides: the tile falls back.  Each
 //     vertex's star (its edges, from the angular order of its sites' touch
-//     points) is paired along the bisector curves with the next vertex of the
-//     same two sites.  Every edge is proven: two points or a segment and its
-//     endpoint by the disk pencil (the end disks are empty, so are those in
-//     between); a parabola or a line of two segments by certifying, for every
-//     site near it, that it is farther along the whole piece.  An end with no
-//     partner is either a proven ray (no site beyond its line: exact integer
-//     tests) or is completed by searching every site for the first circle
+//     points; a corner's from its segments' directions) is paired along the
+//     bisector curves with the next vertex of the same two sites.  Every edge
+//     is proven: two points, or a segment and its endpoint, by the disk
+//     pencil (the end disks are empty, so are those between); a parabola or a
+//     line of two segments by showing that no site near it has a circle
+//     with the two on the piece, and that each is farther at its middle.  An
+//     end with no partner, or an edge a site comes nearer to, is either a
+//     proven ray (no site beyond its line: exact integer tests) or is
+//     completed by searching the sites of a growing box for the first circle
 //     along the curve (vertices outside the rendered box, or missed in
-//     pixels), at most 256 times per tile.  A graph whose vertices are true
-//     vertices with their whole stars and whose edges are all proven is the
-//     whole (connected) diagram.
+//     pixels), at most max(1024, vertices) times per tile.  A graph whose
+//     vertices are true vertices with their whole stars and whose edges are
+//     all proven is the whole (connected) diagram.
 //  4. Whatever fails, the tile is computed by the Boost backend, and the
 //     diagram says so (Diagram::fallback, with the reason).
 #pragma once
