@@ -172,7 +172,9 @@ TEST(GpuBackend, DegenerateScenesAtLowResolutionAreExactOrFallBack) {
       std::uint64_t fallbacks = 0, completions = 0;
       expect_boosts(scene, 0, resolution, gen::describe(c), &fallbacks, &completions);
       // 512 sites on 64 pixels cannot all be seen: the proof had to work.
-      if (resolution == 64) EXPECT_GT(fallbacks + completions, 0u) << gen::describe(c);
+      if (resolution == 64) {
+        EXPECT_GT(fallbacks + completions, 0u) << gen::describe(c);
+      }
       const Built gpu = build_with(scene, "gpu", 0, resolution);
       ASSERT_TRUE(gpu.status.ok());
       EcmFile file;
@@ -184,6 +186,17 @@ TEST(GpuBackend, DegenerateScenesAtLowResolutionAreExactOrFallBack) {
                                << (report.failures.empty() ? "" : report.failures[0]);
     }
   }
+}
+
+// Found by benchmarks/gpu/resolution.sh: with a looser tie tolerance, a
+// 4-site vertex whose canonical position (the core's, from all four) lies
+// off one of its sites gave, at 4096 px, an ECM with 8 differences from
+// Boost's.  Such a vertex now makes its tile fall back; this scene, at the
+// default resolution, equals Boost's.
+TEST(GpuBackend, City3000AtTheDefaultResolutionEqualsBoost) {
+  TECM_REQUIRE_GL();
+  const Scene scene = test::generated(test::config(Family::city, 3000, 1));
+  expect_boosts(scene, 0, 4096, "city 3000");
 }
 
 TEST(GpuBackend, ContextsAreMadeOncePerThreadReusedAndFreed) {
