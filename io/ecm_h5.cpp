@@ -121,7 +121,11 @@ class Writer {
     H5Pset_chunk(dcpl.get(), rank, chunk);
     H5Pset_obj_track_times(dcpl.get(), 0);  // same content, same bytes
     if (deflate_ > 0) H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_));
-    Handle set(H5Dcreate2(file_, name, type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+    // A compound is stored packed: its padding bytes (whatever memory held)
+    // would make the same content give different files.
+    Handle file_type(H5Tcopy(type), H5Tclose);
+    if (H5Tget_class(type) == H5T_COMPOUND) H5Tpack(file_type.get());
+    Handle set(H5Dcreate2(file_, name, file_type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
     if (!set.ok()) return failed(std::string("create ") + name, path_);
     if (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       return failed(std::string("write ") + name, path_);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "src/pipeline.h"
 #include "tests/test_util.h"
 
@@ -55,6 +57,35 @@ TEST(EcmH5, SameEcmSameDatasetBytes) {
   ASSERT_TRUE(write_ecm_h5(dir.file("a.h5"), f).ok());
   ASSERT_TRUE(write_ecm_h5(dir.file("b.h5"), f).ok());
   EXPECT_EQ(test::slurp(dir.file("a.h5")), test::slurp(dir.file("b.h5")));
+}
+
+// /tiles rows are structs with padding: what the padding bytes hold must not
+// reach the file.
+TEST(EcmH5, PaddingOfTileRowsDoesNotReachTheFile) {
+  test::TempDir dir;
+  EcmFile a = built(gen::Family::city, 60), b = a;
+  for (EcmFile* f : {&a, &b}) {
+    const std::vector<TileStats> rows = f->tiles;
+    std::memset(static_cast<void*>(f->tiles.data()), f == &a ? 0x00 : 0xab, f->tiles.size() * sizeof(TileStats));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      TileStats& t = f->tiles[i];
+      std::copy(rows[i].core, rows[i].core + 4, t.core);
+      std::copy(rows[i].window, rows[i].window + 4, t.window);
+      t.sites = rows[i].sites;
+      t.nodes = rows[i].nodes;
+      t.iterations = rows[i].iterations;
+      t.fallback = rows[i].fallback;
+      t.seconds = rows[i].seconds;
+    }
+  }
+  ASSERT_TRUE(write_ecm_h5(dir.file("a.h5"), a).ok());
+  ASSERT_TRUE(write_ecm_h5(dir.file("b.h5"), b).ok());
+  EXPECT_EQ(test::slurp(dir.file("a.h5")), test::slurp(dir.file("b.h5")));
+  EcmFile back;
+  ASSERT_TRUE(read_ecm_h5(dir.file("b.h5"), back).ok());
+  ASSERT_EQ(back.tiles.size(), a.tiles.size());
+  EXPECT_EQ(back.tiles[0].iterations, a.tiles[0].iterations);
+  EXPECT_EQ(back.tiles[0].seconds, a.tiles[0].seconds);
 }
 
 TEST(EcmH5, ReaderRangesAddUpToTheWholeFile) {
