@@ -401,7 +401,8 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->capture_default_str();
   cmd->add_option("--gpu-resolution", o->gpu_resolution,
                   "gpu: pixels on the longer side of each tile's rendered box (16 .. the device's largest "
-                  "renderbuffer, 16384 on Mesa's llvmpipe).  Features narrower than a few pixels make tiles fall back")
+                  "renderbuffer, 16384 on Mesa's llvmpipe).  The ECM is the same at any resolution: vertices finer than a "
+                  "pixel are found by search, and a tile with too many of them falls back to boost")
       ->capture_default_str();
   cmd->add_option("--grid", o->grid,
                   "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "
