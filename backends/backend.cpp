@@ -14,17 +14,7 @@ TileInput TileInput::whole(const Sites& sites) {
   t.points = sites.isolated;
   t.segments.resize(sites.segments.size());
   for (std::uint32_t i = 0; i < t.segments.size(); ++i) t.segments[i] = i;
-  if (!sites.points.empty()) {
-    t.has_focus = true;
-    t.focus[0] = t.focus[2] = sites.points[0].x;
-    t.focus[1] = t.focus[3] = sites.points[0].y;
-    for (const IPoint& p : sites.points) {
-      t.focus[0] = std::min(t.focus[0], p.x);
-      t.focus[1] = std::min(t.focus[1], p.y);
-      t.focus[2] = std::max(t.focus[2], p.x);
-      t.focus[3] = std::max(t.focus[3], p.y);
-    }
-  }
+  t.has_focus = integer_bounds(sites.points, t.focus);
   return t;
 }
 

@@ -32,6 +32,21 @@ struct IPoint {
   friend auto operator<=>(const IPoint&, const IPoint&) = default;
 };
 
+/// The bounding box {x0, y0, x1, y1} of integer points (closed); false,
+/// and the box untouched, for none.
+inline bool integer_bounds(std::span<const IPoint> points, std::int64_t box[4]) {
+  if (points.empty()) return false;
+  box[0] = box[2] = points[0].x;
+  box[1] = box[3] = points[0].y;
+  for (const IPoint& p : points) {
+    box[0] = std::min(box[0], p.x);
+    box[1] = std::min(box[1], p.y);
+    box[2] = std::max(box[2], p.x);
+    box[3] = std::max(box[3], p.y);
+  }
+  return true;
+}
+
 /// Axis-aligned box; empty() until something is added.
 struct Bbox {
   double xmin = std::numeric_limits<double>::infinity();

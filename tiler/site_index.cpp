@@ -6,15 +6,9 @@
 namespace tecm {
 
 IBox site_bounds(const Sites& sites) {
-  if (sites.points.empty()) return {};
-  IBox b{sites.points[0].x, sites.points[0].y, sites.points[0].x, sites.points[0].y};
-  for (const IPoint& p : sites.points) {
-    b.x0 = std::min(b.x0, p.x);
-    b.y0 = std::min(b.y0, p.y);
-    b.x1 = std::max(b.x1, p.x);
-    b.y1 = std::max(b.y1, p.y);
-  }
-  return b;
+  std::int64_t b[4];
+  if (!integer_bounds(sites.points, b)) return {};
+  return {b[0], b[1], b[2], b[3]};
 }
 
 bool segment_meets_box(const IPoint& a, const IPoint& b, const IBox& box) {

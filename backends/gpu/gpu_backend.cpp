@@ -87,15 +87,12 @@ TileSites tile_sites(const TileInput& in) {
   t.shape.reserve(t.ids.size());
   for (SiteId id : t.ids) t.shape.push_back(site_shape(s, id));
   for (std::uint32_t i : pts) t.points.push_back(s.points[i]);
-  if (!pts.empty()) {
-    t.x0 = t.x1 = s.points[pts[0]].x;
-    t.y0 = t.y1 = s.points[pts[0]].y;
-    for (const IPoint& p : t.points) {
-      t.x0 = std::min(t.x0, p.x);
-      t.x1 = std::max(t.x1, p.x);
-      t.y0 = std::min(t.y0, p.y);
-      t.y1 = std::max(t.y1, p.y);
-    }
+  std::int64_t box[4];
+  if (integer_bounds(t.points, box)) {
+    t.x0 = box[0];
+    t.y0 = box[1];
+    t.x1 = box[2];
+    t.y1 = box[3];
   }
   return t;
 }
