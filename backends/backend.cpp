@@ -1,7 +1,5 @@
 #include "backends/backend.h"
 
-#include <algorithm>
-
 #include "backends/boost/boost_backend.h"
 #include "backends/cgal/cgal_backend.h"
 #include "backends/gpu/gpu_backend.h"

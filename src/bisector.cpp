@@ -69,6 +69,22 @@ Bisector make_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& on_
   return c;
 }
 
+LPoint bisector_point(const Bisector& c, long double t) {
+  if (c.kind == Bisector::Kind::line) {
+    const LD dd = c.d.x * c.d.x + c.d.y * c.d.y;
+    return {c.o.x + c.d.x * t / dd, c.o.y + c.d.y * t / dd};
+  }
+  // The point above the directrix point at t that is as far from the focus
+  // as from the directrix: foot + h n with |foot + h n - f|^2 = h^2.
+  const LD dx = static_cast<LD>(c.dir.x), dy = static_cast<LD>(c.dir.y), dd = dx * dx + dy * dy;
+  const LPoint foot{c.base.x + dx * t / dd, c.base.y + dy * t / dd};
+  const LD nl = std::hypot(static_cast<LD>(c.toward.x), static_cast<LD>(c.toward.y));
+  const LPoint n{c.toward.x / nl, c.toward.y / nl};
+  const LD fx = c.focus.x - foot.x, fy = c.focus.y - foot.y;
+  const LD h = (fx * fx + fy * fy) / (2 * (n.x * fx + n.y * fy));
+  return {foot.x + n.x * h, foot.y + n.y * h};
+}
+
 long double bisector_param(const Bisector& c, const LPoint& m) {
   if (c.kind == Bisector::Kind::parabola)
     return (m.x - c.base.x) * static_cast<LD>(c.dir.x) + (m.y - c.base.y) * static_cast<LD>(c.dir.y);

@@ -39,6 +39,9 @@ Bisector make_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& on_
 /// The curve parameter of a point (on or near the curve).
 long double bisector_param(const Bisector& c, const LPoint& m);
 
+/// The point of the curve at parameter t (bisector_param's inverse).
+LPoint bisector_point(const Bisector& c, long double t);
+
 struct Crossing {
   long double t = 0;
   LPoint q;                      ///< q's coordinate on the line's axis is the line's, exactly

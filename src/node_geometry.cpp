@@ -106,6 +106,25 @@ SiteShape site_shape(const Sites& sites, SiteId id) {
 }
 
 namespace {
+/// A corner: every site passes through one point P (two or more segments
+/// with the common endpoint P, and perhaps P itself).  No circle of positive
+/// radius touches concurrent lines there, so the node is P with radius 0.
+bool corner_point(const std::vector<SiteShape>& shapes, IPoint& out) {
+  const SiteShape* first = nullptr;
+  int segments = 0;
+  for (const SiteShape& sh : shapes)
+    if (sh.segment && segments++ == 0) first = &sh;
+  if (segments < 2) return false;
+  for (const IPoint& c : {first->p, first->q}) {
+    bool all = true;
+    for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
+    if (all) {
+      out = c;
+      return true;
+    }
+  }
+  return false;
+}
 bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out);
 bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s);
 bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out);
@@ -160,21 +179,9 @@ int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution
     if (solve_local(shapes, {0, 0}, sol) && touches_all(shapes, sol)) add(sol);
     return count;
   }
-  if (segment_count >= 2) {  // a corner: every site passes through one endpoint
-    const IPoint* first_seg = nullptr;
-    for (const SiteShape& sh : shapes)
-      if (sh.segment) {
-        first_seg = &sh.p;
-        break;
-      }
-    for (const IPoint c : {first_seg[0], first_seg[1]}) {
-      bool all = true;
-      for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
-      if (all) {
-        add({lp(c), 0});
-        return count;
-      }
-    }
+  if (IPoint c; corner_point(shapes, c)) {
+    add({lp(c), 0});
+    return count;
   }
   const int flips = std::min(segment_count, 6);
   for (unsigned mask = 0; mask < (1u << flips); ++mask)
@@ -211,29 +218,12 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
     return false;
   }
 
-  // A corner: every site passes through one point P (two or more segments
-  // with the common endpoint P, and perhaps P itself).  No circle of positive
-  // radius touches concurrent lines there, so the node is P with radius 0.
-  IPoint candidates[2];
-  bool have_candidates = false;
-  for (const SiteShape& sh : shapes)
-    if (sh.segment) {
-      candidates[0] = sh.p;
-      candidates[1] = sh.q;
-      have_candidates = true;
-      break;
-    }
   int segment_count = 0;
   for (const SiteShape& sh : shapes) segment_count += sh.segment;
-  for (const IPoint& c : candidates) {
-    if (segment_count < 2 || !have_candidates) break;
-    bool all = true;
-    for (const SiteShape& sh : shapes) all = all && (sh.segment ? (sh.p == c || sh.q == c) : sh.p == c);
-    if (all) {
-      out.q = lp(c);
-      out.r = 0;
-      return true;
-    }
+  if (IPoint c; corner_point(shapes, c)) {
+    out.q = lp(c);
+    out.r = 0;
+    return true;
   }
 
   NodeSolution first;

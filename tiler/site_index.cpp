@@ -89,10 +89,7 @@ TileInput SiteIndex::gather(const IBox& w) const {
   in.focus[2] = w.x1;
   in.focus[3] = w.y1;
   if (w.x1 < bounds_.x0 || w.x0 > bounds_.x1 || w.y1 < bounds_.y0 || w.y0 > bounds_.y1) return in;
-  if (w.contains(bounds_)) {
-    in = TileInput::whole(sites_);
-    return in;
-  }
+  if (w.contains(bounds_)) return TileInput::whole(sites_);
   const std::int64_t cx0 = cell_x(w.x0), cx1 = cell_x(w.x1), cy0 = cell_y(w.y0), cy1 = cell_y(w.y1);
   for (std::int64_t cy = cy0; cy <= cy1; ++cy)
     for (std::int64_t cx = cx0; cx <= cx1; ++cx) {

@@ -173,10 +173,7 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
                               std::to_string(window.y1) + "]: " + s.message());
     lap(1);
     out.fallback = diagram.fallback;
-    if (diagram.fallback) {
-      ++out.fallbacks;
-      out.fallback_reason = diagram.fallback_reason;
-    }
+    out.fallback_reason = diagram.fallback_reason;
     DiagramPlacement placement;
     graph = {};
     if (Status s = extract_ma(fs, diagram, graph, nullptr, nullptr, &placement); !s.ok())

@@ -61,10 +61,9 @@ struct TileOutput {
   IBox core, window;            ///< the final window
   std::uint64_t sites = 0;      ///< sites in the final window
   std::uint32_t iterations = 0; ///< windows tried
-  /// The final window's diagram came from the backend's fallback (gpu: Boost),
-  /// and why; fallbacks counts the windows (of all tried) that did.
+  /// The final window's diagram came from the backend's fallback (gpu:
+  /// Boost), and why.
   bool fallback = false;
-  std::uint32_t fallbacks = 0;
   std::string fallback_reason;
   double seconds = 0;
   /// Seconds of: gathering sites, the backend, MA(F), the finality rule, clipping.

@@ -263,14 +263,14 @@ std::vector<gpu::IdRenderer::Site> draw_list(const TileSites& t, const Raster& r
 /// fragments: the middle of a huge empty plaza stays unreached (id 0), and
 /// its few vertices are found by completion instead of by drawing every
 /// site of its rim across it.
-Status render_ids(gpu::IdRenderer& renderer, std::vector<gpu::IdRenderer::Site>& sites, const Raster& r,
+Status render_ids(gpu::IdRenderer& renderer, const std::vector<gpu::IdRenderer::Site>& sites, const Raster& r,
                   std::vector<std::uint32_t>& ids, GpuCounters& counters) {
   const int W = r.width, H = r.height;
   const float diag = static_cast<float>(std::hypot(static_cast<double>(W), static_cast<double>(H)));
   float reach = std::clamp(3.0f * std::sqrt(static_cast<float>(W) * static_cast<float>(H) / static_cast<float>(std::max<std::size_t>(1, sites.size()))), 4.0f, diag);
   TECM_RETURN_IF_ERROR(renderer.clear());
   std::vector<gpu::IdRenderer::Site> pass = sites;
-  for (int k = 0;; ++k) {
+  for (;;) {
     for (auto& s : pass) s.reach = reach;
     double draw_s = 0, read_s = 0;
     TECM_RETURN_IF_ERROR(renderer.draw(pass, diag, draw_s));
@@ -335,11 +335,7 @@ struct HalfEdge {
 
 class Validator {
  public:
-  Validator(const TileSites& t, SiteGrid& grid) : t_(t), grid_(grid) {
-    for (std::uint32_t k = 0; k < t.ids.size(); ++k) index_of_[t.ids[k]] = k;
-  }
-
-  std::uint32_t index(SiteId id) const { return index_of_.at(id); }
+  Validator(const TileSites& t, SiteGrid& grid) : t_(t), grid_(grid) {}
 
   /// The Voronoi vertex at `sol` if it is one: no site nearer than its radius
   /// (false otherwise); every site at that distance in `key`.  A near tie sets
@@ -456,7 +452,7 @@ class Validator {
           why.reason = "two segments in one direction from (" + fmt(q.x) + ", " + fmt(q.y) + ")";
           return false;
         }
-        const bool below_half = dirs.size() > 1 && cross > 0;  // the ccw gap from d0 to d1 is below 180 degrees
+        const bool below_half = cross > 0;  // the ccw gap from d0 to d1 is below 180 degrees
         const LPoint u0 = unit(static_cast<LD>(d0.d.x), static_cast<LD>(d0.d.y));
         const LPoint u1 = unit(static_cast<LD>(d1.d.x), static_cast<LD>(d1.d.y));
         if (below_half) {
@@ -525,7 +521,6 @@ class Validator {
  private:
   const TileSites& t_;
   SiteGrid& grid_;
-  std::unordered_map<SiteId, std::uint32_t> index_of_;
 };
 
 // ---------------------------------------------------------------------------
@@ -533,18 +528,28 @@ class Validator {
 
 struct Curve {
   Bisector c;
-  LPoint point(LD t) const {
-    if (c.kind == Bisector::Kind::line) {
-      const LD dd = c.d.x * c.d.x + c.d.y * c.d.y;
-      return {c.o.x + c.d.x * t / dd, c.o.y + c.d.y * t / dd};
-    }
-    const LD dx = static_cast<LD>(c.dir.x), dy = static_cast<LD>(c.dir.y), dd = dx * dx + dy * dy;
-    const LPoint foot{c.base.x + dx * t / dd, c.base.y + dy * t / dd};
-    const LD nl = std::hypot(static_cast<LD>(c.toward.x), static_cast<LD>(c.toward.y));
-    const LPoint n{c.toward.x / nl, c.toward.y / nl};
-    const LD fx = c.focus.x - foot.x, fy = c.focus.y - foot.y;
-    const LD h = (fx * fx + fy * fy) / (2 * (n.x * fx + n.y * fy));
-    return {foot.x + n.x * h, foot.y + n.y * h};
+  LPoint point(LD t) const { return bisector_point(c, t); }
+  /// The box of the piece between parameters t0 and t1, grown by `radius`:
+  /// it holds every disk of at most that radius centred on the piece.  Each
+  /// coordinate of a line or a parabola is a polynomial of degree at most 2
+  /// in t, so the ends, the middle and each coordinate's turning point (from
+  /// the quadratic through those three) bound it.
+  void piece_box(LD t0, LD t1, LD radius, LPoint& lo, LPoint& hi) const {
+    const LPoint p0 = point(t0), pm = point((t0 + t1) / 2), p1 = point(t1);
+    auto extent = [](LD x0, LD xm, LD x1, LD& low, LD& high) {
+      low = std::min({x0, xm, x1});
+      high = std::max({x0, xm, x1});
+      const LD alpha = (x0 + x1) / 2 - xm, beta = (x1 - x0) / 2;  // x(s) = alpha s^2 + beta s + xm, s in [-1, 1]
+      if (alpha != 0 && std::fabs(beta) < 2 * std::fabs(alpha)) {
+        const LD turn = xm - beta * beta / (4 * alpha);
+        low = std::min(low, turn);
+        high = std::max(high, turn);
+      }
+    };
+    extent(p0.x, pm.x, p1.x, lo.x, hi.x);
+    extent(p0.y, pm.y, p1.y, lo.y, hi.y);
+    lo = {lo.x - radius, lo.y - radius};
+    hi = {hi.x + radius, hi.y + radius};
   }
   int sign(const LPoint& d) const {
     const LD v = c.kind == Bisector::Kind::line ? d.x * c.d.x + d.y * c.d.y
@@ -553,10 +558,7 @@ struct Curve {
   }
 };
 
-bool is_point_pair(const Sites& s, SiteId a, SiteId b) {
-  (void)s;
-  return !is_segment_site(a) && !is_segment_site(b);
-}
+bool is_point_pair(SiteId a, SiteId b) { return !is_segment_site(a) && !is_segment_site(b); }
 
 bool is_secondary(const Sites& s, SiteId a, SiteId b) {
   if (is_segment_site(a) == is_segment_site(b)) return false;
@@ -611,7 +613,7 @@ Status GpuBackend::build_gpu(const TileInput& in, Diagram& out, Unproven& why) c
   }
   const Raster r = make_raster(in, t, options_.resolution);
   auto t0 = Clock::now();
-  std::vector<gpu::IdRenderer::Site> draw = draw_list(t, r);
+  const std::vector<gpu::IdRenderer::Site> draw = draw_list(t, r);
   counters_.nanos[0] += nanos_since(t0);
   std::vector<std::uint32_t> ids;
   {
@@ -778,7 +780,7 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
   // Every point site, for the exact ray tests.
   auto ray_is_clear = [&](const HalfEdge& he, const Curve& c, int sg) -> bool {
     if (c.c.kind != Bisector::Kind::line) return false;
-    const bool pp = is_point_pair(s, he.a, he.b);
+    const bool pp = is_point_pair(he.a, he.b);
     const bool sec = is_secondary(s, he.a, he.b);
     if (!pp && !sec) return false;
     // The half-plane the disks grow into: beyond the line of the two points
@@ -819,7 +821,7 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
     const NodeSolution& from = verts[he.v].at;
     LD grow = 8 * r.step + 1;
     std::vector<std::uint32_t> cands;
-    for (int round = 0;; ++round) {
+    for (;;) {
       const LD half = from.r + grow;
       const LD bx0 = from.q.x - half, by0 = from.q.y - half, bx1 = from.q.x + half, by1 = from.q.y + half;
       const bool everything = bx0 <= static_cast<LD>(t.x0) && by0 <= static_cast<LD>(t.y0) &&
@@ -852,22 +854,11 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
         grow *= 4;
         continue;
       }
-      // The swept region up to `found`: the piece's box (with the parabola's
-      // apex if it lies between) grown by the larger radius.
-      LD lx = std::min(from.q.x, found.q.x), ly = std::min(from.q.y, found.q.y);
-      LD hx = std::max(from.q.x, found.q.x), hy = std::max(from.q.y, found.q.y);
-      const LPoint mid = c.point((t_from + bisector_param(c.c, found.q)) / 2);
-      lx = std::min(lx, mid.x), ly = std::min(ly, mid.y), hx = std::max(hx, mid.x), hy = std::max(hy, mid.y);
-      if (c.c.kind == Bisector::Kind::parabola) {
-        const LD t_apex = bisector_param(c.c, LPoint{static_cast<LD>(c.c.focus.x), static_cast<LD>(c.c.focus.y)});
-        if ((t_apex - t_from) * (t_apex - bisector_param(c.c, found.q)) < 0) {
-          const LPoint apex = c.point(t_apex);
-          lx = std::min(lx, apex.x), ly = std::min(ly, apex.y), hx = std::max(hx, apex.x), hy = std::max(hy, apex.y);
-        }
-      }
-      const LD rr = std::max(from.r, found.r) * (1 + 1e-12L) + 1e-6L;
-      if (lx - rr >= bx0 && ly - rr >= by0 && hx + rr <= bx1 && hy + rr <= by1) break;
-      const LD need = std::max({bx0 - (lx - rr), by0 - (ly - rr), (hx + rr) - bx1, (hy + rr) - by1});
+      // The swept region up to `found`: the piece's box grown by the larger radius.
+      LPoint lo, hi;
+      c.piece_box(t_from, bisector_param(c.c, found.q), std::max(from.r, found.r) * (1 + 1e-12L) + 1e-6L, lo, hi);
+      if (lo.x >= bx0 && lo.y >= by0 && hi.x <= bx1 && hi.y <= by1) break;
+      const LD need = std::max({bx0 - lo.x, by0 - lo.y, hi.x - bx1, hi.y - by1});
       grow += std::max(need, grow) + 1;
       if (grow > 4 * tile_span + half) grow = 4 * tile_span + half;
     }
@@ -894,31 +885,23 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
   // (two points, or a segment and its endpoint: by the disk pencil).
   auto edge_ok = [&](const Diagram::Edge& e) -> bool {
     if (e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) return true;
-    if (is_point_pair(s, e.a, e.b) || e.secondary) return true;
+    if (is_point_pair(e.a, e.b) || e.secondary) return true;
     const Vertex& u = verts[e.v0];
     const Vertex& z = verts[e.v1];
     const SiteShape sa = site_shape(s, e.a), sb = site_shape(s, e.b);
     Curve c{make_bisector(s, e.a, e.b, piece_midpoint(sa, sb, u.at.q, z.at.q))};
     LD t_u = bisector_param(c.c, u.at.q), t_z = bisector_param(c.c, z.at.q);
-    // The box of the piece grown by its largest radius (radii are largest at
-    // the ends of these pieces; the parabola's apex may lie between).
-    LPoint lo{std::min(u.at.q.x, z.at.q.x), std::min(u.at.q.y, z.at.q.y)};
-    LPoint hi{std::max(u.at.q.x, z.at.q.x), std::max(u.at.q.y, z.at.q.y)};
-    const LPoint mid = c.point((t_u + t_z) / 2);
-    lo = {std::min(lo.x, mid.x), std::min(lo.y, mid.y)};
-    hi = {std::max(hi.x, mid.x), std::max(hi.y, mid.y)};
-    if (c.c.kind == Bisector::Kind::parabola) {
-      const LD t_apex = bisector_param(c.c, LPoint{static_cast<LD>(c.c.focus.x), static_cast<LD>(c.c.focus.y)});
-      if ((t_apex - t_u) * (t_apex - t_z) < 0) {
-        const LPoint apex = c.point(t_apex);
-        lo = {std::min(lo.x, apex.x), std::min(lo.y, apex.y)};
-        hi = {std::max(hi.x, apex.x), std::max(hi.y, apex.y)};
-      }
-    }
+    // The piece's box grown by its largest radius (the clearance along these
+    // pieces is convex, so largest at an end): every site that could come as
+    // near as the two meets it.
     const LD R = std::max(u.at.r, z.at.r) + 1e-9L;
+    LPoint lo, hi;
+    c.piece_box(t_u, t_z, 0, lo, hi);
     bool ok = true;
     std::vector<std::uint32_t> near_sites;
     grid.query(lo.x - R, lo.y - R, hi.x + R, hi.y + R, [&](std::uint32_t k) { near_sites.push_back(k); });
+    const LPoint pm = c.point((t_u + t_z) / 2);
+    const LD eps = 1e-9L * std::fabs(t_z - t_u);
     // A site farther than R from the piece's box never comes as near as the
     // two (cheap; most of the query's sites).
     auto box_distance = [&](const SiteShape& sh) -> LD {
@@ -950,8 +933,6 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
       SiteId tri[3] = {e.a, e.b, cid};
       std::sort(tri, tri + 3);
       const int m = std::min(16, solve_node_all(s, tri, sols, 16));
-      const LD span = std::fabs(t_z - t_u);
-      const LD eps = 1e-9L * span;
       for (int q = 0; q < m && ok; ++q) {
         const Bisector on = make_bisector(s, e.a, e.b, sols[q].q);
         if (on.kind != c.c.kind || on.sides != c.c.sides) continue;
@@ -967,7 +948,6 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
       }
       // The sign at the middle; a segment whose touch point there is its end
       // is its endpoint there, and the endpoint is tested on its own.
-      const LPoint pm = c.point((t_u + t_z) / 2);
       const bool clamped = sc.segment && beyond_ends(sc, pm) >= 0;
       if (ok && !clamped) {
         const LD h = site_distance(sc, pm) - site_distance(sa, pm);

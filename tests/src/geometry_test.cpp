@@ -1,5 +1,7 @@
 #include "src/geometry.h"
 
+#include "src/bisector.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -93,3 +95,39 @@ TEST(Bbox, GrowAndIntersect) {
 
 }  // namespace
 }  // namespace tecm
+
+// bisector_point inverts bisector_param, and its points are equidistant from
+// the two sites (brute-force distances): a line of two points, a line of two
+// segments, and a parabola of a point and a segment.
+TEST(Bisector, PointAtAParameterIsOnTheCurve) {
+  using namespace tecm;
+  Sites s;
+  s.points = {{0, 0}, {10, 0}, {3, 7}, {-20, 30}, {40, 35}, {-5, -40}, {30, -55}};
+  s.segments = {{3, 4, SegmentSide::both}, {5, 6, SegmentSide::both}};
+  struct Case {
+    SiteId a, b;
+    LPoint on;
+  };
+  const Case cases[] = {{point_site(0), point_site(1), {5, 3}},
+                        {point_site(2), segment_site(0), {3, 20}},
+                        {segment_site(0), segment_site(1), {10, -5}}};
+  for (const Case& k : cases) {
+    const Bisector c = make_bisector(s, k.a, k.b, k.on);
+    ASSERT_NE(c.kind, Bisector::Kind::none);
+    const long double t0 = bisector_param(c, k.on);
+    for (long double dt : {-3.0L, -0.5L, 0.0L, 0.25L, 2.0L}) {
+      const long double t = t0 + dt * (c.kind == Bisector::Kind::parabola ? 30 : 1);
+      const LPoint p = bisector_point(c, t);
+      EXPECT_NEAR(static_cast<double>(bisector_param(c, p)), static_cast<double>(t), 1e-9 * (1 + std::fabs(static_cast<double>(t))));
+      // Equidistant, by distances to the whole lines/points (the curve's own
+      // definition, not clamped to the segments).
+      auto dist = [&](SiteId id) -> long double {
+        const SiteShape sh = site_shape(s, id);
+        if (!sh.segment) return std::hypot(p.x - sh.p.x, p.y - sh.p.y);
+        const long double dx = sh.q.x - sh.p.x, dy = sh.q.y - sh.p.y;
+        return std::fabs(dx * (p.y - sh.p.y) - dy * (p.x - sh.p.x)) / std::hypot(dx, dy);
+      };
+      EXPECT_NEAR(static_cast<double>(dist(k.a)), static_cast<double>(dist(k.b)), 1e-9) << k.a << " " << k.b << " t " << static_cast<double>(t);
+    }
+  }
+}
