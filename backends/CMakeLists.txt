@@ -2,6 +2,7 @@
 # entry points come from eglGetProcAddress, so only libEGL is linked).
 add_library(tecm_backends STATIC
   backend.cpp
+  validate.cpp
   boost/boost_backend.cpp
   gpu/gl_context.cpp
   gpu/gpu_backend.cpp)
@@ -9,7 +10,7 @@ add_library(tecm::backends ALIAS tecm_backends)
 # CGAL compiles slowly: its one translation unit is a library of its own.
 add_library(tecm_backend_cgal STATIC cgal/cgal_backend.cpp)
 target_link_libraries(tecm_backend_cgal PUBLIC tecm::core PRIVATE CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
-target_link_libraries(tecm_backends PUBLIC tecm::core PRIVATE Boost::headers tecm_backend_cgal OpenGL::EGL)
+target_link_libraries(tecm_backends PUBLIC tecm::core PRIVATE Boost::headers tecm_backend_cgal OpenGL::EGL TBB::tbb)
 
 # The single-tile pipeline (scene -> sites -> diagram -> ECM) stands on the backends.
 add_library(tecm_pipeline STATIC ${PROJECT_SOURCE_DIR}/src/pipeline.cpp)

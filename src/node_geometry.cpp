@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include <quadmath.h>
+
 namespace tecm {
 namespace {
 
@@ -12,78 +14,104 @@ using LD = long double;
 
 LPoint lp(const IPoint& p) { return {static_cast<LD>(p.x), static_cast<LD>(p.y)}; }
 
+/// The number types of the canonical routine: long double first, and
+/// __float128 (113-bit mantissa) for a node whose system long double cannot
+/// resolve (three nearly parallel segments far from their node: a vertex of a
+/// dense circle's polygon has a determinant 1e-13 of its terms' size).
+using Q = __float128;
+inline LD num_sqrt(LD v) { return std::sqrt(v); }
+inline LD num_fabs(LD v) { return std::fabs(v); }
+inline Q num_sqrt(Q v) { return sqrtq(v); }
+inline Q num_fabs(Q v) { return fabsq(v); }
+/// Relative size below which a determinant counts as singular.
+template <typename T> constexpr T kSingular = T(1e-13L);
+template <> constexpr Q kSingular<Q> = Q(1e-28L);
+
 /// a x + b y + c r = h
+template <typename T>
 struct Linear {
-  LD a, b, c, h;
+  T a, b, c, h;
 };
 
-LD det3(const Linear& e0, const Linear& e1, const Linear& e2) {
+template <typename T>
+T det3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2) {
   return e0.a * (e1.b * e2.c - e1.c * e2.b) - e0.b * (e1.a * e2.c - e1.c * e2.a) + e0.c * (e1.a * e2.b - e1.b * e2.a);
 }
 
-LD norm3(const Linear& e) { return std::sqrt(e.a * e.a + e.b * e.b + e.c * e.c); }
+template <typename T>
+T norm3(const Linear<T>& e) { return num_sqrt(e.a * e.a + e.b * e.b + e.c * e.c); }
 
-bool solve3(const Linear& e0, const Linear& e1, const Linear& e2, NodeSolution& out) {
-  const LD d = det3(e0, e1, e2);
-  if (!(std::fabs(d) > 1e-13L * norm3(e0) * norm3(e1) * norm3(e2))) return false;
-  const Linear x0{e0.h, e0.b, e0.c, 0}, x1{e1.h, e1.b, e1.c, 0}, x2{e2.h, e2.b, e2.c, 0};
-  const Linear y0{e0.a, e0.h, e0.c, 0}, y1{e1.a, e1.h, e1.c, 0}, y2{e2.a, e2.h, e2.c, 0};
-  const Linear r0{e0.a, e0.b, e0.h, 0}, r1{e1.a, e1.b, e1.h, 0}, r2{e2.a, e2.b, e2.h, 0};
-  out.q = {det3(x0, x1, x2) / d, det3(y0, y1, y2) / d};
-  out.r = det3(r0, r1, r2) / d;
+/// Set when a system was refused as nearly (not exactly) singular: the case
+/// the wider type may resolve.
+thread_local bool g_ill_conditioned = false;
+
+template <typename T>
+bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeSolution& out) {
+  const T d = det3(e0, e1, e2);
+  if (!(num_fabs(d) > kSingular<T> * norm3(e0) * norm3(e1) * norm3(e2))) {
+    g_ill_conditioned = g_ill_conditioned || d != 0;
+    return false;
+  }
+  const Linear<T> x0{e0.h, e0.b, e0.c, 0}, x1{e1.h, e1.b, e1.c, 0}, x2{e2.h, e2.b, e2.c, 0};
+  const Linear<T> y0{e0.a, e0.h, e0.c, 0}, y1{e1.a, e1.h, e1.c, 0}, y2{e2.a, e2.h, e2.c, 0};
+  const Linear<T> r0{e0.a, e0.b, e0.h, 0}, r1{e1.a, e1.b, e1.h, 0}, r2{e2.a, e2.b, e2.h, 0};
+  out.q = {static_cast<LD>(det3(x0, x1, x2) / d), static_cast<LD>(det3(y0, y1, y2) / d)};
+  out.r = static_cast<LD>(det3(r0, r1, r2) / d);
   return true;
 }
 
 /// Two planes and |q - p|^2 = r^2: the root nearest the hint with r >= 0
 /// (pick 1: the other one, where there are two; pick 2 or 3: the first or
 /// second root as computed, whatever the hint).
-bool solve2q(const Linear& e0, const Linear& e1, const IPoint& p, const Vec2& hint, NodeSolution& out, int pick = 0) {
-  const LD n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
-  const LD dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
-  const LD dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
-  const LD a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-  const LD a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-  if (!(dd > 1e-26L * a00 * a11)) return false;
+template <typename T>
+bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Vec2& hint, NodeSolution& out, int pick = 0) {
+  const T n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
+  const T dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
+  const T dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+  const T a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+  const T a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+  if (!(dd > kSingular<T> * kSingular<T> * a00 * a11)) return false;
   // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
   // product avoids cancelling two huge numbers when the planes are nearly
   // parallel (two close points far from a third); its terms are products of
   // integers, exact in long double.
-  const LD g = dd;
-  const LD c0 = (e0.h * a11 - e1.h * a01) / g, c1 = (e1.h * a00 - e0.h * a01) / g;
-  LD x0[3];
+  const T g = dd;
+  const T c0 = (e0.h * a11 - e1.h * a01) / g, c1 = (e1.h * a00 - e0.h * a01) / g;
+  T x0[3];
   for (int i = 0; i < 3; ++i) x0[i] = c0 * n0[i] + c1 * n1[i];
   // (x0 + t dir - p)_xy^2 - (x0 + t dir)_r^2 = 0
-  const LD px = x0[0] - static_cast<LD>(p.x), py = x0[1] - static_cast<LD>(p.y);
-  const LD A = dir[0] * dir[0] + dir[1] * dir[1] - dir[2] * dir[2];
-  const LD B = 2 * (px * dir[0] + py * dir[1] - x0[2] * dir[2]);
-  const LD C = px * px + py * py - x0[2] * x0[2];
-  LD roots[2];
+  const T px = x0[0] - static_cast<T>(p.x), py = x0[1] - static_cast<T>(p.y);
+  const T A = dir[0] * dir[0] + dir[1] * dir[1] - dir[2] * dir[2];
+  const T B = 2 * (px * dir[0] + py * dir[1] - x0[2] * dir[2]);
+  const T C = px * px + py * py - x0[2] * x0[2];
+  T roots[2];
   int count = 0;
-  if (std::fabs(A) <= 1e-18L * (std::fabs(B) + std::fabs(C) + dd)) {
+  if (num_fabs(A) <= T(1e-18L) * (num_fabs(B) + num_fabs(C) + dd)) {
     if (B == 0) return false;
     roots[count++] = -C / B;
   } else {
-    LD disc = B * B - 4 * A * C;
+    T disc = B * B - 4 * A * C;
     if (disc < 0) disc = 0;  // a double root, perturbed by rounding
-    const LD sq = std::sqrt(disc);
+    const T sq = num_sqrt(disc);
     // The stable pair of roots.
-    const LD qq = -0.5L * (B + (B >= 0 ? sq : -sq));
+    const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
     roots[count++] = qq / A;
     if (qq != 0) roots[count++] = C / qq;
   }
   bool found = false;
-  LD best = 0;
+  T best = 0;
   for (int i = 0; i < count; ++i) {
     if (pick >= 2 && i != pick - 2) continue;
-    const LD t = roots[i];
-    const LD x = x0[0] + t * dir[0], y = x0[1] + t * dir[1], r = x0[2] + t * dir[2];
-    if (r < -1e-9L * (std::fabs(x) + std::fabs(y) + 1)) continue;
-    const LD dist = (x - hint.x) * (x - hint.x) + (y - hint.y) * (y - hint.y);
+    const T t = roots[i];
+    const T x = x0[0] + t * dir[0], y = x0[1] + t * dir[1], r = x0[2] + t * dir[2];
+    if (r < T(-1e-9L) * (num_fabs(x) + num_fabs(y) + 1)) continue;
+    const T hx = static_cast<T>(static_cast<LD>(hint.x)), hy = static_cast<T>(static_cast<LD>(hint.y));
+    const T dist = (x - hx) * (x - hx) + (y - hy) * (y - hy);
     if (!found || (pick == 0 ? dist < best : dist > best)) {
       found = true;
       best = dist;
-      out.q = {x, y};
-      out.r = std::max<LD>(r, 0);
+      out.q = {static_cast<LD>(x), static_cast<LD>(y)};
+      out.r = std::max<LD>(static_cast<LD>(r), 0);
     }
   }
   return found;
@@ -267,40 +295,43 @@ bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s) {
 /// The node's equations with each segment's side taken from the hint, except
 /// those flipped by `flip` (bit i: the i-th segment), solved; `root` picks
 /// between two roots of the quadratic case.
-bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
-  thread_local std::vector<Linear> eqs;
+template <typename T>
+bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
+  thread_local std::vector<Linear<T>> eqs;
   eqs.clear();
   const IPoint* first_point = nullptr;
   int segment = 0;
   for (const SiteShape& s : shapes) {
     if (s.segment) {
-      const LD nx = -static_cast<LD>(s.q.y - s.p.y), ny = static_cast<LD>(s.q.x - s.p.x);
-      const LD len = std::sqrt(nx * nx + ny * ny);
-      LD side = nx * (static_cast<LD>(hint.x) - static_cast<LD>(s.p.x)) +
-                        ny * (static_cast<LD>(hint.y) - static_cast<LD>(s.p.y)) >=
-                    0
-                ? 1
-                : -1;
+      const T nx = -static_cast<T>(s.q.y - s.p.y), ny = static_cast<T>(s.q.x - s.p.x);
+      const T len = num_sqrt(nx * nx + ny * ny);
+      // The side from the hint, in long double whatever T (the same choice).
+      const LD lnx = static_cast<LD>(nx), lny = static_cast<LD>(ny);
+      T side = lnx * (static_cast<LD>(hint.x) - static_cast<LD>(s.p.x)) +
+                       lny * (static_cast<LD>(hint.y) - static_cast<LD>(s.p.y)) >=
+                   0
+               ? 1
+               : -1;
       if (segment < 32 && (flip >> segment & 1u) != 0) side = -side;
       ++segment;
-      eqs.push_back({nx, ny, -side * len, nx * s.p.x + ny * s.p.y});
+      eqs.push_back({nx, ny, -side * len, nx * static_cast<T>(s.p.x) + ny * static_cast<T>(s.p.y)});
       for (const SiteShape& pt : shapes)  // endpoints among the sites: the perpendicular there
         if (!pt.segment && (pt.p == s.p || pt.p == s.q)) {
-          const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
-          eqs.push_back({dx, dy, 0, dx * pt.p.x + dy * pt.p.y});
+          const T dx = static_cast<T>(s.q.x - s.p.x), dy = static_cast<T>(s.q.y - s.p.y);
+          eqs.push_back({dx, dy, 0, dx * static_cast<T>(pt.p.x) + dy * static_cast<T>(pt.p.y)});
         }
     } else if (!first_point) {
       first_point = &s.p;
     } else {
-      const LD ax = static_cast<LD>(first_point->x), ay = static_cast<LD>(first_point->y);
-      const LD bx = static_cast<LD>(s.p.x), by = static_cast<LD>(s.p.y);
+      const T ax = static_cast<T>(first_point->x), ay = static_cast<T>(first_point->y);
+      const T bx = static_cast<T>(s.p.x), by = static_cast<T>(s.p.y);
       eqs.push_back({2 * (bx - ax), 2 * (by - ay), 0, bx * bx + by * by - ax * ax - ay * ay});
     }
   }
   const std::size_t m = eqs.size();
   // Three independent conditions need one that involves r (a segment's);
   // co-circular points give only differences, which never do.
-  const bool any_r = std::any_of(eqs.begin(), eqs.end(), [](const Linear& e) { return e.c != 0; });
+  const bool any_r = std::any_of(eqs.begin(), eqs.end(), [](const Linear<T>& e) { return e.c != 0; });
   for (std::size_t i = 0; i < m && any_r; ++i)
     for (std::size_t j = i + 1; j < m; ++j)
       for (std::size_t k = j + 1; k < m; ++k)
@@ -310,6 +341,26 @@ bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigne
     for (std::size_t j = i + 1; j < m; ++j)
       if (solve2q(eqs[i], eqs[j], *first_point, hint, out, root)) return true;
   return false;
+}
+
+/// solve_sides_in in long double; where that gives no circle touching every
+/// site and refused a nearly singular system, again in __float128.  Nodes
+/// long double resolves keep its bits, and a wrong choice of sides (well
+/// conditioned, just not touching) costs no __float128.
+bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
+  NodeSolution ld;
+  g_ill_conditioned = false;
+  const bool have = solve_sides_in<LD>(shapes, hint, flip, root, ld);
+  if (have && touches_all(shapes, ld)) {
+    out = ld;
+    return true;
+  }
+  if (NodeSolution q; g_ill_conditioned && solve_sides_in<Q>(shapes, hint, flip, root, q) && touches_all(shapes, q)) {
+    out = q;
+    return true;
+  }
+  if (have) out = ld;
+  return have;
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "src/snap_round.h"
 #include "src/text.h"
 
 namespace tecm {
@@ -172,6 +173,8 @@ int classify_doubled(const IPoint& q2, const std::vector<Ring>& rings) {
 struct Snapped {
   Ring boundary;
   std::vector<BPolygonH> areal;
+  std::vector<std::vector<BPolygon>> holes;  ///< per areal obstacle, as written (subtract_holes takes them out)
+  std::vector<std::uint32_t> lines;          ///< per areal obstacle, its source line
   std::vector<Bbox> areal_boxes;
   std::vector<std::pair<IPoint, IPoint>> walls;
   std::vector<IPoint> points;
@@ -239,18 +242,15 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
         }
         if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, what, where);
         if (p.kind == Kind::hole) {
-          if (open_polygon != kNoPolygon) {
-            BPolygonH& owner = out.areal[open_polygon];
-            std::vector<BPolygon> holes(owner.begin_holes(), owner.end_holes());
-            holes.push_back(to_boost(ring));
-            owner.set_holes(holes.begin(), holes.end());
-          }
+          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(to_boost(ring));
           break;
         }
         BPolygonH poly;
         const BPolygon outer = to_boost(ring);
         poly.set(outer.begin(), outer.end());
         out.areal.push_back(poly);
+        out.holes.emplace_back();
+        out.lines.push_back(p.line);
         Bbox box;
         for (const IPoint& q : ring) box.add(static_cast<double>(q.x), static_cast<double>(q.y));
         out.areal_boxes.push_back(box);
@@ -274,30 +274,71 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
   return {};
 }
 
-/// Splits pieces at every crossing; keeps each piece's direction.
-std::vector<Piece> split(const std::vector<Piece>& in, NormalizeReport& report) {
-  std::vector<BSegment> segs;
-  segs.reserve(in.size());
-  for (const Piece& p : in)
-    segs.emplace_back(BPoint(static_cast<int>(p.a.x), static_cast<int>(p.a.y)),
-                      BPoint(static_cast<int>(p.b.x), static_cast<int>(p.b.y)));
-  std::vector<std::pair<std::size_t, BSegment>> parts;
-  bp::intersect_segments(parts, segs.begin(), segs.end());
-  std::vector<Piece> out;
-  out.reserve(parts.size());
-  for (const auto& [id, s] : parts) {
-    const Piece& src = in[id];
-    IPoint a{bp::low(s).x(), bp::low(s).y()}, b{bp::high(s).x(), bp::high(s).y()};
-    if (a == b) {
-      ++report.zero_length_segments;
+/// An obstacle with holes is its polygon minus the union of its holes
+/// (DESIGN.md §4): holes that overlap or nest are merged, a hole reaching
+/// outside its polygon is clipped to it.  Each such obstacle becomes the
+/// polygons (with holes) of that difference, computed with Boost.Polygon's
+/// Boolean operations on the grid; what changed is counted and named.
+void subtract_holes(Snapped& sn, NormalizeReport& report) {
+  using namespace bp::operators;
+  std::vector<BPolygonH> areal;
+  std::vector<Bbox> boxes;
+  for (std::size_t i = 0; i < sn.areal.size(); ++i) {
+    if (sn.holes[i].empty()) {
+      areal.push_back(std::move(sn.areal[i]));
+      boxes.push_back(sn.areal_boxes[i]);
       continue;
     }
-    const Int128 dot = static_cast<Int128>(b.x - a.x) * (src.b.x - src.a.x) + static_cast<Int128>(b.y - a.y) * (src.b.y - src.a.y);
-    if (dot < 0) std::swap(a, b);
-    out.push_back({a, b, src.side});
+    const std::string what = "the polygon at line " + std::to_string(sn.lines[i]);
+    bp::polygon_set_data<int> outer, holes;
+    BPolygon ring;
+    ring.set(sn.areal[i].begin(), sn.areal[i].end());
+    outer.insert(ring);
+    double sum = 0;
+    for (const BPolygon& h : sn.holes[i]) {
+      holes.insert(h);
+      sum += std::fabs(static_cast<double>(bp::area(h)));
+    }
+    const double united = static_cast<double>(bp::area(holes));
+    if (united < sum) {
+      ++report.holes_merged;
+      report.warnings.push_back(what + " has holes that overlap or nest: their union is taken out");
+    }
+    bp::polygon_set_data<int> kept_holes = holes & outer;
+    if (static_cast<double>(bp::area(kept_holes)) < united) {
+      ++report.holes_clipped;
+      report.warnings.push_back(what + " has a hole reaching outside it: clipped to the polygon");
+    }
+    bp::polygon_set_data<int> rest = outer - holes;
+    std::vector<BPolygonH> parts;
+    rest.get(parts);
+    for (BPolygonH& part : parts) {
+      Bbox box;
+      for (auto it = part.begin(); it != part.end(); ++it) box.add(it->x(), it->y());
+      areal.push_back(std::move(part));
+      boxes.push_back(box);
+    }
   }
-  if (out.size() > in.size()) report.split_pieces += out.size() - in.size();
-  return out;
+  sn.areal = std::move(areal);
+  sn.areal_boxes = std::move(boxes);
+  sn.holes.assign(sn.areal.size(), {});
+}
+
+/// Splits pieces at every crossing and touching point by snap rounding
+/// (src/snap_round.h), so that they meet only at shared endpoints; keeps each
+/// piece's direction and side.
+Status split(std::vector<Piece>& pieces, NormalizeReport& report) {
+  std::vector<SnapSegment> segs(pieces.size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) segs[i] = {pieces[i].a, pieces[i].b, static_cast<std::uint32_t>(i)};
+  SnapRoundStats st;
+  TECM_RETURN_IF_ERROR(snap_round(segs, &st));
+  std::vector<Piece> out;
+  out.reserve(segs.size());
+  for (const SnapSegment& s : segs) out.push_back({s.a, s.b, pieces[s.tag].side});
+  if (out.size() > pieces.size()) report.split_pieces += out.size() - pieces.size();
+  report.snap_rounds = std::max<std::uint64_t>(report.snap_rounds, static_cast<std::uint64_t>(st.rounds));
+  pieces = std::move(out);
+  return {};
 }
 
 /// Removes duplicate pieces (an obstacle edge wins over a thin wall on it).
@@ -464,6 +505,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const Snapper snap(grid);
   Snapped sn;
   TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
+  subtract_holes(sn, report);
 
   // The rings of F, oriented with F on the left.
   std::vector<Ring> free_rings;
@@ -500,7 +542,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
     pieces.push_back({a, b, SegmentSide::both});
   }
 
-  if (!fast || !sn.walls.empty()) pieces = split(pieces, report);
+  if (!fast || !sn.walls.empty()) TECM_RETURN_IF_ERROR(split(pieces, report));
   // Thin walls count only where they are in F.
   std::vector<Piece> kept;
   kept.reserve(pieces.size());
@@ -580,9 +622,12 @@ std::string describe(const NormalizeReport& r) {
   item(r.zero_length_segments, "zero-length segments removed");
   item(r.collinear_vertices, "collinear vertices removed");
   item(r.split_pieces, "pieces added by splitting crossings");
+  item(r.snap_rounds, "snap-rounding passes");
   item(r.degenerate_polygons, "zero-area polygons kept as walls");
   item(r.outside_boundary, "obstacles outside the boundary dropped");
   item(r.clipped, "obstacles clipped at the boundary");
+  item(r.holes_merged, "polygons whose overlapping or nested holes were merged");
+  item(r.holes_clipped, "polygons whose holes were clipped to them");
   item(r.hidden_walls, "wall pieces inside obstacles dropped");
   item(r.hidden_points, "points on other sites or inside obstacles dropped");
   return s.empty() ? "nothing to change" : s;

@@ -10,6 +10,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include "backends/backend.h"
+#include "backends/validate.h"
 #include "backends/gpu/gpu_backend.h"
 #include "merge/merge.h"
 #include "src/free_sides.h"
@@ -172,6 +173,11 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   Status error;
   const auto backend = make_backend(options.backend, BackendOptions{options.gpu_resolution}, error);
   if (!backend) return error;
+  // Every diagram is validated; one that fails is recomputed by CGAL, the
+  // exact backend (backends/validate.h).
+  std::unique_ptr<Backend> exact;
+  if (options.backend != "cgal" && !(exact = make_backend("cgal", error))) return error;
+  const ValidatingBackend validated(*backend, exact.get());
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
   Status result;
   arena.execute([&] {
@@ -179,8 +185,11 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
     result = normalize_stage(scene, options, out);
     if (!result.ok()) return;
     if (release) release();
-    result = force_single || options.tile == 0 ? single_tile(*backend, options, out) : tiled(*backend, options, out);
+    result = force_single || options.tile == 0 ? single_tile(validated, options, out) : tiled(validated, options, out);
   });
+  out.diagrams_validated = validated.calls();
+  out.diagrams_recomputed = validated.recomputed();
+  out.diagrams_undecided = validated.undecided();
   if (const GpuCounters* g = gpu_counters(*backend)) {
     out.gpu.used = true;
     out.gpu.calls = g->calls;

@@ -59,6 +59,13 @@ struct BuildResult {
   /// the first such tile's reason ("tile (i, j): ...").
   std::uint64_t fallback_tiles = 0;
   std::string fallback_reason;
+  /// Backend calls (one per tile window tried) whose diagram was validated,
+  /// and those that failed validation and were recomputed by CGAL
+  /// (backends/validate.h).
+  std::uint64_t diagrams_validated = 0, diagrams_recomputed = 0;
+  /// Exact diagrams (CGAL's) kept although the long double test could not
+  /// confirm them (near ties it cannot decide).
+  std::uint64_t diagrams_undecided = 0;
   /// gpu: totals over every backend call (each tile window tried).
   struct GpuTotals {
     bool used = false;

@@ -33,8 +33,11 @@ struct NormalizeReport {
   std::uint64_t zero_length_segments = 0;  ///< dropped
   std::uint64_t collinear_vertices = 0;    ///< vertices between collinear segments removed
   std::uint64_t split_pieces = 0;          ///< extra pieces made by splitting at crossings
+  std::uint64_t snap_rounds = 0;           ///< snap-rounding passes until no two pieces crossed (0: none crossed)
   std::uint64_t outside_boundary = 0;      ///< obstacles entirely outside the boundary: dropped
   std::uint64_t clipped = 0;               ///< obstacles crossing the boundary: clipped
+  std::uint64_t holes_merged = 0;          ///< polygons whose holes overlapped or nested: their union taken out
+  std::uint64_t holes_clipped = 0;         ///< polygons with a hole reaching outside them: clipped to the polygon
   std::uint64_t hidden_walls = 0;          ///< thin-wall pieces inside obstacles or outside the boundary
   std::uint64_t hidden_points = 0;         ///< point obstacles on other sites, inside obstacles or outside
   std::vector<std::string> warnings;       ///< one line each, for the user

@@ -12,8 +12,22 @@ namespace {
 
 struct Edge {
   Vec2 a, b;
-  std::uint32_t obstacle;
+  std::uint32_t ring;  ///< index over every obstacle's rings
 };
+
+/// The winding number of each ring around q, for the rings a ray crossed.
+using Windings = std::vector<std::pair<std::uint32_t, int>>;
+
+/// Counts a crossing of edge e right of q: +1 upward, -1 downward.
+void add_crossing(Windings& w, const Edge& e) {
+  const int dir = e.b.y > e.a.y ? 1 : -1;
+  for (auto& [ring, count] : w)
+    if (ring == e.ring) {
+      count += dir;
+      return;
+    }
+  w.emplace_back(e.ring, dir);
+}
 
 /// -1 no crossing, 1 crossing (the edge is right of q on q's horizontal
 /// line, half-open in y), 0 q lies on the edge.
@@ -33,7 +47,7 @@ struct Query {
   const std::vector<Edge>* edges;
   Vec2 q;
   std::vector<std::uint32_t> seen;  // edges decided already (a quad is two triangles)
-  std::vector<std::uint32_t> odd;   // obstacles crossed an odd number of times
+  Windings windings;
   bool on_edge = false;
 };
 
@@ -48,14 +62,7 @@ void filter(const RTCFilterFunctionNArguments* args) {
     const Edge& e = (*query->edges)[prim];
     const int c = crossing(e, query->q);
     if (c == 0) query->on_edge = true;
-    if (c == 1) {
-      auto it = std::find(query->odd.begin(), query->odd.end(), e.obstacle);
-      if (it == query->odd.end()) {
-        query->odd.push_back(e.obstacle);
-      } else {
-        query->odd.erase(it);
-      }
-    }
+    if (c == 1) add_crossing(query->windings, e);
   }
 }
 
@@ -68,6 +75,20 @@ struct InsideIndex::Impl {
   // Exactly horizontal edges never cross a horizontal ray: left out.
   std::vector<Edge> flat;
   std::vector<Edge> all;    // every edge, for the brute-force reference
+  std::vector<std::uint32_t> ring_obstacle;  // per ring: its obstacle
+  std::vector<char> ring_hole;               // per ring: a hole (not the outer ring)
+  /// Nonzero winding, holes subtracting: q is in an obstacle when some
+  /// obstacle's outer ring winds around it and none of that obstacle's holes do.
+  bool inside_of(const Windings& w) const {
+    for (const auto& [ring, count] : w) {
+      if (count == 0 || ring_hole[ring]) continue;
+      const std::uint32_t o = ring_obstacle[ring];
+      bool in_hole = false;
+      for (const auto& [other, c] : w) in_hole = in_hole || (c != 0 && ring_hole[other] && ring_obstacle[other] == o);
+      if (!in_hole) return true;
+    }
+    return false;
+  }
   std::vector<Edge> horizontal;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
@@ -86,13 +107,18 @@ Status InsideIndex::build(const std::vector<ObstacleRings>& obstacles, int threa
   auto impl = std::make_unique<Impl>();
   Bbox box;
   for (std::uint32_t o = 0; o < obstacles.size(); ++o)
-    for (const auto& ring : obstacles[o])
+    for (std::size_t k = 0; k < obstacles[o].size(); ++k) {
+      const auto& ring = obstacles[o][k];
+      const auto r = static_cast<std::uint32_t>(impl->ring_obstacle.size());
+      impl->ring_obstacle.push_back(o);
+      impl->ring_hole.push_back(k > 0);
       for (std::size_t i = 0; i < ring.size(); ++i) {
         const Vec2 a = ring[i], b = ring[(i + 1) % ring.size()];
         if (a == b) continue;
-        impl->all.push_back({a, b, o});
+        impl->all.push_back({a, b, r});
         box.add(a.x, a.y);
       }
+    }
   impl->origin = box.empty() ? Vec2{0, 0} : Vec2{0.5 * (box.xmin + box.xmax), 0.5 * (box.ymin + box.ymax)};
   // Far above float error (about 1e-7 of the extent), far below any feature we test.
   impl->pad = 1e-5 * std::max(1.0, box.extent());
@@ -171,18 +197,11 @@ bool InsideIndex::inside(const Vec2& q) const {
   for (; it != m.flat.end() && std::min(it->a.y, it->b.y) <= q.y; ++it) {
     const int c = crossing(*it, q);
     if (c == 0) query.on_edge = true;
-    if (c == 1) {
-      auto o = std::find(query.odd.begin(), query.odd.end(), it->obstacle);
-      if (o == query.odd.end()) {
-        query.odd.push_back(it->obstacle);
-      } else {
-        query.odd.erase(o);
-      }
-    }
+    if (c == 1) add_crossing(query.windings, *it);
   }
   if (query.on_edge) return true;
   // A point on an exactly horizontal edge is on the boundary too.
-  return !query.odd.empty() || on_horizontal_edge(q);
+  return m.inside_of(query.windings) || on_horizontal_edge(q);
 }
 
 bool InsideIndex::on_horizontal_edge(const Vec2& q) const {
@@ -194,20 +213,13 @@ bool InsideIndex::on_horizontal_edge(const Vec2& q) const {
 }
 
 bool InsideIndex::inside_brute_force(const Vec2& q) const {
-  std::vector<std::uint32_t> odd;
+  Windings w;
   for (const Edge& e : impl_->all) {
     const int c = crossing(e, q);
     if (c == 0) return true;
-    if (c == 1) {
-      auto it = std::find(odd.begin(), odd.end(), e.obstacle);
-      if (it == odd.end()) {
-        odd.push_back(e.obstacle);
-      } else {
-        odd.erase(it);
-      }
-    }
+    if (c == 1) add_crossing(w, e);
   }
-  return !odd.empty();
+  return impl_->inside_of(w);
 }
 
 }  // namespace tecm

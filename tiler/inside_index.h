@@ -6,8 +6,11 @@
 // ray along +x at z = 0.5 from a little left of the point; an intersection
 // filter sees every wall the ray meets and rejects it so traversal goes on.
 // Embree only proposes candidates: each is decided exactly in double/long
-// double (the even-odd crossing rule, half-open in y, on the original
-// coordinates), once per edge, with a parity per obstacle.  The pads make
+// double (a crossing rule half-open in y, on the original coordinates), once
+// per edge, counting each ring's winding number.  An obstacle holds q when its
+// outer ring winds around q a nonzero number of times and none of its holes
+// does (holes subtract, overlapping or nested: the rule of normalization,
+// src/normalize.h).  The pads make
 // the candidates a superset of the crossings, so float rounding near a vertex
 // or an edge cannot change an answer.  Closed obstacles: a point on an edge is
 // inside.  Safe to query from several threads.

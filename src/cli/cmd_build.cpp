@@ -156,6 +156,8 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   j.key("build").begin_object();
   j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
   j.field("fallback_tiles", r.fallback_tiles);
+  j.field("diagrams_validated", r.diagrams_validated).field("diagrams_recomputed", r.diagrams_recomputed);
+  j.field("diagrams_undecided", r.diagrams_undecided);
   if (r.gpu.used) {
     j.key("gpu").begin_object();
     j.field("device", gpu_device_description()).field("resolution", o.gpu_resolution);
@@ -317,6 +319,15 @@ Status run_build(const BuildCommand& o) {
                   o.gpu_resolution, static_cast<unsigned long long>(result.fallback_tiles), tiles,
                   result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
     }
+    if (result.diagrams_recomputed == 0)
+      std::printf("  validated %llu diagram(s): all passed\n", static_cast<unsigned long long>(result.diagrams_validated));
+    else
+      std::printf("  validated %llu diagram(s): %llu failed and were recomputed by cgal; first: %s\n",
+                  static_cast<unsigned long long>(result.diagrams_validated),
+                  static_cast<unsigned long long>(result.diagrams_recomputed), result.fallback_reason.c_str());
+    if (result.diagrams_undecided > 0)
+      std::printf("  validation: %llu exact (cgal) diagram(s) kept that the long double test could not confirm\n",
+                  static_cast<unsigned long long>(result.diagrams_undecided));
     if (result.tiles.empty()) {
       std::printf("  one tile (--tile 0)\n");
       std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,

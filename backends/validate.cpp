@@ -1,0 +1,266 @@
+#include "backends/validate.h"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "src/bisector.h"
+#include "src/node_geometry.h"
+#include "src/text.h"
+
+namespace tecm {
+namespace {
+
+using LD = long double;
+
+/// A bounding-volume hierarchy over the input's sites, for "is any site
+/// nearer to q than d?" in about log n, however large d (a plaza's vertices
+/// have huge empty circles that a uniform grid would scan cell by cell).
+class SiteTree {
+ public:
+  SiteTree(const TileInput& in) {
+    const Sites& s = *in.sites;
+    for (std::uint32_t i : in.points) items_.push_back(make(s, point_site(i)));
+    for (std::uint32_t j : in.segments) items_.push_back(make(s, segment_site(j)));
+    if (!items_.empty()) build(0, items_.size());
+  }
+
+  enum class Answer { no, yes, unknown };
+  /// Whether some site lies strictly nearer to q than d, looking at no more
+  /// than `budget` tree nodes: unknown when that was not enough (a vertex at the
+  /// middle of a dense circle has every one of its sites just outside its
+  /// own circle, and no box around an arc of them stays out).
+  Answer nearer(const LPoint& q, LD d, int budget) const {
+    if (nodes_.empty() || d <= 0) return Answer::no;
+    // Boxes are pruned in double with a unit of slack (integer corners, exact
+    // in double); sites are decided in long double, on squares.
+    const double qx = static_cast<double>(q.x), qy = static_cast<double>(q.y);
+    const double prune = (static_cast<double>(d) + 1) * (static_cast<double>(d) + 1);
+    const LD d2 = d * d;
+    std::uint32_t stack[128];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const Node& n = nodes_[stack[--top]];
+      if (--budget < 0) return Answer::unknown;
+      const double dx = std::max({n.box[0] - qx, qx - n.box[2], 0.0}), dy = std::max({n.box[1] - qy, qy - n.box[3], 0.0});
+      if (dx * dx + dy * dy >= prune) continue;
+      if (n.count > 0) {
+        for (std::uint32_t k = n.first; k < n.first + n.count; ++k)
+          if (distance2(items_[k].shape, q) < d2) return Answer::yes;
+        continue;
+      }
+      if (top + 2 > 128) return Answer::unknown;  // cannot happen for a balanced tree
+      stack[top++] = n.first;
+      stack[top++] = n.second;
+    }
+    return Answer::no;
+  }
+
+ private:
+  struct Item {
+    SiteShape shape;
+    double box[4];
+  };
+  struct Node {
+    double box[4];
+    std::uint32_t first = 0, count = 0;  ///< leaf: items [first, first + count); inner: children first and second
+    std::uint32_t second = 0;
+  };
+
+  static Item make(const Sites& s, SiteId id) {
+    Item it{site_shape(s, id), {}};
+    it.box[0] = static_cast<double>(std::min(it.shape.p.x, it.shape.q.x));
+    it.box[1] = static_cast<double>(std::min(it.shape.p.y, it.shape.q.y));
+    it.box[2] = static_cast<double>(std::max(it.shape.p.x, it.shape.q.x));
+    it.box[3] = static_cast<double>(std::max(it.shape.p.y, it.shape.q.y));
+    return it;
+  }
+  /// Squared distance from q to a site (a segment clamped to its ends).
+  static LD distance2(const SiteShape& s, const LPoint& q) {
+    const LD px = static_cast<LD>(s.p.x), py = static_cast<LD>(s.p.y);
+    LD fx = q.x - px, fy = q.y - py;
+    if (s.segment) {
+      const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
+      const LD t = std::clamp<LD>((fx * dx + fy * dy) / (dx * dx + dy * dy), 0, 1);
+      fx -= t * dx;
+      fy -= t * dy;
+    }
+    return fx * fx + fy * fy;
+  }
+
+  std::uint32_t build(std::size_t lo, std::size_t hi) {
+    const auto id = static_cast<std::uint32_t>(nodes_.size());
+    nodes_.emplace_back();
+    Node n;
+    std::copy(items_[lo].box, items_[lo].box + 4, n.box);
+    for (std::size_t k = lo; k < hi; ++k)
+      for (int c = 0; c < 4; ++c) n.box[c] = c < 2 ? std::min(n.box[c], items_[k].box[c]) : std::max(n.box[c], items_[k].box[c]);
+    if (hi - lo <= 4) {
+      n.first = static_cast<std::uint32_t>(lo);
+      n.count = static_cast<std::uint32_t>(hi - lo);
+      nodes_[id] = n;
+      return id;
+    }
+    const int axis = n.box[2] - n.box[0] >= n.box[3] - n.box[1] ? 0 : 1;
+    const std::size_t mid = lo + (hi - lo) / 2;
+    std::nth_element(items_.begin() + static_cast<std::ptrdiff_t>(lo), items_.begin() + static_cast<std::ptrdiff_t>(mid),
+                     items_.begin() + static_cast<std::ptrdiff_t>(hi), [axis](const Item& a, const Item& b) {
+                       return a.box[axis] + a.box[axis + 2] < b.box[axis] + b.box[axis + 2];
+                     });
+    n.first = build(lo, mid);
+    n.second = build(mid, hi);
+    nodes_[id] = n;
+    return id;
+  }
+
+  std::vector<Item> items_;
+  std::vector<Node> nodes_;
+};
+
+/// The tolerance of "strictly nearer" at radius r, grid units.
+LD slack(LD r) { return 1e-9L * r + 1e-6L; }
+
+std::string where(const Sites& s, const LPoint& q) {
+  const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step, s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
+  return "(" + format_double(w.x) + ", " + format_double(w.y) + ")";
+}
+
+bool in_key(std::span<const SiteId> key, SiteId s) { return std::binary_search(key.begin(), key.end(), s); }
+
+/// Tree nodes visited per emptiness test before it turns local.
+constexpr int kBudget = 256;
+
+/// The sites of the vertices around v (v's and its neighbours' keys): where a
+/// misplaced circle event's missing site is (the one the sweep misjudged
+/// beside it).  The emptiness test falls back to these when the tree needs
+/// more than kBudget sites.
+class Neighbourhood {
+ public:
+  explicit Neighbourhood(const Diagram& d) : d_(d), offset_(d.vertex_count() + 1, 0) {
+    for (const Diagram::Edge& e : d.edges)
+      for (std::uint32_t v : {e.v0, e.v1})
+        if (v != Diagram::kNone) ++offset_[v + 1];
+    for (std::size_t v = 0; v < d.vertex_count(); ++v) offset_[v + 1] += offset_[v];
+    adj_.resize(offset_.back());
+    std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+    for (const Diagram::Edge& e : d.edges)
+      if (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) {
+        adj_[fill[e.v0]++] = e.v1;
+        adj_[fill[e.v1]++] = e.v0;
+      }
+    fill_ = std::move(fill);
+  }
+  /// Whether a site of v's neighbourhood lies strictly nearer to q than dist.
+  bool nearer(const Sites& sites, std::uint32_t v, const LPoint& q, LD dist) const {
+    for (std::uint32_t k = offset_[v]; k < fill_[v]; ++k)
+      for (SiteId s : d_.sites_of(adj_[k]))
+        if (site_distance(site_shape(sites, s), q) < dist) return true;
+    return false;
+  }
+
+ private:
+  const Diagram& d_;
+  std::vector<std::uint32_t> offset_, adj_, fill_;
+};
+
+}  // namespace
+
+std::string validate_diagram(const TileInput& input, const Diagram& d) {
+  const Sites& sites = *input.sites;
+  const SiteTree tree(input);
+  const Neighbourhood around(d);
+  const std::size_t nv = d.vertex_count(), ne = d.edges.size();
+  std::vector<NodeSolution> place(nv);
+  // The first failing element (vertices, then edges) and what failed: the
+  // same answer whatever the schedule.
+  std::vector<std::string> problem(nv + ne);
+  std::atomic<std::size_t> first{nv + ne};
+  auto fail = [&](std::size_t k, std::string what) {
+    problem[k] = std::move(what);
+    std::size_t cur = first.load();
+    while (k < cur && !first.compare_exchange_weak(cur, k)) {
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      const auto key = d.sites_of(static_cast<std::uint32_t>(v));
+      if (!solve_node(sites, key, d.vertex_hint[v], place[v])) {
+        fail(v, "no circle touches the sites of the vertex near (" + format_double(d.vertex_hint[v].x) + ", " +
+                    format_double(d.vertex_hint[v].y) + ") (grid units)");
+        continue;
+      }
+      const LD limit = place[v].r - slack(place[v].r);
+      const auto a = tree.nearer(place[v].q, limit, kBudget);
+      if (a == SiteTree::Answer::yes ||
+          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), place[v].q, limit)))
+        fail(v, "the circle of the vertex at " + where(sites, place[v].q) + " holds another site");
+    }
+  });
+  if (first.load() < nv) return problem[first.load()];
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ne, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Diagram::Edge& e = d.edges[i];
+      const std::size_t k = nv + i;
+      for (std::uint32_t v : {e.v0, e.v1})
+        if (v != Diagram::kNone && (!in_key(d.sites_of(v), e.a) || !in_key(d.sites_of(v), e.b))) {
+          fail(k, "an edge ends at the vertex at " + where(sites, place[v].q) + " without that vertex touching its sites");
+          break;
+        }
+      if (!problem[k].empty() || e.secondary) continue;
+      const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
+      LPoint m;
+      if (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) {
+        m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
+      } else {
+        Bisector c;
+        EdgeRay rays[2];
+        if (infinite_edge_rays(sites, d, place, e, c, rays) == 0) {
+          fail(k, "an infinite edge whose bisector is not a line");
+          continue;
+        }
+        const std::uint32_t v = e.v0 != Diagram::kNone ? e.v0 : e.v1;
+        m = ray_point(c, rays[0], v != Diagram::kNone ? place[v].r + 1 : 1);
+      }
+      const LD da = site_distance(a, m), db = site_distance(b, m);
+      const std::uint32_t end = e.v0 != Diagram::kNone ? e.v0 : e.v1;
+      const LD limit = std::min(da, db) - slack(da);
+      const auto near = tree.nearer(m, limit, kBudget);
+      if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
+          (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, m, limit)))
+        fail(k, "a site is nearer to the edge at " + where(sites, m) + " than the edge's own two");
+    }
+  });
+  if (first.load() < nv + ne) return problem[first.load()];
+  return "";
+}
+
+Status ValidatingBackend::build(const TileInput& input, Diagram& out) const {
+  TECM_RETURN_IF_ERROR(primary_.build(input, out));
+  ++calls_;
+  std::string why = validate_diagram(input, out);
+  if (why.empty()) return {};
+  if (!exact_) {  // the primary is the exact one: kept, and counted
+    ++undecided_;
+    return {};
+  }
+  ++recomputed_;
+  Diagram exact;
+  TECM_RETURN_IF_ERROR(exact_->build(input, exact));
+  exact.fallback = true;
+  exact.fallback_reason = (out.fallback ? out.fallback_reason + "; then " : std::string()) + std::string(primary_.name()) +
+                          "'s diagram failed validation (" + why + "): recomputed by " + std::string(exact_->name());
+  // The exact backend's predicates are exact; where its diagram fails too,
+  // the long double test is what cannot decide (a near tie), and it is kept.
+  if (std::string again = validate_diagram(input, exact); !again.empty()) {
+    ++undecided_;
+    exact.fallback_reason += ", whose diagram the long double test cannot confirm either (" + again + ")";
+  }
+  out = std::move(exact);
+  return {};
+}
+
+}  // namespace tecm

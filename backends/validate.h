@@ -1,0 +1,51 @@
+// Validation of a backend's diagram against its sites, and the backend that
+// recomputes a diagram that fails with the exact one (CGAL).
+//
+// Boost.Polygon's construct_voronoi is fast but not always right on
+// near-degenerate input (Debian's 1.74 misplaces some point-point-segment
+// circle events, boostorg/polygon#66): a star of walls through one point gave
+// a diagram with vertices whose circles hold other sites, and an ECM that was
+// wrong with exit 0.  So no diagram is taken on trust.  Every vertex is placed
+// by the canonical routine from its key and its circle must be empty of the
+// input's sites; every finite edge's sites must define both its end vertices
+// and its midpoint must be nearest to them; every infinite edge must be a ray
+// of a line bisector with no site nearer along it.  The tests are in long
+// double with a tolerance of about 1e-9 of the radius, far below any real
+// topological error and far above the canonical routine's rounding.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "backends/backend.h"
+
+namespace tecm {
+
+/// "" when the diagram passes, else what failed, in grid coordinates.
+std::string validate_diagram(const TileInput& input, const Diagram& d);
+
+/// A backend whose every diagram is validated.  One that fails is recomputed
+/// by `exact` (which must not be `primary`) and marked as a fallback with the
+/// reason.  If the exact one's diagram fails as well, it is kept all the same
+/// (its predicates are exact; the long double test is what cannot decide
+/// there) and counted as undecided; with no exact backend the primary is
+/// the exact one, and its diagram is kept and counted the same way.
+class ValidatingBackend final : public Backend {
+ public:
+  ValidatingBackend(const Backend& primary, const Backend* exact) : primary_(primary), exact_(exact) {}
+  std::string_view name() const override { return primary_.name(); }
+  Status build(const TileInput& input, Diagram& out) const override;
+
+  /// Diagrams validated, and those that failed and were recomputed.
+  std::uint64_t calls() const { return calls_.load(); }
+  std::uint64_t recomputed() const { return recomputed_.load(); }
+  std::uint64_t undecided() const { return undecided_.load(); }
+
+ private:
+  const Backend& primary_;
+  const Backend* exact_;
+  mutable std::atomic<std::uint64_t> calls_{0}, recomputed_{0}, undecided_{0};
+};
+
+}  // namespace tecm

@@ -1,0 +1,111 @@
+// Diagram validation (backends/validate.h): no false alarm on correct
+// diagrams of every family, and a planted fault (one site dropped from the
+// backend's input, or Boost's known-wrong star) is caught and recomputed by
+// CGAL.
+#include <gtest/gtest.h>
+
+#include "backends/validate.h"
+#include "io/pri_reader.h"
+#include "src/gen/generator.h"
+#include "src/normalize.h"
+#include "src/scene.h"
+
+namespace tecm {
+namespace {
+
+Sites sites_of(const Scene& scene) {
+  Sites sites;
+  NormalizeReport report;
+  const Status s = normalize(scene, {}, sites, report);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  return sites;
+}
+
+Sites family(gen::Family f, std::uint64_t size) {
+  gen::GenConfig c;
+  c.family = f;
+  c.size = size;
+  c.seed = 5;
+  Scene scene;
+  ValidatingSink checked(scene);
+  EXPECT_TRUE(gen::generate(c, checked).ok());
+  return sites_of(scene);
+}
+
+Diagram diagram(const char* backend, const TileInput& in) {
+  Status error;
+  auto b = make_backend(backend, error);
+  Diagram d;
+  EXPECT_TRUE(b->build(in, d).ok());
+  return d;
+}
+
+/// A backend that forgets one segment of its input (a planted fault).
+class DropsASite final : public Backend {
+ public:
+  std::string_view name() const override { return "drops-a-site"; }
+  Status build(const TileInput& in, Diagram& out) const override {
+    TileInput less = in;
+    less.segments.erase(less.segments.begin() + static_cast<std::ptrdiff_t>(less.segments.size() / 2));
+    Status error;
+    return make_backend("boost", error)->build(less, out);
+  }
+};
+
+TEST(Validate, CorrectDiagramsOfEveryFamilyPass) {
+  using gen::Family;
+  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{
+           {Family::aa, 16}, {Family::city, 300}, {Family::degsegments, 64}, {Family::degpoints, 100},
+           {Family::plaza, 1536}, {Family::overlap, 120}, {Family::mccmp, 3}}) {
+    const Sites s = family(f, n);
+    const TileInput in = TileInput::whole(s);
+    for (const char* b : {"boost", "cgal"}) EXPECT_EQ(validate_diagram(in, diagram(b, in)), "") << b << " " << static_cast<int>(f);
+  }
+}
+
+TEST(Validate, ADiagramMissingOneSiteFails) {
+  for (std::uint64_t n : {50, 300}) {
+    const Sites s = family(gen::Family::city, n);
+    const TileInput in = TileInput::whole(s);
+    const Diagram wrong = diagram("boost", [&] {
+      TileInput less = in;
+      less.segments.erase(less.segments.begin() + static_cast<std::ptrdiff_t>(less.segments.size() / 2));
+      return less;
+    }());
+    EXPECT_NE(validate_diagram(in, wrong), "") << n;
+  }
+}
+
+TEST(Validate, BoostsWrongStarFailsAndCgalsPasses) {
+  Scene scene;
+  ASSERT_TRUE(read_pri_file("tests/data/exactness/star6.pri", scene).ok());
+  const Sites s = sites_of(scene);
+  const TileInput in = TileInput::whole(s);
+  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("holds another site"), std::string::npos);
+  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+}
+
+TEST(Validate, AFailingDiagramIsRecomputedByTheExactBackendAndCounted) {
+  const Sites s = family(gen::Family::city, 300);
+  const TileInput in = TileInput::whole(s);
+  Status error;
+  const auto cgal = make_backend("cgal", error);
+  const DropsASite faulty;
+  const ValidatingBackend v(faulty, cgal.get());
+  Diagram d;
+  ASSERT_TRUE(v.build(in, d).ok());
+  EXPECT_TRUE(d.fallback);
+  EXPECT_NE(d.fallback_reason.find("recomputed by cgal"), std::string::npos) << d.fallback_reason;
+  EXPECT_EQ(v.calls(), 1u);
+  EXPECT_EQ(v.recomputed(), 1u);
+  EXPECT_EQ(validate_diagram(in, d), "");
+  // Without an exact backend the primary counts as the exact one: its
+  // diagram is kept and counted as undecided.
+  const ValidatingBackend alone(faulty, nullptr);
+  ASSERT_TRUE(alone.build(in, d).ok());
+  EXPECT_FALSE(d.fallback);
+  EXPECT_EQ(alone.undecided(), 1u);
+}
+
+}  // namespace
+}  // namespace tecm
