@@ -4,13 +4,16 @@
 //   1. Snap every coordinate to the integer grid (src/grid.h).
 //   2. Areal obstacles (polygons with their holes, rects, circles) are unioned,
 //      and free space F = boundary minus that union is computed with
-//      Boost.Polygon's Boolean operations on the integer grid.  So touching and
+//      Boost.Polygon's Boolean operations on the integer grid.  A polygon's
+//      holes subtract their union: nested and overlapping holes merge, a hole
+//      reaching outside its polygon is clipped (both reported).  So touching and
 //      overlapping obstacles become one, obstacles outside the boundary vanish,
 //      and those crossing it are clipped.  Polygons that snap to zero area are
 //      kept as thin walls; self-intersecting ones are refused (their line named).
 //   3. The edges of F, oriented with F on their left, and the thin walls
 //      (polylines, segments) are split at every crossing and touching point
-//      (Boost.Polygon intersect_segments, snapping intersections to the grid).
+//      by iterated snap rounding (src/snap_round.h), so that rounding the
+//      split points to the grid cannot make new crossings.
 //   4. Thin-wall pieces and point obstacles inside obstacles or outside the
 //      boundary are dropped; duplicates, zero-length pieces and vertices between
 //      collinear pieces are removed (exact integer tests).
