@@ -246,7 +246,12 @@ Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteO
   {
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-    Handle f(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    // The root group is created with the file: no times in its header either
+    // (with them, two writes of the same ECM differed whenever a second
+    // ticked between them).
+    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    H5Pset_obj_track_times(fcpl.get(), 0);
+    Handle f(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
     if (!f.ok()) return Status::io_error("cannot create the output file", SourceLocation{path});
     TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);

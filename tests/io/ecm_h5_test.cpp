@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <cstring>
 
 #include "src/pipeline.h"
@@ -61,6 +64,16 @@ TEST(EcmH5, SameEcmSameDatasetBytes) {
 
 // /tiles rows are structs with padding: what the padding bytes hold must not
 // reach the file.
+TEST(EcmH5, TheSameEcmWrittenSecondsApartGivesTheSameBytes) {
+  // The root group's header once held its creation time.
+  test::TempDir dir;
+  const EcmFile a = built(gen::Family::city, 20);
+  ASSERT_TRUE(write_ecm_h5(dir.file("a.h5"), a).ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  ASSERT_TRUE(write_ecm_h5(dir.file("b.h5"), a).ok());
+  EXPECT_EQ(test::slurp(dir.file("a.h5")), test::slurp(dir.file("b.h5")));
+}
+
 TEST(EcmH5, PaddingOfTileRowsDoesNotReachTheFile) {
   test::TempDir dir;
   EcmFile a = built(gen::Family::city, 60), b = a;
