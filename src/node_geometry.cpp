@@ -70,7 +70,13 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   const T dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
   const T a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
   const T a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-  if (!(dd > kSingular<T> * kSingular<T> * a00 * a11)) return false;
+  if (!(dd > kSingular<T> * kSingular<T> * a00 * a11)) {
+    g_ill_conditioned = g_ill_conditioned || dd != 0;
+    return false;
+  }
+  // Nearly parallel planes (two nearly collinear segments): the roots lose
+  // digits to cancellation, and a wrong near root lets a far one win.
+  if (dd < T(1e-6L) * a00 * a11) g_ill_conditioned = true;
   // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
   // product avoids cancelling two huge numbers when the planes are nearly
   // parallel (two close points far from a third); its terms are products of

@@ -17,7 +17,7 @@ tecm_test(grid_test src/grid_test.cpp unit tecm::core)
 tecm_test(gen_test src/gen_test.cpp unit tecm::gen tecm::core)
 tecm_test(normalize_test src/normalize_test.cpp unit tecm::io tecm::gen tecm::core)
 tecm_test(snap_round_test src/snap_round_test.cpp unit tecm::core)
-tecm_test(exactness_test src/exactness_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io)
+tecm_test(exactness_test src/exactness_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
 tecm_test(validate_test backends/validate_test.cpp unit tecm::pipeline tecm::backends tecm::io tecm::gen)
 tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
@@ -51,3 +51,4 @@ set(TECM_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3 with python3-h
 add_test(NAME tools_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/tools_test.py)
 set_tests_properties(tools_test PROPERTIES LABELS cli
   ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_READ_EXAMPLE=$<TARGET_FILE:read_ecm_example>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
+

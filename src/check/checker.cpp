@@ -1,4 +1,5 @@
 #include "src/check/checker.h"
+#include "src/check/floor.h"
 
 #include <gmpxx.h>
 
@@ -290,6 +291,7 @@ class Checker {
           held_sum += h;
           r_.held_max = std::max(r_.held_max, h);
           ++held_n;
+          add_floor(ids, n.x, n.y, h);
         }
       }
     }
@@ -300,6 +302,7 @@ class Checker {
       held_sum += h;
       r_.held_max = std::max(r_.held_max, h);
       ++held_n;
+      add_floor(ids, x.x, x.y, h);
       for (SiteId id : ids) {
         const LD d = sites_.distance(id, {x.x, x.y});
         if (std::fabs(d - x.clearance) > tol_) {
@@ -310,7 +313,24 @@ class Checker {
       }
     }
     r_.held_mean = held_n ? held_sum / static_cast<double>(held_n) : 0;
+    r_.floor_mean = floor_n_ ? floor_sum_ / static_cast<double>(floor_n_) : 0;
+    r_.floor_nodes = floor_n_;
+    r_.floor_held_mean = floor_n_ ? floor_held_sum_ / static_cast<double>(floor_n_) : 0;
   }
+
+  /// The floor of a node (exactly placed, rounded to doubles), where the
+  /// sites determine it, with the stored node's measure beside it.
+  void add_floor(const std::vector<SiteId>& ids, double x, double y, double stored) {
+    const auto exact = exact_node_rounded(f_, ids, x, y);
+    if (!exact) return;
+    const double h = held(f_, ids, exact->x, exact->y);
+    floor_sum_ += h;
+    floor_held_sum_ += stored;
+    r_.floor_max = std::max(r_.floor_max, h);
+    ++floor_n_;
+  }
+  double floor_sum_ = 0, floor_held_sum_ = 0;
+  std::uint64_t floor_n_ = 0;
 
   /// The point of the bisector of sites a and b nearest to q along the line
   /// q + s n, |s| <= reach (a parabola meets that line twice; take the root

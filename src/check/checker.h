@@ -16,7 +16,9 @@
 //     components, counted independently as the bounded faces of the site
 //     graph whose left side is free;
 //   - Held's imprecision 1 - sqrt(min d^2 / max d^2) over the distances from
-//     each node to its defining sites, with d^2 exact in GMP rationals.
+//     each node to its defining sites, with d^2 exact in GMP rationals, and
+//     its floor: the same measure of the exact node rounded to doubles
+//     (src/check/floor.h).
 #pragma once
 
 #include <cstdint>
@@ -40,6 +42,11 @@ struct CheckReport {
   std::uint64_t nodes = 0, samples = 0, vertices = 0;
   std::uint64_t ecm_components = 0, free_components = 0;
   double held_mean = 0, held_max = 0;
+  /// The floor: Held's measure of the exact nodes (MPFR, 256 bits) rounded
+  /// correctly to doubles, over the floor_nodes nodes whose sites determine
+  /// one; floor_held_mean is the stored nodes' mean over those same nodes.
+  double floor_mean = 0, floor_max = 0, floor_held_mean = 0;
+  std::uint64_t floor_nodes = 0;
   double tolerance_world = 0;
   bool ok() const { return failure_count == 0; }
 };

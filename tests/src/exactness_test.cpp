@@ -15,6 +15,7 @@
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "src/check/checker.h"
+#include "src/gen/generator.h"
 #include "src/pipeline.h"
 
 namespace tecm {
@@ -36,6 +37,11 @@ void expect_checked(const Scene& scene, const BuildResult& r, const std::string&
   ASSERT_TRUE(check_ecm(scene, file, {}, report).ok()) << name;
   EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count << " failures; first: "
                            << (report.failures.empty() ? "" : report.failures[0]);
+  // Precision at its floor: the stored nodes' mean Held imprecision within
+  // 1.5x of the exact nodes rounded to doubles (MPFR), over the same nodes.
+  EXPECT_GT(report.floor_nodes, 0u) << name;
+  EXPECT_LE(report.floor_held_mean, 1.5 * report.floor_mean + 1e-19)
+      << name << ": mean " << report.floor_held_mean << " against a floor of " << report.floor_mean;
 }
 
 void expect_exact(const std::string& path, bool with_cgal, double tile) {
@@ -61,6 +67,29 @@ void expect_exact(const std::string& path, bool with_cgal, double tile) {
     const Status st = build(scene, tiled, t);
     ASSERT_TRUE(st.ok()) << st.to_string();
     EXPECT_TRUE(a.ecm == t.ecm) << "tiled (" << tile << ") differs from one tile";
+  }
+}
+
+TEST(Exactness, EveryFamilyIsWithinOneAndAHalfOfThePrecisionFloor) {
+  using gen::Family;
+  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16},
+                                                                   {Family::city, 2000},
+                                                                   {Family::random, 500},
+                                                                   {Family::degsegments, 64},
+                                                                   {Family::degpoints, 100},
+                                                                   {Family::plaza, 1536},
+                                                                   {Family::mccmp, 3},
+                                                                   {Family::overlap, 120}}) {
+    gen::GenConfig c;
+    c.family = f;
+    c.size = n;
+    c.seed = 2;
+    Scene scene;
+    ValidatingSink checked(scene);
+    ASSERT_TRUE(gen::generate(c, checked).ok());
+    BuildResult r;
+    ASSERT_TRUE(build_single_tile(scene, {}, r).ok());
+    expect_checked(scene, r, gen::describe(c));
   }
 }
 
@@ -190,22 +219,28 @@ std::string fuzz_scene(std::mt19937_64& rng) {
   return t;
 }
 
-// Open: the first failure the fuzzer found that this round does not fix (a
-// vertex far outside the boundary from walls crossing at shallow angles).
-// Disabled until it passes; run with --gtest_also_run_disabled_tests.
-TEST(Exactness, DISABLED_ShallowCrossingsFarVertexOpen) {
-  expect_exact("tests/data/exactness/open/shallow_crossings_far_vertex.pri", true, 37);
+// Found by the fuzzer: a node of two nearly collinear segments and a point,
+// whose near root long double lost (now solved again in __float128).
+TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
+  expect_exact("tests/data/exactness/shallow_crossings_far_vertex.pri", true, 37);
 }
 
-// The fuzz run: TECM_FUZZ_SCENES scenes (default 14: scene 14 of seed 1 is the
-// first open failure, kept below) from TECM_FUZZ_SEED (default 1);
+// Open: the first failure the fuzzer finds that is not fixed (Boost omits an
+// event piece 2e-7 grid units long that CGAL keeps; see the file).  Disabled
+// until it passes; run with --gtest_also_run_disabled_tests.
+TEST(Exactness, DISABLED_MicroEventPieceBoostOmitsOpen) {
+  expect_exact("tests/data/exactness/open/micro_event_piece.pri", true, 37);
+}
+
+// The fuzz run: TECM_FUZZ_SCENES scenes (default 15: scene 15 of seed 1 is the
+// first open failure, kept above) from TECM_FUZZ_SEED (default 1);
 // benchmarks/fuzz.sh runs it long.  Each scene: Boost passes the
 // checker, equals CGAL where CGAL takes it, and equals the tiled build.  A
 // failing scene is written out to keep as a test.
 TEST(Exactness, FuzzedNearDegenerateScenes) {
   const char* env_n = std::getenv("TECM_FUZZ_SCENES");
   const char* env_seed = std::getenv("TECM_FUZZ_SEED");
-  const long scenes = env_n ? std::atol(env_n) : 14;
+  const long scenes = env_n ? std::atol(env_n) : 15;
   std::mt19937_64 rng(env_seed ? std::strtoull(env_seed, nullptr, 10) : 1);
   for (long i = 0; i < scenes; ++i) {
     const std::string text = fuzz_scene(rng);

@@ -1,5 +1,5 @@
-# Open (issue 13): found by Exactness.FuzzedNearDegenerateScenes, seed 1, scene 14; fails on the code before round 2 too.
-# Four walls crossing at shallow angles beside a tiny triangle: an ECM vertex far outside the boundary (y = -1.6e12) fails check, and --tile 37 leaves an unmatched seam point.
+# Found by Exactness.FuzzedNearDegenerateScenes (seed 1, scene 14): two nearly collinear segments and a point; long double lost the near root
+# of the node's quadratic to cancellation and a root 1e12 away won (an ECM vertex far outside the boundary; --tile 37: an unmatched seam point).
 boundary -200 -200 200 -200 200 200 -200 200
 rect -84.767857341912816 -94.080689776117993 -4.7678573419128174 -84.080689776117993
 polygon -4.7668573419128171 -89.080689776117993 -4.7658573419128176 -89.080688776117995 -4.7668573419128171 -89.078689776117997

@@ -1,0 +1,149 @@
+#include "src/check/floor.h"
+
+#include <mpfr.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tecm {
+namespace {
+
+constexpr mpfr_prec_t kBits = 256;
+
+/// An MPFR number with one lifetime.
+class Big {
+ public:
+  Big() { mpfr_init2(v_, kBits); mpfr_set_zero(v_, 1); }
+  explicit Big(double d) { mpfr_init2(v_, kBits); mpfr_set_d(v_, d, MPFR_RNDN); }
+  Big(const Big& o) { mpfr_init2(v_, kBits); mpfr_set(v_, o.v_, MPFR_RNDN); }
+  Big& operator=(const Big& o) { mpfr_set(v_, o.v_, MPFR_RNDN); return *this; }
+  ~Big() { mpfr_clear(v_); }
+  friend Big operator+(const Big& a, const Big& b) { Big r; mpfr_add(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
+  friend Big operator-(const Big& a, const Big& b) { Big r; mpfr_sub(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
+  friend Big operator*(const Big& a, const Big& b) { Big r; mpfr_mul(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
+  friend Big operator/(const Big& a, const Big& b) { Big r; mpfr_div(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
+  double nearest() const { return mpfr_get_d(v_, MPFR_RNDN); }
+  bool zero() const { return mpfr_zero_p(v_) != 0; }
+
+ private:
+  mpfr_t v_;
+};
+
+/// What a site is near the node: a point, or the line of a segment's interior
+/// (a x + b y + c = 0, with a^2 + b^2 = n2).  A segment whose own endpoint is
+/// also a defining site gives, at an event point, the perpendicular there.
+struct Feature {
+  enum Kind { point, line, perpendicular } kind;
+  double px = 0, py = 0;  // the point, or the line's first end / the perpendicular's foot
+  double dx = 0, dy = 0;  // the segment's direction
+};
+
+/// Squared distance to a point or line, and its gradient; for the
+/// perpendicular condition t.(q - P), its value and gradient (linear).
+void eval(const Feature& f, const Big& x, const Big& y, Big& v, Big& gx, Big& gy) {
+  const Big px(f.px), py(f.py), dx(f.dx), dy(f.dy), two(2.0);
+  const Big rx = x - px, ry = y - py;
+  switch (f.kind) {
+    case Feature::point:
+      v = rx * rx + ry * ry;
+      gx = two * rx;
+      gy = two * ry;
+      return;
+    case Feature::line: {
+      // (n.(q - P))^2 / |n|^2, n = (-dy, dx)
+      const Big n2 = dx * dx + dy * dy, s = dx * ry - dy * rx;
+      v = s * s / n2;
+      gx = Big(-2.0) * s * dy / n2;
+      gy = two * s * dx / n2;
+      return;
+    }
+    case Feature::perpendicular:
+      v = dx * rx + dy * ry;
+      gx = dx;
+      gy = dy;
+      return;
+  }
+}
+
+}  // namespace
+
+std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y) {
+  std::vector<Feature> features;
+  std::vector<std::uint32_t> points;  // point sites among ids
+  for (SiteId id : ids)
+    if (!is_segment_site(id)) points.push_back(site_index(id));
+  for (SiteId id : ids) {
+    if (!is_segment_site(id)) {
+      const Vec2 p = f.site_points[site_index(id)];
+      features.push_back({Feature::point, p.x, p.y});
+      continue;
+    }
+    const std::uint32_t ia = f.segment_ends[2 * site_index(id)], ib = f.segment_ends[2 * site_index(id) + 1];
+    const Vec2 a = f.site_points[ia], b = f.site_points[ib];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double t = ((x - a.x) * dx + (y - a.y) * dy) / (dx * dx + dy * dy);
+    const bool own_a = std::find(points.begin(), points.end(), ia) != points.end();
+    const bool own_b = std::find(points.begin(), points.end(), ib) != points.end();
+    // Nearest its end: the end's own point (a defining site, or not).
+    if (own_a && std::fabs(t) < 1e-6) {
+      features.push_back({Feature::perpendicular, a.x, a.y, dx, dy});
+    } else if (own_b && std::fabs(t - 1) < 1e-6) {
+      features.push_back({Feature::perpendicular, b.x, b.y, dx, dy});
+    } else if (t <= 0) {
+      features.push_back({Feature::point, a.x, a.y});
+    } else if (t >= 1) {
+      features.push_back({Feature::point, b.x, b.y});
+    } else {
+      features.push_back({Feature::line, a.x, a.y, dx, dy});
+    }
+  }
+  // Equations: every distance feature against the first, and the
+  // perpendiculars as they are; Newton on the first two independent ones.
+  const Feature* ref = nullptr;
+  for (const Feature& ft : features)
+    if (ft.kind != Feature::perpendicular) {
+      ref = &ft;
+      break;
+    }
+  if (!ref) return std::nullopt;
+  std::vector<const Feature*> eqs;
+  for (const Feature& ft : features)
+    if (&ft != ref) eqs.push_back(&ft);
+  if (eqs.size() < 2) return std::nullopt;
+  Big qx(x), qy(y);
+  auto residual = [&](const Feature* e, Big& v, Big& gx, Big& gy) {
+    eval(*e, qx, qy, v, gx, gy);
+    if (e->kind == Feature::perpendicular) return;
+    Big v0, g0x, g0y;
+    eval(*ref, qx, qy, v0, g0x, g0y);
+    v = v - v0;
+    gx = gx - g0x;
+    gy = gy - g0y;
+  };
+  for (std::size_t i = 0; i < eqs.size(); ++i)
+    for (std::size_t j = i + 1; j < eqs.size(); ++j) {
+      qx = Big(x);
+      qy = Big(y);
+      bool ok = true;
+      for (int it = 0; it < 12 && ok; ++it) {
+        Big v1, a11, a12, v2, a21, a22;
+        residual(eqs[i], v1, a11, a12);
+        residual(eqs[j], v2, a21, a22);
+        const Big det = a11 * a22 - a12 * a21;
+        if (det.zero()) {
+          ok = false;
+          break;
+        }
+        qx = qx - (v1 * a22 - v2 * a12) / det;
+        qy = qy - (a11 * v2 - a21 * v1) / det;
+      }
+      const double rx = qx.nearest(), ry = qy.nearest();
+      // Converged near the stored node (a far root is not this node).
+      if (ok && std::isfinite(rx) && std::isfinite(ry) &&
+          std::hypot(rx - x, ry - y) <= 1e-6 * (1 + std::fabs(x) + std::fabs(y)))
+        return Vec2{rx, ry};
+    }
+  return std::nullopt;
+}
+
+}  // namespace tecm
