@@ -5,8 +5,6 @@
 #include <cmath>
 #include <vector>
 
-#include <quadmath.h>
-
 namespace tecm {
 namespace {
 
@@ -21,8 +19,16 @@ LPoint lp(const IPoint& p) { return {static_cast<LD>(p.x), static_cast<LD>(p.y)}
 using Q = __float128;
 inline LD num_sqrt(LD v) { return std::sqrt(v); }
 inline LD num_fabs(LD v) { return std::fabs(v); }
-inline Q num_sqrt(Q v) { return sqrtq(v); }
-inline Q num_fabs(Q v) { return fabsq(v); }
+/// sqrt in __float128 without libquadmath: long double's root, then two
+/// Newton steps (each doubles the 64 correct bits, past the 113 of Q).
+inline Q num_sqrt(Q v) {
+  if (!(v > 0)) return 0;
+  Q y = static_cast<Q>(std::sqrt(static_cast<LD>(v)));
+  y = (y + v / y) / 2;
+  y = (y + v / y) / 2;
+  return y;
+}
+inline Q num_fabs(Q v) { return v < 0 ? -v : v; }
 /// Relative size below which a determinant counts as singular.
 template <typename T> constexpr T kSingular = T(1e-13L);
 template <> constexpr Q kSingular<Q> = Q(1e-28L);

@@ -109,7 +109,8 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
       if (parts.size() == n) return std::nullopt;
     }
   }
-  const auto [x0, x1, y0, y1] = int_box(r);
+  const auto box = int_box(r);
+  const std::int64_t x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3];
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
   const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
