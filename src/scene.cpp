@@ -215,6 +215,7 @@ Status walkable_box(const Scene& scene, Bbox& out) {
     box = default_boundary(scene.obstacle_bbox());
   }
   box.add(scene.obstacle_bbox());
+  box.add(scene.hole_bbox());  // every snapped coordinate fits the grid
   if (box.empty()) return Status::bad_input("the scene is empty: it has no boundary and no obstacles");
   if (!(box.width() > 0) || !(box.height() > 0))
     return Status::bad_input("the scene has no area: its obstacles span zero width or height and there is no "
@@ -273,6 +274,7 @@ Status Scene::add(Kind kind, std::span<const double> v, std::uint64_t line) {
   const Bbox b = primitive_bbox(kind, v);
   bbox_.add(b);
   if (kind != Kind::boundary && kind != Kind::hole) obstacle_bbox_.add(b);
+  if (kind == Kind::hole) hole_bbox_.add(b);
   return {};
 }
 

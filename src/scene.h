@@ -109,6 +109,8 @@ class Scene final : public SceneSink {
   Bbox bbox() const { return bbox_; }
   /// The box of the obstacles alone (what the default boundary grows from).
   Bbox obstacle_bbox() const { return obstacle_bbox_; }
+  /// The box of every hole (a hole may reach outside its polygon; the grid must hold it).
+  Bbox hole_bbox() const { return hole_bbox_; }
   bool has_boundary() const { return counts_.of(Kind::boundary) > 0; }
 
   /// Same primitives with the same values (source lines are not compared).
@@ -121,6 +123,7 @@ class Scene final : public SceneSink {
   SequenceRules rules_;
   Bbox bbox_;
   Bbox obstacle_bbox_;
+  Bbox hole_bbox_;
 };
 
 /// Sends every primitive of `scene`, in order, to `sink`.

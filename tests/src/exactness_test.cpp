@@ -137,6 +137,13 @@ TEST(Exactness, NestedAndOverlappingHolesSubtractTheirUnion) {
   ASSERT_TRUE(build_single_tile(scene, {}, r).ok());
   EXPECT_EQ(r.normalize.holes_clipped, 1u);
   expect_checked(scene, r, "clip.pri");
+  // Far outside: the grid holds the hole's coordinates too.
+  const std::string far = "tests/data/exactness/hole_far_outside.pri";
+  expect_exact(far, true, 16);
+  BuildResult f;
+  ASSERT_TRUE(build_single_tile(read_scene(far), {}, f).ok());
+  EXPECT_EQ(f.normalize.holes_clipped, 1u);
+  EXPECT_EQ(f.normalize.holes_merged, 0u);
 }
 
 TEST(Exactness, DenseCirclePlacesEveryVertexAndPassesCheck) {

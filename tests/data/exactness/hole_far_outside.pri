@@ -1,0 +1,4 @@
+# Found by libFuzzer: a hole reaching 80x past the boundary; its coordinates overflowed int32 on the way into Boost.Polygon (the grid held only the obstacles)
+boundary 0 0 100 0 100 100 0 100
+polygon 10 10 90 10 90 90 10 90
+hole 20 20 80 20 8000 0 82 70
