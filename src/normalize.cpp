@@ -38,6 +38,7 @@ class Snapper {
   IPoint operator()(double x, double y) const {
     return {std::llround((x - g_.origin.x) / g_.step), std::llround((y - g_.origin.y) / g_.step)};
   }
+  double step() const { return g_.step; }
   Vec2 world(const IPoint& p) const {
     return {g_.origin.x + static_cast<double>(p.x) * g_.step, g_.origin.y + static_cast<double>(p.y) * g_.step};
   }
@@ -271,6 +272,13 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
   if (out.boundary.empty()) {
     const Bbox b = default_boundary(scene.obstacle_bbox());
     out.boundary = {snap(b.xmin, b.ymin), snap(b.xmax, b.ymin), snap(b.xmax, b.ymax), snap(b.xmin, b.ymax)};
+    drop_repeats(out.boundary);
+    // A grid coarsened by far-reaching holes can collapse it.
+    if (out.boundary.size() < 3 || twice_signed_area(out.boundary) == 0)
+      return Status::bad_input("the default boundary (the obstacles' box grown by 5%) has zero area after snapping to "
+                               "the grid of " + format_double(snap.step()) +
+                               " world units per step; add a `boundary` line or give a finer --grid",
+                               SourceLocation{source});
   }
   return {};
 }
@@ -608,6 +616,8 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   for (const IPoint& q : sites.points)
     if (std::llabs(q.x) > 2147483647LL || std::llabs(q.y) > 2147483647LL)
       return Status::internal("normalization produced a coordinate outside int32");
+  if (const std::string why = sites.validate(); !why.empty())
+    return Status::internal("normalization broke its own contract (" + why + "): a bug, please report the scene");
   out = std::move(sites);
   return {};
 }

@@ -238,3 +238,23 @@ TEST(Normalize, LargeSelfIntersectingPolygonsAreFoundToo) {
 
 }  // namespace
 }  // namespace tecm
+
+namespace tecm {
+namespace {
+
+// Found by libFuzzer: with no boundary line, a hole reaching 1e12 past its
+// polygon coarsens the grid until the default boundary snaps to one point; it
+// used to become a zero-length site.  Now a clear bad-input error.
+TEST(Normalize, DefaultBoundaryCollapsedByAFarHoleIsRefusedClearly) {
+  Sites sites;
+  NormalizeReport report;
+  NormalizeOptions o;
+  o.source = "far.pri";
+  const Status st = normalize(parse("polygon 10 10 90 10 90 90 18 90\nhole 20 20 60 2588099275631 1008 4\n"), o, sites, report);
+  EXPECT_EQ(st.code(), StatusCode::bad_input) << st.to_string();
+  EXPECT_NE(st.message().find("default boundary"), std::string::npos) << st.message();
+  EXPECT_NE(st.to_string().find("far.pri"), std::string::npos) << st.to_string();
+}
+
+}  // namespace
+}  // namespace tecm
