@@ -19,6 +19,7 @@ endif()
 option(TECM_BUILD_TESTS "Build the GoogleTest suite" ${tecm_top_level})
 option(TECM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${tecm_top_level})
 option(TECM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TECM_LIBFUZZER "Instrument for libFuzzer (clang) and build tests/fuzz as libFuzzer binaries" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)

@@ -14,3 +14,8 @@ if(TECM_SANITIZE)
                          -fno-sanitize-recover=undefined)
   target_link_options(tecm_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(TECM_LIBFUZZER)
+  target_compile_options(tecm_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(tecm_options INTERFACE -fsanitize=address,undefined)
+endif()

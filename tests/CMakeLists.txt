@@ -52,3 +52,19 @@ add_test(NAME tools_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tool
 set_tests_properties(tools_test PROPERTIES LABELS cli
   ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_READ_EXAMPLE=$<TARGET_FILE:read_ecm_example>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
 
+# The libFuzzer target for the .pri reader and normalization (tests/fuzz/):
+# with TECM_LIBFUZZER (the `fuzz` preset, clang) it is a libFuzzer binary;
+# otherwise it is linked with a driver and run over the seed corpus here.
+if(TECM_LIBFUZZER)
+  add_executable(pri_normalize_fuzz fuzz/pri_normalize_fuzz.cpp)
+  target_link_options(pri_normalize_fuzz PRIVATE -fsanitize=fuzzer)
+else()
+  add_executable(pri_normalize_fuzz fuzz/pri_normalize_fuzz.cpp fuzz/driver.cpp)
+  add_test(NAME fuzz.pri_normalize_corpus
+           COMMAND pri_normalize_fuzz ${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_SOURCE_DIR}/data
+                   ${PROJECT_SOURCE_DIR}/tests/fuzz/corpus)
+  set_tests_properties(fuzz.pri_normalize_corpus PROPERTIES LABELS unit)
+endif()
+target_link_libraries(pri_normalize_fuzz PRIVATE tecm::io tecm::core)
+target_include_directories(pri_normalize_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(pri_normalize_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
