@@ -239,6 +239,12 @@ TEST(Exactness, DISABLED_MicroEventPieceBoostOmitsOpen) {
   expect_exact("tests/data/exactness/open/micro_event_piece.pri", true, 37);
 }
 
+// Open: points 1e-6 off a wall, tiled at 37 with Boost: a seam point without
+// a partner (see the file).
+TEST(Exactness, DISABLED_PointsNearAWallUnpartneredSeamOpen) {
+  expect_exact("tests/data/exactness/open/points_near_wall_unpartnered_seam.pri", true, 37);
+}
+
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 15: scene 15 of seed 1 is the
 // first open failure, kept above) from TECM_FUZZ_SEED (default 1);
 // benchmarks/fuzz.sh runs it long.  Each scene: Boost passes the

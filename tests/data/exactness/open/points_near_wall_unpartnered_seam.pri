@@ -1,0 +1,9 @@
+# Open (issues 13, 24): found by Exactness.FuzzedNearDegenerateScenes, seed 11, scene 2.  Points 1e-6 off a wall: boost --tile 37 leaves
+# a seam point without a partner (every tile diagram passes validation); cgal --tile 37 and --tile 0 succeed.
+boundary -200 -200 200 -200 200 200 -200 200
+segment -8.3315667782642961 -35.979425251962489 51.668433221735704 4.0205747480375109
+point 45.013530981824324 -0.4160267452367421
+point 46.548458438384067 0.60725922580308633
+point 6.1561805022112068 -26.320927064978822
+point 3.8631222395422036 -27.849631573424823
+point 6.1187046325546408 -26.345910978083197
