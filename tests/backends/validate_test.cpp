@@ -9,6 +9,7 @@
 #include "src/gen/generator.h"
 #include "src/normalize.h"
 #include "src/scene.h"
+#include "tests/test_util.h"
 
 namespace tecm {
 namespace {
@@ -21,16 +22,7 @@ Sites sites_of(const Scene& scene) {
   return sites;
 }
 
-Sites family(gen::Family f, std::uint64_t size) {
-  gen::GenConfig c;
-  c.family = f;
-  c.size = size;
-  c.seed = 5;
-  Scene scene;
-  ValidatingSink checked(scene);
-  EXPECT_TRUE(gen::generate(c, checked).ok());
-  return sites_of(scene);
-}
+Sites family(gen::Family f, std::uint64_t size) { return sites_of(test::generated(test::config(f, size, 5))); }
 
 Diagram diagram(const char* backend, const TileInput& in) {
   Status error;

@@ -17,6 +17,7 @@
 #include "src/check/checker.h"
 #include "src/gen/generator.h"
 #include "src/pipeline.h"
+#include "tests/test_util.h"
 
 namespace tecm {
 namespace {
@@ -80,13 +81,8 @@ TEST(Exactness, EveryFamilyIsWithinOneAndAHalfOfThePrecisionFloor) {
                                                                    {Family::plaza, 1536},
                                                                    {Family::mccmp, 3},
                                                                    {Family::overlap, 120}}) {
-    gen::GenConfig c;
-    c.family = f;
-    c.size = n;
-    c.seed = 2;
-    Scene scene;
-    ValidatingSink checked(scene);
-    ASSERT_TRUE(gen::generate(c, checked).ok());
+    const gen::GenConfig c = test::config(f, n, 2);
+    const Scene scene = test::generated(c);
     BuildResult r;
     ASSERT_TRUE(build_single_tile(scene, {}, r).ok());
     expect_checked(scene, r, gen::describe(c));
