@@ -142,8 +142,10 @@ class Neighbourhood {
  public:
   explicit Neighbourhood(const Diagram& d) : d_(d), offset_(d.vertex_count() + 1, 0) {
     for (const Diagram::Edge& e : d.edges)
-      for (std::uint32_t v : {e.v0, e.v1})
-        if (v != Diagram::kNone) ++offset_[v + 1];
+      if (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) {
+        ++offset_[e.v0 + 1];
+        ++offset_[e.v1 + 1];
+      }
     for (std::size_t v = 0; v < d.vertex_count(); ++v) offset_[v + 1] += offset_[v];
     adj_.resize(offset_.back());
     std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
@@ -152,11 +154,10 @@ class Neighbourhood {
         adj_[fill[e.v0]++] = e.v1;
         adj_[fill[e.v1]++] = e.v0;
       }
-    fill_ = std::move(fill);
   }
   /// Whether a site of v's neighbourhood lies strictly nearer to q than dist.
   bool nearer(const Sites& sites, std::uint32_t v, const LPoint& q, LD dist) const {
-    for (std::uint32_t k = offset_[v]; k < fill_[v]; ++k)
+    for (std::uint32_t k = offset_[v]; k < offset_[v + 1]; ++k)
       for (SiteId s : d_.sites_of(adj_[k]))
         if (site_distance(site_shape(sites, s), q) < dist) return true;
     return false;
@@ -164,7 +165,7 @@ class Neighbourhood {
 
  private:
   const Diagram& d_;
-  std::vector<std::uint32_t> offset_, adj_, fill_;
+  std::vector<std::uint32_t> offset_, adj_;
 };
 
 }  // namespace

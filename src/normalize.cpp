@@ -345,7 +345,7 @@ Status split(std::vector<Piece>& pieces, NormalizeReport& report) {
   out.reserve(segs.size());
   for (const SnapSegment& s : segs) out.push_back({s.a, s.b, pieces[s.tag].side});
   if (out.size() > pieces.size()) report.split_pieces += out.size() - pieces.size();
-  report.snap_rounds = std::max<std::uint64_t>(report.snap_rounds, static_cast<std::uint64_t>(st.rounds));
+  report.snap_rounds = static_cast<std::uint64_t>(st.rounds);
   pieces = std::move(out);
   return {};
 }

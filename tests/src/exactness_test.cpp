@@ -17,6 +17,7 @@
 #include "src/check/checker.h"
 #include "src/gen/generator.h"
 #include "src/pipeline.h"
+#include "src/snap_round.h"
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -109,9 +110,12 @@ TEST(Exactness, StarsNoLongerReachTheBackendCrossingOrWrong) {
     if (n == 6 || n == 12) {
       EXPECT_EQ(r.diagrams_recomputed, 1u) << n << ": Boost's diagram was expected to fail validation";
     }
-    if (n == 9 || n == 15 || n == 100) {
-      EXPECT_GT(r.normalize.split_pieces, 0u);
-    }
+    // The sites reaching the backend meet only at shared endpoints (exact).
+    std::vector<SnapSegment> segs;
+    for (const SiteSegment& g : r.sites.segments) segs.push_back({r.sites.points[g.a], r.sites.points[g.b], 0});
+    for (std::size_t i = 0; i < segs.size(); ++i)
+      for (std::size_t j = i + 1; j < segs.size(); ++j)
+        EXPECT_FALSE(improper_pair(segs[i], segs[j])) << "star " << n << ": sites " << i << " and " << j << " meet";
   }
 }
 
