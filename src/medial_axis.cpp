@@ -45,6 +45,13 @@ struct UnionFind {
 
 double to_world(LD v, double origin, double step) { return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v); }
 
+std::string undecided_message(const Sites& sites, const Diagram::Edge& e, const LPoint& m) {
+  const GridSpec& g = sites.grid;
+  return "a bug: the two sites of the Voronoi edge through (" + std::to_string(to_world(m.x, g.origin.x, g.step)) + ", " +
+         std::to_string(to_world(m.y, g.origin.y, g.step)) + ") (sites " + std::to_string(e.a) + " and " +
+         std::to_string(e.b) + ") disagree whether it lies in free space; please report it with the scene";
+}
+
 }  // namespace
 
 std::uint32_t MaGraph::add_node(std::span<const SiteId> key, const LPoint& q) {
@@ -104,13 +111,24 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
       if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
       const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
       mid[i] = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
-      in_free[i] = free_sides.free_at(e.a, mid[i]) ? 1 : 2;
+      const bool fa = free_sides.free_at(e.a, mid[i]), fb = free_sides.free_at(e.b, mid[i]);
+      in_free[i] = fa != fb ? kUndecided : (fa ? 1 : 2);
     }
   });
+  // Both sites of an edge judge whether it lies in F.  In a correct diagram
+  // they agree (the midpoint is nearest to both, at positive clearance); a
+  // tile's window not yet large enough can make them disagree, and then the
+  // finality rule grows it (DESIGN.md §3).  The single tile has no such
+  // excuse: its diagram was validated.
+  for (std::size_t i = 0; i < nedge; ++i)
+    if (in_free[i] == kUndecided) {
+      if (!placement) return Status::internal(undecided_message(sites, d.edges[i], mid[i]));
+      if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, d.edges[i], mid[i]);
+    }
   std::vector<std::uint32_t> kept;
   std::vector<LPoint> kept_mid;
   for (std::uint32_t i = 0; i < nedge; ++i) {
-    if (in_free[i] == 0) continue;
+    if (in_free[i] == 0 || in_free[i] == kUndecided) continue;
     if (in_free[i] == 1) {
       kept.push_back(i);
       kept_mid.push_back(mid[i]);
@@ -140,7 +158,13 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
       const int n = infinite_edge_rays(sites, d, place, e, c, rays);
       if (n == 0) return Status::internal("an infinite Voronoi edge whose bisector is not a line");
       const LPoint sample = ray_point(c, rays[0], 1);
-      if (!free_sides.free_at(e.a, sample)) continue;
+      const bool fa = free_sides.free_at(e.a, sample), fb = free_sides.free_at(e.b, sample);
+      if (fa != fb) {  // the finality rule grows the window
+        in_free[i] = kUndecided;
+        if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, e, sample);
+        continue;
+      }
+      if (!fa) continue;
       kept.push_back(i);
       kept_mid.push_back(sample);
       std::array<LPoint, 2> far{};

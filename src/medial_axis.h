@@ -83,9 +83,17 @@ struct MaGraph {
 /// What extract_ma decided about every diagram element, for the tiler's
 /// finality rule: every vertex's placement and each edge's F decision (0 not
 /// decided: secondary or infinite; 1 in F; 2 not).
+/// in_free of an edge whose two sites disagree whether it lies in F (a tile
+/// whose window is not yet large enough).
+constexpr char kUndecided = 3;
+
 struct DiagramPlacement {
   std::vector<NodeSolution> place;
+  /// Per diagram edge: 0 secondary or infinite and not judged, 1 in F, 2 not
+  /// in F, kUndecided.  Infinite edges are 0 unless undecided.
   std::vector<char> in_free;
+  std::uint64_t undecided = 0;   ///< edges marked kUndecided
+  std::string first_undecided;   ///< the error for the first, where the window is the whole scene
 };
 
 /// Steps 1-3 on one diagram.  `samples`, if given, receives every F decision

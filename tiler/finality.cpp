@@ -74,14 +74,15 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
                               const DiagramPlacement& pl, const IBox& core, const IBox& window) {
   const Sites& sites = free_sides.sites();
   Checker check(core, window);
-  // Vertices of MA(F) near the core.
+  // An edge counts as in F unless it is out of F by both its sites.  Each
+  // site's judgement is the same all along the edge (a segment's bisectors
+  // keep to one side of it, a point's to one sector), so when the two
+  // disagree the window lacks a site there, and every disk on the edge
+  // reaches past W: its vertices and crossings near the core fail below.
   std::vector<char> in_f(d.vertex_count(), 0);
-  for (std::size_t i = 0; i < d.edges.size(); ++i)
-    if (pl.in_free[i] == 1) in_f[d.edges[i].v0] = in_f[d.edges[i].v1] = 1;
-  for (std::size_t v = 0; v < d.vertex_count(); ++v)
-    if (in_f[v] && check.near_core(pl.place[v].q)) check.disk(pl.place[v].q, pl.place[v].r);
-
-  // Edges in F crossing the core's boundary.
+  auto mark = [&](std::uint32_t v) {
+    if (v != Diagram::kNone) in_f[v] = 1;
+  };
   for (std::size_t i = 0; i < d.edges.size(); ++i) {
     const Diagram::Edge& e = d.edges[i];
     if (pl.in_free[i] == 2) continue;
@@ -90,14 +91,16 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
     const bool finite = e.v0 != Diagram::kNone && e.v1 != Diagram::kNone;
     if (finite) {
       const LPoint q0 = pl.place[e.v0].q, q1 = pl.place[e.v1].q;
-      // The edge lies in the hull of its end disks: it crosses no core line
-      // when their box is strictly inside the core or misses it.
-      if (check.away_from_lines(q0, pl.place[e.v0].r, q1, pl.place[e.v1].r)) continue;
       LPoint mid = piece_midpoint(sa, sb, q0, q1);
-      if (pl.in_free[i] == 0) {  // secondary: in F on the free side of its segment
+      if (e.secondary) {  // in F on the free side of its segment
         mid = {(q0.x + q1.x) / 2, (q0.y + q1.y) / 2};
         if (!free_sides.free_at(seg_site, mid)) continue;
       }
+      mark(e.v0);
+      mark(e.v1);
+      // The edge lies in the hull of its end disks: it crosses no core line
+      // when their box is strictly inside the core or misses it.
+      if (check.away_from_lines(q0, pl.place[e.v0].r, q1, pl.place[e.v1].r)) continue;
       const Bisector c = make_bisector(sites, e.a, e.b, mid);
       if (c.kind == Bisector::Kind::none) continue;
       const LD t0 = bisector_param(c, q0), t1 = bisector_param(c, q1);
@@ -116,12 +119,17 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
     const LD inf = std::numeric_limits<LD>::infinity();
     for (int k = 0; k < nrays; ++k) {
       const LPoint x = ray_point(c, rays[k], 1);
-      const SiteId judge = is_segment_site(e.a) || is_segment_site(e.b) ? seg_site : e.a;
-      if (!free_sides.free_at(judge, x)) continue;
+      const bool in = e.secondary ? free_sides.free_at(seg_site, x) : free_sides.free_at(e.a, x) || free_sides.free_at(e.b, x);
+      if (!in) continue;
+      mark(e.v0);
+      mark(e.v1);
       const LD tr = bisector_param(c, rays[k].from);
       check.crossings(c, sa, rays[k].sign > 0 ? tr : -inf, rays[k].sign > 0 ? inf : tr);
     }
   }
+  // Vertices of MA(F) near the core: the ends of every edge counted in F.
+  for (std::size_t v = 0; v < d.vertex_count(); ++v)
+    if (in_f[v] && check.near_core(pl.place[v].q)) check.disk(pl.place[v].q, pl.place[v].r);
 
   // Core corners in F: their nearest site among the tile's input.
   const LPoint corners[4] = {{static_cast<LD>(core.x0), static_cast<LD>(core.y0)},

@@ -182,7 +182,11 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     out.iterations = it;
     out.sites = input.points.size() + input.segments.size();
     out.window = window;
-    if (complete) break;
+    if (complete) {
+      // The whole scene: nothing is missing, so the sites of every edge agree.
+      if (placement.undecided > 0) return Status::internal(tile_name(ctx.grid, id) + ": " + placement.first_undecided);
+      break;
+    }
     const FinalityReport f = check_finality(fs, input, diagram, placement, core, window);
     lap(3);
     if (f.final) {

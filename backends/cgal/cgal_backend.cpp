@@ -107,8 +107,11 @@ class CgalBackend final : public Backend {
       const Gt::Point_2 c = sdg.circumcenter(SDG::Face_handle(f));
       d.vertex_hint.push_back({c.x() + static_cast<double>(ox), c.y() + static_cast<double>(oy)});
     }
+    // Below dimension 2 (a window of collinear points: two isolated points,
+    // say) there are no faces: each edge of the triangulation is a whole
+    // bisector line, its dual infinite at both ends.
     auto vertex_of = [&](const SDG::Face_handle& f) {
-      if (sdg.is_infinite(f)) return Diagram::kNone;
+      if (sdg.dimension() < 2 || sdg.is_infinite(f)) return Diagram::kNone;
       return face_index.at(&*f);
     };
     for (auto e = sdg.finite_edges_begin(); e != sdg.finite_edges_end(); ++e) {

@@ -271,7 +271,9 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     EXPECT_TRUE(report.ok()) << "scene " << i << ": " << (report.failures.empty() ? "" : report.failures[0]) << "\n" << text;
     BuildOptions cgal;
     cgal.backend = "cgal";
-    if (build_single_tile(scene, cgal, b).ok()) EXPECT_TRUE(a.ecm == b.ecm) << "scene " << i << ": cgal differs\n" << text;
+    if (build_single_tile(scene, cgal, b).ok()) {
+      EXPECT_TRUE(a.ecm == b.ecm) << "scene " << i << ": cgal differs\n" << text;
+    }
     BuildOptions tiled;
     tiled.tile = 37;
     const Status st = build(scene, tiled, t);

@@ -4,7 +4,9 @@
 // co-circular junctions, and the finality rule itself on a hand-made tile.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "backends/backend.h"
 #include "io/pri_reader.h"
@@ -146,6 +148,114 @@ TEST(Finality, AMissingSiteFailsTheRuleUntilTheWindowHoldsIt) {
   const FinalityReport grown = final_for(core.grown(20), 2);  // A and S; the boundary is still outside
   EXPECT_TRUE(grown.final) << grown.failed << " disks failed";
   EXPECT_GT(grown.checked, 4u);
+}
+
+/// A hand-made tile: the scene's sites, its free sides and site index, and the
+/// finality report of one window (or of the given sites only).
+struct HandTile {
+  explicit HandTile(const std::string& text) : scene(test::parsed(text)) {
+    NormalizeReport report;
+    NormalizeOptions n;
+    n.grid = 1;
+    ok = normalize(scene, n, sites, report).ok() && sites.grid.origin.x == 0 && sites.grid.origin.y == 0;
+    free_sides = std::make_unique<FreeSides>(sites);
+    index = std::make_unique<SiteIndex>(sites, 16);
+    Status error;
+    backend = make_backend("boost", error);
+  }
+  FinalityReport final_for(const TileInput& input, const IBox& core, const IBox& window) {
+    Diagram d;
+    EXPECT_TRUE(backend->build(input, d).ok());
+    MaGraph g;
+    placement = {};
+    EXPECT_TRUE(extract_ma(*free_sides, d, g, nullptr, nullptr, &placement).ok());
+    diagram = d;
+    return check_finality(*free_sides, input, d, placement, core, window);
+  }
+  FinalityReport final_for(const IBox& core, const IBox& window) { return final_for(index->gather(window), core, window); }
+
+  Scene scene;
+  Sites sites;
+  bool ok = false;
+  std::unique_ptr<FreeSides> free_sides;
+  std::unique_ptr<SiteIndex> index;
+  std::unique_ptr<Backend> backend;
+  Diagram diagram;
+  DiagramPlacement placement;
+};
+
+/// Issue 24: a vertex just outside the core (within the step a neighbour's
+/// reference reaches) whose disk alone passes W.  Three points whose vertex
+/// v = (100.55, 50) has radius 199.55: the disk reaches x = 300.1, past the
+/// window [-200, 300]^2; the two rays into the core cross x = 100 at disks
+/// that fit, the third ray leaves away from the core, and the corners' disks
+/// fit.  All three edges are infinite, so a rule that checks vertices only
+/// through finite edges, or skips them, calls the tile final.
+TEST(Finality, AVertexWhoseDiskAloneLeavesTheWindowFailsTheRule) {
+  HandTile t("boundary -1000 -1000 1000 -1000 1000 1000 -1000 1000\npoint 200 223\npoint 200 -123\npoint -99 50\n");
+  ASSERT_TRUE(t.ok);
+  const IBox core{0, 0, 100, 100}, window = core.grown(200);
+  const TileInput input = t.index->gather(window);
+  ASSERT_EQ(input.points.size(), 3u);
+  ASSERT_TRUE(input.segments.empty()) << "the boundary stays outside the window";
+  const FinalityReport r = t.final_for(input, core, window);
+  ASSERT_EQ(t.diagram.vertex_count(), 1u);
+  const NodeSolution& v = t.placement.place[0];
+  EXPECT_NEAR(static_cast<double>(v.q.x), 60128.0 / 598.0, 1e-9);
+  EXPECT_GT(v.q.x + v.r, 300) << "the vertex's disk passes the window";
+  EXPECT_FALSE(r.final) << r.checked << " disks checked";
+  EXPECT_EQ(r.failed, 1u) << "only the vertex's disk fails";
+  EXPECT_GT(r.need_x1, 300);
+  // Grown past it, the same tile is final.
+  EXPECT_TRUE(t.final_for(t.index->gather(core.grown(210)), core, core.grown(210)).final);
+}
+
+/// Issue 24: whether an edge lies in F is asked of both its sites.  A thick
+/// wall whose lower side is left out of the window: the edge between its
+/// upper side and the point below runs under the wall, out of F by the wall
+/// and in F by the point.  The tile marks it undecided (and its disks fail the
+/// rule); the single tile, whose diagram has no such excuse, says it is a bug.
+TEST(Finality, AnEdgeWhoseSitesDisagreeAboutFIsUndecided) {
+  HandTile t("boundary 0 0 200 0 200 200 0 200\npolygon 20 90 180 90 180 110 20 110\npoint 100 40\npoint 100 160\n");
+  ASSERT_TRUE(t.ok);
+  TileInput input = TileInput::whole(t.sites);
+  const auto lower = std::find_if(input.segments.begin(), input.segments.end(), [&](std::uint32_t j) {
+    const SiteSegment& s = t.sites.segments[j];
+    return t.sites.points[s.a].y == 90 && t.sites.points[s.b].y == 90;
+  });
+  ASSERT_NE(lower, input.segments.end());
+  input.segments.erase(lower);
+  const IBox core{80, 60, 120, 100};
+  const FinalityReport r = t.final_for(input, core, core.grown(10));
+  EXPECT_GT(t.placement.undecided, 0u);
+  EXPECT_NE(t.placement.first_undecided.find("a bug"), std::string::npos);
+  EXPECT_FALSE(r.final);
+  MaGraph g;
+  const Status single = extract_ma(*t.free_sides, t.diagram, g);
+  EXPECT_FALSE(single.ok());
+  EXPECT_NE(single.message().find("disagree whether it lies in free space"), std::string::npos) << single.message();
+  // The whole input: nothing undecided.
+  t.final_for(TileInput::whole(t.sites), core, core.grown(10));
+  EXPECT_EQ(t.placement.undecided, 0u);
+}
+
+/// Issue 24: a CGAL tile whose window holds two points only (a diagram of
+/// dimension 1, no faces) failed with "unordered_map::at".
+TEST(TileCases, CgalWindowWithTwoPointsOnly) {
+  const Scene scene = test::parsed("pri 1\nboundary 0 0 8192 0 8192 8192 0 8192\npoint 4000 4000\npoint 4010 4000\n");
+  for (const char* backend : {"boost", "cgal"}) {
+    BuildOptions single;
+    single.grid = 1;
+    BuildResult ref, r;
+    ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
+    BuildOptions o = single;
+    o.backend = backend;
+    o.tile = 1000;
+    o.overlap = 10;
+    const Status s = build(scene, o, r);
+    ASSERT_TRUE(s.ok()) << backend << ": " << s.to_string();
+    EXPECT_TRUE(ref.ecm == r.ecm) << backend;
+  }
 }
 
 }  // namespace
