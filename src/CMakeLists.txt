@@ -9,6 +9,7 @@ add_library(tecm_core STATIC
   node_geometry.cpp
   normalize.cpp
   scene.cpp
+  region.cpp
   snap_round.cpp
   status.cpp)
 add_library(tecm::core ALIAS tecm_core)

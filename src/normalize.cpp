@@ -4,8 +4,6 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
 
-#include <boost/polygon/polygon.hpp>
-#include <boost/polygon/segment_utils.hpp>
 
 #include <algorithm>
 #include <array>
@@ -14,17 +12,13 @@
 #include <optional>
 #include <unordered_map>
 
+#include "src/region.h"
 #include "src/snap_round.h"
 #include "src/text.h"
 
 namespace tecm {
 namespace {
 
-namespace bp = boost::polygon;
-using BPoint = bp::point_data<int>;
-using BPolygon = bp::polygon_data<int>;
-using BPolygonH = bp::polygon_with_holes_data<int>;
-using BSegment = bp::segment_data<int>;
 using Ring = std::vector<IPoint>;
 
 struct Piece {
@@ -92,22 +86,16 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
         if (bad_pair(i, j)) return std::make_pair(i, j);
     return std::nullopt;
   }
-  // Fast acceptance, O(n log n): no vertex repeats, and splitting the edges at
-  // every crossing or touching point (as normalization does anyway) leaves
-  // them whole.  Only a ring that fails looks for the pair to report.
+  // Fast acceptance, about O(n log n): no vertex repeats, and no two edges
+  // meet but neighbours at their shared vertex (exact, src/snap_round.h).
+  // Only a ring that fails looks for the pair to report.
   {
     Ring sorted = r;
     std::sort(sorted.begin(), sorted.end());
-    bool repeats = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-    if (!repeats) {
-      std::vector<BSegment> edges;
-      edges.reserve(n);
-      for (std::size_t i = 0; i < n; ++i)
-        edges.emplace_back(BPoint(static_cast<int>(r[i].x), static_cast<int>(r[i].y)),
-                           BPoint(static_cast<int>(r[(i + 1) % n].x), static_cast<int>(r[(i + 1) % n].y)));
-      std::vector<std::pair<std::size_t, BSegment>> parts;
-      bp::intersect_segments(parts, edges.begin(), edges.end());
-      if (parts.size() == n) return std::nullopt;
+    if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) {
+      std::vector<SnapSegment> edges(n);
+      for (std::size_t i = 0; i < n; ++i) edges[i] = {r[i], r[(i + 1) % n], static_cast<std::uint32_t>(i)};
+      if (!find_improper_pair(edges)) return std::nullopt;
     }
   }
   const auto box = int_box(r);
@@ -133,39 +121,21 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
   return std::nullopt;
 }
 
-BPolygon to_boost(const Ring& r) {
-  std::vector<BPoint> pts;
-  pts.reserve(r.size());
-  for (const IPoint& p : r) pts.emplace_back(static_cast<int>(p.x), static_cast<int>(p.y));
-  BPolygon poly;
-  poly.set(pts.begin(), pts.end());
-  return poly;
-}
-
-Ring from_boost(const BPolygon& poly) {
-  Ring r;
-  for (auto it = poly.begin(); it != poly.end(); ++it) r.push_back({it->x(), it->y()});
-  drop_repeats(r);
-  return r;
-}
-
 /// Even-odd position of q (given doubled, so that midpoints of integer points
-/// are exact) against rings of integer points: +1 inside, -1 outside, 0 on an edge.
-int classify_doubled(const IPoint& q2, const std::vector<Ring>& rings) {
+/// are exact) against the boundary edges of a region: +1 inside, -1 outside,
+/// 0 on an edge.
+int classify_doubled(const IPoint& q2, std::span<const DirectedEdge> edges) {
   bool inside = false;
-  for (const Ring& r : rings) {
-    const std::size_t n = r.size();
-    for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-      const IPoint a{2 * r[i].x, 2 * r[i].y}, b{2 * r[j].x, 2 * r[j].y};
-      if (orient(a, b, q2) == 0 && std::min(a.x, b.x) <= q2.x && q2.x <= std::max(a.x, b.x) &&
-          std::min(a.y, b.y) <= q2.y && q2.y <= std::max(a.y, b.y))
-        return 0;
-      if ((a.y > q2.y) != (b.y > q2.y)) {
-        // Crossing of the edge with the horizontal line through q, right of q?
-        const int o = orient(a, b, q2);
-        const bool right = (b.y > a.y) ? o > 0 : o < 0;
-        if (right) inside = !inside;
-      }
+  for (const DirectedEdge& e : edges) {
+    const IPoint a{2 * e.a.x, 2 * e.a.y}, b{2 * e.b.x, 2 * e.b.y};
+    if (orient(a, b, q2) == 0 && std::min(a.x, b.x) <= q2.x && q2.x <= std::max(a.x, b.x) &&
+        std::min(a.y, b.y) <= q2.y && q2.y <= std::max(a.y, b.y))
+      return 0;
+    if ((a.y > q2.y) != (b.y > q2.y)) {
+      // Crossing of the edge with the horizontal line through q, right of q?
+      const int o = orient(a, b, q2);
+      const bool right = (b.y > a.y) ? o > 0 : o < 0;
+      if (right) inside = !inside;
     }
   }
   return inside ? 1 : -1;
@@ -174,13 +144,32 @@ int classify_doubled(const IPoint& q2, const std::vector<Ring>& rings) {
 /// The obstacles and walls of the scene, snapped.
 struct Snapped {
   Ring boundary;
-  std::vector<BPolygonH> areal;
-  std::vector<std::vector<BPolygon>> holes;  ///< per areal obstacle, as written (subtract_holes takes them out)
-  std::vector<std::uint32_t> lines;          ///< per areal obstacle, its source line
+  /// Per areal obstacle, its boundary with the obstacle on the left.
+  std::vector<std::vector<DirectedEdge>> areal;
+  std::vector<std::vector<Ring>> holes;  ///< per areal obstacle, as written (subtract_holes takes them out)
+  std::vector<char> had_holes;           ///< per areal obstacle
+  std::vector<std::uint64_t> lines;      ///< per areal obstacle, its source line
   std::vector<Bbox> areal_boxes;
   std::vector<std::pair<IPoint, IPoint>> walls;
   std::vector<IPoint> points;
 };
+
+/// A simple ring's edges, counter-clockwise (its inside on their left).
+std::vector<DirectedEdge> ccw_edges(const Ring& r) {
+  std::vector<DirectedEdge> out;
+  const bool reverse = twice_signed_area(r) < 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const IPoint a = r[i], b = r[(i + 1) % r.size()];
+    out.push_back(reverse ? DirectedEdge{b, a} : DirectedEdge{a, b});
+  }
+  return out;
+}
+
+Bbox box_of(std::span<const DirectedEdge> edges) {
+  Bbox box;
+  for (const DirectedEdge& e : edges) box.add(static_cast<double>(e.a.x), static_cast<double>(e.a.y));
+  return box;
+}
 
 Status snap_ring(const Snapper& snap, std::span<const double> v, Ring& out) {
   out.clear();
@@ -244,18 +233,13 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
         }
         if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, what, where);
         if (p.kind == Kind::hole) {
-          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(to_boost(ring));
+          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(ring);
           break;
         }
-        BPolygonH poly;
-        const BPolygon outer = to_boost(ring);
-        poly.set(outer.begin(), outer.end());
-        out.areal.push_back(poly);
+        out.areal.push_back(ccw_edges(ring));
         out.holes.emplace_back();
         out.lines.push_back(p.line);
-        Bbox box;
-        for (const IPoint& q : ring) box.add(static_cast<double>(q.x), static_cast<double>(q.y));
-        out.areal_boxes.push_back(box);
+        out.areal_boxes.push_back(box_of(out.areal.back()));
         if (p.kind == Kind::polygon) open_polygon = out.areal.size() - 1;
         break;
       }
@@ -286,67 +270,39 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
 /// An obstacle with holes is its polygon minus the union of its holes
 /// (DESIGN.md §4): holes that overlap or nest are merged, a hole reaching
 /// outside its polygon is clipped to it.  Each such obstacle becomes the
-/// polygons (with holes) of that difference, computed with Boost.Polygon's
-/// Boolean operations on the grid; what changed is counted and named.
-void subtract_holes(Snapped& sn, NormalizeReport& report) {
-  using namespace bp::operators;
-  std::vector<BPolygonH> areal;
-  std::vector<Bbox> boxes;
+/// boundary of that difference, computed exactly (src/region.h); what changed
+/// is counted and named.
+Status subtract_holes(Snapped& sn, NormalizeReport& report) {
+  sn.had_holes.assign(sn.areal.size(), 0);
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
-    if (sn.holes[i].empty()) {
-      areal.push_back(std::move(sn.areal[i]));
-      boxes.push_back(sn.areal_boxes[i]);
-      continue;
-    }
+    if (sn.holes[i].empty()) continue;
+    sn.had_holes[i] = 1;
     const std::string what = "the polygon at line " + std::to_string(sn.lines[i]);
-    bp::polygon_set_data<int> outer, holes;
-    BPolygon ring;
-    ring.set(sn.areal[i].begin(), sn.areal[i].end());
-    outer.insert(ring);
-    double sum = 0;
-    for (const BPolygon& h : sn.holes[i]) {
-      holes.insert(h);
-      sum += std::fabs(static_cast<double>(bp::area(h)));
+    std::vector<ChannelEdge> edges;
+    for (const DirectedEdge& e : sn.areal[i]) edges.push_back({e.a, e.b, 0});
+    Int128 sum = 0;
+    for (const Ring& h : sn.holes[i]) {
+      add_ring_edges(h, 1, true, edges);
+      const Int128 a = twice_signed_area(h);
+      sum += a < 0 ? -a : a;
     }
-    const double united = static_cast<double>(bp::area(holes));
-    if (united < sum) {
+    RegionResult united, kept, rest;
+    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t, std::int64_t w1) { return w1 != 0; }, united));
+    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 != 0; }, kept));
+    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }, rest));
+    const Int128 united_area = twice_area(united.boundary);
+    if (united_area < sum) {
       ++report.holes_merged;
       report.warnings.push_back(what + " has holes that overlap or nest: their union is taken out");
     }
-    bp::polygon_set_data<int> kept_holes = holes & outer;
-    if (static_cast<double>(bp::area(kept_holes)) < united) {
+    if (twice_area(kept.boundary) < united_area) {
       ++report.holes_clipped;
       report.warnings.push_back(what + " has a hole reaching outside it: clipped to the polygon");
     }
-    bp::polygon_set_data<int> rest = outer - holes;
-    std::vector<BPolygonH> parts;
-    rest.get(parts);
-    for (BPolygonH& part : parts) {
-      Bbox box;
-      for (auto it = part.begin(); it != part.end(); ++it) box.add(it->x(), it->y());
-      areal.push_back(std::move(part));
-      boxes.push_back(box);
-    }
+    sn.areal[i] = std::move(rest.boundary);
+    sn.areal_boxes[i] = box_of(sn.areal[i]);
   }
-  sn.areal = std::move(areal);
-  sn.areal_boxes = std::move(boxes);
   sn.holes.assign(sn.areal.size(), {});
-}
-
-/// Splits pieces at every crossing and touching point by snap rounding
-/// (src/snap_round.h), so that they meet only at shared endpoints; keeps each
-/// piece's direction and side.
-Status split(std::vector<Piece>& pieces, NormalizeReport& report) {
-  std::vector<SnapSegment> segs(pieces.size());
-  for (std::size_t i = 0; i < pieces.size(); ++i) segs[i] = {pieces[i].a, pieces[i].b, static_cast<std::uint32_t>(i)};
-  SnapRoundStats st;
-  TECM_RETURN_IF_ERROR(snap_round(segs, &st));
-  std::vector<Piece> out;
-  out.reserve(segs.size());
-  for (const SnapSegment& s : segs) out.push_back({s.a, s.b, pieces[s.tag].side});
-  if (out.size() > pieces.size()) report.split_pieces += out.size() - pieces.size();
-  report.snap_rounds = static_cast<std::uint64_t>(st.rounds);
-  pieces = std::move(out);
   return {};
 }
 
@@ -417,18 +373,23 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
   pieces = std::move(out);
 }
 
-/// Free space = boundary minus the union of the areal obstacles, with
-/// Boost.Polygon's Boolean operations; each ring goes to add_ring.
-template <typename AddRing>
-Status free_space_rings(const Snapped& sn, const NormalizeOptions& options, NormalizeReport& report, AddRing&& add_ring) {
-  using namespace bp::operators;
-  bp::polygon_set_data<int> boundary_set, obstacle_set;
-  boundary_set.insert(to_boost(sn.boundary));
-  for (const BPolygonH& p : sn.areal) obstacle_set.insert(p);
-  bp::polygon_set_data<int> free_set = boundary_set - obstacle_set;
-  std::vector<BPolygonH> free_polys;
-  free_set.get(free_polys);
-  if (free_polys.empty())
+/// Free space = boundary minus the union of the areal obstacles, exactly
+/// (src/region.h), rounded together with the walls: its boundary (F on the
+/// left), the wall pieces in F and those outside it.
+Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport& report, RegionResult& region) {
+  std::vector<ChannelEdge> edges;
+  add_ring_edges(sn.boundary, 0, true, edges);
+  for (const std::vector<DirectedEdge>& obstacle : sn.areal)
+    for (const DirectedEdge& e : obstacle) edges.push_back({e.a, e.b, 1});
+  for (const auto& [a, b] : sn.walls) {
+    if (a == b) {
+      ++report.zero_length_segments;
+      continue;
+    }
+    edges.push_back({a, b, kWall});
+  }
+  TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }, region));
+  if (region.boundary.empty())
     return Status::bad_input("no free space: the obstacles cover the whole walkable area", SourceLocation{options.source});
 
   // Report obstacles outside the boundary or crossing it.
@@ -442,22 +403,16 @@ Status free_space_rings(const Snapped& sn, const NormalizeOptions& options, Norm
       continue;
     }
     bool crosses = false;
-    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it)
-      crosses = !point_in_ring({it->x() + 0.25, it->y() + 0.25}, boundary_ring) &&
-                !point_in_ring({it->x() - 0.25, it->y() - 0.25}, boundary_ring);
+    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it) {
+      const double x = static_cast<double>(it->a.x), y = static_cast<double>(it->a.y);
+      crosses = !point_in_ring({x + 0.25, y + 0.25}, boundary_ring) && !point_in_ring({x - 0.25, y - 0.25}, boundary_ring);
+    }
     if (crosses) ++report.clipped;
   }
   if (report.outside_boundary > 0)
     report.warnings.push_back(std::to_string(report.outside_boundary) + " obstacle(s) lie outside the boundary: dropped");
   if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
     report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
-
-  for (const BPolygonH& p : free_polys) {
-    BPolygon outer;
-    outer.set(p.begin(), p.end());
-    add_ring(from_boost(outer), true);
-    for (auto h = p.begin_holes(); h != p.end_holes(); ++h) add_ring(from_boost(*h), false);
-  }
   return {};
 }
 
@@ -474,7 +429,7 @@ bool disjoint_inside(const Snapped& sn) {
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
   double size = 0;
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
-    if (sn.areal[i].begin_holes() != sn.areal[i].end_holes()) return false;
+    if (sn.had_holes[i]) return false;
     const Bbox& q = sn.areal_boxes[i];
     if (!(q.xmin > static_cast<double>(x0) && q.xmax < static_cast<double>(x1) && q.ymin > static_cast<double>(y0) &&
           q.ymax < static_cast<double>(y1)))
@@ -514,53 +469,39 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const Snapper snap(grid);
   Snapped sn;
   TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
-  subtract_holes(sn, report);
+  TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
 
-  // The rings of F, oriented with F on the left.
-  std::vector<Ring> free_rings;
-  std::vector<Piece> pieces;
-  auto add_ring = [&](Ring r, bool outer) {
-    if (r.size() < 3) return;
-    if ((twice_signed_area(r) > 0) != outer) std::reverse(r.begin(), r.end());
-    for (std::size_t i = 0; i < r.size(); ++i) pieces.push_back({r[i], r[(i + 1) % r.size()], SegmentSide::left});
-    free_rings.push_back(std::move(r));
-  };
-  const bool fast = !options.force_boolean && disjoint_inside(sn);
-  if (fast) {
-    add_ring(sn.boundary, true);
-    std::vector<Ring> rings(sn.areal.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rings.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        BPolygon outer;
-        outer.set(sn.areal[i].begin(), sn.areal[i].end());
-        rings[i] = from_boost(outer);
-      }
-    });
-    std::size_t total = pieces.size();
-    for (const Ring& r : rings) total += r.size();
-    pieces.reserve(total);
-    for (Ring& r : rings) add_ring(std::move(r), false);
-  } else {
-    TECM_RETURN_IF_ERROR(free_space_rings(sn, options, report, add_ring));
-  }
-  for (const auto& [a, b] : sn.walls) {
-    if (a == b) {
-      ++report.zero_length_segments;
-      continue;
-    }
-    pieces.push_back({a, b, SegmentSide::both});
-  }
-
-  if (!fast || !sn.walls.empty()) TECM_RETURN_IF_ERROR(split(pieces, report));
-  // Thin walls count only where they are in F.
+  // The boundary of F, F on the left.
+  std::vector<DirectedEdge> free_edges;
+  // Without walls, obstacles strictly inside a rectangle and apart from each
+  // other are free space's holes as they are: nothing to round or unite.
+  const bool fast = !options.force_boolean && sn.walls.empty() && disjoint_inside(sn);
   std::vector<Piece> kept;
-  kept.reserve(pieces.size());
-  for (const Piece& p : pieces) {
-    if (p.side == SegmentSide::both && classify_doubled({p.a.x + p.b.x, p.a.y + p.b.y}, free_rings) <= 0) {
-      ++report.hidden_walls;
-      continue;
-    }
-    kept.push_back(p);
+  if (fast) {
+    free_edges = ccw_edges(sn.boundary);
+    std::size_t total = free_edges.size();
+    for (const auto& obstacle : sn.areal) total += obstacle.size();
+    free_edges.reserve(total);
+    for (const auto& obstacle : sn.areal)
+      for (const DirectedEdge& e : obstacle) free_edges.push_back({e.b, e.a});
+    kept.reserve(free_edges.size());
+    for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+  } else {
+    // Otherwise one arrangement of every edge and wall, snap rounded together,
+    // and classified after rounding: a sliver that rounding closes becomes a
+    // wall, never two edges that disagree about which side is free.
+    RegionResult region;
+    TECM_RETURN_IF_ERROR(free_space(sn, options, report, region));
+    free_edges = std::move(region.boundary);
+    kept.reserve(free_edges.size() + region.inside.size());
+    for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+    for (const DirectedEdge& e : region.inside) kept.push_back({e.a, e.b, SegmentSide::both});
+    report.hidden_walls += region.outside.size();
+    report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
+    std::size_t in = sn.boundary.size() + sn.walls.size();
+    for (const auto& obstacle : sn.areal) in += obstacle.size();
+    const std::size_t pieces_out = kept.size() + region.outside.size();
+    if (pieces_out > in) report.split_pieces += pieces_out - in;
   }
   dedupe(kept);
 
@@ -580,7 +521,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
       ++report.duplicate_points;
       continue;
     }
-    bool hidden = std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_rings) <= 0;
+    bool hidden = std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_edges) <= 0;
     for (std::size_t k = 0; k < kept.size() && !hidden; ++k)
       hidden = segments_intersect(kept[k].a, kept[k].b, q, q);
     if (hidden) {

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 #include "io/pri_reader.h"
+#include "tests/test_geometry.h"
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -254,6 +259,124 @@ TEST(Normalize, DefaultBoundaryCollapsedByAFarHoleIsRefusedClearly) {
   EXPECT_EQ(st.code(), StatusCode::bad_input) << st.to_string();
   EXPECT_NE(st.message().find("default boundary"), std::string::npos) << st.message();
   EXPECT_NE(st.to_string().find("far.pri"), std::string::npos) << st.to_string();
+}
+
+/// Issue 24: Boost.Polygon's union turned the second (thin) quadrilateral
+/// into a degenerate shape and kept 2 of its 4 edges.  Exactly: all 8
+/// obstacle vertices and edges stay, each once, obstacles on their right.
+TEST(Normalize, ThinQuadrilateralsKeepEveryVertex) {
+  const std::string text =
+      "boundary 0 0 8000 0 8000 8000 0 8000\npolygon 1935 2650 2965 3280 4466 4186 781 1933\n"
+      "polygon 2612 4697 1949 5453 1727 5709 3088 4155\n";
+  const Sites s = norm(text);
+  EXPECT_EQ(s.segments.size(), 12u);
+  for (const IPoint q : {IPoint{1935, 2650}, IPoint{2965, 3280}, IPoint{4466, 4186}, IPoint{781, 1933}, IPoint{2612, 4697},
+                         IPoint{1949, 5453}, IPoint{1727, 5709}, IPoint{3088, 4155}})
+    EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), q)) << q.x << ", " << q.y;
+  expect_contract(s);
+}
+
+/// Issue 24: the free space of fuzzed thin and sliver polygons (overlapping,
+/// crossing, nested) against the input's nonzero-winding region computed
+/// here from the scene's own rings: at every sample point farther than one
+/// step from every input edge (snap rounding moves nothing farther), F from
+/// the sites (winding of the free-side segments) agrees.  Where no two input
+/// edges meet, nothing is rounded, and every input vertex must be a site.
+TEST(Normalize, FuzzedSliversKeepTheNonzeroWindingRegion) {
+  std::mt19937_64 rng(2024);
+  std::uniform_int_distribution<int> coord(100, 3900);
+  std::uniform_real_distribution<double> t(0.1, 0.9), off(0.6, 30), u(0, 4000);
+  int disjoint_scenes = 0;
+  for (int scene = 0; scene < 150; ++scene) {
+    std::string text = "boundary 0 0 4000 0 4000 4000 0 4000\n";
+    std::vector<std::vector<IPoint>> rings;
+    const int k = 1 + scene % 6;
+    for (int i = 0; i < k; ++i) {
+      const IPoint a{coord(rng), coord(rng)}, b{coord(rng), coord(rng)};
+      const double dx = static_cast<double>(b.x - a.x), dy = static_cast<double>(b.y - a.y), len = std::hypot(dx, dy);
+      if (len < 40) continue;
+      const double ax = static_cast<double>(a.x), ay = static_cast<double>(a.y);
+      const double t1 = t(rng), t2 = t(rng), o1 = off(rng), o2 = off(rng);
+      const IPoint c{std::llround(ax + t1 * dx - o1 * dy / len), std::llround(ay + t1 * dy + o1 * dx / len)};
+      const IPoint d{std::llround(ax + t2 * dx + o2 * dy / len), std::llround(ay + t2 * dy - o2 * dx / len)};
+      const std::vector<IPoint> ring{a, d, b, c};
+      if (twice_signed_area(ring) == 0) continue;
+      bool simple = true;  // the reader refuses self-crossing rings (issue 14 repairs them)
+      for (int e = 0; e < 4 && simple; ++e)
+        simple = !segments_intersect(ring[e], ring[(e + 1) % 4], ring[(e + 2) % 4], ring[(e + 3) % 4]);
+      if (!simple) continue;
+      rings.push_back(ring);
+      text += "polygon";
+      for (const IPoint& q : ring) text += " " + std::to_string(q.x) + " " + std::to_string(q.y);
+      text += "\n";
+    }
+    Sites s;
+    NormalizeReport report;
+    NormalizeOptions o;
+    o.grid = 1;
+    o.force_boolean = true;
+    const Status st = normalize(parse(text), o, s, report);
+    ASSERT_TRUE(st.ok()) << st.to_string() << "\n" << text;
+    ASSERT_EQ(s.validate(), "") << text;
+    int compared = 0;
+    for (int sample = 0; sample < 300; ++sample) {
+      const IPoint q2{static_cast<std::int64_t>(2 * u(rng)) | 1, static_cast<std::int64_t>(2 * u(rng)) | 1};
+      const double qx = static_cast<double>(q2.x) / 2, qy = static_cast<double>(q2.y) / 2;
+      bool near = false;
+      int obstacles = 0;
+      for (const auto& r : rings) {
+        int w = 0;
+        for (std::size_t e = 0; e < r.size(); ++e) {
+          const IPoint a = r[e], b = r[(e + 1) % r.size()];
+          near = near || test::distance_to_segment(qx, qy, a, b) < 1.5;
+          w += test::winding_step(a, b, q2);
+        }
+        if (w != 0) ++obstacles;
+      }
+      if (near) continue;
+      int f = 0;  // winding of F's boundary (free on the left)
+      for (const SiteSegment& seg : s.segments)
+        if (seg.side == SegmentSide::left) f += test::winding_step(s.points[seg.a], s.points[seg.b], q2);
+      ASSERT_TRUE(f == 0 || f == 1) << text;
+      EXPECT_EQ(f == 1, obstacles == 0) << "at (" << qx << ", " << qy << ")\n" << text;
+      ++compared;
+    }
+    EXPECT_GT(compared, 100);
+    // No two input edges meet: every vertex is kept.
+    bool meet = false;
+    for (std::size_t i = 0; i < rings.size() && !meet; ++i)
+      for (std::size_t j = i + 1; j < rings.size() && !meet; ++j)
+        for (std::size_t e = 0; e < 4 && !meet; ++e)
+          for (std::size_t g = 0; g < 4 && !meet; ++g)
+            meet = segments_intersect(rings[i][e], rings[i][(e + 1) % 4], rings[j][g], rings[j][(g + 1) % 4]);
+    if (meet) continue;
+    ++disjoint_scenes;
+    for (const auto& r : rings)
+      for (const IPoint& q : r) EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), q)) << text;
+  }
+  EXPECT_GT(disjoint_scenes, 30);
+}
+
+/// Found by the tile fuzz (issue 24): a wall's end at (1, 5) is a hot pixel
+/// that the triangle's lower edge passes through; rounded there, the tip of
+/// the triangle between x = 0 and 1 closes to zero width.  Rounded after the
+/// union, the two edges of the tip came back as one sided segment with free
+/// space on both sides (the Voronoi edges next to it disagreed about F).
+/// Rounded with the union, the closed tip is a wall.
+TEST(Normalize, ASliverClosedByRoundingBecomesAWall) {
+  const Sites s = norm("pri 1\nboundary 0 0 13 0 13 13 0 13\npolygon 2 5 0 5 3 3\nrect 8 8 11 11\n"
+                       "polyline 4 8 2 6 1 5 3 5 5 7 3 5 1 6\n");
+  auto side_of = [&](IPoint a, IPoint b) -> int {
+    for (const SiteSegment& seg : s.segments)
+      if ((s.points[seg.a] == a && s.points[seg.b] == b) || (s.points[seg.a] == b && s.points[seg.b] == a))
+        return static_cast<int>(seg.side);
+    return -1;
+  };
+  EXPECT_EQ(side_of({0, 5}, {1, 5}), static_cast<int>(SegmentSide::both)) << "the closed tip";
+  EXPECT_EQ(side_of({1, 5}, {2, 5}), static_cast<int>(SegmentSide::left)) << "the rest of the triangle's top";
+  EXPECT_EQ(side_of({1, 5}, {3, 3}), static_cast<int>(SegmentSide::left)) << "its lower edge, rerouted";
+  EXPECT_EQ(side_of({0, 5}, {3, 3}), -1);
+  expect_contract(s);
 }
 
 }  // namespace

@@ -11,17 +11,13 @@
 #include <random>
 
 #include "src/snap_round.h"
+#include "tests/test_geometry.h"
 
 namespace tecm {
 namespace {
 
-/// Distance from p to the closed segment a-b.
 double distance(const IPoint& p, const IPoint& a, const IPoint& b) {
-  const double dx = static_cast<double>(b.x - a.x), dy = static_cast<double>(b.y - a.y);
-  const double px = static_cast<double>(p.x - a.x), py = static_cast<double>(p.y - a.y);
-  const double len2 = dx * dx + dy * dy;
-  const double t = len2 > 0 ? std::clamp((px * dx + py * dy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(px - t * dx, py - t * dy);
+  return test::distance_to_segment(static_cast<double>(p.x), static_cast<double>(p.y), a, b);
 }
 
 void expect_clean(const std::vector<SnapSegment>& in, const std::string& name) {
