@@ -413,7 +413,7 @@ Status EcmReader::read_segments(std::uint64_t first, std::uint64_t count, std::v
   return read_index(kSides, first, count, sides.data());
 }
 
-Status read_ecm_h5(const std::string& path, EcmFile& out) {
+Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate) {
   EcmReader reader;
   TECM_RETURN_IF_ERROR(reader.open(path));
   using D = EcmReader::Dataset;
@@ -429,7 +429,7 @@ Status read_ecm_h5(const std::string& path, EcmFile& out) {
   TECM_RETURN_IF_ERROR(reader.read_components(0, reader.rows(D::components), r.ecm.components));
   TECM_RETURN_IF_ERROR(reader.read_tiles(0, reader.rows(D::tiles), r.tiles));
   r.ecm.event_points = reader.event_points();
-  const std::string problem = r.ecm.validate();
+  const std::string problem = validate ? r.ecm.validate() : std::string();
   if (!problem.empty()) return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
   out = std::move(r);
   return {};

@@ -53,8 +53,10 @@ struct H5WriteOptions {
 };
 
 Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options = {});
-/// Reads the whole file and checks the ECM's invariants (Ecm::validate).
-Status read_ecm_h5(const std::string& path, EcmFile& out);
+/// Reads the whole file and, with `validate`, checks the ECM's invariants
+/// (Ecm::validate; `check` leaves that to the checker, whose failures are
+/// exit 1, not bad input).
+Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);
 
 /// Reads a .ecm.h5 file a range of rows at a time, for files too big to hold
 /// in memory (render streams the ECM of a 10M-segment world this way).  open()

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "backends/backend.h"
+#include "src/normalize.h"
 #include "src/text.h"
 #include "tiler/inside_index.h"
 
@@ -29,6 +31,15 @@ LD dist_to(const Seg& s, const Vec2& q) {
   return std::sqrt(fx * fx + fy * fy);
 }
 
+/// The point of s nearest to q.
+Vec2 closest_on(const Seg& s, const Vec2& q) {
+  const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
+  const LD len2 = dx * dx + dy * dy;
+  LD t = len2 > 0 ? ((q.x - static_cast<LD>(s.a.x)) * dx + (q.y - static_cast<LD>(s.a.y)) * dy) / len2 : 0;
+  t = std::clamp<LD>(t, 0, 1);
+  return {static_cast<double>(s.a.x + t * dx), static_cast<double>(s.a.y + t * dy)};
+}
+
 /// The sites of the file, with a uniform grid for nearest-site queries.
 class SiteIndex {
  public:
@@ -47,6 +58,11 @@ class SiteIndex {
       insert(point_id(k), {p, p});
     }
     site_points_ = &f.site_points;
+  }
+
+  /// The point of site `id` nearest to q.
+  Vec2 closest(SiteId id, const Vec2& q) const {
+    return is_segment_site(id) ? closest_on(segs_[site_index(id)], q) : (*site_points_)[site_index(id)];
   }
 
   /// Distance from q to site `id` (a file SiteId).
@@ -228,7 +244,8 @@ class Checker {
   Checker(const Scene& scene, const EcmFile& f, const CheckOptions& o, CheckReport& r)
       : f_(f), e_(f.ecm), o_(o), r_(r), sites_(f), space_(scene) {
     const Bbox& b = sites_.box();
-    tol_ = o.tolerance * std::max(b.width(), b.height());
+    extent_ = std::max(b.width(), b.height());
+    tol_ = o.tolerance * extent_;
     r_.tolerance_world = tol_;
   }
 
@@ -236,6 +253,7 @@ class Checker {
     TECM_RETURN_IF_ERROR(space_.status());
     check_nodes();
     check_samples();
+    check_edge_measures();
     check_vertex_branches();
     r_.free_components = free_faces(f_);
     r_.ecm_components = e_.components.size();
@@ -265,6 +283,13 @@ class Checker {
         sites_.distance(right, {rx, ry}) > tol_)
       return fail(name + " at " + at(x, y) + ": a closest point " + at(lx, ly) + " or " + at(rx, ry) +
                   " is not the nearest point of its site");
+    // The stored points must be the sites' nearest points to q, not merely
+    // points of the sites at the right distance (a point slid along its
+    // site, or a node moved along its edge, keeps the distances).
+    const Vec2 cl = sites_.closest(left, q), cr = sites_.closest(right, q);
+    if (std::hypot(cl.x - lx, cl.y - ly) > tol_ || std::hypot(cr.x - rx, cr.y - ry) > tol_)
+      return fail(name + " at " + at(x, y) + ": its closest points " + at(lx, ly) + " and " + at(rx, ry) +
+                  " are not its sites' nearest points " + at(cl.x, cl.y) + " and " + at(cr.x, cr.y));
     SiteId near_site = left;
     const LD nearest = sites_.nearest(q, static_cast<LD>(clearance), &near_site);
     if (below_exactly(f_, near_site, q, nearest, static_cast<LD>(clearance) - tol_))
@@ -415,6 +440,7 @@ class Checker {
         for (double t : {0.25, 0.5, 0.75}) {
           const Vec2 q = sample(u, w, t, n, len);
           ++r_.samples;
+          if (t == 0.5) check_sides(i, k, u, w, q);
           const LD d = sites_.distance(u.left_site, q);
           SiteId near_site = u.left_site;
           const LD nearest = sites_.nearest(q, d, &near_site);
@@ -428,6 +454,87 @@ class Checker {
           }
         }
       }
+    }
+  }
+
+  /// The length of the piece from node u to node w; `slack` grows by how much
+  /// it can move when the nodes move by a rounding of their coordinates (a
+  /// parabola of tiny focal distance h is long for its feet: its length
+  /// changes |e| / h times faster than its ends).
+  LD piece_length(const EcmNode& u, const EcmNode& w, LD& slack) const {
+    const LD rounding = 4 * std::numeric_limits<double>::epsilon() * extent_;
+    const bool ls = is_segment_site(u.left_site), rs = is_segment_site(u.right_site);
+    if (ls != rs) {
+      const Seg& s = sites_.segments()[site_index(ls ? u.left_site : u.right_site)];
+      const Vec2 f = f_.site_points[site_index(ls ? u.right_site : u.left_site)];
+      const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
+      const LD l = std::sqrt(dx * dx + dy * dy);
+      const LD ux = dx / l, uy = dy / l;
+      const LD h = std::fabs((f.x - static_cast<LD>(s.a.x)) * -uy + (f.y - static_cast<LD>(s.a.y)) * ux);
+      if (h > 0) {
+        // Along the segment's line, from the focus's foot.
+        auto e = [&](const EcmNode& q) { return (q.x - static_cast<LD>(f.x)) * ux + (q.y - static_cast<LD>(f.y)) * uy; };
+        auto arc = [&](LD x) { return 0.5L * (x * std::sqrt(1 + (x / h) * (x / h)) + h * std::asinh(x / h)); };
+        const LD e0 = e(u), e1 = e(w);
+        slack += rounding * (std::sqrt(1 + (e0 / h) * (e0 / h)) + std::sqrt(1 + (e1 / h) * (e1 / h)));
+        return std::fabs(arc(e1) - arc(e0));
+      }
+    }
+    slack += 2 * rounding;
+    return std::hypot(static_cast<LD>(w.x) - u.x, static_cast<LD>(w.y) - u.y);
+  }
+
+  /// Left is left: at the middle of a piece (where the chord from node to
+  /// node is parallel to the curve), the left site's nearest point lies left
+  /// of the direction of travel, the right one's right.
+  void check_sides(std::size_t i, std::uint32_t k, const EcmNode& u, const EcmNode& w, const Vec2& m) {
+    const double dx = w.x - u.x, dy = w.y - u.y;
+    auto side = [&](SiteId id) {
+      const Vec2 c = sites_.closest(id, m);
+      const LD cx = static_cast<LD>(c.x) - m.x, cy = static_cast<LD>(c.y) - m.y;
+      const LD cross = static_cast<LD>(dx) * cy - static_cast<LD>(dy) * cx;
+      const LD scale = std::hypot(static_cast<LD>(dx), static_cast<LD>(dy)) * std::hypot(cx, cy);
+      return cross > 1e-9L * scale ? 1 : (cross < -1e-9L * scale ? -1 : 0);
+    };
+    if (side(u.left_site) < 0 || side(u.right_site) > 0)
+      fail("edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " + std::to_string(k + 1) + " at " +
+           at(m.x, m.y) + ": its left site lies right of the direction of travel, or its right site left");
+  }
+
+  /// Each edge's length and least clearance, measured here along its pieces:
+  /// a parabola's length in closed form (its arc from the feet of its ends on
+  /// the segment's line, in the checker's own frame), a line's as the chord;
+  /// the least clearance by a ternary search (clearance is convex along a
+  /// bisector piece).
+  void check_edge_measures() {
+    for (std::size_t i = 0; i < e_.edges.size(); ++i) {
+      const EcmEdge& edge = e_.edges[i];
+      LD length = 0, slack = 0, least = std::numeric_limits<LD>::infinity();
+      for (std::uint32_t k = 0; k < edge.node_count; ++k) least = std::min<LD>(least, e_.nodes[edge.node_offset + k].clearance);
+      for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
+        const EcmNode &u = e_.nodes[edge.node_offset + k], &w = e_.nodes[edge.node_offset + k + 1];
+        length += piece_length(u, w, slack);
+        const double chord = std::hypot(w.x - u.x, w.y - u.y);
+        if (!(chord > tol_)) continue;
+        const Vec2 n{-(w.y - u.y) / chord, (w.x - u.x) / chord};
+        auto clearance = [&](double t) {
+          const Vec2 q = t <= 0 ? Vec2{u.x, u.y} : (t >= 1 ? Vec2{w.x, w.y} : sample(u, w, t, n, chord));
+          return sites_.distance(u.left_site, q);
+        };
+        double lo = 0, hi = 1;
+        for (int it = 0; it < 80; ++it) {
+          const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
+          if (clearance(a) < clearance(b)) hi = b;
+          else lo = a;
+        }
+        least = std::min(least, clearance(0.5 * (lo + hi)));
+      }
+      const std::string name = "edge " + std::to_string(i);
+      if (std::fabs(length - edge.length) > 1e-9L * length + tol_ + slack)
+        fail(name + ": length " + format_double(edge.length) + " but it measures " + format_double(static_cast<double>(length)));
+      if (std::fabs(least - edge.min_clearance) > tol_)
+        fail(name + ": least clearance " + format_double(edge.min_clearance) + " but it measures " +
+             format_double(static_cast<double>(least)));
     }
   }
 
@@ -449,16 +556,7 @@ class Checker {
       std::vector<double> dirs;
       for (std::uint32_t k = 0; k < x.site_count; ++k) {
         const SiteId id = e_.vertex_sites[x.site_offset + k];
-        Vec2 c;
-        if (is_segment_site(id)) {
-          const Seg& s = sites_.segments()[site_index(id)];
-          const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
-          LD t = ((x.x - static_cast<LD>(s.a.x)) * dx + (x.y - static_cast<LD>(s.a.y)) * dy) / (dx * dx + dy * dy);
-          t = std::clamp<LD>(t, 0, 1);
-          c = {static_cast<double>(s.a.x + t * dx), static_cast<double>(s.a.y + t * dy)};
-        } else {
-          c = f_.site_points[site_index(id)];
-        }
+        const Vec2 c = sites_.closest(id, {x.x, x.y});
         dirs.push_back(std::atan2(c.y - x.y, c.x - x.x));
       }
       std::sort(dirs.begin(), dirs.end());
@@ -480,16 +578,102 @@ class Checker {
   SiteIndex sites_;
   SceneSpace space_;
   double tol_ = 0;
+  double extent_ = 0;
 };
+
+}  // namespace
+
+namespace {
+
+/// The file's /obstacles against the scene's sites, rebuilt here from the
+/// scene with the file's grid: empty if equal, else the first difference.
+std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status& error) {
+  if (!(file.info.grid > 0) || !std::isfinite(file.info.grid))
+    return "its grid step " + format_double(file.info.grid) + " is not a positive number";
+  // The automatic grid first (what a build without --grid used), then the
+  // file's step as a --grid.
+  NormalizeOptions no;
+  no.source = file.info.source;
+  Sites sites;
+  NormalizeReport nr;
+  Status s = normalize(scene, no, sites, nr);
+  if (!s.ok() || sites.grid.step != file.info.grid || sites.grid.origin.x != file.info.origin[0] ||
+      sites.grid.origin.y != file.info.origin[1]) {
+    no.grid = file.info.grid;
+    s = normalize(scene, no, sites, nr);
+  }
+  if (!s.ok()) {
+    error = s;
+    return {};
+  }
+  EcmFile own;
+  set_obstacles(sites, own);
+  if (own.info.origin[0] != file.info.origin[0] || own.info.origin[1] != file.info.origin[1])
+    return "its grid origin (" + format_double(file.info.origin[0]) + ", " + format_double(file.info.origin[1]) +
+           ") is not the scene's (" + format_double(own.info.origin[0]) + ", " + format_double(own.info.origin[1]) + ")";
+  auto count = [](const char* what, std::size_t mine, std::size_t theirs) {
+    return std::string(what) + ": the scene has " + std::to_string(mine) + ", the file " + std::to_string(theirs);
+  };
+  if (own.site_points.size() != file.site_points.size()) return count("site points", own.site_points.size(), file.site_points.size());
+  for (std::size_t i = 0; i < own.site_points.size(); ++i)
+    if (own.site_points[i].x != file.site_points[i].x || own.site_points[i].y != file.site_points[i].y)
+      return "site point " + std::to_string(i) + ": the scene's is (" + format_double(own.site_points[i].x) + ", " +
+             format_double(own.site_points[i].y) + "), the file's (" + format_double(file.site_points[i].x) + ", " +
+             format_double(file.site_points[i].y) + ")";
+  if (own.segment_sides.size() != file.segment_sides.size())
+    return count("segments", own.segment_sides.size(), file.segment_sides.size());
+  for (std::size_t j = 0; j < own.segment_sides.size(); ++j)
+    if (own.segment_ends[2 * j] != file.segment_ends[2 * j] || own.segment_ends[2 * j + 1] != file.segment_ends[2 * j + 1] ||
+        own.segment_sides[j] != file.segment_sides[j])
+      return "segment " + std::to_string(j) + " differs (its ends or its free side)";
+  if (own.isolated != file.isolated) return count("isolated points", own.isolated.size(), file.isolated.size());
+  return {};
+}
 
 }  // namespace
 
 Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& options, CheckReport& report) {
   report = {};
-  if (file.segment_ends.size() != 2 * file.segment_sides.size())
-    return Status::bad_input("the file's /obstacles/segments and /obstacles/segment_sides disagree");
+  // A file whose content is wrong for the scene fails the check (exit 1);
+  // only a scene that cannot be normalized is bad input.
+  auto fail = [&](const std::string& what) {
+    report.failures.push_back(what);
+    ++report.failure_count;
+  };
+  if (file.segment_ends.size() != 2 * file.segment_sides.size()) {
+    fail("the file's /obstacles/segments and /obstacles/segment_sides disagree");
+    return {};
+  }
   for (std::uint32_t i : file.segment_ends)
-    if (i >= file.site_points.size()) return Status::bad_input("a segment names a vertex that does not exist");
+    if (i >= file.site_points.size()) {
+      fail("a segment of /obstacles names a vertex that does not exist");
+      return {};
+    }
+  for (std::uint32_t i : file.isolated)
+    if (i >= file.site_points.size()) {
+      fail("an isolated point of /obstacles names a vertex that does not exist");
+      return {};
+    }
+  if (const std::string problem = file.ecm.validate(); !problem.empty()) {
+    fail("the ECM in the file is inconsistent: " + problem);
+    return {};
+  }
+  const std::size_t npoints = file.site_points.size(), nsegments = file.segment_sides.size();
+  auto bad_site = [&](SiteId id) { return is_segment_site(id) ? site_index(id) >= nsegments : site_index(id) >= npoints; };
+  for (SiteId id : file.ecm.vertex_sites)
+    if (bad_site(id)) {
+      fail("a vertex names site " + std::to_string(id) + ", which /obstacles does not have");
+      return {};
+    }
+  for (std::size_t k = 0; k < file.ecm.nodes.size(); ++k)
+    if (bad_site(file.ecm.nodes[k].left_site) || bad_site(file.ecm.nodes[k].right_site)) {
+      fail("node " + std::to_string(k) + " names a site that /obstacles does not have");
+      return {};
+    }
+  Status error;
+  if (const std::string diff = obstacles_difference(scene, file, error); !diff.empty())
+    fail("the file's /obstacles are not this scene's sites (normalized here with the file's grid): " + diff);
+  TECM_RETURN_IF_ERROR(error);
   return Checker(scene, file, options, report).run();
 }
 

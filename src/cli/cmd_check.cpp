@@ -24,7 +24,7 @@ Status run_check(const CheckCommand& o) {
   Scene scene;
   TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene));
   EcmFile file;
-  TECM_RETURN_IF_ERROR(read_ecm_h5(o.file, file));
+  TECM_RETURN_IF_ERROR(read_ecm_h5(o.file, file, /*validate=*/false));
   CheckOptions options;
   options.tolerance = o.tolerance;
   CheckReport r;
@@ -183,8 +183,14 @@ Status run_diff(const DiffCommand& o) {
 
 void add_check_command(CLI::App& app, std::function<Status()>& run) {
   auto o = std::make_shared<CheckCommand>();
-  CLI::App* cmd = app.add_subcommand("check", "Verify an ECM against its scene without trusting the builder; exit 0 only "
-                                              "if every check holds");
+  CLI::App* cmd = app.add_subcommand(
+      "check",
+      "Verify an ECM against its scene without trusting the builder: the file's obstacles must be the scene's sites "
+      "(normalized again here), every node and sample along every edge equidistant to its sites, nearest to them, "
+      "left and right on the correct sides, in free space; lengths and least clearances measured again; branches and "
+      "components counted.  Exit 0 if every check holds, 1 if the ECM is wrong for this scene (any failed check or "
+      "inconsistency in the file), 2 if the scene or the file cannot be read (not a .ecm.h5 of this format, a missing "
+      "dataset, a bad .pri)");
   cmd->add_option("scene", o->scene, "The scene the ECM was built from")->required()->type_name("SCENE.pri");
   cmd->add_option("file", o->file, "The ECM")->required()->type_name("FILE.ecm.h5");
   cmd->add_option("--tolerance", o->tolerance, "Distances must agree to this fraction of the scene's extent")

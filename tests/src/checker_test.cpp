@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "src/pipeline.h"
 #include "tests/test_util.h"
 
@@ -141,6 +144,137 @@ TEST_F(PlantedFault, EdgeThroughAnObstacle) {
   EcmNode& n = e.nodes[e.edges[i].node_offset + 1];
   n.y += 3 * n.clearance;
   const CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+}
+
+// Issue 24: corruptions that keep every distance right, and the ECM of
+// another scene; each must fail the check with its own message.
+
+TEST_F(PlantedFault, LeftAndRightSwappedAlongAnEdge) {
+  Ecm& e = b_.file.ecm;
+  const EcmEdge& edge = e.edges[5];
+  for (std::uint32_t k = 0; k < edge.node_count; ++k) {
+    EcmNode& n = e.nodes[edge.node_offset + k];
+    std::swap(n.left_site, n.right_site);
+    std::swap(n.left_x, n.right_x);
+    std::swap(n.left_y, n.right_y);
+  }
+  const CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("its left site lies right of the direction of travel"), std::string::npos) << failures(r);
+}
+
+TEST_F(PlantedFault, AVertexsDefiningSiteReplaced) {
+  Ecm& e = b_.file.ecm;
+  std::uint32_t v = 0;
+  while (e.vertices[v].degree != 3) ++v;
+  // A site point far from it (more than twice its clearance away).
+  const EcmVertex& x = e.vertices[v];
+  std::uint32_t far = 0;
+  while (std::hypot(b_.file.site_points[far].x - x.x, b_.file.site_points[far].y - x.y) < 2 * x.clearance) ++far;
+  e.vertex_sites[x.site_offset] = point_site(far);
+  const CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("a defining site is at"), std::string::npos) << failures(r);
+}
+
+TEST_F(PlantedFault, AnEdgesLengthOrLeastClearanceWrong) {
+  b_.file.ecm.edges[2].length *= 1.001;
+  CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("edge 2: length"), std::string::npos) << failures(r);
+  b_.file.ecm.edges[2].length /= 1.001;
+  ASSERT_TRUE(planted().ok());
+  b_.file.ecm.edges[7].min_clearance *= 0.999;
+  r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("edge 7: least clearance"), std::string::npos) << failures(r);
+}
+
+TEST_F(PlantedFault, AClosestPointSlidAlongItsSite) {
+  // Slide a closest point on a segment by a millionth of the extent: its
+  // distance to the node changes by far less than the tolerance.
+  Ecm& e = b_.file.ecm;
+  const double extent = std::max(b_.file.info.bbox[2] - b_.file.info.bbox[0], b_.file.info.bbox[3] - b_.file.info.bbox[1]);
+  for (EcmNode& n : e.nodes) {
+    if (!is_segment_site(n.left_site) || n.clearance < extent / 100) continue;
+    const std::uint32_t j = site_index(n.left_site);
+    const Vec2 a = b_.file.site_points[b_.file.segment_ends[2 * j]], b = b_.file.site_points[b_.file.segment_ends[2 * j + 1]];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    n.left_x += 1e-6 * extent * (b.x - a.x) / len;
+    n.left_y += 1e-6 * extent * (b.y - a.y) / len;
+    break;
+  }
+  const CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
+}
+
+TEST_F(PlantedFault, AnEventPointMovedAlongItsEdge) {
+  // Along a straight piece (two segments) an event point stays on the
+  // bisector, equidistant; moved by a millionth of the extent, its stored
+  // closest points are at the right distance to within the tolerance, but
+  // they are not the nearest points any more.
+  Ecm& e = b_.file.ecm;
+  bool moved = false;
+  for (const EcmEdge& edge : e.edges) {
+    for (std::uint32_t k = 1; k + 1 < edge.node_count && !moved; ++k) {
+      EcmNode& n = e.nodes[edge.node_offset + k];
+      const EcmNode& next = e.nodes[edge.node_offset + k + 1];
+      if (!is_segment_site(n.left_site) || !is_segment_site(n.right_site) || n.left_site != next.left_site ||
+          n.right_site != next.right_site)
+        continue;
+      const double extent = std::max(b_.file.info.bbox[2] - b_.file.info.bbox[0], b_.file.info.bbox[3] - b_.file.info.bbox[1]);
+      const double chord = std::hypot(next.x - n.x, next.y - n.y);
+      n.x += 1e-6 * extent * (next.x - n.x) / chord;  // far less than the distances' tolerance shows
+      n.y += 1e-6 * extent * (next.y - n.y) / chord;
+      // Its clearance follows (both sites are at this distance).
+      const std::uint32_t j = site_index(n.left_site);
+      const Vec2 a = b_.file.site_points[b_.file.segment_ends[2 * j]], c = b_.file.site_points[b_.file.segment_ends[2 * j + 1]];
+      const double dx = c.x - a.x, dy = c.y - a.y;
+      const double t = std::clamp(((n.x - a.x) * dx + (n.y - a.y) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+      n.clearance = std::hypot(a.x + t * dx - n.x, a.y + t * dy - n.y);
+      moved = true;
+    }
+    if (moved) break;
+  }
+  ASSERT_TRUE(moved);
+  const CheckReport r = planted();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
+}
+
+TEST(Checker, TheEcmOfADifferentSceneFails) {
+  const std::string squares = "rect 10 10 20 20\nrect 40 10 50 20\nrect 25 40 35 50\n";
+  const std::string text = "boundary 0 0 60 0 60 60 0 60\n" + squares;
+  Built b;
+  b.scene = test::parsed(text);
+  BuildResult r;
+  ASSERT_TRUE(build_single_tile(b.scene, {}, r).ok());
+  set_obstacles(r.sites, b.file);
+  b.file.ecm = r.ecm;
+  ASSERT_TRUE(check(b).ok());
+  for (const std::string& changed : {text + "point 30 30\n", text + "segment 5 30 15 31\n",
+                                     std::string("boundary 0 0 60 0 60 60 0 60\nrect 10 10 20 20\nrect 40 10 50 20\n")}) {
+    Built other = b;
+    other.scene = test::parsed(changed);
+    const CheckReport rep = check(other);
+    EXPECT_FALSE(rep.ok()) << changed;
+    EXPECT_NE(failures(rep).find("the file's /obstacles are not this scene's sites"), std::string::npos) << failures(rep);
+  }
+}
+
+TEST_F(PlantedFault, AnInconsistentFileIsAFailedCheckNotBadInput) {
+  b_.file.ecm.edges[0].v0 = static_cast<std::uint32_t>(b_.file.ecm.vertices.size() + 5);
+  CheckReport r;
+  const Status s = check_ecm(b_.scene, b_.file, {}, r);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find("inconsistent"), std::string::npos) << failures(r);
+  b_.file.ecm.edges[0].v0 = 0;
+  b_.file.ecm.nodes[0].left_site = segment_site(1u << 30);
+  r = {};
+  EXPECT_TRUE(check_ecm(b_.scene, b_.file, {}, r).ok());
   EXPECT_FALSE(r.ok());
 }
 
