@@ -143,10 +143,12 @@ int classify_doubled(const IPoint& q2, std::span<const DirectedEdge> edges) {
 
 /// The obstacles and walls of the scene, snapped.
 struct Snapped {
-  Ring boundary;
+  Ring boundary;                        ///< as written, snapped (its edges below are what counts)
+  std::vector<DirectedEdge> boundary_edges;  ///< the walkable region's boundary, inside on the left
+  bool boundary_repaired = false;
   /// Per areal obstacle, its boundary with the obstacle on the left.
   std::vector<std::vector<DirectedEdge>> areal;
-  std::vector<std::vector<Ring>> holes;  ///< per areal obstacle, as written (subtract_holes takes them out)
+  std::vector<std::vector<std::vector<DirectedEdge>>> holes;  ///< per areal obstacle, each hole's region (subtract_holes takes them out)
   std::vector<char> had_holes;           ///< per areal obstacle
   std::vector<std::uint64_t> lines;      ///< per areal obstacle, its source line
   std::vector<Bbox> areal_boxes;
@@ -187,8 +189,23 @@ Status self_intersection_error(const Snapper& snap, const Ring& r, std::pair<std
                            where);
 }
 
-Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& source,
+/// A ring that crosses or touches itself (DESIGN.md §4): the region it winds
+/// around a nonzero number of times, and its zero-width parts (a spike, a
+/// stretch that doubles back) outside that region and inside it.
+Status repair_ring(const Ring& ring, RegionResult& out) {
+  std::vector<ChannelEdge> edges;
+  add_ring_edges(ring, 0, false, edges);
+  return region_boundary(edges, [](std::int64_t w0, std::int64_t) { return w0 != 0; }, out);
+}
+
+void note_line(std::vector<std::uint64_t>& lines, std::uint64_t line) {
+  constexpr std::size_t kLinesNamed = 8;
+  if (line > 0 && lines.size() < kLinesNamed && (lines.empty() || lines.back() != line)) lines.push_back(line);
+}
+
+Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOptions& options,
                   Snapped& out, NormalizeReport& report) {
+  const std::string& source = options.source;
   Ring ring;
   constexpr std::size_t kNoPolygon = ~std::size_t{0};
   std::size_t open_polygon = kNoPolygon;  // index in out.areal of the polygon that takes holes
@@ -217,12 +234,41 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
         // area, but it is self-intersecting, not degenerate).
         bool degenerate = true;
         for (std::size_t i = 2; i < ring.size() && degenerate; ++i) degenerate = orient(ring[0], ring[1], ring[i]) == 0;
+        // A ring that crosses or touches itself is repaired (or, --strict, refused).
+        std::vector<DirectedEdge> region;
+        std::vector<DirectedEdge> thin;  // zero-width parts that become walls
+        bool repaired = false;
+        if (!degenerate) {
+          if (auto e = self_intersection(ring)) {
+            if (options.strict)
+              return self_intersection_error(snap, ring, *e, p.kind == Kind::boundary ? "the boundary" : what, where);
+            RegionResult rr;
+            TECM_RETURN_IF_ERROR(repair_ring(ring, rr));
+            region = std::move(rr.boundary);
+            // Spikes out of an obstacle reach into free space; spikes into a
+            // boundary or a hole lie in free space: those are walls.
+            thin = p.kind == Kind::boundary || p.kind == Kind::hole ? std::move(rr.inside) : std::move(rr.outside);
+            repaired = true;
+            ++report.rings_repaired;
+            note_line(report.repaired_lines, p.line);
+            if (!thin.empty()) {
+              report.zero_width_parts += thin.size();
+              note_line(report.zero_width_lines, p.line);
+            }
+            for (const DirectedEdge& t : thin) out.walls.push_back({t.a, t.b});
+            degenerate = region.empty();
+          } else {
+            region = ccw_edges(ring);
+          }
+        }
         if (p.kind == Kind::boundary) {
           if (degenerate) return Status::bad_input("the boundary has zero area after snapping to the grid", where);
-          if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, "the boundary", where);
           out.boundary = ring;
+          out.boundary_edges = std::move(region);
+          out.boundary_repaired = repaired;
           break;
         }
+        if (degenerate && repaired) break;  // nothing but zero-width parts: walls already
         if (degenerate) {
           if (p.kind == Kind::hole) break;  // an empty hole frees nothing
           ++report.degenerate_polygons;
@@ -231,12 +277,11 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
             out.walls.push_back({ring[i], ring[(i + 1) % ring.size()]});
           break;
         }
-        if (auto e = self_intersection(ring)) return self_intersection_error(snap, ring, *e, what, where);
         if (p.kind == Kind::hole) {
-          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(ring);
+          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(std::move(region));
           break;
         }
-        out.areal.push_back(ccw_edges(ring));
+        out.areal.push_back(std::move(region));
         out.holes.emplace_back();
         out.lines.push_back(p.line);
         out.areal_boxes.push_back(box_of(out.areal.back()));
@@ -263,6 +308,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const std::string& so
                                "the grid of " + format_double(snap.step()) +
                                " world units per step; add a `boundary` line or give a finer --grid",
                                SourceLocation{source});
+    out.boundary_edges = ccw_edges(out.boundary);
   }
   return {};
 }
@@ -281,10 +327,9 @@ Status subtract_holes(Snapped& sn, NormalizeReport& report) {
     std::vector<ChannelEdge> edges;
     for (const DirectedEdge& e : sn.areal[i]) edges.push_back({e.a, e.b, 0});
     Int128 sum = 0;
-    for (const Ring& h : sn.holes[i]) {
-      add_ring_edges(h, 1, true, edges);
-      const Int128 a = twice_signed_area(h);
-      sum += a < 0 ? -a : a;
+    for (const std::vector<DirectedEdge>& h : sn.holes[i]) {
+      for (const DirectedEdge& e : h) edges.push_back({e.a, e.b, 1});
+      sum += twice_area(h);
     }
     RegionResult united, kept, rest;
     TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t, std::int64_t w1) { return w1 != 0; }, united));
@@ -378,7 +423,7 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
 /// left), the wall pieces in F and those outside it.
 Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport& report, RegionResult& region) {
   std::vector<ChannelEdge> edges;
-  add_ring_edges(sn.boundary, 0, true, edges);
+  for (const DirectedEdge& e : sn.boundary_edges) edges.push_back({e.a, e.b, 0});
   for (const std::vector<DirectedEdge>& obstacle : sn.areal)
     for (const DirectedEdge& e : obstacle) edges.push_back({e.a, e.b, 1});
   for (const auto& [a, b] : sn.walls) {
@@ -393,20 +438,16 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
     return Status::bad_input("no free space: the obstacles cover the whole walkable area", SourceLocation{options.source});
 
   // Report obstacles outside the boundary or crossing it.
-  Bbox bbox_boundary;
-  for (const IPoint& q : sn.boundary) bbox_boundary.add(static_cast<double>(q.x), static_cast<double>(q.y));
-  std::vector<Vec2> boundary_ring;
-  for (const IPoint& q : sn.boundary) boundary_ring.push_back({static_cast<double>(q.x), static_cast<double>(q.y)});
+  const Bbox bbox_boundary = box_of(sn.boundary_edges);
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
     if (!sn.areal_boxes[i].intersects(bbox_boundary)) {
       ++report.outside_boundary;
       continue;
     }
+    // A vertex outside the walkable region (doubled coordinates: exact).
     bool crosses = false;
-    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it) {
-      const double x = static_cast<double>(it->a.x), y = static_cast<double>(it->a.y);
-      crosses = !point_in_ring({x + 0.25, y + 0.25}, boundary_ring) && !point_in_ring({x - 0.25, y - 0.25}, boundary_ring);
-    }
+    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it)
+      crosses = classify_doubled({2 * it->a.x, 2 * it->a.y}, sn.boundary_edges) < 0;
     if (crosses) ++report.clipped;
   }
   if (report.outside_boundary > 0)
@@ -423,7 +464,7 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
 /// as it is.  Checked exactly on integer boxes with a uniform grid.
 bool disjoint_inside(const Snapped& sn) {
   const Ring& b = sn.boundary;
-  if (b.size() != 4) return false;
+  if (sn.boundary_repaired || b.size() != 4) return false;
   const auto [x0, x1, y0, y1] = int_box(b);
   for (const IPoint& p : b)
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
@@ -468,7 +509,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
   const Snapper snap(grid);
   Snapped sn;
-  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options.source, sn, report));
+  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options, sn, report));
   TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
 
   // The boundary of F, F on the left.
@@ -478,7 +519,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const bool fast = !options.force_boolean && sn.walls.empty() && disjoint_inside(sn);
   std::vector<Piece> kept;
   if (fast) {
-    free_edges = ccw_edges(sn.boundary);
+    free_edges = sn.boundary_edges;
     std::size_t total = free_edges.size();
     for (const auto& obstacle : sn.areal) total += obstacle.size();
     free_edges.reserve(total);
@@ -582,6 +623,18 @@ std::string describe(const NormalizeReport& r) {
   item(r.holes_clipped, "polygons whose holes were clipped to them");
   item(r.hidden_walls, "wall pieces inside obstacles dropped");
   item(r.hidden_points, "points on other sites or inside obstacles dropped");
+  auto lines = [&](const std::vector<std::uint64_t>& l, std::uint64_t count) {
+    if (l.empty()) return;
+    s += " (line";
+    s += l.size() > 1 ? "s " : " ";
+    for (std::size_t i = 0; i < l.size(); ++i) s += (i ? ", " : "") + std::to_string(l[i]);
+    if (count > l.size()) s += ", ...";
+    s += ")";
+  };
+  item(r.rings_repaired, "self-crossing or self-touching rings repaired (their nonzero-winding region)");
+  lines(r.repaired_lines, r.rings_repaired);
+  item(r.zero_width_parts, "zero-width parts of repaired rings kept as walls");
+  lines(r.zero_width_lines, r.zero_width_parts);
   return s.empty() ? "nothing to change" : s;
 }
 

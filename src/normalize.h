@@ -37,6 +37,9 @@ struct NormalizeOptions {
   /// Always run the Boolean operations, even where obstacles are provably
   /// disjoint and inside a rectangular boundary (tests compare both paths).
   bool force_boolean = false;
+  /// Refuse every ring that needs a repair (crosses or touches itself)
+  /// instead of taking the region it winds around (--strict).
+  bool strict = false;
 };
 
 Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report);

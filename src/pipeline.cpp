@@ -33,6 +33,7 @@ Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildRes
   const auto t = std::chrono::steady_clock::now();
   NormalizeOptions n;
   n.grid = options.grid;
+  n.strict = options.strict;
   n.source = options.source;
   TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
   out.seconds_normalize = since(t);

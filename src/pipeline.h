@@ -22,6 +22,7 @@ namespace tecm {
 
 struct BuildOptions {
   double grid = 0;                ///< world units per grid step; 0 automatic
+  bool strict = false;            ///< refuse rings that need repair (NormalizeOptions::strict)
   std::string backend = "boost";  ///< backend name (backends/backend.h)
   int gpu_resolution = 4096;      ///< --gpu-resolution
   std::string source;             ///< scene file name, for messages

@@ -40,6 +40,10 @@ struct NormalizeReport {
   std::uint64_t holes_clipped = 0;         ///< polygons with a hole reaching outside them: clipped to the polygon
   std::uint64_t hidden_walls = 0;          ///< thin-wall pieces inside obstacles or outside the boundary
   std::uint64_t hidden_points = 0;         ///< point obstacles on other sites, inside obstacles or outside
+  std::uint64_t rings_repaired = 0;        ///< rings that cross or touch themselves: their nonzero-winding region taken
+  std::uint64_t zero_width_parts = 0;      ///< zero-width pieces of repaired rings (spikes) kept as walls
+  std::vector<std::uint64_t> repaired_lines;    ///< the first source lines of rings_repaired
+  std::vector<std::uint64_t> zero_width_lines;  ///< the first source lines with zero_width_parts
   std::vector<std::string> warnings;       ///< one line each, for the user
 };
 

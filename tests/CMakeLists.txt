@@ -23,6 +23,7 @@ tecm_test(validate_test backends/validate_test.cpp unit tecm::pipeline tecm::bac
 tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
 tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
+tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 

@@ -35,6 +35,7 @@ struct BuildCommand {
   int deflate = 0;
   std::string stats;
   bool quiet = false;
+  bool strict = false;
 };
 
 std::string default_output(const std::string& scene) {
@@ -132,7 +133,14 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
       .field("outside_boundary", n.outside_boundary)
       .field("clipped", n.clipped)
       .field("hidden_walls", n.hidden_walls)
-      .field("hidden_points", n.hidden_points);
+      .field("hidden_points", n.hidden_points)
+      .field("rings_repaired", n.rings_repaired)
+      .field("zero_width_parts", n.zero_width_parts)
+      .field("holes_merged", n.holes_merged)
+      .field("holes_clipped", n.holes_clipped);
+  j.key("repaired_lines").begin_array();
+  for (std::uint64_t line : n.repaired_lines) j.value(line);
+  j.end_array();
   j.key("warnings").begin_array();
   for (const std::string& w : n.warnings) j.value(w);
   j.end_array();
@@ -243,6 +251,7 @@ Status run_build(const BuildCommand& o) {
 
   BuildOptions options;
   options.grid = o.grid;
+  options.strict = o.strict;
   options.backend = o.backend;
   options.gpu_resolution = o.gpu_resolution;
   options.source = o.scene;
@@ -422,6 +431,11 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->check(CLI::NonNegativeNumber)
       ->type_name("UNITS")
       ->capture_default_str();
+  cmd->add_flag("--strict", o->strict,
+               "Refuse, instead of repairing, a ring that crosses or touches itself (after snapping): the first "
+               "one is an error naming its line (exit 2, no output).  Without it such a ring is the region it winds "
+               "around a nonzero number of times, its zero-width parts are kept as walls, and the summary names "
+               "the lines repaired");
   cmd->add_option("--deflate", o->deflate, "zlib compression level of the HDF5 datasets, 0 (none) to 9")
       ->check(CLI::Range(0, 9))
       ->capture_default_str();

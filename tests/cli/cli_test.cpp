@@ -192,11 +192,18 @@ TEST(CliBuild, DefaultSceneBuildsAndWritesTheEcm) {
 TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
   test::TempDir dir;
   const std::string bow = dir.write("bow.pri", "boundary 0 0 30 0 30 30 0 30\npolygon 5 5 20 20 20 5 5 20\n");
-  Outcome r = run(bow + " --stats " + dir.file("bow.json"), dir);
+  // --strict refuses a ring that needs repair; without it the ring is
+  // repaired and the summary names its line.
+  Outcome r = run(bow + " --strict --stats " + dir.file("bow.json"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir.file("bow.json"))) << "no statistics of a failed build";
   EXPECT_TRUE(contains(r.err, bow + ":2: error: polygon at line 2 intersects itself")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("bow.ecm.h5")));
+  r = run(bow + " --stats " + dir.file("bow.json"), dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "1 self-crossing or self-touching rings repaired (their nonzero-winding region) (line 2)")) << r.out;
+  EXPECT_TRUE(contains(test::slurp(dir.file("bow.json")), "\"rings_repaired\": 1")) << test::slurp(dir.file("bow.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir.file("bow.ecm.h5")));
 
   const std::string flat = dir.write("flat.pri", "boundary 0 0 30 0 30 30 0 30\npolygon 5 5 20 5 10 5\n");
   r = run(flat, dir);

@@ -125,17 +125,32 @@ TEST(Normalize, ZeroAreaPolygonBecomesAWall) {
   EXPECT_EQ(segments_with(s, SegmentSide::both), 1) << "one wall 0..10 after dedupe and collinear merge";
 }
 
-TEST(Normalize, SelfIntersectingPolygonIsRefusedWithItsLine) {
+TEST(Normalize, SelfIntersectingPolygonIsRefusedWithItsLineUnderStrict) {
   Sites s;
   NormalizeReport r;
   NormalizeOptions o;
   o.grid = 1;
   o.source = "bow.pri";
+  o.strict = true;
   const Status st = normalize(parse("boundary -10 -10 30 -10 30 30 -10 30\n\npolygon 0 0 10 10 10 0 0 10\n"), o, s, r);
   EXPECT_EQ(st.code(), StatusCode::bad_input);
   EXPECT_EQ(st.where().file, "bow.pri");
   EXPECT_EQ(st.where().line, 3u);
   EXPECT_NE(st.message().find("polygon at line 3 intersects itself"), std::string::npos) << st.message();
+}
+
+/// Issue 14: without --strict the bow tie is the region it winds around: two
+/// triangles meeting at (5, 5), six segments, the crossing a vertex.
+TEST(Normalize, SelfIntersectingPolygonIsRepairedByNonzeroWinding) {
+  NormalizeReport r;
+  const Sites s = norm("boundary -10 -10 30 -10 30 30 -10 30\n\npolygon 0 0 10 10 10 0 0 10\n", &r);
+  EXPECT_EQ(r.rings_repaired, 1u);
+  EXPECT_EQ(r.repaired_lines, std::vector<std::uint64_t>{3});
+  EXPECT_EQ(segments_with(s, SegmentSide::left), 4 + 6);
+  EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), IPoint{5, 5}));
+  EXPECT_NE(describe(r).find("1 self-crossing or self-touching rings repaired"), std::string::npos) << describe(r);
+  EXPECT_NE(describe(r).find("(line 3)"), std::string::npos) << describe(r);
+  expect_contract(s);
 }
 
 TEST(Normalize, ObstaclesOutsideTheBoundaryAreDroppedAndCrossingOnesClipped) {
@@ -219,8 +234,9 @@ namespace tecm {
 namespace {
 
 TEST(Normalize, LargeSelfIntersectingPolygonsAreFoundToo) {
-  // A 500-gon: simple as generated; refused once two vertices swap places
-  // (its edges then cross) or once a vertex repeats far along the ring.
+  // A 500-gon: simple as generated; refused under --strict (repaired
+  // otherwise) once two vertices swap places (its edges then cross) or once
+  // a vertex repeats far along the ring.
   gen::GenConfig c = test::config(gen::Family::random, 500, 2);
   const Scene simple = test::generated(c);
   Sites s;
@@ -235,9 +251,14 @@ TEST(Normalize, LargeSelfIntersectingPolygonsAreFoundToo) {
   for (const auto& ring : {swapped, repeated}) {
     Scene bad;
     ASSERT_TRUE(bad.add(Kind::polygon, ring, 7).ok());
-    const Status st = normalize(bad, {}, s, r);
+    NormalizeOptions strict;
+    strict.strict = true;
+    const Status st = normalize(bad, strict, s, r);
     EXPECT_EQ(st.code(), StatusCode::bad_input);
     EXPECT_NE(st.message().find("polygon at line 7 intersects itself"), std::string::npos) << st.message();
+    ASSERT_TRUE(normalize(bad, {}, s, r).ok()) << "repaired without --strict";
+    EXPECT_EQ(r.rings_repaired, 1u);
+    EXPECT_EQ(s.validate(), "");
   }
 }
 

@@ -1,0 +1,263 @@
+// Ring repair (issue 14): rings that cross or touch themselves, spikes,
+// repeated rings, a boundary that crosses itself, rings that cross only after
+// snapping.  Each hand-made case asserts the repaired sites; the fuzz builds
+// random self-crossing walks and checks them against the nonzero-winding
+// region counted directly, against `check`, and tiled against --tile 0.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <random>
+
+#include "src/check/checker.h"
+#include "src/normalize.h"
+#include "src/pipeline.h"
+#include "tests/test_geometry.h"
+#include "tests/test_util.h"
+
+namespace tecm {
+namespace {
+
+struct Normalized {
+  Sites sites;
+  NormalizeReport report;
+};
+
+Normalized norm(const std::string& text) {
+  Normalized n;
+  NormalizeOptions o;
+  o.grid = 1;
+  const Status st = normalize(test::parsed(text), o, n.sites, n.report);
+  EXPECT_TRUE(st.ok()) << st.to_string();
+  EXPECT_EQ(n.sites.validate(), "");
+  return n;
+}
+
+/// The segments as ((x, y), (x, y), side) with the smaller end first, sorted.
+using Seg = std::tuple<IPoint, IPoint, int>;
+std::vector<Seg> segments(const Sites& s) {
+  std::vector<Seg> out;
+  for (const SiteSegment& g : s.segments) {
+    IPoint a = s.points[g.a], b = s.points[g.b];
+    if (b < a) std::swap(a, b);
+    out.emplace_back(a, b, static_cast<int>(g.side));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+int count_side(const Sites& s, SegmentSide side) {
+  return static_cast<int>(std::count_if(s.segments.begin(), s.segments.end(), [&](const SiteSegment& g) { return g.side == side; }));
+}
+
+const char* kBox = "boundary -10 -10 30 -10 30 30 -10 30\n";
+
+TEST(Repair, AFigureEightTouchingItselfAtAVertexIsTwoSquares) {
+  // The ring passes (10, 10) twice: two squares meeting at that corner.
+  const Normalized n = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 20 10 20 20 10 20 10 10 0 10\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u);
+  EXPECT_EQ(count_side(n.sites, SegmentSide::left), 4 + 8);
+  EXPECT_EQ(count_side(n.sites, SegmentSide::both), 0);
+}
+
+TEST(Repair, ARingTouchingItselfAlongAnEdgeIsOneRegion) {
+  // A U whose two arms touch along x = 10 (from y = 0 to 5): the shared
+  // stretch is inside the union, which is one 20 x 10 region with a notch.
+  const Normalized n = norm(std::string(kBox) + "polygon 0 0 10 0 10 5 10 0 20 0 20 10 0 10\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u);
+  // The doubled-back stretch (10, 0)-(10, 5) lies inside the obstacle: gone.
+  for (const auto& [a, b, side] : segments(n.sites)) EXPECT_FALSE(a.x == 10 && b.x == 10) << "a piece of x = 10 kept";
+  EXPECT_EQ(count_side(n.sites, SegmentSide::both), 0);
+}
+
+TEST(Repair, ASpikeOutOfAnObstacleIsAWall) {
+  const Normalized n = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 5 10 5 20 5 10 0 10\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u);
+  EXPECT_EQ(n.report.zero_width_parts, 1u);
+  const std::vector<Seg> segs = segments(n.sites);
+  EXPECT_NE(std::find(segs.begin(), segs.end(), Seg{{5, 10}, {5, 20}, static_cast<int>(SegmentSide::both)}), segs.end())
+      << "the spike, a wall";
+  EXPECT_EQ(count_side(n.sites, SegmentSide::left), 4 + 5) << "the square keeps (5, 10) on its top";
+}
+
+TEST(Repair, ARingWithoutAreaAfterSnappingIsWalls) {
+  // Out and back along one line: no area at all, a wall.
+  NormalizeReport r;
+  const Normalized n = norm(std::string(kBox) + "polygon 0 0 10 0 20 0 10 0\n");
+  EXPECT_EQ(count_side(n.sites, SegmentSide::both), 1);
+}
+
+TEST(Repair, ARingDrawnTwiceIsWoundTwiceAndIsOneSquare) {
+  const Normalized twice = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 0 10 0 0 10 0 10 10 0 10\n");
+  const Normalized once = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 0 10\n");
+  EXPECT_EQ(segments(twice.sites), segments(once.sites));
+  EXPECT_EQ(twice.report.rings_repaired, 1u);
+}
+
+TEST(Repair, ABoundaryThatCrossesItself) {
+  // A bow-tie boundary: both triangles are walkable, meeting at (10, 10).
+  const Normalized n = norm("boundary 0 0 20 20 20 0 0 20\npoint 15 10\npoint 5 10\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u);
+  EXPECT_EQ(count_side(n.sites, SegmentSide::left), 6);
+  EXPECT_EQ(n.sites.isolated.size(), 2u);
+}
+
+TEST(Repair, AHoleCrossingItself) {
+  // A bow-tie hole in a square obstacle: both triangles are free.
+  const Normalized n = norm(std::string(kBox) + "polygon -5 -5 25 -5 25 25 -5 25\nhole 0 0 20 20 20 0 0 20\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u);
+  EXPECT_EQ(count_side(n.sites, SegmentSide::left), 4 + 4 + 6);
+}
+
+TEST(Repair, ARingThatCrossesItselfOnlyAfterSnapping) {
+  // A V whose tip is 0.05 above the bottom edge: simple as written; snapped
+  // to a grid of 1 the tip lands on that edge, and the ring touches itself.
+  const Normalized n = norm(std::string(kBox) + "polygon 0 0.4 10 0.4 10 10 5 0.45 0 10\n");
+  EXPECT_EQ(n.report.rings_repaired, 1u) << describe(n.report);
+}
+
+TEST(Repair, StrictRefusesTheFirstRepairWithItsLine) {
+  Sites s;
+  NormalizeReport r;
+  NormalizeOptions o;
+  o.grid = 1;
+  o.strict = true;
+  o.source = "spike.pri";
+  const Status st = normalize(test::parsed(std::string(kBox) + "polygon 0 0 10 0 10 10 5 10 5 20 5 10 0 10\n"), o, s, r);
+  EXPECT_EQ(st.code(), StatusCode::bad_input);
+  EXPECT_EQ(st.where().line, 2u);
+}
+
+TEST(Repair, TouchingPiecesAndTheirUnionGiveTheSameEcm) {
+  // Four "counties" of a state drawn as touching squares, and the state
+  // drawn once as its outline.
+  const std::string pieces = std::string(kBox) +
+                             "polygon 0 0 10 0 10 10 0 10\npolygon 10 0 20 0 20 10 10 10\n"
+                             "polygon 0 10 10 10 10 20 0 20\npolygon 10 10 20 10 20 20 10 20\n";
+  const std::string outline = std::string(kBox) + "polygon 0 0 10 0 20 0 20 10 20 20 10 20 0 20 0 10\n";
+  BuildOptions o;
+  o.grid = 1;
+  BuildResult a, b;
+  ASSERT_TRUE(build_single_tile(test::parsed(pieces), o, a).ok());
+  ASSERT_TRUE(build_single_tile(test::parsed(outline), o, b).ok());
+  EXPECT_TRUE(a.ecm == b.ecm);
+  EXPECT_EQ(a.sites.segments.size(), b.sites.segments.size());
+}
+
+/// A random walk of n vertices in a box, snapped: a ring that crosses itself
+/// many times.
+std::string walk(std::mt19937_64& rng, int n, double extent) {
+  std::uniform_real_distribution<double> u(0.05 * extent, 0.95 * extent);
+  std::string t = "polygon";
+  char buf[64];
+  for (int i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, " %.6f %.6f", u(rng), u(rng));
+    t += buf;
+  }
+  return t + "\n";
+}
+
+/// TECM_REPAIR_FUZZ_SCENES (default 20) random self-crossing walks of 10 to
+/// TECM_REPAIR_FUZZ_VERTICES (default 80; the long run 1000) vertices, one or two per scene (and now and then as a hole): the free
+/// space from the sites (winding of the free-side segments) equals the
+/// complement of the nonzero-winding region of the rings as written, at
+/// every sample point farther than a step from every input edge; the build
+/// passes `check` and equals its tiled build.
+TEST(Repair, FuzzedSelfCrossingWalks) {
+  const char* env_n = std::getenv("TECM_REPAIR_FUZZ_SCENES");
+  const long scenes = env_n ? std::atol(env_n) : 20;
+  const char* env_v = std::getenv("TECM_REPAIR_FUZZ_VERTICES");
+  const int most = env_v ? std::atoi(env_v) : 80;
+  std::mt19937_64 rng(14);
+  const double extent = 1000;
+  std::uniform_int_distribution<int> log_n(0, 3);
+  for (long i = 0; i < scenes; ++i) {
+    std::string text = "boundary 0 0 1000 0 1000 1000 0 1000\n";
+    const int walks = 1 + static_cast<int>(i % 2);
+    for (int w = 0; w < walks; ++w) {
+      const int n = std::min(most, 10 * (1 << (3 * log_n(rng))) / (w + 1));
+      text += walk(rng, std::max(3, n), extent);
+    }
+    if (i % 5 == 4) text += "hole" + walk(rng, 8, extent).substr(7);
+    const Scene scene = test::parsed(text);
+    BuildOptions o;
+    o.grid = 1;
+    BuildResult a;
+    const Status s = build_single_tile(scene, o, a);
+    if (!s.ok() && s.code() == StatusCode::bad_input) continue;  // no free space left: refused, said so
+    ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
+    // Free space against the winding numbers of the rings as written.
+    std::vector<std::vector<Vec2>> rings;
+    std::vector<char> is_hole;
+    for (const Primitive& p : scene.primitives()) {
+      if (p.kind != Kind::polygon && p.kind != Kind::hole) continue;
+      const auto v = scene.values(p);
+      std::vector<Vec2> r;
+      for (std::size_t k = 0; k + 1 < v.size(); k += 2) r.push_back({v[k], v[k + 1]});
+      rings.push_back(r);
+      is_hole.push_back(p.kind == Kind::hole);
+    }
+    std::uniform_real_distribution<double> u(1, extent - 1);
+    int compared = 0;
+    for (int sample = 0; sample < 200; ++sample) {
+      const double qx = std::floor(u(rng)) + 0.5, qy = std::floor(u(rng)) + 0.5;
+      bool near = false, in_obstacle = false;
+      // The last polygon before a hole owns it (walks are polygons, holes follow one).
+      for (std::size_t r = 0; r < rings.size() && !near; ++r) {
+        double w = 0;
+        const auto& ring = rings[r];
+        for (std::size_t k = 0; k < ring.size(); ++k) {
+          const Vec2 p0 = ring[k], p1 = ring[(k + 1) % ring.size()];
+          const IPoint ia{std::llround(p0.x), std::llround(p0.y)}, ib{std::llround(p1.x), std::llround(p1.y)};
+          if (test::distance_to_segment(qx, qy, ia, ib) < 2) near = true;
+          w += test::winding_step(ia, ib, IPoint{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)});
+        }
+        const bool inside = w != 0;
+        if (!is_hole[r]) {
+          const bool hole_next = r + 1 < rings.size() && is_hole[r + 1];
+          bool in_hole = false;
+          if (hole_next) {
+            double wh = 0;
+            const auto& h = rings[r + 1];
+            for (std::size_t k = 0; k < h.size(); ++k) {
+              const IPoint ia{std::llround(h[k].x), std::llround(h[k].y)},
+                  ib{std::llround(h[(k + 1) % h.size()].x), std::llround(h[(k + 1) % h.size()].y)};
+              if (test::distance_to_segment(qx, qy, ia, ib) < 2) near = true;
+              wh += test::winding_step(ia, ib, IPoint{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)});
+            }
+            in_hole = wh != 0;
+          }
+          if (inside && !in_hole) in_obstacle = true;
+        }
+      }
+      if (near) continue;
+      int f = 0;
+      const IPoint q2{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)};
+      for (const SiteSegment& seg : a.sites.segments)
+        if (seg.side == SegmentSide::left) f += test::winding_step(a.sites.points[seg.a], a.sites.points[seg.b], q2);
+      ASSERT_TRUE(f == 0 || f == 1) << "scene " << i;
+      EXPECT_EQ(f == 1, !in_obstacle) << "scene " << i << " at (" << qx << ", " << qy << ")\n" << text;
+      ++compared;
+    }
+    EcmFile file;
+    set_obstacles(a.sites, file);
+    file.ecm = a.ecm;
+    CheckReport report;
+    ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
+    EXPECT_TRUE(report.ok()) << "scene " << i << ": " << (report.failures.empty() ? "" : report.failures[0]);
+    BuildOptions tiled = o;
+    tiled.tile = 97;
+    BuildResult t;
+    const Status st = build(scene, tiled, t);
+    ASSERT_TRUE(st.ok()) << "scene " << i << ": tiled: " << st.to_string();
+    EXPECT_TRUE(a.ecm == t.ecm) << "scene " << i << ": tiled differs";
+    if (::testing::Test::HasFailure()) {
+      std::printf("failing scene %ld:\n%s", i, text.c_str());
+      break;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tecm
