@@ -346,6 +346,10 @@ Status subtract_holes(Snapped& sn, NormalizeReport& report) {
     }
     sn.areal[i] = std::move(rest.boundary);
     sn.areal_boxes[i] = box_of(sn.areal[i]);
+    // A sliver of the polygon that rounding with its holes closed, outside
+    // every hole: obstacle of zero width, a wall.
+    for (std::size_t k = 0; k < rest.outside.size(); ++k)
+      if (rest.outside_windings[k][1] == 0) sn.walls.push_back({rest.outside[k].a, rest.outside[k].b});
   }
   sn.holes.assign(sn.areal.size(), {});
   return {};

@@ -149,12 +149,16 @@ Status region_boundary(std::span<const ChannelEdge> edges, const KeepRule& keep,
     if (kl != kr) {
       out.boundary.push_back(kl ? DirectedEdge{p.lo, p.hi} : DirectedEdge{p.hi, p.lo});
     } else if (p.wall || (p.delta[0] == 0 && p.delta[1] == 0)) {
-      (kl ? out.inside : out.outside).push_back({p.lo, p.hi});
+      if (kl) {
+        out.inside.push_back({p.lo, p.hi});
+      } else {
+        out.outside.push_back({p.lo, p.hi});
+        out.outside_windings.push_back(p.right);
+      }
     }
   }
+  // Pieces are sorted by (lo, hi) already, so every list is.
   std::sort(out.boundary.begin(), out.boundary.end());
-  std::sort(out.inside.begin(), out.inside.end());
-  std::sort(out.outside.begin(), out.outside.end());
   return {};
 }
 

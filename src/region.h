@@ -18,6 +18,7 @@
 // other (issue 24).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -56,6 +57,8 @@ struct RegionResult {
   /// The same with the region on neither side (a wall inside an obstacle, a
   /// spike outside a ring).
   std::vector<DirectedEdge> outside;
+  /// The winding numbers on both sides of each `outside` piece (equal on both).
+  std::vector<std::array<std::int64_t, 2>> outside_windings;
   int snap_rounds = 0;
 };
 

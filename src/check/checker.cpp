@@ -132,9 +132,27 @@ class SceneSpace {
   }
 
   const Status& status() const { return status_; }
-  bool free_at(const Vec2& q) const { return point_in_ring(q, boundary_) && !index_->inside(q); }
+  /// Inside the boundary by its nonzero winding (a boundary that crosses
+  /// itself is the area it winds around), in no obstacle.
+  bool free_at(const Vec2& q) const { return boundary_winding(q) != 0 && !index_->inside(q); }
 
  private:
+  int boundary_winding(const Vec2& q) const {
+    int w = 0;
+    const std::size_t n = boundary_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 a = boundary_[i], b = boundary_[(i + 1) % n];
+      const LD cross = (static_cast<LD>(b.x) - a.x) * (static_cast<LD>(q.y) - a.y) -
+                       (static_cast<LD>(b.y) - a.y) * (static_cast<LD>(q.x) - a.x);
+      if (a.y <= q.y) {
+        if (b.y > q.y && cross > 0) ++w;
+      } else if (b.y <= q.y && cross < 0) {
+        --w;
+      }
+    }
+    return w;
+  }
+
   std::vector<Vec2> boundary_;
   std::unique_ptr<InsideIndex> index_;
   Status status_;

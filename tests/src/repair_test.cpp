@@ -145,6 +145,27 @@ TEST(Repair, TouchingPiecesAndTheirUnionGiveTheSameEcm) {
   EXPECT_EQ(a.sites.segments.size(), b.sites.segments.size());
 }
 
+/// Each kept failure of the fuzz below: builds, passes check, equals its tiled build.
+TEST(Repair, KeptFuzzFailures) {
+  for (const char* path : {"tests/data/repair/sliver_closed_with_a_hole.pri"}) {
+    Scene scene;
+    ASSERT_TRUE(read_pri_file(path, scene).ok()) << path;
+    BuildOptions o;
+    o.grid = 1;
+    BuildResult a, t;
+    ASSERT_TRUE(build_single_tile(scene, o, a).ok()) << path;
+    EcmFile file;
+    set_obstacles(a.sites, file);
+    file.ecm = a.ecm;
+    CheckReport report;
+    ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
+    EXPECT_TRUE(report.ok()) << path << ": " << (report.failures.empty() ? "" : report.failures[0]);
+    o.tile = 97;
+    ASSERT_TRUE(build(scene, o, t).ok()) << path;
+    EXPECT_TRUE(a.ecm == t.ecm) << path;
+  }
+}
+
 /// A random walk of n vertices in a box, snapped: a ring that crosses itself
 /// many times.
 std::string walk(std::mt19937_64& rng, int n, double extent) {
