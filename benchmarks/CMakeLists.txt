@@ -21,3 +21,9 @@ if(TECM_BUILD_TESTS)
 endif()
 
 tecm_benchmark(bare_voronoi src/bare_voronoi.cpp tecm::io tecm::core Boost::headers)
+
+tecm_benchmark(normalize_bench src/normalize_bench.cpp tecm::core tecm::gen)
+if(TECM_BUILD_TESTS)
+  add_test(NAME bench.normalize COMMAND normalize_bench city 200)
+  set_tests_properties(bench.normalize PROPERTIES LABELS "bench")
+endif()

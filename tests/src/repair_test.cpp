@@ -179,6 +179,86 @@ std::string walk(std::mt19937_64& rng, int n, double extent) {
   return t + "\n";
 }
 
+/// Many small cases, normalization only (issue 14 asks for 10k in a few
+/// seconds): TECM_REPAIR_SMALL_CASES (default 10000) walks of 3 to 12
+/// vertices in a 64-step box, one to three per scene, sometimes a hole, in
+/// coordinates off the grid.  Normalization must succeed or refuse with bad
+/// input, keep its contract (checked exactly by Sites::validate and the
+/// pairwise test), and its free space must agree with the nonzero-winding
+/// region of the rings as written at the centre of every grid cell farther
+/// than a step from every input edge.
+TEST(Repair, ManySmallSelfCrossingRingsKeepTheNonzeroWindingRegion) {
+  const char* env_n = std::getenv("TECM_REPAIR_SMALL_CASES");
+  const long cases = env_n ? std::atol(env_n) : 10000;
+  std::mt19937_64 rng(1414);
+  std::uniform_real_distribution<double> u(2, 62);
+  std::uniform_int_distribution<int> count(3, 12), rings_n(1, 3);
+  char buf[64];
+  long compared = 0, repaired = 0;
+  for (long i = 0; i < cases; ++i) {
+    std::string text = "boundary 0 0 64 0 64 64 0 64\n";
+    std::vector<std::vector<IPoint>> rings;  // snapped as the grid of 1 does (round half away from zero)
+    std::vector<char> hole;
+    const int k = rings_n(rng);
+    for (int r = 0; r < k; ++r) {
+      const bool is_hole = r > 0 && i % 4 == 0;
+      text += is_hole ? "hole" : "polygon";
+      std::vector<IPoint> ring;
+      for (int v = count(rng); v > 0; --v) {
+        const double x = u(rng), y = u(rng);
+        std::snprintf(buf, sizeof buf, " %.3f %.3f", x, y);
+        text += buf;
+        ring.push_back({std::llround(x), std::llround(y)});
+      }
+      text += "\n";
+      rings.push_back(ring);
+      hole.push_back(is_hole);
+    }
+    Sites s;
+    NormalizeReport report;
+    NormalizeOptions o;
+    o.grid = 1;
+    const Status st = normalize(test::parsed(text), o, s, report);
+    if (!st.ok()) {
+      ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
+      continue;
+    }
+    ASSERT_EQ(s.validate(), "") << text;
+    repaired += report.rings_repaired > 0;
+    for (std::int64_t cx = 0; cx < 64; cx += 3)
+      for (std::int64_t cy = 1; cy < 64; cy += 3) {
+        const IPoint q2{2 * cx + 1, 2 * cy + 1};
+        const double qx = static_cast<double>(cx) + 0.5, qy = static_cast<double>(cy) + 0.5;
+        bool near = false, in_obstacle = false;
+        for (std::size_t r = 0; r < rings.size(); ++r) {
+          if (hole[r]) continue;
+          auto wind = [&](const std::vector<IPoint>& ring) {
+            int w = 0;
+            for (std::size_t e = 0; e < ring.size(); ++e) {
+              const IPoint a = ring[e], b = ring[(e + 1) % ring.size()];
+              near = near || test::distance_to_segment(qx, qy, a, b) < 1.5;
+              w += test::winding_step(a, b, q2);
+            }
+            return w;
+          };
+          bool in = wind(rings[r]) != 0;
+          for (std::size_t h = r + 1; h < rings.size() && hole[h]; ++h)
+            if (wind(rings[h]) != 0) in = false;
+          in_obstacle = in_obstacle || in;
+        }
+        if (near) continue;
+        int f = 0;
+        for (const SiteSegment& seg : s.segments)
+          if (seg.side == SegmentSide::left) f += test::winding_step(s.points[seg.a], s.points[seg.b], q2);
+        ASSERT_TRUE(f == 0 || f == 1) << text;
+        ASSERT_EQ(f == 1, !in_obstacle) << "case " << i << " at (" << qx << ", " << qy << ")\n" << text;
+        ++compared;
+      }
+  }
+  EXPECT_GT(repaired, cases / 4) << "most cases need a repair";
+  EXPECT_GT(compared, cases * 10);
+}
+
 /// TECM_REPAIR_FUZZ_SCENES (default 20) random self-crossing walks of 10 to
 /// TECM_REPAIR_FUZZ_VERTICES (default 80; the long run 1000) vertices, one or two per scene (and now and then as a hole): the free
 /// space from the sites (winding of the free-side segments) equals the
