@@ -198,6 +198,13 @@ Status repair_ring(const Ring& ring, RegionResult& out) {
   return region_boundary(edges, [](std::int64_t w0, std::int64_t) { return w0 != 0; }, out);
 }
 
+/// Whether the edges i and j of a ring cross at a point inside both.
+bool crosses_properly(const Ring& r, std::pair<std::size_t, std::size_t> e) {
+  const std::size_t n = r.size();
+  const IPoint &a = r[e.first], &b = r[(e.first + 1) % n], &c = r[e.second], &d = r[(e.second + 1) % n];
+  return orient(a, b, c) * orient(a, b, d) < 0 && orient(c, d, a) * orient(c, d, b) < 0;
+}
+
 void note_line(std::vector<std::uint64_t>& lines, std::uint64_t line) {
   constexpr std::size_t kLinesNamed = 8;
   if (line > 0 && lines.size() < kLinesNamed && (lines.empty() || lines.back() != line)) lines.push_back(line);
@@ -251,6 +258,13 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
             repaired = true;
             ++report.rings_repaired;
             note_line(report.repaired_lines, p.line);
+            if (crosses_properly(ring, *e)) {
+              ++report.self_crossing_rings;
+              note_line(report.crossing_lines, p.line);
+            } else {
+              ++report.self_touching_rings;
+              note_line(report.touching_lines, p.line);
+            }
             if (!thin.empty()) {
               report.zero_width_parts += thin.size();
               note_line(report.zero_width_lines, p.line);
@@ -272,6 +286,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
         if (degenerate) {
           if (p.kind == Kind::hole) break;  // an empty hole frees nothing
           ++report.degenerate_polygons;
+          note_line(report.degenerate_lines, p.line);
           report.warnings.push_back(what + " has zero area after snapping: kept as thin walls");
           for (std::size_t i = 0; i + 1 < ring.size() || (ring.size() > 2 && i < ring.size()); ++i)
             out.walls.push_back({ring[i], ring[(i + 1) % ring.size()]});
@@ -615,18 +630,6 @@ std::string describe(const NormalizeReport& r) {
     if (!s.empty()) s += ", ";
     s += std::to_string(n) + " " + what;
   };
-  item(r.duplicate_points, "duplicate points removed");
-  item(r.zero_length_segments, "zero-length segments removed");
-  item(r.collinear_vertices, "collinear vertices removed");
-  item(r.split_pieces, "pieces added by splitting crossings");
-  item(r.snap_rounds, "snap-rounding passes");
-  item(r.degenerate_polygons, "zero-area polygons kept as walls");
-  item(r.outside_boundary, "obstacles outside the boundary dropped");
-  item(r.clipped, "obstacles clipped at the boundary");
-  item(r.holes_merged, "polygons whose overlapping or nested holes were merged");
-  item(r.holes_clipped, "polygons whose holes were clipped to them");
-  item(r.hidden_walls, "wall pieces inside obstacles dropped");
-  item(r.hidden_points, "points on other sites or inside obstacles dropped");
   auto lines = [&](const std::vector<std::uint64_t>& l, std::uint64_t count) {
     if (l.empty()) return;
     s += " (line";
@@ -635,8 +638,23 @@ std::string describe(const NormalizeReport& r) {
     if (count > l.size()) s += ", ...";
     s += ")";
   };
-  item(r.rings_repaired, "self-crossing or self-touching rings repaired (their nonzero-winding region)");
-  lines(r.repaired_lines, r.rings_repaired);
+  item(r.duplicate_points, "duplicate points removed");
+  item(r.zero_length_segments, "zero-length segments removed");
+  item(r.collinear_vertices, "collinear vertices removed");
+  item(r.split_pieces, "pieces added by splitting crossings");
+  item(r.snap_rounds, "snap-rounding passes");
+  item(r.degenerate_polygons, "zero-area polygons kept as walls");
+  lines(r.degenerate_lines, r.degenerate_polygons);
+  item(r.outside_boundary, "obstacles outside the boundary dropped");
+  item(r.clipped, "obstacles clipped at the boundary");
+  item(r.holes_merged, "polygons whose overlapping or nested holes were merged");
+  item(r.holes_clipped, "polygons whose holes were clipped to them");
+  item(r.hidden_walls, "wall pieces inside obstacles dropped");
+  item(r.hidden_points, "points on other sites or inside obstacles dropped");
+  item(r.self_crossing_rings, "self-crossing rings repaired (their nonzero-winding region)");
+  lines(r.crossing_lines, r.self_crossing_rings);
+  item(r.self_touching_rings, "self-touching rings repaired");
+  lines(r.touching_lines, r.self_touching_rings);
   item(r.zero_width_parts, "zero-width parts of repaired rings kept as walls");
   lines(r.zero_width_lines, r.zero_width_parts);
   return s.empty() ? "nothing to change" : s;

@@ -135,6 +135,8 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
       .field("hidden_walls", n.hidden_walls)
       .field("hidden_points", n.hidden_points)
       .field("rings_repaired", n.rings_repaired)
+      .field("self_crossing_rings", n.self_crossing_rings)
+      .field("self_touching_rings", n.self_touching_rings)
       .field("zero_width_parts", n.zero_width_parts)
       .field("holes_merged", n.holes_merged)
       .field("holes_clipped", n.holes_clipped);

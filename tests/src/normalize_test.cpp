@@ -148,7 +148,8 @@ TEST(Normalize, SelfIntersectingPolygonIsRepairedByNonzeroWinding) {
   EXPECT_EQ(r.repaired_lines, std::vector<std::uint64_t>{3});
   EXPECT_EQ(segments_with(s, SegmentSide::left), 4 + 6);
   EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), IPoint{5, 5}));
-  EXPECT_NE(describe(r).find("1 self-crossing or self-touching rings repaired"), std::string::npos) << describe(r);
+  EXPECT_NE(describe(r).find("1 self-crossing rings repaired"), std::string::npos) << describe(r);
+  EXPECT_EQ(r.self_crossing_rings, 1u);
   EXPECT_NE(describe(r).find("(line 3)"), std::string::npos) << describe(r);
   expect_contract(s);
 }
