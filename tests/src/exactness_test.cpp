@@ -239,6 +239,12 @@ TEST(Exactness, DISABLED_MicroEventPieceBoostOmitsOpen) {
   expect_exact("tests/data/exactness/open/micro_event_piece.pri", true, 37);
 }
 
+// Open: shallow crossings where Boost and CGAL differ in one edge, both
+// passing check (fuzz.sh seed 2, scene 108).
+TEST(Exactness, DISABLED_ShallowCrossingsCgalDiffersOpen) {
+  expect_exact("tests/data/exactness/open/shallow_crossings_cgal_differs.pri", true, 37);
+}
+
 // Open: points 1e-6 off a wall, tiled at 37 with Boost: a seam point without
 // a partner (see the file).
 TEST(Exactness, DISABLED_PointsNearAWallUnpartneredSeamOpen) {
