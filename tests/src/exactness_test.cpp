@@ -245,6 +245,16 @@ TEST(Exactness, DISABLED_ShallowCrossingsCgalDiffersOpen) {
   expect_exact("tests/data/exactness/open/shallow_crossings_cgal_differs.pri", true, 37);
 }
 
+// Open: two more of the fuzzer's failures of the same two classes
+// (fuzz.sh seed 3 scene 27: Boost and CGAL differ; seed 4 scene 100: an
+// unpartnered seam point at --tile 37).
+TEST(Exactness, DISABLED_FuzzSeed3Scene27CgalDiffersOpen) {
+  expect_exact("tests/data/exactness/open/fuzz_seed3_scene27_cgal_differs.pri", true, 37);
+}
+TEST(Exactness, DISABLED_FuzzSeed4Scene100UnpartneredSeamOpen) {
+  expect_exact("tests/data/exactness/open/fuzz_seed4_scene100_unpartnered_seam.pri", true, 37);
+}
+
 // Open: points 1e-6 off a wall, tiled at 37 with Boost: a seam point without
 // a partner (see the file).
 TEST(Exactness, DISABLED_PointsNearAWallUnpartneredSeamOpen) {
