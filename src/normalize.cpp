@@ -346,10 +346,15 @@ Status subtract_holes(Snapped& sn, NormalizeReport& report) {
       for (const DirectedEdge& e : h) edges.push_back({e.a, e.b, 1});
       sum += twice_area(h);
     }
-    RegionResult united, kept, rest;
-    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t, std::int64_t w1) { return w1 != 0; }, united));
-    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 != 0; }, kept));
-    TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }, rest));
+    // One arrangement: the union of the holes, the part of it in the
+    // polygon (what was clipped shows as the difference), and the rest.
+    const KeepRule rules[3] = {[](std::int64_t, std::int64_t w1) { return w1 != 0; },
+                               [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 != 0; },
+                               [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }};
+    std::vector<RegionResult> results;
+    TECM_RETURN_IF_ERROR(region_boundaries(edges, rules, results));
+    const RegionResult &united = results[0], &kept = results[1];
+    RegionResult& rest = results[2];
     const Int128 united_area = twice_area(united.boundary);
     if (united_area < sum) {
       ++report.holes_merged;

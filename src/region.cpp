@@ -60,15 +60,15 @@ class SweepOrder {
 
 }  // namespace
 
-Status region_boundary(std::span<const ChannelEdge> edges, const KeepRule& keep, RegionResult& out) {
-  out = {};
+Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const KeepRule> rules,
+                         std::vector<RegionResult>& results) {
+  results.assign(rules.size(), RegionResult{});
   std::vector<SnapSegment> segs;
   segs.reserve(edges.size());
   for (std::uint32_t i = 0; i < edges.size(); ++i)
     if (edges[i].a != edges[i].b) segs.push_back({edges[i].a, edges[i].b, i});
   SnapRoundStats st;
   TECM_RETURN_IF_ERROR(snap_round(segs, &st));
-  out.snap_rounds = st.rounds;
 
   // Identical fragments become one piece with their windings added.
   std::vector<Piece> pieces;
@@ -143,22 +143,35 @@ Status region_boundary(std::span<const ChannelEdge> edges, const KeepRule& keep,
     }
   }
 
-  for (const Piece& p : pieces) {
-    const std::array<std::int64_t, 2> left = above(static_cast<std::uint32_t>(&p - pieces.data()));
-    const bool kl = keep(left[0], left[1]), kr = keep(p.right[0], p.right[1]);
-    if (kl != kr) {
-      out.boundary.push_back(kl ? DirectedEdge{p.lo, p.hi} : DirectedEdge{p.hi, p.lo});
-    } else if (p.wall || (p.delta[0] == 0 && p.delta[1] == 0)) {
-      if (kl) {
-        out.inside.push_back({p.lo, p.hi});
-      } else {
-        out.outside.push_back({p.lo, p.hi});
-        out.outside_windings.push_back(p.right);
+  for (std::size_t k = 0; k < rules.size(); ++k) {
+    const KeepRule& keep = rules[k];
+    RegionResult& out = results[k];
+    out.snap_rounds = st.rounds;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const Piece& p = pieces[i];
+      const std::array<std::int64_t, 2> left = above(i);
+      const bool kl = keep(left[0], left[1]), kr = keep(p.right[0], p.right[1]);
+      if (kl != kr) {
+        out.boundary.push_back(kl ? DirectedEdge{p.lo, p.hi} : DirectedEdge{p.hi, p.lo});
+      } else if (p.wall || (p.delta[0] == 0 && p.delta[1] == 0)) {
+        if (kl) {
+          out.inside.push_back({p.lo, p.hi});
+        } else {
+          out.outside.push_back({p.lo, p.hi});
+          out.outside_windings.push_back(p.right);
+        }
       }
     }
+    // Pieces are sorted by (lo, hi) already, so the other lists are.
+    std::sort(out.boundary.begin(), out.boundary.end());
   }
-  // Pieces are sorted by (lo, hi) already, so every list is.
-  std::sort(out.boundary.begin(), out.boundary.end());
+  return {};
+}
+
+Status region_boundary(std::span<const ChannelEdge> edges, const KeepRule& keep, RegionResult& out) {
+  std::vector<RegionResult> results;
+  TECM_RETURN_IF_ERROR(region_boundaries(edges, std::span<const KeepRule>(&keep, 1), results));
+  out = std::move(results[0]);
   return {};
 }
 

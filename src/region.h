@@ -68,6 +68,11 @@ struct RegionResult {
 /// endpoints.  `keep(0, 0)` must be false: the region is bounded.
 Status region_boundary(std::span<const ChannelEdge> edges, const KeepRule& keep, RegionResult& out);
 
+/// The same for several rules over one arrangement (rounded and swept once):
+/// results[k] for rules[k].
+Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const KeepRule> rules,
+                         std::vector<RegionResult>& results);
+
 /// Twice the area of the region bounded by `edges` (the region on their left), exact.
 Int128 twice_area(std::span<const DirectedEdge> edges);
 

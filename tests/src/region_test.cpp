@@ -76,10 +76,19 @@ TEST(Region, AgreesWithWindingNumbersCountedDirectly) {
     const KeepRule rules[3] = {[](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; },
                                [](std::int64_t w0, std::int64_t) { return w0 != 0; },
                                [](std::int64_t, std::int64_t w1) { return w1 != 0; }};
+    // Even scenes one rule at a time, odd ones all three over one arrangement.
+    std::vector<RegionResult> together;
+    if (scene % 2 == 1) {
+      ASSERT_TRUE(region_boundaries(edges, rules, together).ok());
+    }
     for (int rule = 0; rule < 3; ++rule) {
       const std::string what = "scene " + std::to_string(scene) + " rule " + std::to_string(rule);
       RegionResult out;
-      ASSERT_TRUE(region_boundary(edges, rules[rule], out).ok()) << what;
+      if (scene % 2 == 1) {
+        out = together[static_cast<std::size_t>(rule)];
+      } else {
+        ASSERT_TRUE(region_boundary(edges, rules[rule], out).ok()) << what;
+      }
       expect_planar(out.boundary, what);
       std::uniform_real_distribution<double> u(-10, static_cast<double>(extent) + 10);
       int compared = 0;
