@@ -9,6 +9,7 @@
 #include <map>
 
 #include "backends/backend.h"
+#include "src/grid.h"
 #include "src/normalize.h"
 #include "src/text.h"
 #include "tiler/inside_index.h"
@@ -292,18 +293,13 @@ class Checker {
                    double lx, double ly, double rx, double ry) {
     const Vec2 q{x, y};
     const LD dl = sites_.distance(left, q), dr = sites_.distance(right, q);
-    const LD to_l = std::hypot(static_cast<LD>(lx) - x, static_cast<LD>(ly) - y);
-    const LD to_r = std::hypot(static_cast<LD>(rx) - x, static_cast<LD>(ry) - y);
     if (std::fabs(dl - clearance) > tol_ || std::fabs(dr - clearance) > tol_)
       return fail(name + " at " + at(x, y) + ": clearance " + format_double(clearance) + " but its sites are at " +
                   format_double(static_cast<double>(dl)) + " and " + format_double(static_cast<double>(dr)));
-    if (std::fabs(to_l - dl) > tol_ || std::fabs(to_r - dr) > tol_ || sites_.distance(left, {lx, ly}) > tol_ ||
-        sites_.distance(right, {rx, ry}) > tol_)
-      return fail(name + " at " + at(x, y) + ": a closest point " + at(lx, ly) + " or " + at(rx, ry) +
-                  " is not the nearest point of its site");
-    // The stored points must be the sites' nearest points to q, not merely
-    // points of the sites at the right distance (a point slid along its
-    // site, or a node moved along its edge, keeps the distances).
+    // The stored points must be the sites' nearest points to q (which puts
+    // them on the sites at the clearance), not merely points of the sites at
+    // the right distance: a point slid along its site, or a node moved along
+    // its edge, keeps the distances.
     const Vec2 cl = sites_.closest(left, q), cr = sites_.closest(right, q);
     if (std::hypot(cl.x - lx, cl.y - ly) > tol_ || std::hypot(cr.x - rx, cr.y - ry) > tol_)
       return fail(name + " at " + at(x, y) + ": its closest points " + at(lx, ly) + " and " + at(rx, ry) +
@@ -535,8 +531,12 @@ class Checker {
         const double chord = std::hypot(w.x - u.x, w.y - u.y);
         if (!(chord > tol_)) continue;
         const Vec2 n{-(w.y - u.y) / chord, (w.x - u.x) / chord};
+        // Between two points or two segments the piece is its chord; a point
+        // and a segment give the parabola sample() follows in closed form.
+        const bool straight = is_segment_site(u.left_site) == is_segment_site(u.right_site);
         auto clearance = [&](double t) {
-          const Vec2 q = t <= 0 ? Vec2{u.x, u.y} : (t >= 1 ? Vec2{w.x, w.y} : sample(u, w, t, n, chord));
+          const Vec2 q = straight ? Vec2{u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}
+                                  : (t <= 0 ? Vec2{u.x, u.y} : (t >= 1 ? Vec2{w.x, w.y} : sample(u, w, t, n, chord)));
           return sites_.distance(u.left_site, q);
         };
         double lo = 0, hi = 1;
@@ -608,19 +608,18 @@ namespace {
 std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status& error) {
   if (!(file.info.grid > 0) || !std::isfinite(file.info.grid))
     return "its grid step " + format_double(file.info.grid) + " is not a positive number";
-  // The automatic grid first (what a build without --grid used), then the
-  // file's step as a --grid.
+  // The automatic grid where the file's is it (a build without --grid), else
+  // the file's step as a --grid.
   NormalizeOptions no;
   no.source = file.info.source;
+  Bbox walk;
+  GridSpec automatic;
+  if (!walkable_box(scene, walk).ok() || !choose_grid(walk, 0, automatic).ok() || automatic.step != file.info.grid ||
+      automatic.origin.x != file.info.origin[0] || automatic.origin.y != file.info.origin[1])
+    no.grid = file.info.grid;
   Sites sites;
   NormalizeReport nr;
-  Status s = normalize(scene, no, sites, nr);
-  if (!s.ok() || sites.grid.step != file.info.grid || sites.grid.origin.x != file.info.origin[0] ||
-      sites.grid.origin.y != file.info.origin[1]) {
-    no.grid = file.info.grid;
-    s = normalize(scene, no, sites, nr);
-  }
-  if (!s.ok()) {
+  if (Status s = normalize(scene, no, sites, nr); !s.ok()) {
     error = s;
     return {};
   }

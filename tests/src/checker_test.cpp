@@ -102,7 +102,7 @@ TEST_F(PlantedFault, WrongClosestPoint) {
   n.left_x += n.clearance / 2;
   const CheckReport r = planted();
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("is not the nearest point of its site"), std::string::npos) << failures(r);
+  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
 }
 
 TEST_F(PlantedFault, DroppedEdge) {
