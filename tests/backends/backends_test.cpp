@@ -9,6 +9,7 @@
 
 #include "src/check/checker.h"
 #include "src/pipeline.h"
+#include "tests/test_check.h"
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -27,12 +28,7 @@ void expect_boosts_ecm_and_checked(const Scene& scene, const std::string& backen
   const Status s = build_single_tile(scene, mine, b);
   ASSERT_TRUE(s.ok()) << name << ": " << s.to_string();
   EXPECT_TRUE(a.ecm == b.ecm) << name << ": " << backend << " differs from boost";
-  EcmFile file;
-  set_obstacles(b.sites, file);
-  file.ecm = b.ecm;
-  CheckReport r;
-  ASSERT_TRUE(check_ecm(scene, file, {}, r).ok()) << name;
-  EXPECT_TRUE(r.ok()) << name << " with " << backend << ": " << (r.failures.empty() ? "" : r.failures[0]);
+  test::expect_passes_check(scene, b, name + " with " + backend);
 }
 
 TEST_P(Backends, EveryFamilyPassesCheckAndEqualsBoostExactly) {

@@ -41,6 +41,12 @@ std::string failures(const CheckReport& r) {
   return s;
 }
 
+/// The check fails, and one of its failures says `what`.
+void expect_fails_with(const CheckReport& r, const std::string& what) {
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(failures(r).find(what), std::string::npos) << "no failure says \"" << what << "\":\n" << failures(r);
+}
+
 TEST(Checker, EveryFamilyAtTestSizesPasses) {
   using gen::Family;
   std::vector<gen::GenConfig> cases;
@@ -93,16 +99,14 @@ TEST_F(PlantedFault, MovedVertex) {
     if (edge.v1 == v) e.nodes[edge.node_offset + edge.node_count - 1].x += dx;
   }
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("but its sites are at"), std::string::npos) << failures(r);
+  expect_fails_with(r, "but its sites are at");
 }
 
 TEST_F(PlantedFault, WrongClosestPoint) {
   EcmNode& n = b_.file.ecm.nodes[b_.file.ecm.edges[3].node_offset + 1];
   n.left_x += n.clearance / 2;
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
+  expect_fails_with(r, "are not its sites' nearest points");
 }
 
 TEST_F(PlantedFault, DroppedEdge) {
@@ -116,8 +120,7 @@ TEST_F(PlantedFault, DroppedEdge) {
   e.edges.erase(e.edges.begin() + static_cast<std::ptrdiff_t>(i));
   ASSERT_EQ(e.validate(), "");
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("branches leave between its closest points"), std::string::npos) << failures(r);
+  expect_fails_with(r, "branches leave between its closest points");
 }
 
 TEST_F(PlantedFault, VertexInsideAnObstacle) {
@@ -160,8 +163,7 @@ TEST_F(PlantedFault, LeftAndRightSwappedAlongAnEdge) {
     std::swap(n.left_y, n.right_y);
   }
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("its left site lies right of the direction of travel"), std::string::npos) << failures(r);
+  expect_fails_with(r, "its left site lies right of the direction of travel");
 }
 
 TEST_F(PlantedFault, AVertexsDefiningSiteReplaced) {
@@ -174,21 +176,18 @@ TEST_F(PlantedFault, AVertexsDefiningSiteReplaced) {
   while (std::hypot(b_.file.site_points[far].x - x.x, b_.file.site_points[far].y - x.y) < 2 * x.clearance) ++far;
   e.vertex_sites[x.site_offset] = point_site(far);
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("a defining site is at"), std::string::npos) << failures(r);
+  expect_fails_with(r, "a defining site is at");
 }
 
 TEST_F(PlantedFault, AnEdgesLengthOrLeastClearanceWrong) {
   b_.file.ecm.edges[2].length *= 1.001;
   CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("edge 2: length"), std::string::npos) << failures(r);
+  expect_fails_with(r, "edge 2: length");
   b_.file.ecm.edges[2].length /= 1.001;
   ASSERT_TRUE(planted().ok());
   b_.file.ecm.edges[7].min_clearance *= 0.999;
   r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("edge 7: least clearance"), std::string::npos) << failures(r);
+  expect_fails_with(r, "edge 7: least clearance");
 }
 
 TEST_F(PlantedFault, AClosestPointSlidAlongItsSite) {
@@ -206,8 +205,7 @@ TEST_F(PlantedFault, AClosestPointSlidAlongItsSite) {
     break;
   }
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
+  expect_fails_with(r, "are not its sites' nearest points");
 }
 
 TEST_F(PlantedFault, AnEventPointMovedAlongItsEdge) {
@@ -240,8 +238,7 @@ TEST_F(PlantedFault, AnEventPointMovedAlongItsEdge) {
   }
   ASSERT_TRUE(moved);
   const CheckReport r = planted();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("are not its sites' nearest points"), std::string::npos) << failures(r);
+  expect_fails_with(r, "are not its sites' nearest points");
 }
 
 TEST(Checker, TheEcmOfADifferentSceneFails) {
@@ -258,9 +255,8 @@ TEST(Checker, TheEcmOfADifferentSceneFails) {
                                      std::string("boundary 0 0 60 0 60 60 0 60\nrect 10 10 20 20\nrect 40 10 50 20\n")}) {
     Built other = b;
     other.scene = test::parsed(changed);
-    const CheckReport rep = check(other);
-    EXPECT_FALSE(rep.ok()) << changed;
-    EXPECT_NE(failures(rep).find("the file's /obstacles are not this scene's sites"), std::string::npos) << failures(rep);
+    SCOPED_TRACE(changed);
+    expect_fails_with(check(other), "the file's /obstacles are not this scene's sites");
   }
 }
 
@@ -269,8 +265,7 @@ TEST_F(PlantedFault, AnInconsistentFileIsAFailedCheckNotBadInput) {
   CheckReport r;
   const Status s = check_ecm(b_.scene, b_.file, {}, r);
   EXPECT_TRUE(s.ok()) << s.to_string();
-  EXPECT_FALSE(r.ok());
-  EXPECT_NE(failures(r).find("inconsistent"), std::string::npos) << failures(r);
+  expect_fails_with(r, "inconsistent");
   b_.file.ecm.edges[0].v0 = 0;
   b_.file.ecm.nodes[0].left_site = segment_site(1u << 30);
   r = {};

@@ -18,6 +18,7 @@
 #include "src/gen/generator.h"
 #include "src/pipeline.h"
 #include "src/snap_round.h"
+#include "tests/test_check.h"
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -32,13 +33,8 @@ Scene read_scene(const std::string& path) {
 
 /// Passes check_ecm against the scene as written.
 void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
-  EcmFile file;
-  set_obstacles(r.sites, file);
-  file.ecm = r.ecm;
-  CheckReport report;
-  ASSERT_TRUE(check_ecm(scene, file, {}, report).ok()) << name;
-  EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count << " failures; first: "
-                           << (report.failures.empty() ? "" : report.failures[0]);
+  const CheckReport report = test::check_result(scene, r);
+  EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count << " failures; first: " << test::first_failure(report);
   // Precision at its floor: the stored nodes' mean Held imprecision within
   // 1.5x of the exact nodes rounded to doubles (MPFR), over the same nodes.
   EXPECT_GT(report.floor_nodes, 0u) << name;
@@ -232,33 +228,20 @@ TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
   expect_exact("tests/data/exactness/shallow_crossings_far_vertex.pri", true, 37);
 }
 
-// Open: the first failure the fuzzer finds that is not fixed (Boost omits an
-// event piece 2e-7 grid units long that CGAL keeps; see the file).  Disabled
-// until it passes; run with --gtest_also_run_disabled_tests.
-TEST(Exactness, DISABLED_MicroEventPieceBoostOmitsOpen) {
-  expect_exact("tests/data/exactness/open/micro_event_piece.pri", true, 37);
-}
-
-// Open: shallow crossings where Boost and CGAL differ in one edge, both
-// passing check (fuzz.sh seed 2, scene 108).
-TEST(Exactness, DISABLED_ShallowCrossingsCgalDiffersOpen) {
-  expect_exact("tests/data/exactness/open/shallow_crossings_cgal_differs.pri", true, 37);
-}
-
-// Open: two more of the fuzzer's failures of the same two classes
-// (fuzz.sh seed 3 scene 27: Boost and CGAL differ; seed 4 scene 100: an
-// unpartnered seam point at --tile 37).
-TEST(Exactness, DISABLED_FuzzSeed3Scene27CgalDiffersOpen) {
-  expect_exact("tests/data/exactness/open/fuzz_seed3_scene27_cgal_differs.pri", true, 37);
-}
-TEST(Exactness, DISABLED_FuzzSeed4Scene100UnpartneredSeamOpen) {
-  expect_exact("tests/data/exactness/open/fuzz_seed4_scene100_unpartnered_seam.pri", true, 37);
-}
-
-// Open: points 1e-6 off a wall, tiled at 37 with Boost: a seam point without
-// a partner (see the file).
-TEST(Exactness, DISABLED_PointsNearAWallUnpartneredSeamOpen) {
-  expect_exact("tests/data/exactness/open/points_near_wall_unpartnered_seam.pri", true, 37);
+// Open: the fuzzer's failures not fixed yet, each kept in
+// tests/data/exactness/open/ with what is known about it.  Disabled until
+// they pass; run with --gtest_also_run_disabled_tests.  Two classes:
+//  - Boost and CGAL differ, both passing check (Boost omits an event piece a
+//    fraction of a grid step long that CGAL keeps): micro_event_piece (the
+//    first, scene 15 of the CTest fuzz seed), shallow_crossings_cgal_differs
+//    (fuzz.sh seed 2 scene 108), fuzz_seed3_scene27_cgal_differs;
+//  - a seam point without a partner with Boost at --tile 37 (a hairpin
+//    parabola piece): points_near_wall_unpartnered_seam,
+//    fuzz_seed4_scene100_unpartnered_seam.
+TEST(Exactness, DISABLED_OpenFuzzFailures) {
+  for (const char* name : {"micro_event_piece", "shallow_crossings_cgal_differs", "fuzz_seed3_scene27_cgal_differs",
+                           "points_near_wall_unpartnered_seam", "fuzz_seed4_scene100_unpartnered_seam"})
+    expect_exact(std::string("tests/data/exactness/open/") + name + ".pri", true, 37);
 }
 
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 15: scene 15 of seed 1 is the
@@ -279,12 +262,7 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     const Status s = build_single_tile(scene, {}, a);
     if (!s.ok() && s.code() == StatusCode::bad_input) continue;  // e.g. no free space: refused, said so
     ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
-    EcmFile file;
-    set_obstacles(a.sites, file);
-    file.ecm = a.ecm;
-    CheckReport report;
-    ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
-    EXPECT_TRUE(report.ok()) << "scene " << i << ": " << (report.failures.empty() ? "" : report.failures[0]) << "\n" << text;
+    test::expect_passes_check(scene, a, "scene " + std::to_string(i) + "\n" + text);
     BuildOptions cgal;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {

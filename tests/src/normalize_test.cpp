@@ -345,22 +345,12 @@ TEST(Normalize, FuzzedSliversKeepTheNonzeroWindingRegion) {
       const IPoint q2{static_cast<std::int64_t>(2 * u(rng)) | 1, static_cast<std::int64_t>(2 * u(rng)) | 1};
       const double qx = static_cast<double>(q2.x) / 2, qy = static_cast<double>(q2.y) / 2;
       bool near = false;
-      int obstacles = 0;
-      for (const auto& r : rings) {
-        int w = 0;
-        for (std::size_t e = 0; e < r.size(); ++e) {
-          const IPoint a = r[e], b = r[(e + 1) % r.size()];
-          near = near || test::distance_to_segment(qx, qy, a, b) < 1.5;
-          w += test::winding_step(a, b, q2);
-        }
-        if (w != 0) ++obstacles;
-      }
+      for (const auto& r : rings) near = near || test::distance_to_ring(qx, qy, r) < 1.5;
       if (near) continue;
-      int f = 0;  // winding of F's boundary (free on the left)
-      for (const SiteSegment& seg : s.segments)
-        if (seg.side == SegmentSide::left) f += test::winding_step(s.points[seg.a], s.points[seg.b], q2);
+      const bool obstacle = test::in_obstacle(rings, std::vector<char>(rings.size(), 0), q2);
+      const int f = test::free_winding(s, q2);
       ASSERT_TRUE(f == 0 || f == 1) << text;
-      EXPECT_EQ(f == 1, obstacles == 0) << "at (" << qx << ", " << qy << ")\n" << text;
+      EXPECT_EQ(f == 1, !obstacle) << "at (" << qx << ", " << qy << ")\n" << text;
       ++compared;
     }
     EXPECT_GT(compared, 100);

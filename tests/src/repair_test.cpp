@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <random>
 
-#include "src/check/checker.h"
 #include "src/normalize.h"
 #include "src/pipeline.h"
+#include "tests/test_check.h"
 #include "tests/test_geometry.h"
 #include "tests/test_util.h"
 
@@ -159,12 +159,7 @@ TEST(Repair, KeptFuzzFailures) {
     o.grid = 1;
     BuildResult a, t;
     ASSERT_TRUE(build_single_tile(scene, o, a).ok()) << path;
-    EcmFile file;
-    set_obstacles(a.sites, file);
-    file.ecm = a.ecm;
-    CheckReport report;
-    ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
-    EXPECT_TRUE(report.ok()) << path << ": " << (report.failures.empty() ? "" : report.failures[0]);
+    test::expect_passes_check(scene, a, path);
     o.tile = 97;
     ASSERT_TRUE(build(scene, o, t).ok()) << path;
     EXPECT_TRUE(a.ecm == t.ecm) << path;
@@ -234,27 +229,11 @@ TEST(Repair, ManySmallSelfCrossingRingsKeepTheNonzeroWindingRegion) {
       for (std::int64_t cy = 1; cy < 64; cy += 3) {
         const IPoint q2{2 * cx + 1, 2 * cy + 1};
         const double qx = static_cast<double>(cx) + 0.5, qy = static_cast<double>(cy) + 0.5;
-        bool near = false, in_obstacle = false;
-        for (std::size_t r = 0; r < rings.size(); ++r) {
-          if (hole[r]) continue;
-          auto wind = [&](const std::vector<IPoint>& ring) {
-            int w = 0;
-            for (std::size_t e = 0; e < ring.size(); ++e) {
-              const IPoint a = ring[e], b = ring[(e + 1) % ring.size()];
-              near = near || test::distance_to_segment(qx, qy, a, b) < 1.5;
-              w += test::winding_step(a, b, q2);
-            }
-            return w;
-          };
-          bool in = wind(rings[r]) != 0;
-          for (std::size_t h = r + 1; h < rings.size() && hole[h]; ++h)
-            if (wind(rings[h]) != 0) in = false;
-          in_obstacle = in_obstacle || in;
-        }
+        bool near = false;
+        for (const auto& r : rings) near = near || test::distance_to_ring(qx, qy, r) < 1.5;
         if (near) continue;
-        int f = 0;
-        for (const SiteSegment& seg : s.segments)
-          if (seg.side == SegmentSide::left) f += test::winding_step(s.points[seg.a], s.points[seg.b], q2);
+        const bool in_obstacle = test::in_obstacle(rings, hole, q2);
+        const int f = test::free_winding(s, q2);
         ASSERT_TRUE(f == 0 || f == 1) << text;
         ASSERT_EQ(f == 1, !in_obstacle) << "case " << i << " at (" << qx << ", " << qy << ")\n" << text;
         ++compared;
@@ -278,6 +257,7 @@ TEST(Repair, FuzzedSelfCrossingWalks) {
   std::mt19937_64 rng(14);
   const double extent = 1000;
   std::uniform_int_distribution<int> log_n(0, 3);
+  long compared = 0;
   for (long i = 0; i < scenes; ++i) {
     std::string text = "boundary 0 0 1000 0 1000 1000 0 1000\n";
     const int walks = 1 + static_cast<int>(i % 2);
@@ -293,65 +273,32 @@ TEST(Repair, FuzzedSelfCrossingWalks) {
     const Status s = build_single_tile(scene, o, a);
     if (!s.ok() && s.code() == StatusCode::bad_input) continue;  // no free space left: refused, said so
     ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
-    // Free space against the winding numbers of the rings as written.
-    std::vector<std::vector<Vec2>> rings;
+    // Free space against the winding numbers of the rings as written,
+    // snapped to the grid of 1.
+    std::vector<std::vector<IPoint>> rings;
     std::vector<char> is_hole;
     for (const Primitive& p : scene.primitives()) {
       if (p.kind != Kind::polygon && p.kind != Kind::hole) continue;
       const auto v = scene.values(p);
-      std::vector<Vec2> r;
-      for (std::size_t k = 0; k + 1 < v.size(); k += 2) r.push_back({v[k], v[k + 1]});
+      std::vector<IPoint> r;
+      for (std::size_t k = 0; k + 1 < v.size(); k += 2) r.push_back({std::llround(v[k]), std::llround(v[k + 1])});
       rings.push_back(r);
       is_hole.push_back(p.kind == Kind::hole);
     }
     std::uniform_real_distribution<double> u(1, extent - 1);
-    int compared = 0;
     for (int sample = 0; sample < 200; ++sample) {
       const double qx = std::floor(u(rng)) + 0.5, qy = std::floor(u(rng)) + 0.5;
-      bool near = false, in_obstacle = false;
-      // The last polygon before a hole owns it (walks are polygons, holes follow one).
-      for (std::size_t r = 0; r < rings.size() && !near; ++r) {
-        double w = 0;
-        const auto& ring = rings[r];
-        for (std::size_t k = 0; k < ring.size(); ++k) {
-          const Vec2 p0 = ring[k], p1 = ring[(k + 1) % ring.size()];
-          const IPoint ia{std::llround(p0.x), std::llround(p0.y)}, ib{std::llround(p1.x), std::llround(p1.y)};
-          if (test::distance_to_segment(qx, qy, ia, ib) < 2) near = true;
-          w += test::winding_step(ia, ib, IPoint{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)});
-        }
-        const bool inside = w != 0;
-        if (!is_hole[r]) {
-          const bool hole_next = r + 1 < rings.size() && is_hole[r + 1];
-          bool in_hole = false;
-          if (hole_next) {
-            double wh = 0;
-            const auto& h = rings[r + 1];
-            for (std::size_t k = 0; k < h.size(); ++k) {
-              const IPoint ia{std::llround(h[k].x), std::llround(h[k].y)},
-                  ib{std::llround(h[(k + 1) % h.size()].x), std::llround(h[(k + 1) % h.size()].y)};
-              if (test::distance_to_segment(qx, qy, ia, ib) < 2) near = true;
-              wh += test::winding_step(ia, ib, IPoint{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)});
-            }
-            in_hole = wh != 0;
-          }
-          if (inside && !in_hole) in_obstacle = true;
-        }
-      }
-      if (near) continue;
-      int f = 0;
       const IPoint q2{static_cast<std::int64_t>(2 * qx), static_cast<std::int64_t>(2 * qy)};
-      for (const SiteSegment& seg : a.sites.segments)
-        if (seg.side == SegmentSide::left) f += test::winding_step(a.sites.points[seg.a], a.sites.points[seg.b], q2);
+      bool near = false;
+      for (const auto& r : rings) near = near || test::distance_to_ring(qx, qy, r) < 2;
+      if (near) continue;
+      const bool in_obstacle = test::in_obstacle(rings, is_hole, q2);
+      const int f = test::free_winding(a.sites, q2);
       ASSERT_TRUE(f == 0 || f == 1) << "scene " << i;
       EXPECT_EQ(f == 1, !in_obstacle) << "scene " << i << " at (" << qx << ", " << qy << ")\n" << text;
       ++compared;
     }
-    EcmFile file;
-    set_obstacles(a.sites, file);
-    file.ecm = a.ecm;
-    CheckReport report;
-    ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
-    EXPECT_TRUE(report.ok()) << "scene " << i << ": " << (report.failures.empty() ? "" : report.failures[0]);
+    test::expect_passes_check(scene, a, "scene " + std::to_string(i));
     BuildOptions tiled = o;
     tiled.tile = 97;
     BuildResult t;
@@ -363,6 +310,7 @@ TEST(Repair, FuzzedSelfCrossingWalks) {
       break;
     }
   }
+  EXPECT_GT(compared, 5 * scenes) << "sample points far enough from every edge to compare";
 }
 
 }  // namespace

@@ -21,14 +21,16 @@
 namespace tecm {
 namespace {
 
-/// Builds the single tile and the tiled ECM (grid 1: world = grid units) and
-/// expects them equal; returns the tiled result.
-BuildResult expect_tiled_equals_single(const Scene& scene, double tile, double overlap, const std::string& what) {
+/// Builds the single tile (Boost) and the tiled ECM with `backend` (grid 1:
+/// world = grid units) and expects them equal; returns the tiled result.
+BuildResult expect_tiled_equals_single(const Scene& scene, double tile, double overlap, const std::string& what,
+                                       const std::string& backend = "boost") {
   BuildOptions single;
   single.grid = 1;
   BuildResult ref, r;
   EXPECT_TRUE(build_single_tile(scene, single, ref).ok());
   BuildOptions o = single;
+  o.backend = backend;
   o.tile = tile;
   o.overlap = overlap;
   o.threads = 2;
@@ -243,19 +245,7 @@ TEST(Finality, AnEdgeWhoseSitesDisagreeAboutFIsUndecided) {
 /// dimension 1, no faces) failed with "unordered_map::at".
 TEST(TileCases, CgalWindowWithTwoPointsOnly) {
   const Scene scene = test::parsed("pri 1\nboundary 0 0 8192 0 8192 8192 0 8192\npoint 4000 4000\npoint 4010 4000\n");
-  for (const char* backend : {"boost", "cgal"}) {
-    BuildOptions single;
-    single.grid = 1;
-    BuildResult ref, r;
-    ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
-    BuildOptions o = single;
-    o.backend = backend;
-    o.tile = 1000;
-    o.overlap = 10;
-    const Status s = build(scene, o, r);
-    ASSERT_TRUE(s.ok()) << backend << ": " << s.to_string();
-    EXPECT_TRUE(ref.ecm == r.ecm) << backend;
-  }
+  for (const char* backend : {"boost", "cgal"}) expect_tiled_equals_single(scene, 1000, 10, backend, backend);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "src/check/checker.h"
 #include "src/pipeline.h"
+#include "tests/test_check.h"
 #include "tests/test_util.h"
 #include "tiler/site_index.h"
 
@@ -33,15 +34,6 @@ std::string first_difference(const Ecm& a, const Ecm& b) {
   for (std::size_t i = 0; i < a.nodes.size(); ++i)
     if (!(a.nodes[i] == b.nodes[i])) return "node " + std::to_string(i);
   return a == b ? "" : "components or sites";
-}
-
-void expect_checked(const Scene& scene, const BuildResult& r, const std::string& what) {
-  EcmFile file;
-  set_obstacles(r.sites, file);
-  file.ecm = r.ecm;
-  CheckReport report;
-  ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
-  EXPECT_TRUE(report.ok()) << what << ": " << (report.failures.empty() ? "" : report.failures[0]);
 }
 
 std::vector<gen::GenConfig> families() {
@@ -74,7 +66,7 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
   BuildOptions single;
   BuildResult ref;
   ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
-  expect_checked(scene, ref, gen::describe(c));
+  test::expect_passes_check(scene, ref, gen::describe(c));
   const double extent = extent_of(ref.sites);
   std::uint64_t most_tiles = 0;
   for (double k : {1.0, 2.0, 3.7, 8.0, 16.0})
@@ -88,7 +80,7 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
       ASSERT_TRUE(s.ok()) << what << ": " << s.to_string();
       most_tiles = std::max<std::uint64_t>(most_tiles, r.tiles.size());
       EXPECT_EQ(first_difference(ref.ecm, r.ecm), "") << what;
-      if (k == 3.7 && threads == 2) expect_checked(scene, r, what);
+      if (k == 3.7 && threads == 2) test::expect_passes_check(scene, r, what);
     }
   EXPECT_GE(most_tiles, 16u) << "the finest tiling must really cut the scene";
 }
