@@ -29,11 +29,14 @@ class SiteTree {
   }
 
   enum class Answer { no, yes, unknown };
-  /// Whether some site lies strictly nearer to q than d, looking at no more
-  /// than `budget` tree nodes: unknown when that was not enough (a vertex at the
-  /// middle of a dense circle has every one of its sites just outside its
-  /// own circle, and no box around an arc of them stays out).
-  Answer nearer(const LPoint& q, LD d, int budget) const {
+  /// Whether some site lies nearer to q than d and `beyond(shape, d2)` (its
+  /// squared distance d2 < d^2) says it is nearer beyond what rounding explains,
+  /// looking at no more than `budget` tree nodes: unknown when that was not
+  /// enough (a vertex at the middle of a dense circle has every one of its
+  /// sites just outside its own circle, and no box around an arc of them stays
+  /// out).
+  template <class Beyond>
+  Answer nearer(const LPoint& q, LD d, int budget, const Beyond& beyond) const {
     if (nodes_.empty() || d <= 0) return Answer::no;
     // Boxes are pruned in double with a unit of slack (integer corners, exact
     // in double); sites are decided in long double, on squares.
@@ -49,8 +52,10 @@ class SiteTree {
       const double dx = std::max({n.box[0] - qx, qx - n.box[2], 0.0}), dy = std::max({n.box[1] - qy, qy - n.box[3], 0.0});
       if (dx * dx + dy * dy >= prune) continue;
       if (n.count > 0) {
-        for (std::uint32_t k = n.first; k < n.first + n.count; ++k)
-          if (distance2(items_[k].shape, q) < d2) return Answer::yes;
+        for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
+          const LD e2 = distance2(items_[k].shape, q);
+          if (e2 < d2 && beyond(items_[k].shape, e2)) return Answer::yes;
+        }
         continue;
       }
       if (top + 2 > 128) return Answer::unknown;  // cannot happen for a balanced tree
@@ -121,8 +126,64 @@ class SiteTree {
   std::vector<Node> nodes_;
 };
 
-/// The tolerance of "strictly nearer" at radius r, grid units.
+/// The tolerance of "equidistant" at radius r, grid units.
 LD slack(LD r) { return 1e-9L * r + 1e-6L; }
+
+/// The sites an element of the diagram touches, seen from its position q:
+/// their contact points and distances (at most kOwn of a vertex's sites: any
+/// one of them is evidence enough, see beyond_rounding).
+struct Own {
+  static constexpr int kOwn = 8;
+  LPoint q;
+  int n = 0;
+  LPoint contact[kOwn];
+  LD dist[kOwn];
+  LD max_dist = 0;
+
+  /// The radius within which a site can be nearer beyond rounding (its
+  /// tolerance is at least kRounding * r + 1e-6): the search radius.
+  LD reach() const;
+
+  void add(const SiteShape& s) {
+    if (n == kOwn) return;
+    contact[n] = closest_point(s, q);
+    const LD dx = q.x - contact[n].x, dy = q.y - contact[n].y;
+    dist[n] = std::sqrt(dx * dx + dy * dy);  // hypotl is several times slower
+    max_dist = std::max(max_dist, dist[n]);
+    ++n;
+  }
+};
+
+/// Whether a site s at squared distance e2 from q is nearer to q than one of
+/// q's own sites by more than q's error can explain.  q is the canonical
+/// position of a vertex, or a sample on an edge, within about kPosition * r of
+/// the true point (r its clearance).  Moving q by delta changes d_s - d_a by
+/// (u_s - u_a) . delta, u the unit vectors from the contact points to q: so
+/// the tolerance is |u_s - u_a| kPosition r, plus the rounding of the two
+/// distances.  Far from sites that lie close together (a circle of radius
+/// 1e13 through three sites a few million apart) |u_s - u_a| is tiny, and a
+/// flat tolerance of 1e-9 r would accept a diagram whose cells of two such
+/// sites are swapped: their distances differ there by a few grid units in
+/// 1e13.
+constexpr LD kPosition = 1e-9L;
+constexpr LD kRounding = 1e-15L;
+LD Own::reach() const { return max_dist - (kRounding * max_dist + 1e-6L); }
+bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
+  const LD ds = std::sqrt(e2);
+  const LPoint cs = closest_point(s, own.q);
+  for (int k = 0; k < own.n; ++k) {
+    const LD da = own.dist[k];
+    if (!(ds < da)) continue;
+    LD grad = 2;
+    if (ds > 0 && da > 0) {
+      const LD ux = (own.q.x - cs.x) / ds - (own.q.x - own.contact[k].x) / da;
+      const LD uy = (own.q.y - cs.y) / ds - (own.q.y - own.contact[k].y) / da;
+      grad = std::min<LD>(2, std::sqrt(ux * ux + uy * uy));
+    }
+    if (ds < da - (kPosition * da * grad + kRounding * da + 1e-6L)) return true;
+  }
+  return false;
+}
 
 std::string where(const Sites& s, const LPoint& q) {
   const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step, s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
@@ -155,11 +216,15 @@ class Neighbourhood {
         adj_[fill[e.v1]++] = e.v0;
       }
   }
-  /// Whether a site of v's neighbourhood lies strictly nearer to q than dist.
-  bool nearer(const Sites& sites, std::uint32_t v, const LPoint& q, LD dist) const {
+  /// Whether a site of v's neighbourhood is nearer to own.q than own's
+  /// sites beyond rounding.
+  bool nearer(const Sites& sites, std::uint32_t v, const Own& own) const {
     for (std::uint32_t k = offset_[v]; k < offset_[v + 1]; ++k)
-      for (SiteId s : d_.sites_of(adj_[k]))
-        if (site_distance(site_shape(sites, s), q) < dist) return true;
+      for (SiteId s : d_.sites_of(adj_[k])) {
+        const SiteShape sh = site_shape(sites, s);
+        const LD ds = site_distance(sh, own.q);
+        if (ds < own.reach() && beyond_rounding(own, sh, ds * ds)) return true;
+      }
     return false;
   }
 
@@ -194,10 +259,13 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
                     format_double(d.vertex_hint[v].y) + ") (grid units)");
         continue;
       }
-      const LD limit = place[v].r - slack(place[v].r);
-      const auto a = tree.nearer(place[v].q, limit, kBudget);
+      Own own;
+      own.q = place[v].q;
+      for (SiteId s : key) own.add(site_shape(sites, s));
+      const auto beyond = [&](const SiteShape& s, LD e2) { return beyond_rounding(own, s, e2); };
+      const auto a = tree.nearer(own.q, own.reach(), kBudget, beyond);
       if (a == SiteTree::Answer::yes ||
-          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), place[v].q, limit)))
+          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), own)))
         fail(v, "the circle of the vertex at " + where(sites, place[v].q) + " holds another site");
     }
   });
@@ -226,12 +294,16 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
         const std::uint32_t v = e.v0 != Diagram::kNone ? e.v0 : e.v1;
         m = ray_point(c, rays[0], v != Diagram::kNone ? place[v].r + 1 : 1);
       }
-      const LD da = site_distance(a, m), db = site_distance(b, m);
+      Own own;
+      own.q = m;
+      own.add(a);
+      own.add(b);
+      const LD da = own.dist[0], db = own.dist[1];
       const std::uint32_t end = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-      const LD limit = std::min(da, db) - slack(da);
-      const auto near = tree.nearer(m, limit, kBudget);
+      const auto beyond = [&](const SiteShape& s, LD e2) { return beyond_rounding(own, s, e2); };
+      const auto near = tree.nearer(m, own.reach(), kBudget, beyond);
       if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
-          (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, m, limit)))
+          (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, own)))
         fail(k, "a site is nearer to the edge at " + where(sites, m) + " than the edge's own two");
     }
   });

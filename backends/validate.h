@@ -10,8 +10,11 @@
 // input's sites; every finite edge's sites must define both its end vertices
 // and its midpoint must be nearest to them; every infinite edge must be a ray
 // of a line bisector with no site nearer along it.  The tests are in long
-// double with a tolerance of about 1e-9 of the radius, far below any real
-// topological error and far above the canonical routine's rounding.
+// double.  "Nearer" allows for the error of the tested point's position
+// (about 1e-9 of its radius r, far above the canonical routine's rounding)
+// as far as it can move the difference of the two distances, |u_s - u_a|
+// times it (u: unit vectors from the contact points), plus 1e-15 r: far from
+// two sites close together a flat 1e-9 r hides swapped cells (DESIGN.md §6).
 #pragma once
 
 #include <atomic>

@@ -77,6 +77,29 @@ TEST(Validate, BoostsWrongStarFailsAndCgalsPasses) {
   EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
 }
 
+// Found by the fuzzer (tests/data/exactness/points_near_wall_swapped_cells.pri):
+// in one tile's window Boost swaps the cells of two point sites that lie
+// 6e6 grid steps apart, seen from their two common circles of radius 6e12
+// and 4e13.  Every vertex is right; the lens between them belongs to the
+// other point, nearer there by 0.22 grid steps at radius 1.9e13, far below
+// a tolerance of 1e-9 of the radius (2e4 steps).
+TEST(Validate, BoostsSwappedFarCellsFailAndCgalsPass) {
+  Scene scene;
+  ASSERT_TRUE(read_pri_file("tests/data/exactness/points_near_wall_swapped_cells.pri", scene).ok());
+  const Sites s = sites_of(scene);
+  TileInput in;  // the window of tile (3, 6) at --tile 37
+  in.sites = &s;
+  in.points = {3, 4, 5, 6};
+  in.segments = {3};
+  ASSERT_EQ(s.points.size(), 10u);
+  ASSERT_EQ(s.segments.size(), 5u);
+  ASSERT_EQ(s.segments[3].a, 2u);
+  ASSERT_EQ(s.segments[3].b, 7u);
+  const std::string boost = validate_diagram(in, diagram("boost", in));
+  EXPECT_NE(boost.find("nearer to the edge"), std::string::npos) << boost;
+  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+}
+
 TEST(Validate, AFailingDiagramIsRecomputedByTheExactBackendAndCounted) {
   const Sites s = family(gen::Family::city, 300);
   const TileInput in = TileInput::whole(s);

@@ -228,19 +228,30 @@ TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
   expect_exact("tests/data/exactness/shallow_crossings_far_vertex.pri", true, 37);
 }
 
+// Found by the fuzzer: tile diagrams of Boost's with two far cells swapped,
+// which the validator's flat tolerance accepted; the seam then had a point
+// without a partner.  Each tiled build now recomputes such a tile with CGAL.
+TEST(Exactness, SwappedFarCellsAreRecomputed) {
+  for (const char* name : {"points_near_wall_swapped_cells", "fuzz_seed4_scene100_swapped_cells"}) {
+    const std::string path = std::string("tests/data/exactness/") + name + ".pri";
+    expect_exact(path, true, 37);
+    BuildOptions tiled;
+    tiled.tile = 37;
+    BuildResult t;
+    ASSERT_TRUE(build(read_scene(path), tiled, t).ok());
+    EXPECT_GT(t.diagrams_recomputed, 0u) << name;
+  }
+}
+
 // Open: the fuzzer's failures not fixed yet, each kept in
 // tests/data/exactness/open/ with what is known about it.  Disabled until
-// they pass; run with --gtest_also_run_disabled_tests.  Two classes:
+// they pass; run with --gtest_also_run_disabled_tests.  One class is left:
 //  - Boost and CGAL differ, both passing check (Boost omits an event piece a
 //    fraction of a grid step long that CGAL keeps): micro_event_piece (the
 //    first, scene 15 of the CTest fuzz seed), shallow_crossings_cgal_differs
-//    (fuzz.sh seed 2 scene 108), fuzz_seed3_scene27_cgal_differs;
-//  - a seam point without a partner with Boost at --tile 37 (a hairpin
-//    parabola piece): points_near_wall_unpartnered_seam,
-//    fuzz_seed4_scene100_unpartnered_seam.
+//    (fuzz.sh seed 2 scene 108), fuzz_seed3_scene27_cgal_differs.
 TEST(Exactness, DISABLED_OpenFuzzFailures) {
-  for (const char* name : {"micro_event_piece", "shallow_crossings_cgal_differs", "fuzz_seed3_scene27_cgal_differs",
-                           "points_near_wall_unpartnered_seam", "fuzz_seed4_scene100_unpartnered_seam"})
+  for (const char* name : {"micro_event_piece", "shallow_crossings_cgal_differs", "fuzz_seed3_scene27_cgal_differs"})
     expect_exact(std::string("tests/data/exactness/open/") + name + ".pri", true, 37);
 }
 

@@ -1,4 +1,5 @@
-# Open (issue 24): found by benchmarks/fuzz.sh, seed 4, scene 100: boost --tile 37 leaves a seam point without a partner.
+# Found by benchmarks/fuzz.sh, seed 4, scene 100 (issue 24): boost --tile 37 left a seam point without a partner.  The same
+# cause as points_near_wall_swapped_cells.pri: a tile diagram of Boost's that the validator's flat tolerance accepted.
 boundary -200 -200 200 -200 200 200 -200 200
 segment -97.458927188223768 20.223425573712817 -67.200796604573853 20.223425573712817
 segment -130.42261233300161 10.657182730569073 -34.237111459796012 29.789668416856561
