@@ -12,7 +12,3 @@ add_library(tecm_backend_cgal STATIC cgal/cgal_backend.cpp)
 target_link_libraries(tecm_backend_cgal PUBLIC tecm::core PRIVATE CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
 target_link_libraries(tecm_backends PUBLIC tecm::core PRIVATE Boost::headers tecm_backend_cgal OpenGL::EGL TBB::tbb)
 
-# The single-tile pipeline (scene -> sites -> diagram -> ECM) stands on the backends.
-add_library(tecm_pipeline STATIC ${PROJECT_SOURCE_DIR}/src/pipeline.cpp)
-add_library(tecm::pipeline ALIAS tecm_pipeline)
-target_link_libraries(tecm_pipeline PUBLIC tecm::backends tecm::core PRIVATE tecm::merge tecm::tiler TBB::tbb)

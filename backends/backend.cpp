@@ -6,14 +6,12 @@
 
 namespace tecm {
 
-TileInput TileInput::whole(const Sites& sites) {
-  TileInput t;
-  t.sites = &sites;
-  t.points = sites.isolated;
-  t.segments.resize(sites.segments.size());
-  for (std::uint32_t i = 0; i < t.segments.size(); ++i) t.segments[i] = i;
-  t.has_focus = integer_bounds(sites.points, t.focus);
-  return t;
+std::uint64_t BackendReport::counter(std::string_view name) const {
+  for (const auto& [key, value] : fields)
+    if (key == name) {
+      if (const auto* u = std::get_if<std::uint64_t>(&value)) return *u;
+    }
+  return 0;
 }
 
 std::unique_ptr<Backend> make_backend(std::string_view name, const BackendOptions& options, Status& error) {

@@ -1,7 +1,7 @@
 // The backend interface (DESIGN.md §6): a backend computes the topology of
 // the segment Voronoi diagram of a tile's sites, nothing else.  Positions it
 // reports are hints only (they pick between the roots of the canonical
-// routine, src/node_geometry.h); every coordinate the user sees is recomputed
+// routine, src/kernel/node_geometry.h); every coordinate the user sees is recomputed
 // by the core from the defining sites.  Backends are safe to call concurrently
 // on different tiles.
 #pragma once
@@ -11,58 +11,31 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <variant>
 #include <vector>
 
-#include "src/sites.h"
+#include "src/diagram.h"
 #include "src/status.h"
 
 namespace tecm {
 
-/// A site of a diagram: a point (index into Sites::points) or a segment
-/// (index into Sites::segments), tagged in the lowest bit.
-using SiteId = std::uint32_t;
-inline constexpr SiteId point_site(std::uint32_t i) { return i << 1; }
-inline constexpr SiteId segment_site(std::uint32_t i) { return (i << 1) | 1u; }
-inline constexpr bool is_segment_site(SiteId s) { return (s & 1u) != 0; }
-inline constexpr std::uint32_t site_index(SiteId s) { return s >> 1; }
+/// What a backend says about its work beyond the diagrams, every item named,
+/// for the build summary and --stats, which pass it through without knowing
+/// which backend ran: its settings and device, counters summed over every
+/// call, and seconds of its phases (CPU, summed over calls).  Empty for a
+/// backend with nothing to add.
+struct BackendReport {
+  using Value = std::variant<std::string, std::int64_t, std::uint64_t>;
+  std::vector<std::pair<std::string, Value>> fields;
+  std::vector<std::pair<std::string, double>> seconds;
+  /// The summary line's head ("gpu (llvmpipe ..., 4096 px)") and the backend
+  /// a diagram falls back to ("boost"); "" where the backend has no fallback.
+  std::string headline, fallback;
 
-/// The sites one backend call sees: isolated points and segments of a tile
-/// (segment endpoints are sites implicitly).
-struct TileInput {
-  const Sites* sites = nullptr;
-  std::vector<std::uint32_t> points;    ///< indices of isolated points (Sites::isolated entries)
-  std::vector<std::uint32_t> segments;  ///< indices into Sites::segments
-  /// Where the caller needs the diagram (a tile's window, the scene's box),
-  /// closed, in grid units: a backend that works at a resolution (gpu)
-  /// spends it there.  The diagram must be complete all the same.
-  bool has_focus = false;
-  std::int64_t focus[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1
-  /// Everything in `sites`, for the single-tile build.
-  static TileInput whole(const Sites& sites);
-};
-
-/// A backend-neutral Voronoi diagram.  Vertices are keyed by their defining
-/// sites (sorted, unique; three or more); edges name their two sites.
-struct Diagram {
-  static constexpr std::uint32_t kNone = 0xffffffffu;
-  struct Edge {
-    SiteId a = 0, b = 0;
-    std::uint32_t v0 = kNone, v1 = kNone;  ///< kNone: the edge goes to infinity
-    bool secondary = false;                ///< between a segment and its own endpoint
-  };
-  std::vector<std::uint32_t> vertex_offset{0};  ///< vertex i's sites: vertex_sites[offset[i], offset[i+1])
-  std::vector<SiteId> vertex_sites;
-  std::vector<Vec2> vertex_hint;  ///< the backend's own position, in grid units
-  std::vector<Edge> edges;        ///< each edge once
-  /// The backend could not prove its own answer and this diagram is its
-  /// fallback's (gpu: Boost's), with the reason.
-  bool fallback = false;
-  std::string fallback_reason;
-
-  std::size_t vertex_count() const { return vertex_hint.size(); }
-  std::span<const SiteId> sites_of(std::uint32_t v) const {
-    return {vertex_sites.data() + vertex_offset[v], vertex_offset[v + 1] - vertex_offset[v]};
-  }
+  bool empty() const { return fields.empty() && seconds.empty(); }
+  /// The counter of that name, 0 where there is none.
+  std::uint64_t counter(std::string_view name) const;
 };
 
 class Backend {
@@ -70,6 +43,8 @@ class Backend {
   virtual ~Backend() = default;
   virtual std::string_view name() const = 0;
   virtual Status build(const TileInput& input, Diagram& out) const = 0;
+  /// The report over every build() call so far.
+  virtual BackendReport report() const { return {}; }
 };
 
 /// Settings of the backends that have any.

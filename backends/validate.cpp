@@ -7,8 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "src/bisector.h"
-#include "src/node_geometry.h"
+#include "src/kernel/kernel.h"
 #include "src/text.h"
 
 namespace tecm {

@@ -39,6 +39,7 @@ class ValidatingBackend final : public Backend {
   ValidatingBackend(const Backend& primary, const Backend* exact) : primary_(primary), exact_(exact) {}
   std::string_view name() const override { return primary_.name(); }
   Status build(const TileInput& input, Diagram& out) const override;
+  BackendReport report() const override { return primary_.report(); }
 
   /// Diagrams validated, and those that failed and were recomputed.
   std::uint64_t calls() const { return calls_.load(); }

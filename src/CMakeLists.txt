@@ -1,12 +1,15 @@
-# Core types shared by every stage: geometry, Scene, Status, the integer grid.
+# The core: types shared by every stage (geometry, Scene, Status, the integer
+# grid, the diagram vocabulary), the geometry kernel (kernel/), normalization
+# and the medial axis.  It includes nothing from backends/, tiler/ or merge/.
 add_library(tecm_core STATIC
+  diagram.cpp
   geometry.cpp
   grid.cpp
-  bisector.cpp
-  free_sides.cpp
+  kernel/bisector.cpp
+  kernel/free_sides.cpp
+  kernel/node_geometry.cpp
   medial_axis.cpp
   memory.cpp
-  node_geometry.cpp
   normalize.cpp
   scene.cpp
   region.cpp

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "src/sites.h"
 
 namespace tecm {

@@ -12,10 +12,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "src/node_geometry.h"
-#include "src/free_sides.h"
+#include "src/kernel/kernel.h"
 #include "src/memory.h"
-#include "src/bisector.h"
 
 namespace tecm {
 namespace {

@@ -7,7 +7,7 @@
 //      point on site a crosses nothing, and m is in F iff the free side of a
 //      faces m (the left of a boundary segment, either side of a wall, the free
 //      sectors around a corner point).
-//   2. Compute every node with the canonical routine (src/node_geometry.h).
+//   2. Compute every node with the canonical routine (src/kernel/node_geometry.h).
 //   3. Collapse zero-length edges, so that co-circular sites give one vertex.
 //   4. ECM vertices are nodes of degree 1 or >= 3; chains of degree-2 nodes
 //      (event points) between them are ECM edges; closed chains without a vertex
@@ -27,10 +27,9 @@
 
 #include <span>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "src/ecm.h"
-#include "src/free_sides.h"
-#include "src/node_geometry.h"
+#include "src/kernel/kernel.h"
 #include "src/sites.h"
 #include "src/status.h"
 

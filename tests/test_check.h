@@ -8,7 +8,7 @@
 
 #include "io/ecm_h5.h"
 #include "src/check/checker.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 
 namespace tecm::test {
 

@@ -4,8 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "src/bisector.h"
-#include "src/node_geometry.h"
+#include "src/kernel/kernel.h"
 
 namespace tecm {
 namespace {

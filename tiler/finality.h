@@ -11,8 +11,8 @@
 
 #include <cstdint>
 
-#include "backends/backend.h"
-#include "src/free_sides.h"
+#include "src/diagram.h"
+#include "src/kernel/kernel.h"
 #include "src/medial_axis.h"
 #include "tiler/tile_grid.h"
 

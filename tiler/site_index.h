@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "src/sites.h"
 #include "tiler/tile_grid.h"
 

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "src/bisector.h"
+#include "src/kernel/kernel.h"
 #include "tiler/finality.h"
 
 namespace tecm {

@@ -6,7 +6,7 @@
 //  - the nodes the core owns (half-open: x0 <= x < x1, y0 <= y < y1);
 //  - fragments: the stretches of each piece that lie in the core, between
 //    breakpoints that are nodes or seam points (the piece's crossings with the
-//    core's boundary lines, from src/bisector.h).  A fragment names its ends:
+//    core's boundary lines, from src/kernel/bisector.h).  A fragment names its ends:
 //    a node by (key, position), wherever it is owned, or a seam point by its
 //    key.  Two tiles compute a shared seam point bitwise equal.
 #pragma once
@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "backends/backend.h"
-#include "src/free_sides.h"
+#include "src/kernel/kernel.h"
 #include "src/medial_axis.h"
 #include "src/status.h"
 #include "tiler/site_index.h"

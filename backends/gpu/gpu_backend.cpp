@@ -1,6 +1,7 @@
 #include "backends/gpu/gpu_backend.h"
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -13,11 +14,19 @@
 
 #include "backends/boost/boost_backend.h"
 #include "backends/gpu/gl_context.h"
-#include "src/bisector.h"
-#include "src/node_geometry.h"
+#include "src/kernel/kernel.h"
 
 namespace tecm {
 namespace {
+
+/// Totals over every build() call of one GPU backend (thread-safe).
+struct GpuCounters {
+  std::atomic<std::uint64_t> calls{0}, fallbacks{0}, completions{0}, candidates{0}, pixels{0};
+  /// Nanoseconds of: drawing, reading back, extraction (pixels to candidates),
+  /// validation (vertices, stars, edges, completion), the Boost fallback.
+  std::atomic<std::uint64_t> nanos[5] = {};
+};
+
 
 using LD = long double;
 /// How far (grid units) a circle's touch point may lie beyond a segment's end
@@ -570,11 +579,36 @@ bool is_secondary(const Sites& s, SiteId a, SiteId b) {
 // ---------------------------------------------------------------------------
 // The backend.
 
+/// "llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6,
+/// surfaceless" or the reason there is no device.
+std::string device_description() {
+  gpu::GlDeviceInfo info;
+  const Status s = gpu::gl_device(&info);
+  if (!s.ok()) return s.message();
+  return info.renderer + ", OpenGL " + info.version + ", " + info.platform;
+}
+
 class GpuBackend final : public Backend {
  public:
   explicit GpuBackend(const GpuOptions& o) : options_(o), fallback_(make_boost_backend()) {}
   std::string_view name() const override { return "gpu"; }
-  const GpuCounters& counters() const { return counters_; }
+
+  BackendReport report() const override {
+    BackendReport r;
+    const std::string device = device_description();
+    r.headline = "gpu (" + device + ", " + std::to_string(options_.resolution) + " px)";
+    r.fallback = "boost";
+    r.fields = {{"device", device},
+                {"resolution", static_cast<std::int64_t>(options_.resolution)},
+                {"calls", counters_.calls.load()},
+                {"fallbacks", counters_.fallbacks.load()},
+                {"completions", counters_.completions.load()},
+                {"candidates", counters_.candidates.load()},
+                {"pixels", counters_.pixels.load()}};
+    static constexpr const char* kPhases[5] = {"draw", "readback", "extraction", "validation", "fallback"};
+    for (int i = 0; i < 5; ++i) r.seconds.emplace_back(kPhases[i], static_cast<double>(counters_.nanos[i].load()) * 1e-9);
+    return r;
+  }
 
   Status build(const TileInput& in, Diagram& out) const override {
     ++counters_.calls;
@@ -1067,18 +1101,6 @@ std::unique_ptr<Backend> make_gpu_backend(const GpuOptions& options, Status& err
     return nullptr;
   }
   return std::make_unique<GpuBackend>(options);
-}
-
-const GpuCounters* gpu_counters(const Backend& backend) {
-  const auto* g = dynamic_cast<const GpuBackend*>(&backend);
-  return g ? &g->counters() : nullptr;
-}
-
-std::string gpu_device_description() {
-  gpu::GlDeviceInfo info;
-  const Status s = gpu::gl_device(&info);
-  if (!s.ok()) return s.message();
-  return info.renderer + ", OpenGL " + info.version + ", " + info.platform;
 }
 
 }  // namespace tecm

@@ -12,7 +12,7 @@
 //     (render_ids in the .cpp says why each pixel then holds its nearest).
 //  2. Topology from pixels.  Every 2x2 block with three or more ids is a
 //     vertex candidate; each triple of its sites is solved by the canonical
-//     routine (every circle: src/node_geometry.h solve_node_all) near it.
+//     routine (every circle: src/kernel/node_geometry.h solve_node_all) near it.
 //  3. Validation.  A candidate is a Voronoi vertex when no site of the tile
 //     is nearer than its radius (site-grid query); its key is every site at
 //     that distance.  A near tie (between about 1e-12 and 1e-10 of the
@@ -35,7 +35,6 @@
 //     diagram says so (Diagram::fallback, with the reason).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,24 +47,16 @@ struct GpuOptions {
   int resolution = 4096;  ///< pixels on the longer side of a tile's rendered box
 };
 
-/// Totals over every build() call of one GPU backend (thread-safe).
-struct GpuCounters {
-  std::atomic<std::uint64_t> calls{0}, fallbacks{0}, completions{0}, candidates{0}, pixels{0};
-  /// Nanoseconds of: drawing, reading back, extraction (pixels to candidates),
-  /// validation (vertices, stars, edges, completion), the Boost fallback.
-  std::atomic<std::uint64_t> nanos[5] = {};
-};
-
 /// The GPU backend, or nullptr and Status::unavailable when no EGL display
 /// with OpenGL 4.5 core can be created, or a usage error for a resolution
 /// outside 16 .. the device's largest renderbuffer.
 std::unique_ptr<Backend> make_gpu_backend(const GpuOptions& options, Status& error);
 
-/// The counters of a backend made by make_gpu_backend (nullptr for others).
-const GpuCounters* gpu_counters(const Backend& backend);
-
-/// "llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6,
-/// surfaceless" or the reason there is no device.
-std::string gpu_device_description();
+/// Its report (Backend::report): device ("llvmpipe (LLVM 15.0.6, 256 bits),
+/// OpenGL 4.5 (Core Profile) Mesa 22.3.6, surfaceless"), resolution; the
+/// counters calls, fallbacks (to Boost), completions (edges walked to find
+/// missing vertices), candidates (vertex candidates from pixels), pixels read
+/// back; seconds of draw, readback, extraction (pixels to candidates),
+/// validation (vertices, stars, edges, completion) and fallback.
 
 }  // namespace tecm

@@ -8,7 +8,7 @@
 #include <limits>
 #include <map>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "src/grid.h"
 #include "src/normalize.h"
 #include "src/text.h"

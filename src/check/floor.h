@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "io/ecm_h5.h"
 
 namespace tecm {

@@ -6,18 +6,18 @@
 #include <algorithm>
 #include <chrono>
 #include <type_traits>
+#include <variant>
 #include <cmath>
 #include <cstdio>
 #include <sys/resource.h>
 
-#include "backends/gpu/gpu_backend.h"
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "io/atomic_file.h"
 #include "src/cli/commands.h"
 #include "src/cli/json.h"
 #include "src/cli/memory.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "src/text.h"
 
 namespace tecm::cli {
@@ -168,14 +168,11 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   j.field("fallback_tiles", r.fallback_tiles);
   j.field("diagrams_validated", r.diagrams_validated).field("diagrams_recomputed", r.diagrams_recomputed);
   j.field("diagrams_undecided", r.diagrams_undecided);
-  if (r.gpu.used) {
-    j.key("gpu").begin_object();
-    j.field("device", gpu_device_description()).field("resolution", o.gpu_resolution);
-    j.field("calls", r.gpu.calls).field("fallbacks", r.gpu.fallbacks).field("completions", r.gpu.completions);
-    j.field("candidates", r.gpu.candidates).field("pixels", r.gpu.pixels);
+  if (const BackendReport& b = r.backend_report; !b.empty()) {  // under the backend's name
+    j.key(o.backend).begin_object();
+    for (const auto& [key, value] : b.fields) std::visit([&j, &key](const auto& v) { j.field(key, v); }, value);
     j.key("seconds").begin_object();
-    static constexpr std::string_view kGpuPhases[5] = {"draw", "readback", "extraction", "validation", "fallback"};
-    for (int i = 0; i < 5; ++i) j.field(kGpuPhases[i], r.gpu.seconds[i]);
+    for (const auto& [key, seconds] : b.seconds) j.field(key, seconds);
     j.end_object();
     j.end_object();
   }
@@ -324,10 +321,10 @@ Status run_build(const BuildCommand& o) {
     std::printf("  normalized: %s\n", describe(result.normalize).c_str());
     for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
     for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
-    if (o.backend == "gpu") {
+    if (const BackendReport& b = result.backend_report; !b.headline.empty() && !b.fallback.empty()) {
       const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
-      std::printf("  gpu (%s, %d px): %llu of %zu tiles fell back to boost%s%s\n", gpu_device_description().c_str(),
-                  o.gpu_resolution, static_cast<unsigned long long>(result.fallback_tiles), tiles,
+      std::printf("  %s: %llu of %zu tiles fell back to %s%s%s\n", b.headline.c_str(),
+                  static_cast<unsigned long long>(result.fallback_tiles), tiles, b.fallback.c_str(),
                   result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
     }
     if (result.diagrams_recomputed == 0)

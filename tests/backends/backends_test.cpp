@@ -5,10 +5,11 @@
 
 #include <filesystem>
 
+#include "backends/backend.h"
 #include "io/pri_reader.h"
 
 #include "src/check/checker.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
 

@@ -12,7 +12,7 @@
 #include "backends/gpu/gl_context.h"
 #include "backends/gpu/gpu_backend.h"
 #include "src/check/checker.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 #include "tiler/site_index.h"
 
@@ -121,9 +121,9 @@ void expect_boosts(const Scene& scene, double tile, int resolution, const std::s
   EXPECT_TRUE(gpu.result.ecm == boost.result.ecm)
       << name << " tile " << tile << " at " << resolution << " px: the gpu ECM differs from boost's ("
       << gpu.result.fallback_tiles << " tiles fell back)";
-  ASSERT_TRUE(gpu.result.gpu.used);
-  if (fallbacks) *fallbacks = gpu.result.gpu.fallbacks;
-  if (completions) *completions = gpu.result.gpu.completions;
+  ASSERT_FALSE(gpu.result.backend_report.empty());
+  if (fallbacks) *fallbacks = gpu.result.backend_report.counter("fallbacks");
+  if (completions) *completions = gpu.result.backend_report.counter("completions");
 }
 
 TEST(GpuBackend, EveryFamilyEqualsBoostTiledAndWhole) {
@@ -206,7 +206,7 @@ TEST(GpuBackend, ContextsAreMadeOncePerThreadReusedAndFreed) {
   const std::int64_t created = gpu::GlContext::created(), alive = gpu::GlContext::alive();
   const Built gpu = build_with(scene, "gpu", tile, 256, 2);
   ASSERT_TRUE(gpu.status.ok());
-  EXPECT_GE(gpu.result.gpu.calls, 16u);  // 16 tiles, some windows grown
+  EXPECT_GE(gpu.result.backend_report.counter("calls"), 16u);  // 16 tiles, some windows grown
   const std::int64_t made = gpu::GlContext::created() - created;
   EXPECT_GE(made, 1);
   EXPECT_LE(made, 2) << "one context per worker thread, reused for every tile";

@@ -7,7 +7,7 @@
 
 #include <cstring>
 
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -6,7 +6,7 @@
 
 #include "merge/merge.h"
 #include "backends/backend.h"
-#include "src/free_sides.h"
+#include "src/kernel/free_sides.h"
 #include "src/normalize.h"
 #include "tiler/site_index.h"
 #include "tiler/tile_build.h"

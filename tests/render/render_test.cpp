@@ -11,7 +11,7 @@
 #include <cstring>
 
 #include "io/ecm_h5.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

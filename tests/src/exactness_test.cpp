@@ -16,7 +16,7 @@
 #include "io/pri_reader.h"
 #include "src/check/checker.h"
 #include "src/gen/generator.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "src/snap_round.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"

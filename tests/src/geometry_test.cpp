@@ -1,6 +1,6 @@
 #include "src/geometry.h"
 
-#include "src/bisector.h"
+#include "src/kernel/bisector.h"
 
 #include <gtest/gtest.h>
 

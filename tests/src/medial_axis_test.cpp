@@ -1,3 +1,4 @@
+#include "backends/backend.h"
 #include "src/medial_axis.h"
 
 #include <gtest/gtest.h>
@@ -5,8 +6,8 @@
 #include <cmath>
 
 #include "io/pri_reader.h"
-#include "src/node_geometry.h"
-#include "src/pipeline.h"
+#include "src/kernel/node_geometry.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

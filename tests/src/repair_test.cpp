@@ -11,7 +11,7 @@
 #include <random>
 
 #include "src/normalize.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_geometry.h"
 #include "tests/test_util.h"

@@ -10,10 +10,10 @@
 
 #include "backends/backend.h"
 #include "io/pri_reader.h"
-#include "src/free_sides.h"
+#include "src/kernel/free_sides.h"
 #include "src/medial_axis.h"
 #include "src/normalize.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 #include "tiler/finality.h"
 #include "tiler/site_index.h"

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "src/check/checker.h"
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
 #include "tiler/site_index.h"

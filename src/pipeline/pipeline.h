@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "backends/backend.h"
 #include "src/ecm.h"
 #include "src/medial_axis.h"
 #include "src/normalize.h"
@@ -67,13 +68,9 @@ struct BuildResult {
   /// Exact diagrams (CGAL's) kept although the long double test could not
   /// confirm them (near ties it cannot decide).
   std::uint64_t diagrams_undecided = 0;
-  /// gpu: totals over every backend call (each tile window tried).
-  struct GpuTotals {
-    bool used = false;
-    std::uint64_t calls = 0, fallbacks = 0, completions = 0, candidates = 0, pixels = 0;
-    /// Seconds of drawing, reading back, extraction, validation, the Boost fallback.
-    double seconds[5] = {};
-  } gpu;
+  /// The backend's own report over every call (each tile window tried):
+  /// named fields and seconds, empty for Boost and CGAL.
+  BackendReport backend_report;
   std::vector<std::string> warnings;  ///< about the build's settings, one line each
   double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
   // The tiled build: tiles in id order (row-major from the lower left).

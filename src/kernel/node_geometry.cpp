@@ -1,4 +1,4 @@
-#include "src/node_geometry.h"
+#include "src/kernel/node_geometry.h"
 
 #include <algorithm>
 #include <array>

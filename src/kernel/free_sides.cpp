@@ -1,4 +1,4 @@
-#include "src/free_sides.h"
+#include "src/kernel/free_sides.h"
 
 #include <algorithm>
 #include <cmath>

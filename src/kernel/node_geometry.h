@@ -20,7 +20,7 @@
 
 #include <span>
 
-#include "backends/backend.h"
+#include "src/diagram.h"
 #include "src/sites.h"
 
 namespace tecm {

@@ -1,4 +1,4 @@
-#include "src/pipeline.h"
+#include "src/pipeline/pipeline.h"
 
 #include <chrono>
 #include <cmath>
@@ -11,9 +11,8 @@
 
 #include "backends/backend.h"
 #include "backends/validate.h"
-#include "backends/gpu/gpu_backend.h"
 #include "merge/merge.h"
-#include "src/free_sides.h"
+#include "src/kernel/kernel.h"
 #include "src/memory.h"
 #include "src/text.h"
 #include "tiler/site_index.h"
@@ -191,15 +190,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   out.diagrams_validated = validated.calls();
   out.diagrams_recomputed = validated.recomputed();
   out.diagrams_undecided = validated.undecided();
-  if (const GpuCounters* g = gpu_counters(*backend)) {
-    out.gpu.used = true;
-    out.gpu.calls = g->calls;
-    out.gpu.fallbacks = g->fallbacks;
-    out.gpu.completions = g->completions;
-    out.gpu.candidates = g->candidates;
-    out.gpu.pixels = g->pixels;
-    for (int i = 0; i < 5; ++i) out.gpu.seconds[i] = static_cast<double>(g->nanos[i].load()) * 1e-9;
-  }
+  out.backend_report = backend->report();
   return result;
 }
 

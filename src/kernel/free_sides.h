@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "backends/backend.h"
-#include "src/node_geometry.h"
+#include "src/diagram.h"
+#include "src/kernel/node_geometry.h"
 #include "src/sites.h"
 
 namespace tecm {

@@ -1,4 +1,4 @@
-#include "src/bisector.h"
+#include "src/kernel/bisector.h"
 
 #include <cmath>
 

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Checks that the project's includes run one way (docs/DESIGN.md §7):
+
+    cli -> pipeline -> {tiler, merge} -> backends -> core
+    check, render -> {tiler, io} -> core;  io -> core
+
+Each source file belongs to a layer by its path; a file may include its own
+layer's headers and those of the layers listed for it below, nothing else of
+the project.  Prints every include that breaks the rule and exits 1 if any
+does.  Usage: check_layers.py [REPOSITORY_ROOT]
+"""
+import pathlib
+import re
+import sys
+
+ALLOWED = {
+    "core": set(),
+    "io": {"core"},
+    "backends": {"core"},
+    "tiler": {"core", "backends"},
+    "merge": {"core", "tiler"},
+    "pipeline": {"core", "io", "backends", "tiler", "merge"},
+    "tools": {"core", "io", "tiler"},
+    "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools"},
+}
+
+
+def layer(path: str) -> str | None:
+    """The layer of a repository-relative path, None outside the product."""
+    parts = path.split("/")
+    top = parts[0]
+    if top in ("io", "backends", "tiler", "merge"):
+        return top
+    if top != "src":
+        return None
+    if len(parts) == 2:
+        return "core"
+    sub = parts[1]
+    if sub in ("kernel", "gen"):
+        return "core"
+    if sub in ("check", "render"):
+        return "tools"
+    if sub in ("pipeline", "cli"):
+        return sub
+    return None
+
+
+def main() -> int:
+    root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
+    include = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
+    bad = []
+    checked = 0
+    for f in sorted(root.rglob("*")):
+        if f.suffix not in (".h", ".cpp") or "build" in f.relative_to(root).parts[:1]:
+            continue
+        rel = f.relative_to(root).as_posix()
+        own = layer(rel)
+        if own is None:
+            continue
+        checked += 1
+        for n, line in enumerate(f.read_text(errors="replace").splitlines(), 1):
+            m = include.match(line)
+            if not m:
+                continue
+            target = layer(m.group(1))
+            if target is None or target == own or target in ALLOWED[own]:
+                continue
+            bad.append(f'{rel}:{n}: {own} includes "{m.group(1)}" ({target}); '
+                       f'{own} may include only {", ".join(sorted(ALLOWED[own] | {own}))}')
+    for b in bad:
+        print(b)
+    if checked == 0:
+        print(f"check_layers: no source files under {root}", file=sys.stderr)
+        return 2
+    print(f"check_layers: {checked} files, {len(bad)} include(s) against the layers")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
