@@ -8,15 +8,13 @@
 
 #include "io/ecm_h5.h"
 #include "src/check/checker.h"
-#include "src/pipeline/pipeline.h"
+#include "src/pipeline/ecm_file.h"
 
 namespace tecm::test {
 
 /// check_ecm's report on the sites and ECM of a build, against the scene as written.
 inline CheckReport check_result(const Scene& scene, const BuildResult& r) {
-  EcmFile file;
-  set_obstacles(r.sites, file);
-  file.ecm = r.ecm;
+  const EcmFile file = ecm_file(r);
   CheckReport report;
   const Status s = check_ecm(scene, file, {}, report);
   EXPECT_TRUE(s.ok()) << s.to_string();

@@ -17,6 +17,7 @@
 #include "src/cli/commands.h"
 #include "src/cli/json.h"
 #include "src/cli/memory.h"
+#include "src/pipeline/ecm_file.h"
 #include "src/pipeline/pipeline.h"
 #include "src/text.h"
 
@@ -271,39 +272,9 @@ Status run_build(const BuildCommand& o) {
   TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene after normalizing
 
   const auto write_start = std::chrono::steady_clock::now();
-  EcmFile file;
-  file.info.source = o.scene;
-  file.info.backend = o.backend;
-  set_obstacles(result.sites, file);
-  file.ecm = std::move(result.ecm);
-  const GridSpec& g = result.sites.grid;
-  file.info.tile = o.tile;
-  file.info.overlap = static_cast<double>(result.halo) * g.step;
+  const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, o.tile});
   std::uint32_t max_iterations = 1;
-  if (result.tiles.empty()) {  // the single tile: the sites' box
-    TileStats tile;
-    for (int i = 0; i < 4; ++i) tile.core[i] = tile.window[i] = file.info.bbox[i];
-    tile.sites = result.sites.points.size() + result.sites.segments.size();
-    tile.nodes = file.ecm.nodes.size();
-    tile.fallback = result.fallback_tiles > 0;
-    tile.seconds = result.seconds_voronoi + result.seconds_medial_axis;
-    file.tiles.push_back(tile);
-  }
-  for (const TileSummary& t : result.tiles) {
-    TileStats tile;
-    for (int i = 0; i < 4; ++i) {
-      const double origin = i % 2 == 0 ? g.origin.x : g.origin.y;
-      tile.core[i] = origin + static_cast<double>(t.core[i]) * g.step;
-      tile.window[i] = origin + static_cast<double>(t.window[i]) * g.step;
-    }
-    tile.sites = t.sites;
-    tile.nodes = t.nodes;
-    tile.iterations = t.iterations;
-    tile.fallback = t.fallback;
-    tile.seconds = t.seconds;
-    max_iterations = std::max(max_iterations, t.iterations);
-    file.tiles.push_back(tile);
-  }
+  for (const TileStats& t : file.tiles) max_iterations = std::max(max_iterations, t.iterations);
   const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
   H5WriteOptions h5;
   h5.deflate = o.deflate;

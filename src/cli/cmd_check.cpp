@@ -3,12 +3,11 @@
 // against each other by their defining-site keys.
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <tuple>
 
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "src/check/checker.h"
+#include "src/check/diff.h"
 #include "src/cli/commands.h"
 #include "src/text.h"
 
@@ -53,130 +52,21 @@ struct DiffCommand {
   double tolerance = 1e-9;
 };
 
-/// A site named by its coordinates, the same in any file of the same scene.
-using SiteKey = std::tuple<int, double, double, double, double>;
-
-SiteKey site_key(const EcmFile& f, SiteId id) {
-  if (!is_segment_site(id)) {
-    const Vec2 p = f.site_points[site_index(id)];
-    return {0, p.x, p.y, p.x, p.y};
-  }
-  Vec2 p = f.site_points[f.segment_ends[2 * site_index(id)]], q = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
-  if (std::tie(q.x, q.y) < std::tie(p.x, p.y)) std::swap(p, q);
-  return {1, p.x, p.y, q.x, q.y};
-}
-
-using VertexKey = std::vector<SiteKey>;
-
-VertexKey vertex_key(const EcmFile& f, std::uint32_t v) {
-  const EcmVertex& x = f.ecm.vertices[v];
-  VertexKey k;
-  for (std::uint32_t i = 0; i < x.site_count; ++i) k.push_back(site_key(f, f.ecm.vertex_sites[x.site_offset + i]));
-  std::sort(k.begin(), k.end());
-  return k;
-}
-
-/// Edge identity: its end vertices and the site pairs along it, direction-free.
-std::vector<SiteKey> edge_key(const EcmFile& f, const EcmEdge& e) {
-  std::vector<SiteKey> k;
-  VertexKey first = vertex_key(f, e.v0), second = vertex_key(f, e.v1);
-  if (second < first) std::swap(first, second);
-  k.insert(k.end(), first.begin(), first.end());
-  k.push_back({9, 0, 0, 0, 0});
-  k.insert(k.end(), second.begin(), second.end());
-  std::vector<std::pair<SiteKey, SiteKey>> pairs;
-  for (std::uint32_t i = 0; i + 1 < e.node_count; ++i) {
-    const EcmNode& n = f.ecm.nodes[e.node_offset + i];
-    pairs.push_back(std::minmax(site_key(f, n.left_site), site_key(f, n.right_site)));
-  }
-  std::sort(pairs.begin(), pairs.end());
-  for (const auto& [x, y] : pairs) {
-    k.push_back(x);
-    k.push_back(y);
-  }
-  return k;
-}
-
 Status run_diff(const DiffCommand& o) {
   EcmFile a, b;
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.a, a));
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.b, b));
-  const double extent = std::max(a.info.bbox[2] - a.info.bbox[0], a.info.bbox[3] - a.info.bbox[1]);
-  const double tol = o.tolerance * extent;
-  std::vector<std::string> diffs;
-  std::uint64_t count = 0;
-  auto differ = [&](const std::string& what) {
-    if (diffs.size() < 10) diffs.push_back(what);
-    ++count;
-  };
-  // Vertices by key (several with one key, as two circles through the same sites, by position).
-  std::multimap<VertexKey, std::uint32_t> in_b;
-  for (std::uint32_t v = 0; v < b.ecm.vertices.size(); ++v) in_b.emplace(vertex_key(b, v), v);
-  for (std::uint32_t v = 0; v < a.ecm.vertices.size(); ++v) {
-    const EcmVertex& x = a.ecm.vertices[v];
-    auto [lo, hi] = in_b.equal_range(vertex_key(a, v));
-    auto best = hi;
-    double best_d = 1e300;
-    for (auto it = lo; it != hi; ++it) {
-      const EcmVertex& y = b.ecm.vertices[it->second];
-      const double d = std::hypot(x.x - y.x, x.y - y.y);
-      if (d < best_d) {
-        best_d = d;
-        best = it;
-      }
-    }
-    const std::string name = "vertex at (" + format_double(x.x) + ", " + format_double(x.y) + ")";
-    if (best == hi) {
-      differ(name + " of " + o.a + " is not in " + o.b);
-      continue;
-    }
-    const EcmVertex& y = b.ecm.vertices[best->second];
-    if (best_d > tol || std::fabs(x.clearance - y.clearance) > tol)
-      differ(name + " moved by " + format_double(best_d) + " (clearance " + format_double(x.clearance) + " vs " +
-             format_double(y.clearance) + ")");
-    if (x.degree != y.degree) differ(name + ": degree " + std::to_string(x.degree) + " vs " + std::to_string(y.degree));
-    in_b.erase(best);
-  }
-  for (const auto& [key, v] : in_b)
-    differ("vertex at (" + format_double(b.ecm.vertices[v].x) + ", " + format_double(b.ecm.vertices[v].y) + ") of " +
-           o.b + " is not in " + o.a);
-  // Edges by key, with their nodes' positions.
-  std::multimap<std::vector<SiteKey>, std::uint32_t> edges_b;
-  for (std::uint32_t i = 0; i < b.ecm.edges.size(); ++i) edges_b.emplace(edge_key(b, b.ecm.edges[i]), i);
-  for (std::uint32_t i = 0; i < a.ecm.edges.size(); ++i) {
-    const EcmEdge& e = a.ecm.edges[i];
-    auto it = edges_b.find(edge_key(a, e));
-    if (it == edges_b.end()) {
-      differ("edge " + std::to_string(i) + " of " + o.a + " is not in " + o.b);
-      continue;
-    }
-    const EcmEdge& f = b.ecm.edges[it->second];
-    if (e.node_count != f.node_count) {
-      differ("edge " + std::to_string(i) + ": " + std::to_string(e.node_count) + " vs " + std::to_string(f.node_count) + " nodes");
-    } else {
-      const bool same_way = std::hypot(a.ecm.nodes[e.node_offset].x - b.ecm.nodes[f.node_offset].x,
-                                       a.ecm.nodes[e.node_offset].y - b.ecm.nodes[f.node_offset].y) <= tol;
-      for (std::uint32_t k = 0; k < e.node_count; ++k) {
-        const EcmNode& p = a.ecm.nodes[e.node_offset + k];
-        const EcmNode& q = b.ecm.nodes[f.node_offset + (same_way ? k : e.node_count - 1 - k)];
-        if (std::hypot(p.x - q.x, p.y - q.y) > tol) {
-          differ("edge " + std::to_string(i) + " node " + std::to_string(k) + " moved by " +
-                 format_double(std::hypot(p.x - q.x, p.y - q.y)));
-          break;
-        }
-      }
-    }
-    edges_b.erase(it);
-  }
-  for (const auto& [key, i] : edges_b) differ("edge " + std::to_string(i) + " of " + o.b + " is not in " + o.a);
-  if (count == 0) {
+  const DiffReport r = diff_ecms(a, b, o.tolerance, o.a, o.b);
+  if (r.same()) {
     std::printf("same ECM: %zu vertices, %zu edges, %llu event points (tolerance %s world units)\n", a.ecm.vertices.size(),
-                a.ecm.edges.size(), static_cast<unsigned long long>(a.ecm.event_points), format_double(tol).c_str());
+                a.ecm.edges.size(), static_cast<unsigned long long>(a.ecm.event_points),
+                format_double(r.tolerance_world).c_str());
     return {};
   }
-  for (const std::string& d : diffs) std::printf("%s\n", d.c_str());
-  if (count > diffs.size()) std::printf("... and %llu more differences\n", static_cast<unsigned long long>(count - diffs.size()));
-  return Status::internal(std::to_string(count) + " difference(s) between " + o.a + " and " + o.b);
+  for (const std::string& d : r.first) std::printf("%s\n", d.c_str());
+  if (r.count > r.first.size())
+    std::printf("... and %llu more differences\n", static_cast<unsigned long long>(r.count - r.first.size()));
+  return Status::internal(std::to_string(r.count) + " difference(s) between " + o.a + " and " + o.b);
 }
 
 }  // namespace

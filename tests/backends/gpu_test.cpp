@@ -12,6 +12,7 @@
 #include "backends/gpu/gl_context.h"
 #include "backends/gpu/gpu_backend.h"
 #include "src/check/checker.h"
+#include "src/pipeline/ecm_file.h"
 #include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 #include "tiler/site_index.h"
@@ -177,9 +178,7 @@ TEST(GpuBackend, DegenerateScenesAtLowResolutionAreExactOrFallBack) {
       }
       const Built gpu = build_with(scene, "gpu", 0, resolution);
       ASSERT_TRUE(gpu.status.ok());
-      EcmFile file;
-      set_obstacles(gpu.result.sites, file);
-      file.ecm = gpu.result.ecm;
+      const EcmFile file = ecm_file(gpu.result);
       CheckReport report;
       ASSERT_TRUE(check_ecm(scene, file, {}, report).ok());
       EXPECT_TRUE(report.ok()) << gen::describe(c) << " at " << resolution << " px: "

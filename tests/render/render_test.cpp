@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "io/ecm_h5.h"
+#include "src/pipeline/ecm_file.h"
 #include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
@@ -64,14 +65,7 @@ std::string built(test::TempDir& dir, const std::string& pri, double tile = 0) {
   o.tile = tile;
   const Status s = build(test::parsed(pri), o, r);
   EXPECT_TRUE(s.ok()) << s.to_string();
-  EcmFile f;
-  set_obstacles(r.sites, f);
-  f.ecm = r.ecm;
-  for (const TileSummary& t : r.tiles) {
-    TileStats ts;
-    for (int i = 0; i < 4; ++i) ts.core[i] = (i % 2 ? r.sites.grid.origin.y : r.sites.grid.origin.x) + static_cast<double>(t.core[i]) * r.sites.grid.step;
-    f.tiles.push_back(ts);
-  }
+  const EcmFile f = ecm_file(std::move(r), {"scene.pri", "boost", tile});
   const std::string path = dir.file("scene.ecm.h5");
   EXPECT_TRUE(write_ecm_h5(path, f).ok());
   return path;

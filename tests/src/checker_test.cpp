@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "src/pipeline/ecm_file.h"
 #include "src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
@@ -23,8 +24,7 @@ Built build(const gen::GenConfig& c) {
   BuildResult r;
   const Status s = build_single_tile(b.scene, {}, r);
   EXPECT_TRUE(s.ok()) << s.to_string();
-  set_obstacles(r.sites, b.file);
-  b.file.ecm = r.ecm;
+  b.file = ecm_file(r);
   return b;
 }
 
@@ -248,8 +248,7 @@ TEST(Checker, TheEcmOfADifferentSceneFails) {
   b.scene = test::parsed(text);
   BuildResult r;
   ASSERT_TRUE(build_single_tile(b.scene, {}, r).ok());
-  set_obstacles(r.sites, b.file);
-  b.file.ecm = r.ecm;
+  b.file = ecm_file(r);
   ASSERT_TRUE(check(b).ok());
   for (const std::string& changed : {text + "point 30 30\n", text + "segment 5 30 15 31\n",
                                      std::string("boundary 0 0 60 0 60 60 0 60\nrect 10 10 20 20\nrect 40 10 50 20\n")}) {

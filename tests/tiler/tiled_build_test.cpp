@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "src/check/checker.h"
+#include "src/check/diff.h"
 #include "src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
@@ -20,20 +21,6 @@ using gen::Family;
 double extent_of(const Sites& s) {
   const IBox b = site_bounds(s);
   return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
-}
-
-std::string first_difference(const Ecm& a, const Ecm& b) {
-  if (a.vertices.size() != b.vertices.size())
-    return "vertices " + std::to_string(a.vertices.size()) + " vs " + std::to_string(b.vertices.size());
-  if (a.edges.size() != b.edges.size()) return "edges " + std::to_string(a.edges.size()) + " vs " + std::to_string(b.edges.size());
-  if (a.nodes.size() != b.nodes.size()) return "nodes " + std::to_string(a.nodes.size()) + " vs " + std::to_string(b.nodes.size());
-  for (std::size_t i = 0; i < a.vertices.size(); ++i)
-    if (!(a.vertices[i] == b.vertices[i])) return "vertex " + std::to_string(i);
-  for (std::size_t i = 0; i < a.edges.size(); ++i)
-    if (!(a.edges[i] == b.edges[i])) return "edge " + std::to_string(i);
-  for (std::size_t i = 0; i < a.nodes.size(); ++i)
-    if (!(a.nodes[i] == b.nodes[i])) return "node " + std::to_string(i);
-  return a == b ? "" : "components or sites";
 }
 
 std::vector<gen::GenConfig> families() {
@@ -79,7 +66,7 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
       const Status s = build(scene, o, r);
       ASSERT_TRUE(s.ok()) << what << ": " << s.to_string();
       most_tiles = std::max<std::uint64_t>(most_tiles, r.tiles.size());
-      EXPECT_EQ(first_difference(ref.ecm, r.ecm), "") << what;
+      EXPECT_EQ(first_bitwise_difference(ref.ecm, r.ecm), "") << what;
       if (k == 3.7 && threads == 2) test::expect_passes_check(scene, r, what);
     }
   EXPECT_GE(most_tiles, 16u) << "the finest tiling must really cut the scene";
@@ -108,7 +95,7 @@ TEST(TiledBackends, TiledCgalEqualsSingleTileBoost) {
     const Status s = build(scene, cgal_tiled, r);
     ASSERT_TRUE(s.ok()) << gen::describe(c) << ": " << s.to_string();
     EXPECT_GE(r.tiles.size(), 9u);
-    EXPECT_EQ(first_difference(ref.ecm, r.ecm), "") << gen::describe(c) << " tiled with cgal";
+    EXPECT_EQ(first_bitwise_difference(ref.ecm, r.ecm), "") << gen::describe(c) << " tiled with cgal";
   }
 }
 

@@ -1,0 +1,55 @@
+#include "src/pipeline/ecm_file.h"
+
+namespace tecm {
+namespace {
+
+/// Everything but the ECM.
+EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source) {
+  EcmFile file;
+  file.info.source = source.scene;
+  file.info.backend = source.backend;
+  set_obstacles(r.sites, file);
+  const GridSpec& g = r.sites.grid;
+  file.info.tile = source.tile;
+  file.info.overlap = static_cast<double>(r.halo) * g.step;
+  if (r.tiles.empty()) {  // the single tile: the sites' box
+    TileStats tile;
+    for (int i = 0; i < 4; ++i) tile.core[i] = tile.window[i] = file.info.bbox[i];
+    tile.sites = r.sites.points.size() + r.sites.segments.size();
+    tile.nodes = r.ecm.nodes.size();
+    tile.fallback = r.fallback_tiles > 0;
+    tile.seconds = r.seconds_voronoi + r.seconds_medial_axis;
+    file.tiles.push_back(tile);
+  }
+  for (const TileSummary& t : r.tiles) {
+    TileStats tile;
+    for (int i = 0; i < 4; ++i) {
+      const double origin = i % 2 == 0 ? g.origin.x : g.origin.y;
+      tile.core[i] = origin + static_cast<double>(t.core[i]) * g.step;
+      tile.window[i] = origin + static_cast<double>(t.window[i]) * g.step;
+    }
+    tile.sites = t.sites;
+    tile.nodes = t.nodes;
+    tile.iterations = t.iterations;
+    tile.fallback = t.fallback;
+    tile.seconds = t.seconds;
+    file.tiles.push_back(tile);
+  }
+  return file;
+}
+
+}  // namespace
+
+EcmFile ecm_file(BuildResult&& result, const EcmFileSource& source) {
+  EcmFile file = file_without_ecm(result, source);
+  file.ecm = std::move(result.ecm);
+  return file;
+}
+
+EcmFile ecm_file(const BuildResult& result, const EcmFileSource& source) {
+  EcmFile file = file_without_ecm(result, source);
+  file.ecm = result.ecm;
+  return file;
+}
+
+}  // namespace tecm
