@@ -48,7 +48,8 @@ class SiteTree {
     while (top > 0) {
       const Node& n = nodes_[stack[--top]];
       if (--budget < 0) return Answer::unknown;
-      const double dx = std::max({n.box[0] - qx, qx - n.box[2], 0.0}), dy = std::max({n.box[1] - qy, qy - n.box[3], 0.0});
+      const double dx = std::max({n.box[0] - qx, qx - n.box[2], 0.0}),
+                   dy = std::max({n.box[1] - qy, qy - n.box[3], 0.0});
       if (dx * dx + dy * dy >= prune) continue;
       if (n.count > 0) {
         for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
@@ -102,7 +103,8 @@ class SiteTree {
     Node n;
     std::copy(items_[lo].box, items_[lo].box + 4, n.box);
     for (std::size_t k = lo; k < hi; ++k)
-      for (int c = 0; c < 4; ++c) n.box[c] = c < 2 ? std::min(n.box[c], items_[k].box[c]) : std::max(n.box[c], items_[k].box[c]);
+      for (int c = 0; c < 4; ++c)
+        n.box[c] = c < 2 ? std::min(n.box[c], items_[k].box[c]) : std::max(n.box[c], items_[k].box[c]);
     if (hi - lo <= 4) {
       n.first = static_cast<std::uint32_t>(lo);
       n.count = static_cast<std::uint32_t>(hi - lo);
@@ -111,10 +113,10 @@ class SiteTree {
     }
     const int axis = n.box[2] - n.box[0] >= n.box[3] - n.box[1] ? 0 : 1;
     const std::size_t mid = lo + (hi - lo) / 2;
-    std::nth_element(items_.begin() + static_cast<std::ptrdiff_t>(lo), items_.begin() + static_cast<std::ptrdiff_t>(mid),
-                     items_.begin() + static_cast<std::ptrdiff_t>(hi), [axis](const Item& a, const Item& b) {
-                       return a.box[axis] + a.box[axis + 2] < b.box[axis] + b.box[axis + 2];
-                     });
+    std::nth_element(
+        items_.begin() + static_cast<std::ptrdiff_t>(lo), items_.begin() + static_cast<std::ptrdiff_t>(mid),
+        items_.begin() + static_cast<std::ptrdiff_t>(hi),
+        [axis](const Item& a, const Item& b) { return a.box[axis] + a.box[axis + 2] < b.box[axis] + b.box[axis + 2]; });
     n.first = build(lo, mid);
     n.second = build(mid, hi);
     nodes_[id] = n;
@@ -165,7 +167,7 @@ struct Own {
 /// sites are swapped: their distances differ there by a few grid units in
 /// 1e13.
 constexpr LD kPosition = 1e-9L;
-constexpr LD kRounding = 1e-15L;
+constexpr LD kRounding = 1e-17L;
 LD Own::reach() const { return max_dist - (kRounding * max_dist + 1e-6L); }
 bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
   const LD ds = std::sqrt(e2);
@@ -185,7 +187,8 @@ bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
 }
 
 std::string where(const Sites& s, const LPoint& q) {
-  const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step, s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
+  const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step,
+               s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
   return "(" + format_double(w.x) + ", " + format_double(w.y) + ")";
 }
 
@@ -275,7 +278,8 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
       const std::size_t k = nv + i;
       for (std::uint32_t v : {e.v0, e.v1})
         if (v != Diagram::kNone && (!in_key(d.sites_of(v), e.a) || !in_key(d.sites_of(v), e.b))) {
-          fail(k, "an edge ends at the vertex at " + where(sites, place[v].q) + " without that vertex touching its sites");
+          fail(k,
+               "an edge ends at the vertex at " + where(sites, place[v].q) + " without that vertex touching its sites");
           break;
         }
       if (!problem[k].empty() || e.secondary) continue;
@@ -323,8 +327,9 @@ Status ValidatingBackend::build(const TileInput& input, Diagram& out) const {
   Diagram exact;
   TECM_RETURN_IF_ERROR(exact_->build(input, exact));
   exact.fallback = true;
-  exact.fallback_reason = (out.fallback ? out.fallback_reason + "; then " : std::string()) + std::string(primary_.name()) +
-                          "'s diagram failed validation (" + why + "): recomputed by " + std::string(exact_->name());
+  exact.fallback_reason = (out.fallback ? out.fallback_reason + "; then " : std::string()) +
+                          std::string(primary_.name()) + "'s diagram failed validation (" + why + "): recomputed by " +
+                          std::string(exact_->name());
   // The exact backend's predicates are exact; where its diagram fails too,
   // the long double test is what cannot decide (a near tie), and it is kept.
   if (std::string again = validate_diagram(input, exact); !again.empty()) {

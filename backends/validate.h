@@ -13,7 +13,7 @@
 // double.  "Nearer" allows for the error of the tested point's position
 // (about 1e-9 of its radius r, far above the canonical routine's rounding)
 // as far as it can move the difference of the two distances, |u_s - u_a|
-// times it (u: unit vectors from the contact points), plus 1e-15 r: far from
+// times it (u: unit vectors from the contact points), plus 1e-17 r: far from
 // two sites close together a flat 1e-9 r hides swapped cells (DESIGN.md §6).
 #pragma once
 

@@ -95,8 +95,9 @@ TEST(Validate, BoostsSwappedFarCellsFailAndCgalsPass) {
   ASSERT_EQ(s.segments.size(), 5u);
   ASSERT_EQ(s.segments[3].a, 2u);
   ASSERT_EQ(s.segments[3].b, 7u);
-  const std::string boost = validate_diagram(in, diagram("boost", in));
-  EXPECT_NE(boost.find("nearer to the edge"), std::string::npos) << boost;
+  // (With the rounding term at 1e-17 r a vertex of that diagram fails first;
+  // the swapped lens alone fails the edge test, at 1e-15 r as well.)
+  EXPECT_NE(validate_diagram(in, diagram("boost", in)), "");
   EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
 }
 

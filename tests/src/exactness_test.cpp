@@ -232,7 +232,8 @@ TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
 // which the validator's flat tolerance accepted; the seam then had a point
 // without a partner.  Each tiled build now recomputes such a tile with CGAL.
 TEST(Exactness, SwappedFarCellsAreRecomputed) {
-  for (const char* name : {"points_near_wall_swapped_cells", "fuzz_seed4_scene100_swapped_cells"}) {
+  for (const char* name : {"points_near_wall_swapped_cells", "fuzz_seed4_scene100_swapped_cells",
+                           "fuzz_seed5_scene106_swapped_cells"}) {
     const std::string path = std::string("tests/data/exactness/") + name + ".pri";
     expect_exact(path, true, 37);
     BuildOptions tiled;
