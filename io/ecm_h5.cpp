@@ -177,9 +177,12 @@ Status write_all(hid_t f, const std::string& path, const EcmFile& file, int defl
   TECM_RETURN_IF_ERROR(w.attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap));
 
   TECM_RETURN_IF_ERROR(w.group("/obstacles"));
-  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/vertices", H5T_NATIVE_DOUBLE, file.site_points.data(), file.site_points.size(), 2));
-  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/segments", H5T_NATIVE_UINT32, file.segment_ends.data(), file.segment_ends.size() / 2, 2));
-  TECM_RETURN_IF_ERROR(w.dataset("/obstacles/segment_sides", H5T_NATIVE_UINT8, file.segment_sides.data(), file.segment_sides.size()));
+  TECM_RETURN_IF_ERROR(
+      w.dataset("/obstacles/vertices", H5T_NATIVE_DOUBLE, file.site_points.data(), file.site_points.size(), 2));
+  TECM_RETURN_IF_ERROR(
+      w.dataset("/obstacles/segments", H5T_NATIVE_UINT32, file.segment_ends.data(), file.segment_ends.size() / 2, 2));
+  TECM_RETURN_IF_ERROR(
+      w.dataset("/obstacles/segment_sides", H5T_NATIVE_UINT8, file.segment_sides.data(), file.segment_sides.size()));
   TECM_RETURN_IF_ERROR(w.dataset("/obstacles/points", H5T_NATIVE_UINT32, file.isolated.data(), file.isolated.size()));
 
   const Ecm& e = file.ecm;
@@ -430,7 +433,8 @@ Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate) {
   TECM_RETURN_IF_ERROR(reader.read_tiles(0, reader.rows(D::tiles), r.tiles));
   r.ecm.event_points = reader.event_points();
   const std::string problem = validate ? r.ecm.validate() : std::string();
-  if (!problem.empty()) return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
+  if (!problem.empty())
+    return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
   out = std::move(r);
   return {};
 }

@@ -95,7 +95,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t t = r.begin(); t != r.end(); ++t) {
       MaGraph& own = tiles[t].owned;
-      std::copy(own.key_sites.begin(), own.key_sites.end(), g.key_sites.begin() + static_cast<std::ptrdiff_t>(key_base[t]));
+      std::copy(own.key_sites.begin(), own.key_sites.end(),
+                g.key_sites.begin() + static_cast<std::ptrdiff_t>(key_base[t]));
       for (std::size_t i = 0; i < own.nodes.size(); ++i) {
         MaNode n = own.nodes[i];
         n.key_offset += static_cast<std::uint32_t>(key_base[t]);
@@ -116,7 +117,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   std::vector<std::uint32_t> node_at(2 * nfrag, kSeam);  // per fragment end: its node, or kSeam
   // A global fragment's sites, read from its tile (fragments stay there until the end).
   auto sites_of = [&](std::uint64_t gf) {
-    const std::size_t t = static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), gf) - first.begin()) - 1;
+    const std::size_t t =
+        static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), gf) - first.begin()) - 1;
     const Fragment& fr = tiles[t].fragments[gf - first[t]];
     return std::make_pair(fr.a, fr.b);
   };
@@ -159,7 +161,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       const MaNode& ref = tiles[foreign[i].tile].refs.nodes[foreign[i].ref];
       by_position.emplace(std::make_pair(static_cast<double>(ref.q.x), static_cast<double>(ref.q.y)), i);
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096), [&](const tbb::blocked_range<
+                                                                                    std::size_t>& r) {
       for (std::size_t n = r.begin(); n != r.end(); ++n) {
         const MaNode& node = g.nodes[n];
         const auto [lo, hi] = by_position.equal_range({static_cast<double>(node.q.x), static_cast<double>(node.q.y)});
@@ -167,7 +170,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
           const Foreign& fe = foreign[it->second];
           const MaGraph& refs = tiles[fe.tile].refs;
           const MaNode& ref = refs.nodes[fe.ref];
-          if (!key_less(ref, refs, node, g) && !key_less(node, g, ref, refs)) node_at[fe.end] = static_cast<std::uint32_t>(n);
+          if (!key_less(ref, refs, node, g) && !key_less(node, g, ref, refs))
+            node_at[fe.end] = static_cast<std::uint32_t>(n);
         }
       }
     });
@@ -199,7 +203,8 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
                 const SeamPoint& s = tile.seams[tile.fragments[f].end[side].index];
                 leaf.open.push_back({s.key, s.q, tile.id, 2 * (base + f) + side});
               }
-          std::sort(leaf.open.begin(), leaf.open.end(), [](const OpenEnd& x, const OpenEnd& y) { return x.key < y.key; });
+          std::sort(leaf.open.begin(), leaf.open.end(),
+                    [](const OpenEnd& x, const OpenEnd& y) { return x.key < y.key; });
           // A tile may hold both ends of a seam point (a piece touching its core's boundary).
           Partial self;
           for (std::size_t i = 0; i < leaf.open.size(); ++i) {
@@ -242,22 +247,24 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     auto direct = [&](std::uint64_t f) {
       return node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam && node_at[2 * f] != node_at[2 * f + 1];
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t t = r.begin(); t != r.end(); ++t)
-        for (std::uint64_t f = first[t]; f < first[t + 1]; ++f) count[t + 1] += direct(f);
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t t = r.begin(); t != r.end(); ++t)
+                          for (std::uint64_t f = first[t]; f < first[t + 1]; ++f) count[t + 1] += direct(f);
+                      });
     for (std::size_t t = 0; t < tiles.size(); ++t) count[t + 1] += count[t];
     g.pieces.resize(count.back());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t t = r.begin(); t != r.end(); ++t) {
-        std::uint64_t at = count[t];
-        for (std::uint64_t f = first[t]; f < first[t + 1]; ++f)
-          if (direct(f)) {
-            const Fragment& fr = tiles[t].fragments[f - first[t]];
-            g.pieces[at++] = {node_at[2 * f], node_at[2 * f + 1], fr.a, fr.b};
-          }
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t t = r.begin(); t != r.end(); ++t) {
+                          std::uint64_t at = count[t];
+                          for (std::uint64_t f = first[t]; f < first[t + 1]; ++f)
+                            if (direct(f)) {
+                              const Fragment& fr = tiles[t].fragments[f - first[t]];
+                              g.pieces[at++] = {node_at[2 * f], node_at[2 * f + 1], fr.a, fr.b};
+                            }
+                        }
+                      });
   }
   std::vector<char> used(nfrag, 0);
   for (std::uint64_t f = 0; f < nfrag; ++f) {

@@ -12,6 +12,7 @@ add_library(tecm_core STATIC
   memory.cpp
   normalize.cpp
   scene.cpp
+  sites.cpp
   region.cpp
   snap_round.cpp
   status.cpp)

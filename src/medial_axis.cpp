@@ -41,14 +41,34 @@ struct UnionFind {
   }
 };
 
-double to_world(LD v, double origin, double step) { return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v); }
+double to_world(LD v, double origin, double step) {
+  return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v);
+}
 
 std::string undecided_message(const Sites& sites, const Diagram::Edge& e, const LPoint& m) {
   const GridSpec& g = sites.grid;
-  return "a bug: the two sites of the Voronoi edge through (" + std::to_string(to_world(m.x, g.origin.x, g.step)) + ", " +
-         std::to_string(to_world(m.y, g.origin.y, g.step)) + ") (sites " + std::to_string(e.a) + " and " +
+  return "a bug: the two sites of the Voronoi edge through (" + std::to_string(to_world(m.x, g.origin.x, g.step)) +
+         ", " + std::to_string(to_world(m.y, g.origin.y, g.step)) + ") (sites " + std::to_string(e.a) + " and " +
          std::to_string(e.b) + ") disagree whether it lies in free space; please report it with the scene";
 }
+
+/// Seconds of each phase of MedialAxisStats, from `first` on: each call ends
+/// the current phase and starts the next.
+class PhaseClock {
+ public:
+  PhaseClock(MedialAxisStats& st, std::size_t first) : st_(st), phase_(first) {}
+  void operator()(const char* /*name: documentation at the call*/) {
+    const auto now = std::chrono::steady_clock::now();
+    if (phase_ < MedialAxisStats::kPhases)
+      st_.phase_seconds[phase_++] = std::chrono::duration<double>(now - start_).count();
+    start_ = now;
+  }
+
+ private:
+  MedialAxisStats& st_;
+  std::size_t phase_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
 
 }  // namespace
 
@@ -66,13 +86,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
                   std::vector<EdgeSample>* samples, DiagramPlacement* placement) {
   const Sites& sites = free_sides.sites();
   MedialAxisStats st;
-  auto t0 = std::chrono::steady_clock::now();
-  std::size_t phase = 0;
-  auto lap = [&](const char*) {
-    const auto t1 = std::chrono::steady_clock::now();
-    if (phase < MedialAxisStats::kPhases) st.phase_seconds[phase++] = std::chrono::duration<double>(t1 - t0).count();
-    t0 = t1;
-  };
+  PhaseClock lap(st, 0);
   st.diagram_vertices = d.vertex_count();
   st.diagram_edges = d.edges.size();
 
@@ -102,7 +116,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
                             std::to_string(d.vertex_hint[v].y) + ") from its " +
                             std::to_string(d.sites_of(static_cast<std::uint32_t>(v)).size()) + " sites");
   std::vector<LPoint> mid(nedge);
-  std::vector<char> in_free(nedge, 0);
+  std::vector<InFree> in_free(nedge, InFree::unjudged);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nedge, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Diagram::Edge& e = d.edges[i];
@@ -110,7 +124,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
       const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
       mid[i] = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
       const bool fa = free_sides.free_at(e.a, mid[i]), fb = free_sides.free_at(e.b, mid[i]);
-      in_free[i] = fa != fb ? kUndecided : (fa ? 1 : 2);
+      in_free[i] = fa != fb ? InFree::undecided : (fa ? InFree::yes : InFree::no);
     }
   });
   // Both sites of an edge judge whether it lies in F.  In a correct diagram
@@ -119,24 +133,25 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   // finality rule grows it (DESIGN.md §3).  The single tile has no such
   // excuse: its diagram was validated.
   for (std::size_t i = 0; i < nedge; ++i)
-    if (in_free[i] == kUndecided) {
+    if (in_free[i] == InFree::undecided) {
       if (!placement) return Status::internal(undecided_message(sites, d.edges[i], mid[i]));
       if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, d.edges[i], mid[i]);
     }
   std::vector<std::uint32_t> kept;
   std::vector<LPoint> kept_mid;
   for (std::uint32_t i = 0; i < nedge; ++i) {
-    if (in_free[i] == 0 || in_free[i] == kUndecided) continue;
-    if (in_free[i] == 1) {
+    if (in_free[i] == InFree::unjudged || in_free[i] == InFree::undecided) continue;
+    if (in_free[i] == InFree::yes) {
       kept.push_back(i);
       kept_mid.push_back(mid[i]);
     }
     if (samples) {
       const GridSpec& g = sites.grid;
       const LPoint m = mid[i];
-      samples->push_back({{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
-                          static_cast<double>(site_distance(site_shape(sites, d.edges[i].a), m) * g.step),
-                          in_free[i] == 1});
+      samples->push_back(
+          {{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
+           static_cast<double>(site_distance(site_shape(sites, d.edges[i].a), m) * g.step),
+           in_free[i] == InFree::yes});
     }
   }
   mid = {};
@@ -158,7 +173,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
       const LPoint sample = ray_point(c, rays[0], 1);
       const bool fa = free_sides.free_at(e.a, sample), fb = free_sides.free_at(e.b, sample);
       if (fa != fb) {  // the finality rule grows the window
-        in_free[i] = kUndecided;
+        in_free[i] = InFree::undecided;
         if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, e, sample);
         continue;
       }
@@ -309,13 +324,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
 Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
   MedialAxisStats st;
   if (stats) st = *stats;
-  auto t0 = std::chrono::steady_clock::now();
-  std::size_t phase = 3;
-  auto lap = [&](const char*) {
-    const auto t1 = std::chrono::steady_clock::now();
-    if (phase < MedialAxisStats::kPhases) st.phase_seconds[phase++] = std::chrono::duration<double>(t1 - t0).count();
-    t0 = t1;
-  };
+  PhaseClock lap(st, 3);
   const std::vector<SiteId>& key_sites = graph.key_sites;
   // Canonical node order: sort indices (no copy of the nodes), then permute
   // the nodes in place.
@@ -364,17 +373,19 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   }
 
   std::vector<MaPiece> pieces = std::move(graph.pieces);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      MaPiece& p = pieces[i];
-      const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
-      p.n0 = std::min(n0, n1);
-      p.n1 = std::max(n0, n1);
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        MaPiece& p = pieces[i];
+                        const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
+                        p.n0 = std::min(n0, n1);
+                        p.n1 = std::max(n0, n1);
+                      }
+                    });
   rank = {};
   auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
-  tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
+  tbb::parallel_sort(pieces.begin(), pieces.end(),
+                     [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
   pieces.erase(std::unique(pieces.begin(), pieces.end(),
                            [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) == piece_tie(y); }),
                pieces.end());
@@ -483,19 +494,20 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
       offset += recs[vertex_node[i]].key_count;
     }
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_node.size(), kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const std::uint32_t v = vertex_node[i];
-      EcmVertex& ev = ecm.vertices[i];
-      ev.x = wx(recs[v].q.x);
-      ev.y = wy(recs[v].q.y);
-      ev.clearance = clearance_of(recs[v]);
-      ev.degree = degree(v);
-      ev.site_count = recs[v].key_count;
-      const auto key = key_of(recs[v]);
-      std::copy(key.begin(), key.end(), ecm.vertex_sites.begin() + ev.site_offset);
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_node.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        const std::uint32_t v = vertex_node[i];
+                        EcmVertex& ev = ecm.vertices[i];
+                        ev.x = wx(recs[v].q.x);
+                        ev.y = wy(recs[v].q.y);
+                        ev.clearance = clearance_of(recs[v]);
+                        ev.degree = degree(v);
+                        ev.site_count = recs[v].key_count;
+                        const auto key = key_of(recs[v]);
+                        std::copy(key.begin(), key.end(), ecm.vertex_sites.begin() + ev.site_offset);
+                      }
+                    });
   vertex_node = {};
   inc = {};  // the output below is the stage's peak: what it does not need goes first
   inc_offset = {};
@@ -516,36 +528,38 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   vertex_id = {};
   release_free_memory();
   ecm.nodes.resize(total_nodes);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chain_count, kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const auto c_nodes = chain_span(chain_order[i]);
-      const auto c_pieces = chain_piece_span(chain_order[i]);
-      EcmEdge& e = ecm.edges[i];
-      LD length = 0, min_clear = 1e300L;
-      for (std::size_t k = 0; k < c_nodes.size(); ++k) {
-        const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
-        const MaPiece& p = pieces[c_pieces[piece_k]];
-        const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
-        const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
-        const LPoint m = piece_midpoint(sa, sb, u, w);
-        const LPoint ca = closest_point(sa, m);
-        const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
-        const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-        const MaNode& n = recs[c_nodes[k]];
-        const LPoint cl = closest_point(site_shape(sites, left), n.q), cr = closest_point(site_shape(sites, right), n.q);
-        ecm.nodes[e.node_offset + k] = {wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y),
-                                        left, right};
-        if (k + 1 < c_nodes.size()) {
-          LD len = 0, mc = 0;
-          piece_measure(sa, sb, u, w, len, mc);
-          length += len;
-          min_clear = std::min(min_clear, mc);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, chain_count, kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const auto c_nodes = chain_span(chain_order[i]);
+          const auto c_pieces = chain_piece_span(chain_order[i]);
+          EcmEdge& e = ecm.edges[i];
+          LD length = 0, min_clear = 1e300L;
+          for (std::size_t k = 0; k < c_nodes.size(); ++k) {
+            const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
+            const MaPiece& p = pieces[c_pieces[piece_k]];
+            const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
+            const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
+            const LPoint m = piece_midpoint(sa, sb, u, w);
+            const LPoint ca = closest_point(sa, m);
+            const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
+            const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
+            const MaNode& n = recs[c_nodes[k]];
+            const LPoint cl = closest_point(site_shape(sites, left), n.q),
+                         cr = closest_point(site_shape(sites, right), n.q);
+            ecm.nodes[e.node_offset + k] = {
+                wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y), left, right};
+            if (k + 1 < c_nodes.size()) {
+              LD len = 0, mc = 0;
+              piece_measure(sa, sb, u, w, len, mc);
+              length += len;
+              min_clear = std::min(min_clear, mc);
+            }
+          }
+          e.length = static_cast<double>(length * g.step);
+          e.min_clearance = static_cast<double>(min_clear * g.step);
         }
-      }
-      e.length = static_cast<double>(length * g.step);
-      e.min_clearance = static_cast<double>(min_clear * g.step);
-    }
-  });
+      });
   lap("output");
   ecm.event_points = ecm.nodes.size() - 2 * ecm.edges.size();
   // Components, numbered in vertex order.

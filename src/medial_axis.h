@@ -79,19 +79,22 @@ struct MaGraph {
   std::uint32_t add_node(std::span<const SiteId> key, const LPoint& q);
 };
 
+/// extract_ma's decision whether a diagram edge lies in F.
+enum class InFree : std::uint8_t {
+  unjudged,   ///< secondary, or infinite and not judged
+  yes,
+  no,
+  undecided,  ///< its two sites disagree (a tile whose window is not yet large enough)
+};
+
 /// What extract_ma decided about every diagram element, for the tiler's
-/// finality rule: every vertex's placement and each edge's F decision (0 not
-/// decided: secondary or infinite; 1 in F; 2 not).
-/// in_free of an edge whose two sites disagree whether it lies in F (a tile
-/// whose window is not yet large enough).
-constexpr char kUndecided = 3;
+/// finality rule: every vertex's placement and each edge's F decision.
 
 struct DiagramPlacement {
   std::vector<NodeSolution> place;
-  /// Per diagram edge: 0 secondary or infinite and not judged, 1 in F, 2 not
-  /// in F, kUndecided.  Infinite edges are 0 unless undecided.
-  std::vector<char> in_free;
-  std::uint64_t undecided = 0;   ///< edges marked kUndecided
+  /// Per diagram edge; infinite edges are unjudged unless undecided.
+  std::vector<InFree> in_free;
+  std::uint64_t undecided = 0;   ///< edges marked InFree::undecided
   std::string first_undecided;   ///< the error for the first, where the window is the whole scene
 };
 

@@ -43,18 +43,6 @@ class Snapper {
 
 std::string point_text(const Vec2& p) { return "(" + format_double(p.x) + ", " + format_double(p.y) + ")"; }
 
-/// The integer box of a ring: xmin, xmax, ymin, ymax.
-std::array<std::int64_t, 4> int_box(const Ring& r) {
-  std::array<std::int64_t, 4> b{r[0].x, r[0].x, r[0].y, r[0].y};
-  for (const IPoint& p : r) {
-    b[0] = std::min(b[0], p.x);
-    b[1] = std::max(b[1], p.x);
-    b[2] = std::min(b[2], p.y);
-    b[3] = std::max(b[3], p.y);
-  }
-  return b;
-}
-
 /// Removes repeated consecutive vertices (and a last vertex equal to the first).
 std::uint64_t drop_repeats(Ring& r) {
   const std::size_t before = r.size();
@@ -98,13 +86,18 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
       if (!find_improper_pair(edges)) return std::nullopt;
     }
   }
-  const auto box = int_box(r);
-  const std::int64_t x0 = box[0], x1 = box[1], y0 = box[2], y1 = box[3];
+  std::int64_t box[4] = {0, 0, 0, 0};
+  integer_bounds(r, box);
+  const std::int64_t x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
   const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
-  auto cx = [&](std::int64_t x) { return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(x - x0) / cw)); };
-  auto cy = [&](std::int64_t y) { return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(y - y0) / ch)); };
+  auto cx = [&](std::int64_t x) {
+    return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(x - x0) / cw));
+  };
+  auto cy = [&](std::int64_t y) {
+    return std::min(cells - 1, static_cast<std::int64_t>(static_cast<double>(y - y0) / ch));
+  };
   std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(cells * cells));
   for (std::size_t i = 0; i < n; ++i) {
     const IPoint &a = r[i], &b = r[(i + 1) % n];
@@ -148,7 +141,8 @@ struct Snapped {
   bool boundary_repaired = false;
   /// Per areal obstacle, its boundary with the obstacle on the left.
   std::vector<std::vector<DirectedEdge>> areal;
-  std::vector<std::vector<std::vector<DirectedEdge>>> holes;  ///< per areal obstacle, each hole's region (subtract_holes takes them out)
+  std::vector<std::vector<std::vector<DirectedEdge>>>
+      holes;                             ///< per areal obstacle, each hole's region (subtract_holes takes them out)
   std::vector<char> had_holes;           ///< per areal obstacle
   std::vector<std::uint64_t> lines;      ///< per areal obstacle, its source line
   std::vector<Bbox> areal_boxes;
@@ -184,7 +178,8 @@ Status self_intersection_error(const Snapper& snap, const Ring& r, std::pair<std
   const std::size_t n = r.size();
   return Status::bad_input(std::string(what) + " intersects itself: its edge " + point_text(snap.world(r[e.first])) +
                                "-" + point_text(snap.world(r[(e.first + 1) % n])) + " meets its edge " +
-                               point_text(snap.world(r[e.second])) + "-" + point_text(snap.world(r[(e.second + 1) % n])) +
+                               point_text(snap.world(r[e.second])) + "-" +
+                               point_text(snap.world(r[(e.second + 1) % n])) +
                                " (after snapping to the grid); obstacles and holes must be simple polygons: split it",
                            where);
 }
@@ -385,8 +380,9 @@ void dedupe(std::vector<Piece>& pieces) {
     if (p.side != q.side) return p.side < q.side;
     return p.a < q.a;
   });
-  pieces.erase(std::unique(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) { return key(p) == key(q); }),
-               pieces.end());
+  pieces.erase(
+      std::unique(pieces.begin(), pieces.end(), [&](const Piece& p, const Piece& q) { return key(p) == key(q); }),
+      pieces.end());
 }
 
 /// Merges pairs of collinear pieces that meet at a vertex of degree two,
@@ -394,12 +390,13 @@ void dedupe(std::vector<Piece>& pieces) {
 void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, NormalizeReport& report) {
   // (vertex, piece) for both ends of every piece, sorted: a vertex's pieces are a run.
   std::vector<std::pair<IPoint, std::uint32_t>> at(2 * pieces.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      at[2 * i] = {pieces[i].a, static_cast<std::uint32_t>(i)};
-      at[2 * i + 1] = {pieces[i].b, static_cast<std::uint32_t>(i)};
-    }
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), 8192),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                        at[2 * i] = {pieces[i].a, static_cast<std::uint32_t>(i)};
+                        at[2 * i + 1] = {pieces[i].b, static_cast<std::uint32_t>(i)};
+                      }
+                    });
   tbb::parallel_sort(at.begin(), at.end());
   std::vector<bool> dead(pieces.size(), false);
   for (std::size_t lo = 0; lo < at.size();) {
@@ -457,9 +454,11 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
     }
     edges.push_back({a, b, kWall});
   }
-  TECM_RETURN_IF_ERROR(region_boundary(edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }, region));
+  TECM_RETURN_IF_ERROR(region_boundary(
+      edges, [](std::int64_t w0, std::int64_t w1) { return w0 != 0 && w1 == 0; }, region));
   if (region.boundary.empty())
-    return Status::bad_input("no free space: the obstacles cover the whole walkable area", SourceLocation{options.source});
+    return Status::bad_input("no free space: the obstacles cover the whole walkable area",
+                             SourceLocation{options.source});
 
   // Report obstacles outside the boundary or crossing it.
   const Bbox bbox_boundary = box_of(sn.boundary_edges);
@@ -475,7 +474,8 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
     if (crosses) ++report.clipped;
   }
   if (report.outside_boundary > 0)
-    report.warnings.push_back(std::to_string(report.outside_boundary) + " obstacle(s) lie outside the boundary: dropped");
+    report.warnings.push_back(std::to_string(report.outside_boundary) +
+                              " obstacle(s) lie outside the boundary: dropped");
   if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
     report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
   return {};
@@ -489,7 +489,9 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
 bool disjoint_inside(const Snapped& sn) {
   const Ring& b = sn.boundary;
   if (sn.boundary_repaired || b.size() != 4) return false;
-  const auto [x0, x1, y0, y1] = int_box(b);
+  std::int64_t box[4] = {0, 0, 0, 0};
+  integer_bounds(b, box);
+  const std::int64_t x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
   for (const IPoint& p : b)
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
   double size = 0;
@@ -509,8 +511,10 @@ bool disjoint_inside(const Snapped& sn) {
   };
   for (std::uint32_t i = 0; i < sn.areal.size(); ++i) {
     const Bbox& q = sn.areal_boxes[i];
-    const auto gx0 = static_cast<std::int64_t>(std::floor(q.xmin / cell)), gx1 = static_cast<std::int64_t>(std::floor(q.xmax / cell));
-    const auto gy0 = static_cast<std::int64_t>(std::floor(q.ymin / cell)), gy1 = static_cast<std::int64_t>(std::floor(q.ymax / cell));
+    const auto gx0 = static_cast<std::int64_t>(std::floor(q.xmin / cell)),
+               gx1 = static_cast<std::int64_t>(std::floor(q.xmax / cell));
+    const auto gy0 = static_cast<std::int64_t>(std::floor(q.ymin / cell)),
+               gy1 = static_cast<std::int64_t>(std::floor(q.ymax / cell));
     for (std::int64_t gx = gx0; gx <= gx1; ++gx)
       for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
         auto& list = grid[key(gx, gy)];
@@ -586,7 +590,8 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
       ++report.duplicate_points;
       continue;
     }
-    bool hidden = std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_edges) <= 0;
+    bool hidden =
+        std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_edges) <= 0;
     for (std::size_t k = 0; k < kept.size() && !hidden; ++k)
       hidden = segments_intersect(kept[k].a, kept[k].b, q, q);
     if (hidden) {
@@ -608,12 +613,15 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   tbb::parallel_sort(sites.points.begin(), sites.points.end());
   sites.points.erase(std::unique(sites.points.begin(), sites.points.end()), sites.points.end());
   auto index = [&](const IPoint& q) {
-    return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) - sites.points.begin());
+    return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) -
+                                      sites.points.begin());
   };
   sites.segments.resize(kept.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 8192), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) sites.segments[i] = {index(kept[i].a), index(kept[i].b), kept[i].side};
-  });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), 8192),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        sites.segments[i] = {index(kept[i].a), index(kept[i].b), kept[i].side};
+                    });
   // Distinct endpoint pairs (dedupe): a total order.
   tbb::parallel_sort(sites.segments.begin(), sites.segments.end(), [](const SiteSegment& x, const SiteSegment& y) {
     return std::minmax(x.a, x.b) < std::minmax(y.a, y.b);
@@ -663,20 +671,6 @@ std::string describe(const NormalizeReport& r) {
   item(r.zero_width_parts, "zero-width parts of repaired rings kept as walls");
   lines(r.zero_width_lines, r.zero_width_parts);
   return s.empty() ? "nothing to change" : s;
-}
-
-std::string Sites::validate() const {
-  for (std::size_t i = 1; i < points.size(); ++i)
-    if (!(points[i - 1] < points[i])) return "points not sorted and unique at " + std::to_string(i);
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const SiteSegment& s = segments[i];
-    if (s.a >= points.size() || s.b >= points.size() || s.a == s.b) return "bad segment " + std::to_string(i);
-    if (i > 0 && !(std::minmax(segments[i - 1].a, segments[i - 1].b) < std::minmax(s.a, s.b)))
-      return "segments not sorted and unique at " + std::to_string(i);
-  }
-  for (std::uint32_t p : isolated)
-    if (p >= points.size()) return "bad isolated point";
-  return "";
 }
 
 }  // namespace tecm

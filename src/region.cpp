@@ -113,8 +113,10 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
     sweep_x = a.lo.x;
     return order(i, j);
   });
-  std::sort(ends.begin(), ends.end(), [&](std::uint32_t i, std::uint32_t j) { return pieces[i].hi.x < pieces[j].hi.x; });
-  std::sort(verticals.begin(), verticals.end(), [&](std::uint32_t i, std::uint32_t j) { return pieces[i].lo < pieces[j].lo; });
+  std::sort(ends.begin(), ends.end(),
+            [&](std::uint32_t i, std::uint32_t j) { return pieces[i].hi.x < pieces[j].hi.x; });
+  std::sort(verticals.begin(), verticals.end(),
+            [&](std::uint32_t i, std::uint32_t j) { return pieces[i].lo < pieces[j].lo; });
   std::set<std::uint32_t, SweepOrder> active(order);
   std::vector<std::set<std::uint32_t, SweepOrder>::iterator> handle(n, active.end());
   auto above = [&](std::uint32_t i) {

@@ -98,7 +98,8 @@ class SegmentGrid {
         box[2] = std::max(box[2], p.x);
         box[3] = std::max(box[3], p.y);
       }
-      lengths[i] = std::hypot(static_cast<double>(segs[i].b.x - segs[i].a.x), static_cast<double>(segs[i].b.y - segs[i].a.y));
+      lengths[i] =
+          std::hypot(static_cast<double>(segs[i].b.x - segs[i].a.x), static_cast<double>(segs[i].b.y - segs[i].a.y));
     }
     x0_ = box[0] - 2;
     y0_ = box[1] - 2;
@@ -112,7 +113,8 @@ class SegmentGrid {
       int level = 0;
       while (level < kLevels - 1 && lengths[i] > 16 * cell(level)) ++level;
       level_[i] = static_cast<std::uint8_t>(level);
-      cover(segs[i].a, segs[i].b, level, 1.0, [&](std::uint64_t key) { entries.emplace_back(key, static_cast<std::uint32_t>(i)); });
+      cover(segs[i].a, segs[i].b, level, 1.0,
+            [&](std::uint64_t key) { entries.emplace_back(key, static_cast<std::uint32_t>(i)); });
     }
     tbb::parallel_sort(entries.begin(), entries.end());
     entries.erase(std::unique(entries.begin(), entries.end()), entries.end());
@@ -140,26 +142,29 @@ class SegmentGrid {
   /// Every pair (i < j) of segments that share a cell: each once, sorted.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs() const {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> parts(segs_.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, segs_.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
-      std::vector<std::uint32_t> found;
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        found.clear();
-        // Same level and coarser: each pair is found from its finer (or, at
-        // one level, its smaller) member.
-        for (int level = level_[i]; level < kLevels; ++level)
-          cover(segs_[i].a, segs_[i].b, level, 1.0, [&](std::uint64_t key) {
-            auto lo = std::lower_bound(keys_.begin(), keys_.end(), key);
-            for (auto it = lo; it != keys_.end() && *it == key; ++it) {
-              const std::uint32_t j = ids_[static_cast<std::size_t>(it - keys_.begin())];
-              if (j != i && (level_[j] > level_[i] || (level_[j] == level_[i] && j > i))) found.push_back(j);
-            }
-          });
-        std::sort(found.begin(), found.end());
-        found.erase(std::unique(found.begin(), found.end()), found.end());
-        for (std::uint32_t j : found)
-          parts[i].emplace_back(static_cast<std::uint32_t>(std::min<std::size_t>(i, j)), static_cast<std::uint32_t>(std::max<std::size_t>(i, j)));
-      }
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, segs_.size(), 1024),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        std::vector<std::uint32_t> found;
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                          found.clear();
+                          // Same level and coarser: each pair is found from its finer (or, at
+                          // one level, its smaller) member.
+                          for (int level = level_[i]; level < kLevels; ++level)
+                            cover(segs_[i].a, segs_[i].b, level, 1.0, [&](std::uint64_t key) {
+                              auto lo = std::lower_bound(keys_.begin(), keys_.end(), key);
+                              for (auto it = lo; it != keys_.end() && *it == key; ++it) {
+                                const std::uint32_t j = ids_[static_cast<std::size_t>(it - keys_.begin())];
+                                if (j != i && (level_[j] > level_[i] || (level_[j] == level_[i] && j > i)))
+                                  found.push_back(j);
+                              }
+                            });
+                          std::sort(found.begin(), found.end());
+                          found.erase(std::unique(found.begin(), found.end()), found.end());
+                          for (std::uint32_t j : found)
+                            parts[i].emplace_back(static_cast<std::uint32_t>(std::min<std::size_t>(i, j)),
+                                                  static_cast<std::uint32_t>(std::max<std::size_t>(i, j)));
+                        }
+                      });
     std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
     for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
     tbb::parallel_sort(out.begin(), out.end());
@@ -194,7 +199,8 @@ class SegmentGrid {
       const auto gy0 = static_cast<std::int64_t>(std::floor(std::max(0.0, lo) / c));
       const auto gy1 = static_cast<std::int64_t>(std::floor(std::max(0.0, hi) / c));
       for (std::int64_t gy = gy0; gy <= gy1; ++gy)
-        f((static_cast<std::uint64_t>(level) << 60) | (static_cast<std::uint64_t>(gx) << 30) | static_cast<std::uint64_t>(gy));
+        f((static_cast<std::uint64_t>(level) << 60) | (static_cast<std::uint64_t>(gx) << 30) |
+          static_cast<std::uint64_t>(gy));
     }
   }
 
@@ -229,7 +235,8 @@ bool improper_pair(const SnapSegment& s, const SnapSegment& t) {
   }
   // They share one endpoint: proper unless they also overlap along a line.
   if (orient(shared, u, w) != 0) return false;
-  const Int128 dot = static_cast<Int128>(u.x - shared.x) * (w.x - shared.x) + static_cast<Int128>(u.y - shared.y) * (w.y - shared.y);
+  const Int128 dot =
+      static_cast<Int128>(u.x - shared.x) * (w.x - shared.x) + static_cast<Int128>(u.y - shared.y) * (w.y - shared.y);
   return dot > 0;
 }
 
@@ -303,7 +310,9 @@ Status snap_round(std::vector<SnapSegment>& segments, SnapRoundStats* stats) {
       }
       ++st.rerouted;
       const std::int64_t dx = s.b.x - s.a.x, dy = s.b.y - s.a.y;
-      auto along = [&](const IPoint& p) { return static_cast<Int128>(p.x - s.a.x) * dx + static_cast<Int128>(p.y - s.a.y) * dy; };
+      auto along = [&](const IPoint& p) {
+        return static_cast<Int128>(p.x - s.a.x) * dx + static_cast<Int128>(p.y - s.a.y) * dy;
+      };
       std::sort(pts.begin(), pts.end(), [&](const IPoint& p, const IPoint& q) {
         const Int128 tp = along(p), tq = along(q);
         return tp != tq ? tp < tq : p < q;

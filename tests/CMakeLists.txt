@@ -61,7 +61,9 @@ set_tests_properties(tools_test PROPERTIES LABELS cli
 add_test(NAME Layers.IncludesRunOneWay COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME Layers.APlantedWrongIncludeFails
          COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers_fixture)
-set_tests_properties(Layers.IncludesRunOneWay Layers.APlantedWrongIncludeFails PROPERTIES LABELS unit)
+add_test(NAME Style.LinesWithin120Columns COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_style.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layers.IncludesRunOneWay Layers.APlantedWrongIncludeFails Style.LinesWithin120Columns PROPERTIES
+  LABELS unit)
 set_tests_properties(Layers.APlantedWrongIncludeFails PROPERTIES
   PASS_REGULAR_EXPRESSION "io/reader.cpp:3: io includes \"tiler/tile_grid.h\".*src/core_file.h:5: core includes \"backends/backend.h\".*2 include\\(s\\) against")
 

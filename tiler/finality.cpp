@@ -84,7 +84,7 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
   };
   for (std::size_t i = 0; i < d.edges.size(); ++i) {
     const Diagram::Edge& e = d.edges[i];
-    if (pl.in_free[i] == 2) continue;
+    if (pl.in_free[i] == InFree::no) continue;
     const SiteShape sa = site_shape(sites, e.a), sb = site_shape(sites, e.b);
     const SiteId seg_site = is_segment_site(e.a) ? e.a : e.b;
     const bool finite = e.v0 != Diagram::kNone && e.v1 != Diagram::kNone;
@@ -118,7 +118,8 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
     const LD inf = std::numeric_limits<LD>::infinity();
     for (int k = 0; k < nrays; ++k) {
       const LPoint x = ray_point(c, rays[k], 1);
-      const bool in = e.secondary ? free_sides.free_at(seg_site, x) : free_sides.free_at(e.a, x) || free_sides.free_at(e.b, x);
+      const bool in =
+          e.secondary ? free_sides.free_at(seg_site, x) : free_sides.free_at(e.a, x) || free_sides.free_at(e.b, x);
       if (!in) continue;
       mark(e.v0);
       mark(e.v1);

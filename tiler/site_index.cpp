@@ -34,7 +34,8 @@ std::int64_t SiteIndex::cell_y(std::int64_t y) const {
   return std::clamp<std::int64_t>((y - bounds_.y0) / cell_, 0, ny_ - 1);
 }
 
-SiteIndex::SiteIndex(const Sites& sites, std::int64_t cell) : sites_(sites), bounds_(site_bounds(sites)), cell_(std::max<std::int64_t>(cell, 1)) {
+SiteIndex::SiteIndex(const Sites& sites, std::int64_t cell)
+    : sites_(sites), bounds_(site_bounds(sites)), cell_(std::max<std::int64_t>(cell, 1)) {
   nx_ = (bounds_.x1 - bounds_.x0) / cell_ + 1;
   ny_ = (bounds_.y1 - bounds_.y0) / cell_ + 1;
   const std::size_t ncell = static_cast<std::size_t>(nx_ * ny_);

@@ -43,8 +43,9 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   std::string problem;
   auto node_end = [&](std::uint32_t n) {
     if (g.nodes[n].key_count == 0 && problem.empty())
-      problem = "a piece of MA(F) in the core runs to infinity near (" + std::to_string(static_cast<double>(g.nodes[n].q.x)) +
-                ", " + std::to_string(static_cast<double>(g.nodes[n].q.y)) + ")";
+      problem = "a piece of MA(F) in the core runs to infinity near (" +
+                std::to_string(static_cast<double>(g.nodes[n].q.x)) + ", " +
+                std::to_string(static_cast<double>(g.nodes[n].q.y)) + ")";
     if (end_of[n].index == ~0u) end_of[n] = {FragmentEnd::ref, out.refs.add_node(g.key(g.nodes[n]), g.nodes[n].q)};
     return end_of[n];
   };
@@ -61,8 +62,10 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
     // The piece lies in the hull of its end disks: when their box is strictly
     // inside the core, or misses it, nothing crosses a seam.
     if (radius[n0] >= 0 && radius[n1] >= 0) {
-      const LD bx0 = std::min(q0.x - radius[n0], q1.x - radius[n1]), bx1 = std::max(q0.x + radius[n0], q1.x + radius[n1]);
-      const LD by0 = std::min(q0.y - radius[n0], q1.y - radius[n1]), by1 = std::max(q0.y + radius[n0], q1.y + radius[n1]);
+      const LD bx0 = std::min(q0.x - radius[n0], q1.x - radius[n1]),
+               bx1 = std::max(q0.x + radius[n0], q1.x + radius[n1]);
+      const LD by0 = std::min(q0.y - radius[n0], q1.y - radius[n1]),
+               by1 = std::max(q0.y + radius[n0], q1.y + radius[n1]);
       const bool inside = (!sides.active[0] || bx0 > core.x0) && (!sides.active[1] || bx1 < core.x1) &&
                           (!sides.active[2] || by0 > core.y0) && (!sides.active[3] || by1 < core.y1);
       if (inside) {
@@ -91,9 +94,10 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
       nroots[l] = sides.active[l] ? bisector_crossings(c, l / 2, lines[l], roots[l]) : 0;
       for (int k = 0; k < nroots[l]; ++k)
         if (roots[l][k].t >= t0 && roots[l][k].t <= t1)
-          breaks.push_back({roots[l][k].t,
-                            SeamKey{c.a, c.b, c.sides, static_cast<std::uint8_t>(l / 2), static_cast<std::uint8_t>(k), lines[l]},
-                            roots[l][k].q});
+          breaks.push_back(
+              {roots[l][k].t,
+               SeamKey{c.a, c.b, c.sides, static_cast<std::uint8_t>(l / 2), static_cast<std::uint8_t>(k), lines[l]},
+               roots[l][k].q});
     }
     const bool own0 = owns(q0), own1 = owns(q1);
     std::sort(breaks.begin(), breaks.end(), [](const Break& x, const Break& y) {
@@ -206,7 +210,8 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
       next.x1 = std::max(next.x1, ceil_ld(f.need_x1) + ctx.halo);
       next.y1 = std::max(next.y1, ceil_ld(f.need_y1) + ctx.halo);
     }
-    if (f.unbounded || next == window) next = window.grown(std::max<std::int64_t>(window.width(), window.height()) / 2 + 1);
+    if (f.unbounded || next == window)
+      next = window.grown(std::max<std::int64_t>(window.width(), window.height()) / 2 + 1);
     // Never past the whole scene (plus a step).
     const IBox cap = all.grown(1);
     window = {std::max(next.x0, std::min(cap.x0, window.x0)), std::max(next.y0, std::min(cap.y0, window.y0)),

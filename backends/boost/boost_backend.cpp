@@ -21,12 +21,14 @@ class BoostBackend final : public Backend {
     const Sites& s = *in.sites;
     std::vector<BPoint> points;
     points.reserve(in.points.size());
-    for (std::uint32_t i : in.points) points.emplace_back(static_cast<int>(s.points[i].x), static_cast<int>(s.points[i].y));
+    for (std::uint32_t i : in.points)
+      points.emplace_back(static_cast<int>(s.points[i].x), static_cast<int>(s.points[i].y));
     std::vector<BSegment> segments;
     segments.reserve(in.segments.size());
     for (std::uint32_t j : in.segments) {
       const IPoint a = s.points[s.segments[j].a], b = s.points[s.segments[j].b];
-      segments.emplace_back(BPoint(static_cast<int>(a.x), static_cast<int>(a.y)), BPoint(static_cast<int>(b.x), static_cast<int>(b.y)));
+      segments.emplace_back(BPoint(static_cast<int>(a.x), static_cast<int>(a.y)),
+                            BPoint(static_cast<int>(b.x), static_cast<int>(b.y)));
     }
     VD vd;
     try {

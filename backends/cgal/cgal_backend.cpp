@@ -119,8 +119,9 @@ class CgalBackend final : public Backend {
       const int i = e->second;
       const SiteId a = site_of(f->vertex(SDG::ccw(i))), b = site_of(f->vertex(SDG::cw(i)));
       const SiteId seg = is_segment_site(a) ? a : b, pt = is_segment_site(a) ? b : a;
-      const bool secondary = is_segment_site(seg) && !is_segment_site(pt) &&
-                             (s.segments[site_index(seg)].a == site_index(pt) || s.segments[site_index(seg)].b == site_index(pt));
+      const bool secondary =
+          is_segment_site(seg) && !is_segment_site(pt) &&
+          (s.segments[site_index(seg)].a == site_index(pt) || s.segments[site_index(seg)].b == site_index(pt));
       d.edges.push_back({a, b, vertex_of(f), vertex_of(f->neighbor(i)), secondary});
     }
     out = std::move(d);

@@ -193,7 +193,9 @@ Device make_device() {
       devices.resize(static_cast<std::size_t>(n));
     }
   }
-  auto is_software = [&](EGLDeviceEXT dev) { return has_extension(device_string(dev, EGL_EXTENSIONS), "EGL_MESA_device_software"); };
+  auto is_software = [&](EGLDeviceEXT dev) {
+    return has_extension(device_string(dev, EGL_EXTENSIONS), "EGL_MESA_device_software");
+  };
   if (!software_only)
     for (EGLDeviceEXT dev : devices)
       if (!is_software(dev) && try_display(d, get_display(EGL_PLATFORM_DEVICE_EXT, dev, nullptr), "device", tried))
@@ -332,7 +334,8 @@ class GlIdRenderer final : public IdRenderer {
       return Status::internal("GPU backend: a " + std::to_string(width) + " x " + std::to_string(height) +
                               " R32UI framebuffer is not complete (status " + std::to_string(status) + ")");
     }
-    TECM_RETURN_IF_ERROR(check("allocating a " + std::to_string(width) + " x " + std::to_string(height) + " framebuffer"));
+    TECM_RETURN_IF_ERROR(
+        check("allocating a " + std::to_string(width) + " x " + std::to_string(height) + " framebuffer"));
     width_ = width;
     height_ = height;
     return {};
@@ -428,7 +431,8 @@ Status GlContext::create(std::unique_ptr<GlContext>& out) {
   TECM_RETURN_IF_ERROR(d.status);
   eglBindAPI(EGL_OPENGL_API);
   EGLContext c = eglCreateContext(d.display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, kContextAttribs);
-  if (c == EGL_NO_CONTEXT) return Status::unavailable("GPU backend: eglCreateContext failed (EGL error " + egl_error() + ")");
+  if (c == EGL_NO_CONTEXT)
+    return Status::unavailable("GPU backend: eglCreateContext failed (EGL error " + egl_error() + ")");
   std::unique_ptr<GlContext> g(new GlContext);
   g->context_ = c;
   ++alive_;

@@ -125,7 +125,8 @@ class SiteGrid {
       }
       // Every row the segment crosses, the columns of its stretch there (one
       // cell of slack each way).
-      const LD ax = static_cast<LD>(s.p.x), ay = static_cast<LD>(s.p.y), bx = static_cast<LD>(s.q.x), by = static_cast<LD>(s.q.y);
+      const LD ax = static_cast<LD>(s.p.x), ay = static_cast<LD>(s.p.y), bx = static_cast<LD>(s.q.x),
+               by = static_cast<LD>(s.q.y);
       const std::int64_t r0 = cy(std::min(ay, by)), r1 = cy(std::max(ay, by));
       for (std::int64_t r = r0; r <= r1; ++r) {
         LD ylo = static_cast<LD>(t.y0) + static_cast<LD>(r) * cell_, yhi = ylo + cell_;
@@ -142,7 +143,8 @@ class SiteGrid {
       }
     };
     const std::uint32_t n = static_cast<std::uint32_t>(t.ids.size());
-    for (std::uint32_t k = 0; k < n; ++k) each_cell(k, [&](std::int64_t c, std::int64_t r) { ++count[static_cast<std::size_t>(r * nx_ + c)]; });
+    for (std::uint32_t k = 0; k < n; ++k)
+      each_cell(k, [&](std::int64_t c, std::int64_t r) { ++count[static_cast<std::size_t>(r * nx_ + c)]; });
     offset_.assign(count.size(), 0);
     for (std::size_t i = 1; i < count.size(); ++i) offset_[i] = offset_[i - 1] + count[i - 1];
     items_.resize(offset_.back());
@@ -172,10 +174,12 @@ class SiteGrid {
 
  private:
   std::int64_t cx(LD x) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - static_cast<LD>(t_.x0)) / cell_)), 0, nx_ - 1);
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - static_cast<LD>(t_.x0)) / cell_)), 0,
+                                    nx_ - 1);
   }
   std::int64_t cy(LD y) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - static_cast<LD>(t_.y0)) / cell_)), 0, ny_ - 1);
+    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - static_cast<LD>(t_.y0)) / cell_)), 0,
+                                    ny_ - 1);
   }
   const TileSites& t_;
   LD cell_ = 1;
@@ -204,7 +208,8 @@ Raster make_raster(const TileInput& in, const TileSites& t, int resolution) {
     bx1 = std::min(bx1, static_cast<LD>(in.focus[2]));
     by1 = std::min(by1, static_cast<LD>(in.focus[3]));
     if (bx1 < bx0 || by1 < by0) {
-      bx0 = static_cast<LD>(t.x0), by0 = static_cast<LD>(t.y0), bx1 = static_cast<LD>(t.x1), by1 = static_cast<LD>(t.y1);
+      bx0 = static_cast<LD>(t.x0), by0 = static_cast<LD>(t.y0), bx1 = static_cast<LD>(t.x1),
+      by1 = static_cast<LD>(t.y1);
     }
   }
   // A margin for the vertices just outside.
@@ -236,7 +241,8 @@ std::vector<gpu::IdRenderer::Site> draw_list(const TileSites& t, const Raster& r
     const LD bx = r.px(static_cast<LD>(s.q.x)), by = r.py(static_cast<LD>(s.q.y));
     if (!s.segment) {
       if (ax < lo_x || ax > hi_x || ay < lo_y || ay > hi_y) continue;
-      out.push_back({static_cast<float>(ax), static_cast<float>(ay), static_cast<float>(ax), static_cast<float>(ay), 0, t.ids[k] + 1});
+      out.push_back({static_cast<float>(ax), static_cast<float>(ay), static_cast<float>(ax), static_cast<float>(ay), 0,
+                     t.ids[k] + 1});
       continue;
     }
     // Liang-Barsky clip to the grown box.
@@ -276,7 +282,9 @@ Status render_ids(gpu::IdRenderer& renderer, const std::vector<gpu::IdRenderer::
                   std::vector<std::uint32_t>& ids, GpuCounters& counters) {
   const int W = r.width, H = r.height;
   const float diag = static_cast<float>(std::hypot(static_cast<double>(W), static_cast<double>(H)));
-  float reach = std::clamp(3.0f * std::sqrt(static_cast<float>(W) * static_cast<float>(H) / static_cast<float>(std::max<std::size_t>(1, sites.size()))), 4.0f, diag);
+  float reach = std::clamp(3.0f * std::sqrt(static_cast<float>(W) * static_cast<float>(H) /
+                                            static_cast<float>(std::max<std::size_t>(1, sites.size()))),
+                           4.0f, diag);
   TECM_RETURN_IF_ERROR(renderer.clear());
   std::vector<gpu::IdRenderer::Site> pass = sites;
   for (;;) {
@@ -304,7 +312,8 @@ Status render_ids(gpu::IdRenderer& renderer, const std::vector<gpu::IdRenderer::
     for (int j = 1; j <= bh; ++j)
       for (int i = 1; i <= bw; ++i) {
         std::uint32_t& v = sat[static_cast<std::size_t>(j) * (bw + 1) + i];
-        v = (v != 0) + sat[static_cast<std::size_t>(j - 1) * (bw + 1) + i] + sat[static_cast<std::size_t>(j) * (bw + 1) + i - 1] -
+        v = (v != 0) + sat[static_cast<std::size_t>(j - 1) * (bw + 1) + i] +
+            sat[static_cast<std::size_t>(j) * (bw + 1) + i - 1] -
             sat[static_cast<std::size_t>(j - 1) * (bw + 1) + i - 1];
       }
     reach = std::min(diag, reach * 4);
@@ -312,10 +321,13 @@ Status render_ids(gpu::IdRenderer& renderer, const std::vector<gpu::IdRenderer::
     for (const auto& s : sites) {
       const float x0 = std::min(s.px, s.qx) - reach, x1 = std::max(s.px, s.qx) + reach;
       const float y0 = std::min(s.py, s.qy) - reach, y1 = std::max(s.py, s.qy) + reach;
-      const int i0 = std::clamp(static_cast<int>(std::floor(x0 / B)), 0, bw), i1 = std::clamp(static_cast<int>(std::floor(x1 / B)) + 1, 0, bw);
-      const int j0 = std::clamp(static_cast<int>(std::floor(y0 / B)), 0, bh), j1 = std::clamp(static_cast<int>(std::floor(y1 / B)) + 1, 0, bh);
-      const std::uint32_t n = sat[static_cast<std::size_t>(j1) * (bw + 1) + i1] - sat[static_cast<std::size_t>(j0) * (bw + 1) + i1] -
-                              sat[static_cast<std::size_t>(j1) * (bw + 1) + i0] + sat[static_cast<std::size_t>(j0) * (bw + 1) + i0];
+      const int i0 = std::clamp(static_cast<int>(std::floor(x0 / B)), 0, bw),
+                i1 = std::clamp(static_cast<int>(std::floor(x1 / B)) + 1, 0, bw);
+      const int j0 = std::clamp(static_cast<int>(std::floor(y0 / B)), 0, bh),
+                j1 = std::clamp(static_cast<int>(std::floor(y1 / B)) + 1, 0, bh);
+      const std::uint32_t n =
+          sat[static_cast<std::size_t>(j1) * (bw + 1) + i1] - sat[static_cast<std::size_t>(j0) * (bw + 1) + i1] -
+          sat[static_cast<std::size_t>(j1) * (bw + 1) + i0] + sat[static_cast<std::size_t>(j0) * (bw + 1) + i0];
       if (n > 0) pass.push_back(s);
     }
     double area = 0;
@@ -392,7 +404,9 @@ class Validator {
     NodeSolution canon = sol;
     if (key.size() > 3 &&
         !solve_node(*t_.sites, key, {static_cast<double>(sol.q.x), static_cast<double>(sol.q.y)}, canon)) {
-      if (!why) why.reason = "no canonical circle for the " + std::to_string(key.size()) + " sites of a vertex near (" + fmt(sol.q.x) + ", " + fmt(sol.q.y) + ")";
+      if (!why)
+        why.reason = "no canonical circle for the " + std::to_string(key.size()) + " sites of a vertex near (" +
+                     fmt(sol.q.x) + ", " + fmt(sol.q.y) + ")";
       return false;
     }
     if (key.size() > 3) {
@@ -502,7 +516,8 @@ class Validator {
           const LD da = std::hypot(static_cast<LD>(a.x) - at.x, static_cast<LD>(a.y) - at.y);
           const LD db = std::hypot(static_cast<LD>(b.x) - at.x, static_cast<LD>(b.y) - at.y);
           const IPoint end = da <= db ? a : b, other = da <= db ? b : a;
-          const LD along = (static_cast<LD>(other.x) - end.x) * tangent.x + (static_cast<LD>(other.y) - end.y) * tangent.y;
+          const LD along =
+              (static_cast<LD>(other.x) - end.x) * tangent.x + (static_cast<LD>(other.y) - end.y) * tangent.y;
           return along > 0 ? 1 : -1;
         };
         std::sort(touch.begin() + static_cast<std::ptrdiff_t>(i), touch.begin() + static_cast<std::ptrdiff_t>(j),
@@ -606,7 +621,8 @@ class GpuBackend final : public Backend {
                 {"candidates", counters_.candidates.load()},
                 {"pixels", counters_.pixels.load()}};
     static constexpr const char* kPhases[5] = {"draw", "readback", "extraction", "validation", "fallback"};
-    for (int i = 0; i < 5; ++i) r.seconds.emplace_back(kPhases[i], static_cast<double>(counters_.nanos[i].load()) * 1e-9);
+    for (int i = 0; i < 5; ++i)
+      r.seconds.emplace_back(kPhases[i], static_cast<double>(counters_.nanos[i].load()) * 1e-9);
     return r;
   }
 
@@ -774,7 +790,8 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
   };
   struct GroupKeyHash {
     std::size_t operator()(const GroupKey& k) const {
-      return static_cast<std::size_t>((std::uint64_t{k.a} * 0x9e3779b97f4a7c15ull) ^ (std::uint64_t{k.b} << 2) ^ k.sides);
+      return static_cast<std::size_t>((std::uint64_t{k.a} * 0x9e3779b97f4a7c15ull) ^ (std::uint64_t{k.b} << 2) ^
+                                      k.sides);
     }
   };
   std::unordered_map<GroupKey, std::uint32_t, GroupKeyHash> group_of;
@@ -798,7 +815,8 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
           why.reason = "an edge across its own bisector at (" + fmt(q.x) + ", " + fmt(q.y) + ")";
           return false;
         }
-        auto [it, fresh] = group_of.try_emplace(GroupKey{he.a, he.b, c.c.sides}, static_cast<std::uint32_t>(groups.size()));
+        auto [it, fresh] =
+            group_of.try_emplace(GroupKey{he.a, he.b, c.c.sides}, static_cast<std::uint32_t>(groups.size()));
         if (fresh) groups.push_back({c, {}});
         const LD tt = bisector_param(groups[it->second].curve.c, q);
         groups[it->second].ends.push_back({tt, static_cast<std::uint32_t>(h)});
@@ -897,17 +915,22 @@ bool GpuBackend::assemble(const TileInput& in, const TileSites& t, SiteGrid& gri
       if (grow > 4 * tile_span + half) grow = 4 * tile_span + half;
     }
     if (!std::isfinite(best)) {
-      why.reason = "an edge of the vertex near (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) + ") has no end";
+      why.reason =
+          "an edge of the vertex near (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) + ") has no end";
       return 0;
     }
     Vertex v;
     const bool valid = val.vertex(found, v, why);
     if (!valid) {
-      if (!why) why.reason = "the vertex found beyond (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) + ") is not empty";
+      if (!why)
+        why.reason =
+            "the vertex found beyond (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) + ") is not empty";
       return 0;
     }
-    if (!std::binary_search(v.key.begin(), v.key.end(), he.a) || !std::binary_search(v.key.begin(), v.key.end(), he.b)) {
-      why.reason = "the vertex found beyond (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) + ") does not end its edge";
+    if (!std::binary_search(v.key.begin(), v.key.end(), he.a) ||
+        !std::binary_search(v.key.begin(), v.key.end(), he.b)) {
+      why.reason = "the vertex found beyond (" + fmt(verts[he.v].at.q.x) + ", " + fmt(verts[he.v].at.q.y) +
+                   ") does not end its edge";
       return 0;
     }
     const std::size_t before = verts.size();
@@ -1096,8 +1119,9 @@ std::unique_ptr<Backend> make_gpu_backend(const GpuOptions& options, Status& err
     return nullptr;
   }
   if (options.resolution < 16 || options.resolution > info.max_renderbuffer) {
-    error = Status::usage("--gpu-resolution " + std::to_string(options.resolution) + " is outside 16 .. " +
-                          std::to_string(info.max_renderbuffer) + " (the largest renderbuffer of " + info.renderer + ")");
+    error =
+        Status::usage("--gpu-resolution " + std::to_string(options.resolution) + " is outside 16 .. " +
+                      std::to_string(info.max_renderbuffer) + " (the largest renderbuffer of " + info.renderer + ")");
     return nullptr;
   }
   return std::make_unique<GpuBackend>(options);

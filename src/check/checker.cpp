@@ -82,7 +82,8 @@ class SiteIndex {
     for (std::int64_t gy = y0; gy <= y1; ++gy)
       for (std::int64_t gx = x0; gx <= x1; ++gx)
         for (std::uint32_t k : grid_[static_cast<std::size_t>(gy * cells_ + gx)]) {
-          const Seg& s = k & 1u ? segs_[k >> 1] : Seg{(*site_points_)[points_[k >> 1]], (*site_points_)[points_[k >> 1]]};
+          const Seg& s =
+              k & 1u ? segs_[k >> 1] : Seg{(*site_points_)[points_[k >> 1]], (*site_points_)[points_[k >> 1]]};
           const LD d = dist_to(s, q);
           if (d < best) {
             best = d;
@@ -182,7 +183,8 @@ std::uint64_t free_faces(const EcmFile& f) {
   for (std::uint32_t h = 0; h < half.size(); ++h) out[half[h].from].push_back(h);
   std::vector<std::uint32_t> position(half.size());
   for (auto& list : out) {
-    std::sort(list.begin(), list.end(), [&](std::uint32_t x, std::uint32_t y) { return half[x].angle < half[y].angle; });
+    std::sort(list.begin(), list.end(),
+              [&](std::uint32_t x, std::uint32_t y) { return half[x].angle < half[y].angle; });
     for (std::uint32_t i = 0; i < list.size(); ++i) position[list[i]] = i;
   }
   // next(h): at h's head, the outgoing half-edge just clockwise of h's twin
@@ -224,7 +226,8 @@ mpq_class exact_d2(const EcmFile& f, SiteId id, double x, double y) {
     const mpq_class dx = qx - p.x, dy = qy - p.y;
     return dx * dx + dy * dy;
   }
-  const Vec2 a = f.site_points[f.segment_ends[2 * site_index(id)]], b = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
+  const Vec2 a = f.site_points[f.segment_ends[2 * site_index(id)]],
+             b = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
   const mpq_class ax(a.x), ay(a.y), dx = mpq_class(b.x) - ax, dy = mpq_class(b.y) - ay;
   mpq_class t = ((qx - ax) * dx + (qy - ay) * dy) / (dx * dx + dy * dy);
   if (t < 0) t = 0;
@@ -336,7 +339,8 @@ class Checker {
     }
     for (std::size_t v = 0; v < e_.vertices.size(); ++v) {
       const EcmVertex& x = e_.vertices[v];
-      std::vector<SiteId> ids(e_.vertex_sites.begin() + x.site_offset, e_.vertex_sites.begin() + x.site_offset + x.site_count);
+      std::vector<SiteId> ids(e_.vertex_sites.begin() + x.site_offset,
+                              e_.vertex_sites.begin() + x.site_offset + x.site_count);
       const double h = held(f_, ids, x.x, x.y);
       held_sum += h;
       r_.held_max = std::max(r_.held_max, h);
@@ -423,7 +427,9 @@ class Checker {
       const LD dx = static_cast<LD>(s.b.x) - s.a.x, dy = static_cast<LD>(s.b.y) - s.a.y;
       const LD l = std::sqrt(dx * dx + dy * dy);
       const LD ux = dx / l, uy = dy / l;
-      auto along = [&](double x, double y) { return (x - static_cast<LD>(s.a.x)) * ux + (y - static_cast<LD>(s.a.y)) * uy; };
+      auto along = [&](double x, double y) {
+        return (x - static_cast<LD>(s.a.x)) * ux + (y - static_cast<LD>(s.a.y)) * uy;
+      };
       const LD ef = along(f.x, f.y);
       LD nx = -uy, ny = ux;
       LD h = (f.x - static_cast<LD>(s.a.x)) * nx + (f.y - static_cast<LD>(s.a.y)) * ny;
@@ -461,8 +467,8 @@ class Checker {
           const std::string name = "edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " +
                                    std::to_string(k + 1) + " at " + at(q.x, q.y);
           if (below_exactly(f_, near_site, q, nearest, d - tol_)) {
-            fail(name + ": a site is nearer (" + format_double(static_cast<double>(nearest)) + ") than the edge's own (" +
-                 format_double(static_cast<double>(d)) + "): not on the medial axis");
+            fail(name + ": a site is nearer (" + format_double(static_cast<double>(nearest)) +
+                 ") than the edge's own (" + format_double(static_cast<double>(d)) + "): not on the medial axis");
           } else if (d > margin && !space_.free_at(q)) {
             fail(name + ": inside an obstacle or outside the boundary of the scene");
           }
@@ -487,7 +493,9 @@ class Checker {
       const LD h = std::fabs((f.x - static_cast<LD>(s.a.x)) * -uy + (f.y - static_cast<LD>(s.a.y)) * ux);
       if (h > 0) {
         // Along the segment's line, from the focus's foot.
-        auto e = [&](const EcmNode& q) { return (q.x - static_cast<LD>(f.x)) * ux + (q.y - static_cast<LD>(f.y)) * uy; };
+        auto e = [&](const EcmNode& q) {
+          return (q.x - static_cast<LD>(f.x)) * ux + (q.y - static_cast<LD>(f.y)) * uy;
+        };
         auto arc = [&](LD x) { return 0.5L * (x * std::sqrt(1 + (x / h) * (x / h)) + h * std::asinh(x / h)); };
         const LD e0 = e(u), e1 = e(w);
         slack += rounding * (std::sqrt(1 + (e0 / h) * (e0 / h)) + std::sqrt(1 + (e1 / h) * (e1 / h)));
@@ -511,8 +519,8 @@ class Checker {
       return cross > 1e-9L * scale ? 1 : (cross < -1e-9L * scale ? -1 : 0);
     };
     if (side(u.left_site) < 0 || side(u.right_site) > 0)
-      fail("edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " + std::to_string(k + 1) + " at " +
-           at(m.x, m.y) + ": its left site lies right of the direction of travel, or its right site left");
+      fail("edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " + std::to_string(k + 1) +
+           " at " + at(m.x, m.y) + ": its left site lies right of the direction of travel, or its right site left");
   }
 
   /// Each edge's length and least clearance, measured here along its pieces:
@@ -524,7 +532,8 @@ class Checker {
     for (std::size_t i = 0; i < e_.edges.size(); ++i) {
       const EcmEdge& edge = e_.edges[i];
       LD length = 0, slack = 0, least = std::numeric_limits<LD>::infinity();
-      for (std::uint32_t k = 0; k < edge.node_count; ++k) least = std::min<LD>(least, e_.nodes[edge.node_offset + k].clearance);
+      for (std::uint32_t k = 0; k < edge.node_count; ++k)
+        least = std::min<LD>(least, e_.nodes[edge.node_offset + k].clearance);
       for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
         const EcmNode &u = e_.nodes[edge.node_offset + k], &w = e_.nodes[edge.node_offset + k + 1];
         length += piece_length(u, w, slack);
@@ -549,7 +558,8 @@ class Checker {
       }
       const std::string name = "edge " + std::to_string(i);
       if (std::fabs(length - edge.length) > 1e-9L * length + tol_ + slack)
-        fail(name + ": length " + format_double(edge.length) + " but it measures " + format_double(static_cast<double>(length)));
+        fail(name + ": length " + format_double(edge.length) + " but it measures " +
+             format_double(static_cast<double>(length)));
       if (std::fabs(least - edge.min_clearance) > tol_)
         fail(name + ": least clearance " + format_double(edge.min_clearance) + " but it measures " +
              format_double(static_cast<double>(least)));
@@ -569,7 +579,8 @@ class Checker {
       ++r_.vertices;
       if (degree[v] != x.degree) fail("vertex " + std::to_string(v) + ": degree " + std::to_string(x.degree) +
                                       " but " + std::to_string(degree[v]) + " edges end there");
-      if (x.clearance <= tol_ || (x.degree == 2 && opens_loop[v])) continue;  // a dead end at a corner, a loop's opening
+      if (x.clearance <= tol_ || (x.degree == 2 && opens_loop[v]))
+        continue;  // a dead end at a corner, a loop's opening
       // Directions of the closest points; a branch leaves through each gap between them.
       std::vector<double> dirs;
       for (std::uint32_t k = 0; k < x.site_count; ++k) {
@@ -627,11 +638,13 @@ std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status
   set_obstacles(sites, own);
   if (own.info.origin[0] != file.info.origin[0] || own.info.origin[1] != file.info.origin[1])
     return "its grid origin (" + format_double(file.info.origin[0]) + ", " + format_double(file.info.origin[1]) +
-           ") is not the scene's (" + format_double(own.info.origin[0]) + ", " + format_double(own.info.origin[1]) + ")";
+           ") is not the scene's (" + format_double(own.info.origin[0]) + ", " + format_double(own.info.origin[1]) +
+           ")";
   auto count = [](const char* what, std::size_t mine, std::size_t theirs) {
     return std::string(what) + ": the scene has " + std::to_string(mine) + ", the file " + std::to_string(theirs);
   };
-  if (own.site_points.size() != file.site_points.size()) return count("site points", own.site_points.size(), file.site_points.size());
+  if (own.site_points.size() != file.site_points.size())
+    return count("site points", own.site_points.size(), file.site_points.size());
   for (std::size_t i = 0; i < own.site_points.size(); ++i)
     if (own.site_points[i].x != file.site_points[i].x || own.site_points[i].y != file.site_points[i].y)
       return "site point " + std::to_string(i) + ": the scene's is (" + format_double(own.site_points[i].x) + ", " +
@@ -640,8 +653,8 @@ std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status
   if (own.segment_sides.size() != file.segment_sides.size())
     return count("segments", own.segment_sides.size(), file.segment_sides.size());
   for (std::size_t j = 0; j < own.segment_sides.size(); ++j)
-    if (own.segment_ends[2 * j] != file.segment_ends[2 * j] || own.segment_ends[2 * j + 1] != file.segment_ends[2 * j + 1] ||
-        own.segment_sides[j] != file.segment_sides[j])
+    if (own.segment_ends[2 * j] != file.segment_ends[2 * j] ||
+        own.segment_ends[2 * j + 1] != file.segment_ends[2 * j + 1] || own.segment_sides[j] != file.segment_sides[j])
       return "segment " + std::to_string(j) + " differs (its ends or its free side)";
   if (own.isolated != file.isolated) return count("isolated points", own.isolated.size(), file.isolated.size());
   return {};
@@ -676,7 +689,9 @@ Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& op
     return {};
   }
   const std::size_t npoints = file.site_points.size(), nsegments = file.segment_sides.size();
-  auto bad_site = [&](SiteId id) { return is_segment_site(id) ? site_index(id) >= nsegments : site_index(id) >= npoints; };
+  auto bad_site = [&](SiteId id) {
+    return is_segment_site(id) ? site_index(id) >= nsegments : site_index(id) >= npoints;
+  };
   for (SiteId id : file.ecm.vertex_sites)
     if (bad_site(id)) {
       fail("a vertex names site " + std::to_string(id) + ", which /obstacles does not have");

@@ -109,7 +109,8 @@ DiffReport diff_ecms(const EcmFile& a, const EcmFile& b, double tolerance, std::
     }
     const EcmEdge& f = b.ecm.edges[it->second];
     if (e.node_count != f.node_count) {
-      differ("edge " + std::to_string(i) + ": " + std::to_string(e.node_count) + " vs " + std::to_string(f.node_count) + " nodes");
+      differ("edge " + std::to_string(i) + ": " + std::to_string(e.node_count) + " vs " + std::to_string(f.node_count) +
+             " nodes");
     } else {
       const bool same_way = std::hypot(a.ecm.nodes[e.node_offset].x - b.ecm.nodes[f.node_offset].x,
                                        a.ecm.nodes[e.node_offset].y - b.ecm.nodes[f.node_offset].y) <= tol;
@@ -125,15 +126,18 @@ DiffReport diff_ecms(const EcmFile& a, const EcmFile& b, double tolerance, std::
     }
     edges_b.erase(it);
   }
-  for (const auto& [key, i] : edges_b) differ("edge " + std::to_string(i) + " of " + std::string(name_b) + " is not in " + std::string(name_a));
+  for (const auto& [key, i] : edges_b)
+    differ("edge " + std::to_string(i) + " of " + std::string(name_b) + " is not in " + std::string(name_a));
   return r;
 }
 
 std::string first_bitwise_difference(const Ecm& a, const Ecm& b) {
   if (a.vertices.size() != b.vertices.size())
     return "vertices " + std::to_string(a.vertices.size()) + " vs " + std::to_string(b.vertices.size());
-  if (a.edges.size() != b.edges.size()) return "edges " + std::to_string(a.edges.size()) + " vs " + std::to_string(b.edges.size());
-  if (a.nodes.size() != b.nodes.size()) return "nodes " + std::to_string(a.nodes.size()) + " vs " + std::to_string(b.nodes.size());
+  if (a.edges.size() != b.edges.size())
+    return "edges " + std::to_string(a.edges.size()) + " vs " + std::to_string(b.edges.size());
+  if (a.nodes.size() != b.nodes.size())
+    return "nodes " + std::to_string(a.nodes.size()) + " vs " + std::to_string(b.nodes.size());
   for (std::size_t i = 0; i < a.vertices.size(); ++i)
     if (!(a.vertices[i] == b.vertices[i])) return "vertex " + std::to_string(i);
   for (std::size_t i = 0; i < a.edges.size(); ++i)

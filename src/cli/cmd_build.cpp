@@ -43,12 +43,14 @@ std::string default_output(const std::string& scene) {
   if (scene == "-") return "stdin.ecm.h5";
   const std::size_t slash = scene.find_last_of('/');
   const std::size_t dot = scene.find_last_of('.');
-  const std::string stem = dot != std::string::npos && (slash == std::string::npos || dot > slash) ? scene.substr(0, dot) : scene;
+  const std::string stem =
+      dot != std::string::npos && (slash == std::string::npos || dot > slash) ? scene.substr(0, dot) : scene;
   return stem + ".ecm.h5";
 }
 
 std::string grid_text(const GridSpec& g) {
-  std::string s = g.automatic ? "2^" + std::to_string(g.step_log2) + " = " + format_double(g.step) : format_double(g.step);
+  std::string s =
+      g.automatic ? "2^" + std::to_string(g.step_log2) + " = " + format_double(g.step) : format_double(g.step);
   return s + " world units per step (" + (g.automatic ? "automatic" : "--grid") + "), the scene spans " +
          format_double(std::round(g.span_steps)) + " steps";
 }
@@ -259,7 +261,8 @@ Status run_build(const BuildCommand& o) {
   options.tile = o.tile;
   options.overlap = o.overlap;
   auto progress = std::make_shared<TileProgress>();
-  if (!o.quiet) options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
+  if (!o.quiet)
+    options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
   const bool quiet = o.quiet;  // progress on stderr, so that stdout keeps the report
   options.on_stage = [quiet](std::string_view stage, double seconds) {
     if (!quiet)
@@ -299,7 +302,8 @@ Status run_build(const BuildCommand& o) {
                   result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
     }
     if (result.diagrams_recomputed == 0)
-      std::printf("  validated %llu diagram(s): all passed\n", static_cast<unsigned long long>(result.diagrams_validated));
+      std::printf("  validated %llu diagram(s): all passed\n",
+                  static_cast<unsigned long long>(result.diagrams_validated));
     else
       std::printf("  validated %llu diagram(s): %llu failed and were recomputed by cgal; first: %s\n",
                   static_cast<unsigned long long>(result.diagrams_validated),
@@ -359,7 +363,8 @@ double peak_rss_mib() {
 void add_build_command(CLI::App& app, std::function<Status()>& run) {
   auto o = std::make_shared<BuildCommand>();
   CLI::App* cmd = app.add_subcommand(
-      "build", "Build the ECM of a scene (the default command: 'tiled_ecm SCENE.pri' means 'tiled_ecm build SCENE.pri')");
+      "build",
+      "Build the ECM of a scene (the default command: 'tiled_ecm SCENE.pri' means 'tiled_ecm build SCENE.pri')");
   cmd->add_option("scene", o->scene, "The scene, a .pri file (docs/FORMAT.md); '-' reads standard input")
       ->required()
       ->type_name("SCENE.pri");
@@ -379,7 +384,9 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
                   "grows by itself, so this trades first-try success against work, never correctness")
       ->check(CLI::PositiveNumber)
       ->type_name("UNITS");
-  cmd->add_option("--threads", o->threads, "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")
+  cmd->add_option(
+         "--threads", o->threads,
+         "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--backend", o->backend,
@@ -389,10 +396,11 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
                   "is computed by boost and counted: the summary line and /tiles fallback)")
       ->check(CLI::IsMember({"boost", "cgal", "gpu"}))
       ->capture_default_str();
-  cmd->add_option("--gpu-resolution", o->gpu_resolution,
-                  "gpu: pixels on the longer side of each tile's rendered box (16 .. the device's largest "
-                  "renderbuffer, 16384 on Mesa's llvmpipe).  The ECM is the same at any resolution: vertices finer than a "
-                  "pixel are found by search, and a tile with too many of them falls back to boost")
+  cmd->add_option(
+         "--gpu-resolution", o->gpu_resolution,
+         "gpu: pixels on the longer side of each tile's rendered box (16 .. the device's largest "
+         "renderbuffer, 16384 on Mesa's llvmpipe).  The ECM is the same at any resolution: vertices finer than a "
+         "pixel are found by search, and a tile with too many of them falls back to boost")
       ->capture_default_str();
   cmd->add_option("--grid", o->grid,
                   "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "

@@ -36,8 +36,10 @@ Status run_check(const CheckCommand& o) {
   std::printf("  components: %llu in the ECM, %llu in free space\n", static_cast<unsigned long long>(r.ecm_components),
               static_cast<unsigned long long>(r.free_components));
   std::printf("  Held imprecision (exact, GMP): mean %.3g, max %.3g\n", r.held_mean, r.held_max);
-  std::printf("  floor (exact nodes rounded to doubles, MPFR): mean %.3g, max %.3g over %llu nodes (the stored: mean %.3g there)\n",
-              r.floor_mean, r.floor_max, static_cast<unsigned long long>(r.floor_nodes), r.floor_held_mean);
+  std::printf(
+      "  floor (exact nodes rounded to doubles, MPFR): mean %.3g, max %.3g over %llu nodes (the stored: mean %.3g "
+      "there)\n",
+      r.floor_mean, r.floor_max, static_cast<unsigned long long>(r.floor_nodes), r.floor_held_mean);
   for (const std::string& f : r.failures) std::printf("  FAIL %s\n", f.c_str());
   if (r.failure_count > r.failures.size())
     std::printf("  ... and %llu more failures\n", static_cast<unsigned long long>(r.failure_count - r.failures.size()));
@@ -58,8 +60,8 @@ Status run_diff(const DiffCommand& o) {
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.b, b));
   const DiffReport r = diff_ecms(a, b, o.tolerance, o.a, o.b);
   if (r.same()) {
-    std::printf("same ECM: %zu vertices, %zu edges, %llu event points (tolerance %s world units)\n", a.ecm.vertices.size(),
-                a.ecm.edges.size(), static_cast<unsigned long long>(a.ecm.event_points),
+    std::printf("same ECM: %zu vertices, %zu edges, %llu event points (tolerance %s world units)\n",
+                a.ecm.vertices.size(), a.ecm.edges.size(), static_cast<unsigned long long>(a.ecm.event_points),
                 format_double(r.tolerance_world).c_str());
     return {};
   }

@@ -66,7 +66,8 @@ void add_render_command(CLI::App& app, std::function<Status()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "render",
       "Draw an ECM file: obstacles filled, free space white, ECM edges exact (parabolic pieces sampled, not chords), "
-      "vertices (red) and event points (orange) marked.  The file is streamed, so huge worlds render in bounded memory");
+      "vertices (red) and event points (orange) marked.  The file is streamed, so huge worlds render in bounded "
+      "memory");
   cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build'")
       ->required()
       ->type_name("FILE.ecm.h5");

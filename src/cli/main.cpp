@@ -25,15 +25,15 @@ constexpr const char* kDescription =
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
 bool names_a_command(const std::string& arg) {
-  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "render" || arg == "-h" || arg == "--help" ||
-         arg == "--version";
+  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "render" || arg == "-h" ||
+         arg == "--help" || arg == "--version";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   tecm::cli::tune_allocator();
-  tecm::set_release_hook(&tecm::cli::release_free_memory);
+  tecm::set_release_hook(&tecm::cli::trim_heap);
   std::vector<std::string> args(argv, argv + argc);
   if (args.size() > 1 && !names_a_command(args[1])) args.insert(args.begin() + 1, "build");
   std::vector<char*> argv2;

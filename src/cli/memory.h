@@ -24,7 +24,7 @@ inline void tune_allocator() {
 /// build stages: each stage's temporaries (normalization's, the tiles', the
 /// merge's) are freed by then, and keeping them resident would add them to
 /// the next stage's peak.  Within a stage, freed blocks are reused as above.
-inline void release_free_memory() {
+inline void trim_heap() {
 #if defined(__GLIBC__)
   malloc_trim(0);
 #endif

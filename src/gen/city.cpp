@@ -135,7 +135,8 @@ Status gen_city(std::uint64_t buildings, std::uint64_t target_segments, std::uin
   std::uint64_t segments = 0, b = 0;
   for (; buildings > 0 ? b < buildings : segments < target_segments; ++b) {
     const std::uint64_t block = b / (kLotsX * kLotsY), lot = b % (kLotsX * kLotsY);
-    const double bx = static_cast<double>(block % per_row) * kBlockX, by = static_cast<double>(block / per_row) * kBlockY;
+    const double bx = static_cast<double>(block % per_row) * kBlockX,
+                 by = static_cast<double>(block / per_row) * kBlockY;
     const double x0 = bx + kStreet + static_cast<double>(lot % kLotsX) * kLot;
     const double y0 = by + kStreet + static_cast<double>(lot / kLotsX) * kLot;
     Rng rng = Rng::for_item(seed, kCityTag, b);

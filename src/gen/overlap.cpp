@@ -27,7 +27,8 @@ class CellSink {
     } else {
       for (std::size_t i = 0; i + 1 < v.size(); i += 2) map(v[i], v[i + 1]);
     }
-    if (kind == Kind::rect) v = {std::min(v[0], v[2]), std::min(v[1], v[3]), std::max(v[0], v[2]), std::max(v[1], v[3])};
+    if (kind == Kind::rect)
+      v = {std::min(v[0], v[2]), std::min(v[1], v[3]), std::max(v[0], v[2]), std::max(v[1], v[3])};
     return next_.add(kind, v, 0);
   }
 

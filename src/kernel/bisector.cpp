@@ -49,11 +49,13 @@ Bisector make_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& on_
   // Two segments: sigma_a n_a . (m - P_a) = sigma_b n_b . (m - P_b) with unit
   // normals n and the sides sigma of the piece, in coordinates relative to P_a.
   auto unit_normal = [](const SiteShape& s) {
-    const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y), len = std::sqrt(dx * dx + dy * dy);
+    const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y),
+             len = std::sqrt(dx * dx + dy * dy);
     return LPoint{-dy / len, dx / len};
   };
   auto side = [&](const SiteShape& s) {
-    const LD cross = static_cast<LD>(s.q.x - s.p.x) * (on_piece.y - s.p.y) - static_cast<LD>(s.q.y - s.p.y) * (on_piece.x - s.p.x);
+    const LD cross =
+        static_cast<LD>(s.q.x - s.p.x) * (on_piece.y - s.p.y) - static_cast<LD>(s.q.y - s.p.y) * (on_piece.x - s.p.x);
     return cross >= 0 ? 1 : -1;
   };
   const int sga = side(sa), sgb = side(sb);

@@ -70,7 +70,8 @@ bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeS
 /// (pick 1: the other one, where there are two; pick 2 or 3: the first or
 /// second root as computed, whatever the hint).
 template <typename T>
-bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Vec2& hint, NodeSolution& out, int pick = 0) {
+bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Vec2& hint, NodeSolution& out,
+             int pick = 0) {
   const T n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
   const T dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
   const T dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
@@ -282,7 +283,8 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
   for (unsigned mask = 0; mask < (1u << flips); ++mask)
     for (int root = 0; root < 2; ++root) {
       NodeSolution sol;
-      if ((mask == 0 && root == 0) || !solve_sides(shapes, hint, mask, root, sol) || !touches_all(shapes, sol)) continue;
+      if ((mask == 0 && root == 0) || !solve_sides(shapes, hint, mask, root, sol) || !touches_all(shapes, sol))
+        continue;
       const LD dist = (sol.q.x - hint.x) * (sol.q.x - hint.x) + (sol.q.y - hint.y) * (sol.q.y - hint.y);
       if (!found || dist < best) {
         found = true;
@@ -308,7 +310,8 @@ bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s) {
 /// those flipped by `flip` (bit i: the i-th segment), solved; `root` picks
 /// between two roots of the quadratic case.
 template <typename T>
-bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
+bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root,
+                    NodeSolution& out) {
   thread_local std::vector<Linear<T>> eqs;
   eqs.clear();
   const IPoint* first_point = nullptr;
@@ -443,7 +446,9 @@ void piece_measure(const SiteShape& a, const SiteShape& b, const LPoint& u, cons
     const ParabolaFrame f = a.segment ? frame(b, a) : frame(a, b);
     if (f.h > 0) {
       LD e0 = f.along(u), e1 = f.along(w);
-      auto primitive = [&](LD e) { return 0.5L * (e * std::sqrt(1 + (e / f.h) * (e / f.h)) + f.h * std::asinh(e / f.h)); };
+      auto primitive = [&](LD e) {
+        return 0.5L * (e * std::sqrt(1 + (e / f.h) * (e / f.h)) + f.h * std::asinh(e / f.h));
+      };
       length = std::fabs(primitive(e1) - primitive(e0));
       if (std::min(e0, e1) < 0 && std::max(e0, e1) > 0) min_clearance = std::min(min_clearance, f.h / 2);
       return;

@@ -83,13 +83,14 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   const double site_count = static_cast<double>(sites.points.size() + sites.segments.size());
   if (grid.count() >= 256 && site_count < 64.0 * static_cast<double>(grid.count())) {
     const double area = static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
-    const double suggested = std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
+    const double suggested =
+        std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "%llu tiles for %.0f sites (%.2f per tile): empty tiles dominate the work; --tile %s would give "
                   "about 25000 sites per tile, --tile 0 builds one tile",
-                  static_cast<unsigned long long>(grid.count()), site_count, site_count / static_cast<double>(grid.count()),
-                  format_double(suggested).c_str());
+                  static_cast<unsigned long long>(grid.count()), site_count,
+                  site_count / static_cast<double>(grid.count()), format_double(suggested).c_str());
     out.warnings.emplace_back(buf);
   }
   out.tile_size = grid.size;
@@ -132,7 +133,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const TileOutput& o = outputs[i];
     TileSummary& s = out.tiles[i];
-    const std::int64_t c[4] = {o.core.x0, o.core.y0, o.core.x1, o.core.y1}, w[4] = {o.window.x0, o.window.y0, o.window.x1, o.window.y1};
+    const std::int64_t c[4] = {o.core.x0, o.core.y0, o.core.x1, o.core.y1},
+                       w[4] = {o.window.x0, o.window.y0, o.window.x1, o.window.y1};
     std::copy(c, c + 4, s.core);
     std::copy(w, w + 4, s.window);
     s.sites = o.sites;

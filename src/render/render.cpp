@@ -304,7 +304,8 @@ class Renderer {
       report_.clearance_min = 0;
       report_.clearance_max = 1;
     } else {
-      const std::size_t k = std::min(sample.size() - 1, static_cast<std::size_t>(0.98 * static_cast<double>(sample.size())));
+      const std::size_t k =
+          std::min(sample.size() - 1, static_cast<std::size_t>(0.98 * static_cast<double>(sample.size())));
       std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(k), sample.end());
       report_.clearance_min = lo;
       report_.clearance_max = std::max(sample[k], lo + 1e-9 * std::max(1.0, std::abs(lo)));
