@@ -321,165 +321,192 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   return {};
 }
 
-Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
-  MedialAxisStats st;
-  if (stats) st = *stats;
-  PhaseClock lap(st, 3);
-  const std::vector<SiteId>& key_sites = graph.key_sites;
-  // Canonical node order: sort indices (no copy of the nodes), then permute
-  // the nodes in place.
+namespace {
+
+std::span<const SiteId> key_of(const MaGraph& g, const MaNode& n) {
+  return {g.key_sites.data() + n.key_offset, n.key_count};
+}
+
+/// Sorts the graph's nodes into canonical order (by key, then position) in
+/// place, without copying them; rank[i] is the new index of old node i.  Two
+/// records of one node (tiles own disjoint sets) are a bug.
+Status sort_nodes(MaGraph& graph, std::vector<std::uint32_t>& rank) {
   std::vector<MaNode>& recs = graph.nodes;
-  auto key_of = [&](const MaNode& n) {
-    return std::span<const SiteId>(key_sites.data() + n.key_offset, n.key_count);
-  };
   std::vector<std::uint32_t> order(recs.size());
   std::iota(order.begin(), order.end(), 0u);
   tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t ix, std::uint32_t iy) {
     const MaNode &x = recs[ix], &y = recs[iy];
-    const auto kx = key_of(x), ky = key_of(y);
+    const auto kx = key_of(graph, x), ky = key_of(graph, y);
     const auto [mx, my] = std::mismatch(kx.begin(), kx.end(), ky.begin(), ky.end());
     if (mx != kx.end() || my != ky.end())  // the keys differ: lexicographic
       return my != ky.end() && (mx == kx.end() || *mx < *my);
     if (x.q.x != y.q.x) return x.q.x < y.q.x;
     return x.q.y < y.q.y;
   });
-  std::vector<std::uint32_t> rank(recs.size());
+  rank.assign(recs.size(), 0);
   for (std::uint32_t i = 0; i < recs.size(); ++i) rank[order[i]] = i;
-  {  // sorted[i] = nodes[order[i]], cycle by cycle
-    std::vector<char> placed(recs.size(), 0);
-    for (std::uint32_t i = 0; i < recs.size(); ++i) {
-      if (placed[i]) continue;
-      const MaNode first = recs[i];
-      std::uint32_t j = i;
-      for (;;) {
-        placed[j] = 1;
-        const std::uint32_t k = order[j];
-        if (k == i) {
-          recs[j] = first;
-          break;
-        }
-        recs[j] = recs[k];
-        j = k;
+  std::vector<char> placed(recs.size(), 0);  // sorted[i] = nodes[order[i]], cycle by cycle
+  for (std::uint32_t i = 0; i < recs.size(); ++i) {
+    if (placed[i]) continue;
+    const MaNode first = recs[i];
+    std::uint32_t j = i;
+    for (;;) {
+      placed[j] = 1;
+      const std::uint32_t k = order[j];
+      if (k == i) {
+        recs[j] = first;
+        break;
       }
+      recs[j] = recs[k];
+      j = k;
     }
   }
-  order = {};
-  for (std::size_t i = 1; i < recs.size(); ++i) {  // a node is one record (tiles own disjoint sets)
+  for (std::size_t i = 1; i < recs.size(); ++i) {
     const MaNode &x = recs[i - 1], &y = recs[i];
-    const auto kx = key_of(x), ky = key_of(y);
+    const auto kx = key_of(graph, x), ky = key_of(graph, y);
     if (x.q.x == y.q.x && x.q.y == y.q.y && std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
       return Status::internal("two records of the node at (" + std::to_string(static_cast<double>(x.q.x)) + ", " +
                               std::to_string(static_cast<double>(x.q.y)) + ")");
   }
+  return {};
+}
 
-  std::vector<MaPiece> pieces = std::move(graph.pieces);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        MaPiece& p = pieces[i];
-                        const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
-                        p.n0 = std::min(n0, n1);
-                        p.n1 = std::max(n0, n1);
-                      }
-                    });
-  rank = {};
-  auto piece_tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
-  tbb::parallel_sort(pieces.begin(), pieces.end(),
-                     [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) < piece_tie(y); });
-  pieces.erase(std::unique(pieces.begin(), pieces.end(),
-                           [&](const MaPiece& x, const MaPiece& y) { return piece_tie(x) == piece_tie(y); }),
-               pieces.end());
-  // Incident pieces of each node (compressed rows).
-  std::vector<std::uint32_t> inc_offset(recs.size() + 1, 0), inc(2 * pieces.size());
-  for (const MaPiece& p : pieces) {
-    ++inc_offset[p.n0 + 1];
-    ++inc_offset[p.n1 + 1];
-  }
-  for (std::size_t i = 0; i < recs.size(); ++i) inc_offset[i + 1] += inc_offset[i];
-  {
-    std::vector<std::uint32_t> fill(inc_offset.begin(), inc_offset.end() - 1);
+/// The pieces renumbered to the sorted nodes, sorted and unique, with the
+/// incident pieces of each node in compressed rows.
+struct PieceIndex {
+  std::vector<MaPiece> pieces;
+  std::vector<std::uint32_t> offset, incident_pieces;
+
+  PieceIndex(std::vector<MaPiece>&& all, const std::vector<std::uint32_t>& rank) : pieces(std::move(all)) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                          MaPiece& p = pieces[i];
+                          const std::uint32_t n0 = rank[p.n0], n1 = rank[p.n1];
+                          p.n0 = std::min(n0, n1);
+                          p.n1 = std::max(n0, n1);
+                        }
+                      });
+    auto tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
+    tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return tie(x) < tie(y); });
+    pieces.erase(std::unique(pieces.begin(), pieces.end(),
+                             [&](const MaPiece& x, const MaPiece& y) { return tie(x) == tie(y); }),
+                 pieces.end());
+    offset.assign(rank.size() + 1, 0);
+    incident_pieces.resize(2 * pieces.size());
+    for (const MaPiece& p : pieces) {
+      ++offset[p.n0 + 1];
+      ++offset[p.n1 + 1];
+    }
+    for (std::size_t i = 0; i < rank.size(); ++i) offset[i + 1] += offset[i];
+    std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
     for (std::uint32_t i = 0; i < pieces.size(); ++i) {
-      inc[fill[pieces[i].n0]++] = i;
-      inc[fill[pieces[i].n1]++] = i;
+      incident_pieces[fill[pieces[i].n0]++] = i;
+      incident_pieces[fill[pieces[i].n1]++] = i;
     }
   }
-  auto degree = [&](std::uint32_t n) { return inc_offset[n + 1] - inc_offset[n]; };
-  auto incident = [&](std::uint32_t n, std::uint32_t k) { return inc[inc_offset[n] + k]; };
+  std::uint32_t degree(std::uint32_t n) const { return offset[n + 1] - offset[n]; }
+  std::uint32_t incident(std::uint32_t n, std::uint32_t k) const { return incident_pieces[offset[n] + k]; }
+  /// Frees the incidence rows (the pieces stay).
+  void drop_incidence() {
+    offset = {};
+    incident_pieces = {};
+  }
+};
 
-  lap("order and pieces");
-  // 4. Vertices and edges.
-  const GridSpec& g = sites.grid;
-  auto wx = [&](LD v) { return to_world(v, g.origin.x, g.step); };
-  auto wy = [&](LD v) { return to_world(v, g.origin.y, g.step); };
-  auto clearance_of = [&](const MaNode& n) {
-    return static_cast<double>(site_distance(site_shape(sites, key_sites[n.key_offset]), n.q) * g.step);
-  };
+/// Chains of pieces between vertices (nodes of degree other than 2), in flat
+/// arrays: chain c has nodes nodes[at[c], at[c+1]) and one piece fewer in
+/// pieces, starting at at[c] - c.  Closed chains of event points get a vertex
+/// at their smallest node.
+struct Chains {
+  std::vector<std::uint32_t> nodes, pieces, at{0};
 
-  const std::uint32_t node_count = static_cast<std::uint32_t>(recs.size());
-  std::vector<char> is_vertex(node_count, 0);
-  for (std::uint32_t i = 0; i < node_count; ++i) is_vertex[i] = degree(i) != 2;
-  std::vector<char> used(pieces.size(), 0);
-  // Chains in flat arrays: chain c has nodes chain_nodes[node_at[c], node_at[c+1])
-  // and one piece fewer in chain_pieces, starting at node_at[c] - c.
-  std::vector<std::uint32_t> chain_nodes, chain_pieces, node_at{0};
-  chain_nodes.reserve(pieces.size() + node_count);
-  chain_pieces.reserve(pieces.size());
+  std::size_t count() const { return at.size() - 1; }
+  std::span<std::uint32_t> nodes_of(std::size_t c) { return {nodes.data() + at[c], at[c + 1] - at[c]}; }
+  std::span<std::uint32_t> pieces_of(std::size_t c) { return {pieces.data() + at[c] - c, at[c + 1] - at[c] - 1}; }
+  std::span<const std::uint32_t> nodes_of(std::size_t c) const { return {nodes.data() + at[c], at[c + 1] - at[c]}; }
+  std::span<const std::uint32_t> pieces_of(std::size_t c) const {
+    return {pieces.data() + at[c] - c, at[c + 1] - at[c] - 1};
+  }
+};
+
+Chains walk_chains(const PieceIndex& index, std::vector<char>& is_vertex) {
+  const auto node_count = static_cast<std::uint32_t>(is_vertex.size());
+  for (std::uint32_t i = 0; i < node_count; ++i) is_vertex[i] = index.degree(i) != 2;
+  std::vector<char> used(index.pieces.size(), 0);
+  Chains ch;
+  ch.nodes.reserve(index.pieces.size() + node_count);
+  ch.pieces.reserve(index.pieces.size());
   auto walk = [&](std::uint32_t start, std::uint32_t first_piece) {
-    chain_nodes.push_back(start);
+    ch.nodes.push_back(start);
     std::uint32_t at = start, via = first_piece;
     for (;;) {
       used[via] = 1;
-      chain_pieces.push_back(via);
-      const MaPiece& p = pieces[via];
+      ch.pieces.push_back(via);
+      const MaPiece& p = index.pieces[via];
       at = p.n0 == at ? p.n1 : p.n0;
-      chain_nodes.push_back(at);
+      ch.nodes.push_back(at);
       if (is_vertex[at]) break;
-      via = incident(at, 0) == via ? incident(at, 1) : incident(at, 0);
+      via = index.incident(at, 0) == via ? index.incident(at, 1) : index.incident(at, 0);
       if (used[via]) break;
     }
-    node_at.push_back(static_cast<std::uint32_t>(chain_nodes.size()));
+    ch.at.push_back(static_cast<std::uint32_t>(ch.nodes.size()));
   };
   for (std::uint32_t v = 0; v < node_count; ++v)
     if (is_vertex[v])
-      for (std::uint32_t k = 0; k < degree(v); ++k)
-        if (!used[incident(v, k)]) walk(v, incident(v, k));
+      for (std::uint32_t k = 0; k < index.degree(v); ++k)
+        if (!used[index.incident(v, k)]) walk(v, index.incident(v, k));
   for (std::uint32_t v = 0; v < node_count; ++v)  // closed chains of event points
-    if (!is_vertex[v] && !used[incident(v, 0)]) {
+    if (!is_vertex[v] && !used[index.incident(v, 0)]) {
       is_vertex[v] = 1;
-      walk(v, incident(v, 0));
+      walk(v, index.incident(v, 0));
     }
-  const std::size_t chain_count = node_at.size() - 1;
-  auto chain_span = [&](std::size_t c) {
-    return std::span<std::uint32_t>(chain_nodes.data() + node_at[c], node_at[c + 1] - node_at[c]);
-  };
-  auto chain_piece_span = [&](std::size_t c) {
-    return std::span<std::uint32_t>(chain_pieces.data() + node_at[c] - c, node_at[c + 1] - node_at[c] - 1);
-  };
-  lap("chains");
-  // Canonical direction (from the smaller vertex) and order of edges.
-  for (std::size_t c = 0; c < chain_count; ++c) {
-    const auto ns = chain_span(c);
+  return ch;
+}
+
+/// Turns every chain to run from its smaller end vertex and returns the
+/// chains in canonical edge order.
+std::vector<std::uint32_t> canonical_chain_order(Chains& ch) {
+  for (std::size_t c = 0; c < ch.count(); ++c) {
+    const auto ns = ch.nodes_of(c);
     const bool flip = ns.front() > ns.back() || (ns.front() == ns.back() && ns.size() > 2 && ns[1] > ns[ns.size() - 2]);
     if (flip) {
       std::reverse(ns.begin(), ns.end());
-      const auto ps = chain_piece_span(c);
+      const auto ps = ch.pieces_of(c);
       std::reverse(ps.begin(), ps.end());
     }
   }
-  std::vector<std::uint32_t> chain_order(chain_count);
-  std::iota(chain_order.begin(), chain_order.end(), 0u);
-  tbb::parallel_sort(chain_order.begin(), chain_order.end(), [&](std::uint32_t x, std::uint32_t y) {
-    const auto a = chain_span(x), b = chain_span(y);
+  std::vector<std::uint32_t> order(ch.count());
+  std::iota(order.begin(), order.end(), 0u);
+  tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    const auto a = ch.nodes_of(x), b = ch.nodes_of(y);
     if (a.front() != b.front()) return a.front() < b.front();
     if (a.back() != b.back()) return a.back() < b.back();
     return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end());
   });
+  return order;
+}
 
-  Ecm ecm;
+/// World coordinates and clearances of nodes.
+struct ToWorld {
+  const Sites& sites;
+  const MaGraph& graph;
+  double x(LD v) const { return to_world(v, sites.grid.origin.x, sites.grid.step); }
+  double y(LD v) const { return to_world(v, sites.grid.origin.y, sites.grid.step); }
+  double clearance(const MaNode& n) const {
+    return static_cast<double>(site_distance(site_shape(sites, graph.key_sites[n.key_offset]), n.q) * sites.grid.step);
+  }
+};
+
+/// The ECM vertices (the nodes marked is_vertex, in node order), with their
+/// keys; returns each node's vertex id (kNone for event points).
+std::vector<std::uint32_t> fill_vertices(const ToWorld& world, const PieceIndex& index,
+                                         const std::vector<char>& is_vertex, Ecm& ecm) {
+  const std::vector<MaNode>& recs = world.graph.nodes;
   // Vertex ids and site offsets by prefix sums; the vertices are then filled in parallel.
-  std::vector<std::uint32_t> vertex_id(node_count, Diagram::kNone), vertex_node;
+  std::vector<std::uint32_t> vertex_id(recs.size(), Diagram::kNone), vertex_node;
   std::size_t site_total = 0;
-  for (std::uint32_t v = 0; v < node_count; ++v) {
+  for (std::uint32_t v = 0; v < recs.size(); ++v) {
     if (!is_vertex[v]) continue;
     vertex_id[v] = static_cast<std::uint32_t>(vertex_node.size());
     vertex_node.push_back(v);
@@ -487,36 +514,41 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   }
   ecm.vertices.resize(vertex_node.size());
   ecm.vertex_sites.resize(site_total);
-  {
-    std::uint32_t offset = 0;
-    for (std::size_t i = 0; i < vertex_node.size(); ++i) {
-      ecm.vertices[i].site_offset = offset;
-      offset += recs[vertex_node[i]].key_count;
-    }
+  std::uint32_t offset = 0;
+  for (std::size_t i = 0; i < vertex_node.size(); ++i) {
+    ecm.vertices[i].site_offset = offset;
+    offset += recs[vertex_node[i]].key_count;
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertex_node.size(), kGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i) {
                         const std::uint32_t v = vertex_node[i];
                         EcmVertex& ev = ecm.vertices[i];
-                        ev.x = wx(recs[v].q.x);
-                        ev.y = wy(recs[v].q.y);
-                        ev.clearance = clearance_of(recs[v]);
-                        ev.degree = degree(v);
+                        ev.x = world.x(recs[v].q.x);
+                        ev.y = world.y(recs[v].q.y);
+                        ev.clearance = world.clearance(recs[v]);
+                        ev.degree = index.degree(v);
                         ev.site_count = recs[v].key_count;
-                        const auto key = key_of(recs[v]);
+                        const auto key = key_of(world.graph, recs[v]);
                         std::copy(key.begin(), key.end(), ecm.vertex_sites.begin() + ev.site_offset);
                       }
                     });
-  vertex_node = {};
-  inc = {};  // the output below is the stage's peak: what it does not need goes first
-  inc_offset = {};
-  UnionFind comp(ecm.vertices.size());
+  return vertex_id;
+}
+
+/// Edge i of the ECM is chain order[i]: its ends, and (after `vertex_id` is
+/// freed) its nodes with their left and right sites, length and least
+/// clearance.  Joins the ends in `comp`.
+void fill_edges(const ToWorld& world, const std::vector<MaPiece>& pieces, const Chains& ch,
+                const std::vector<std::uint32_t>& order, std::vector<std::uint32_t>&& vertex_id, UnionFind& comp,
+                Ecm& ecm) {
+  const Sites& sites = world.sites;
+  const std::vector<MaNode>& recs = world.graph.nodes;
   // Each edge's nodes go to a precomputed offset: edges are filled in parallel.
-  ecm.edges.resize(chain_count);
+  ecm.edges.resize(ch.count());
   std::size_t total_nodes = 0;
-  for (std::size_t i = 0; i < chain_count; ++i) {
-    const auto c_nodes = chain_span(chain_order[i]);
+  for (std::size_t i = 0; i < ch.count(); ++i) {
+    const auto c_nodes = ch.nodes_of(order[i]);
     EcmEdge& e = ecm.edges[i];
     e.v0 = vertex_id[c_nodes.front()];
     e.v1 = vertex_id[c_nodes.back()];
@@ -529,10 +561,10 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   release_free_memory();
   ecm.nodes.resize(total_nodes);
   tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, chain_count, kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
+      tbb::blocked_range<std::size_t>(0, ch.count(), kGrain / 8), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          const auto c_nodes = chain_span(chain_order[i]);
-          const auto c_pieces = chain_piece_span(chain_order[i]);
+          const auto c_nodes = ch.nodes_of(order[i]);
+          const auto c_pieces = ch.pieces_of(order[i]);
           EcmEdge& e = ecm.edges[i];
           LD length = 0, min_clear = 1e300L;
           for (std::size_t k = 0; k < c_nodes.size(); ++k) {
@@ -547,8 +579,9 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
             const MaNode& n = recs[c_nodes[k]];
             const LPoint cl = closest_point(site_shape(sites, left), n.q),
                          cr = closest_point(site_shape(sites, right), n.q);
-            ecm.nodes[e.node_offset + k] = {
-                wx(n.q.x), wy(n.q.y), clearance_of(n), wx(cl.x), wy(cl.y), wx(cr.x), wy(cr.y), left, right};
+            ecm.nodes[e.node_offset + k] = {world.x(n.q.x), world.y(n.q.y), world.clearance(n), world.x(cl.x),
+                                            world.y(cl.y),  world.x(cr.x),  world.y(cr.y),      left,
+                                            right};
             if (k + 1 < c_nodes.size()) {
               LD len = 0, mc = 0;
               piece_measure(sa, sb, u, w, len, mc);
@@ -556,13 +589,14 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
               min_clear = std::min(min_clear, mc);
             }
           }
-          e.length = static_cast<double>(length * g.step);
-          e.min_clearance = static_cast<double>(min_clear * g.step);
+          e.length = static_cast<double>(length * sites.grid.step);
+          e.min_clearance = static_cast<double>(min_clear * sites.grid.step);
         }
       });
-  lap("output");
-  ecm.event_points = ecm.nodes.size() - 2 * ecm.edges.size();
-  // Components, numbered in vertex order.
+}
+
+/// Components, numbered in vertex order.
+void number_components(UnionFind& comp, Ecm& ecm) {
   std::vector<std::uint32_t> comp_id(ecm.vertices.size(), Diagram::kNone);
   for (std::uint32_t v = 0; v < ecm.vertices.size(); ++v) {
     const std::uint32_t r = comp.find(v);
@@ -574,7 +608,33 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
     ++ecm.components[comp_id[r]].vertices;
   }
   for (const EcmEdge& e : ecm.edges) ++ecm.components[ecm.vertices[e.v0].component].edges;
+}
 
+}  // namespace
+
+Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
+  MedialAxisStats st;
+  if (stats) st = *stats;
+  PhaseClock lap(st, 3);
+  std::vector<std::uint32_t> rank;
+  TECM_RETURN_IF_ERROR(sort_nodes(graph, rank));
+  PieceIndex index(std::move(graph.pieces), rank);
+  rank = {};
+  lap("order and pieces");
+  // 4. Vertices and edges.
+  std::vector<char> is_vertex(graph.nodes.size(), 0);
+  Chains chains = walk_chains(index, is_vertex);
+  lap("chains");
+  const std::vector<std::uint32_t> order = canonical_chain_order(chains);
+  const ToWorld world{sites, graph};
+  Ecm ecm;
+  std::vector<std::uint32_t> vertex_id = fill_vertices(world, index, is_vertex, ecm);
+  index.drop_incidence();  // the output below is the stage's peak: what it does not need goes first
+  UnionFind comp(ecm.vertices.size());
+  fill_edges(world, index.pieces, chains, order, std::move(vertex_id), comp, ecm);
+  lap("output");
+  ecm.event_points = ecm.nodes.size() - 2 * ecm.edges.size();
+  number_components(comp, ecm);
   if (stats) *stats = st;
   std::string problem = ecm.validate();
   if (!problem.empty()) return Status::internal("the ECM is inconsistent: " + problem);
