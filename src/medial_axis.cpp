@@ -70,6 +70,263 @@ class PhaseClock {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+/// Places every diagram vertex an edge of MA(F) may end at (with `all`,
+/// every vertex: the finality rule needs them), canonically.
+Status place_vertices(const Sites& sites, const Diagram& d, bool all, std::vector<NodeSolution>& place) {
+  const std::size_t nvert = d.vertex_count();
+  std::vector<char> needed(nvert, 0);
+  for (const Diagram::Edge& e : d.edges) {
+    if (!all && (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone)) continue;
+    if (e.v0 != Diagram::kNone) needed[e.v0] = 1;
+    if (e.v1 != Diagram::kNone) needed[e.v1] = 1;
+  }
+  place.assign(nvert, {});
+  std::atomic<std::size_t> unplaced{nvert};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvert, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      if (!needed[v]) continue;
+      if (!solve_node(sites, d.sites_of(static_cast<std::uint32_t>(v)), d.vertex_hint[v], place[v])) {
+        std::size_t cur = unplaced.load();
+        while (v < cur && !unplaced.compare_exchange_weak(cur, v)) {
+        }
+      }
+    }
+  });
+  if (const std::size_t v = unplaced.load(); v < nvert)
+    return Status::internal("cannot place the Voronoi vertex near (" + std::to_string(d.vertex_hint[v].x) + ", " +
+                            std::to_string(d.vertex_hint[v].y) + ") from its " +
+                            std::to_string(d.sites_of(static_cast<std::uint32_t>(v)).size()) + " sites");
+  return {};
+}
+
+/// The diagram edges kept as pieces of MA(F): finite ones first, then (in a
+/// tile) the infinite ones, whose missing ends are far points of their rays.
+struct KeptEdges {
+  std::vector<std::uint32_t> edges;
+  std::vector<LPoint> mid;  ///< a point inside each, where F was judged
+  std::size_t finite = 0;
+  std::vector<std::array<LPoint, 2>> far_end;  ///< per infinite kept edge
+  std::vector<std::array<char, 2>> far_side;
+};
+
+/// Judges every finite, non-secondary edge at its midpoint by both its sites
+/// and keeps those in F.  Both sites of an edge judge whether it lies in F.  In
+/// a correct diagram they agree (the midpoint is nearest to both, at positive
+/// clearance); a tile's window not yet large enough can make them disagree,
+/// and then the finality rule grows it (DESIGN.md §3).  The single tile
+/// (placement null) has no such excuse: its diagram was validated.
+Status keep_finite_edges(const FreeSides& free_sides, const Diagram& d, const std::vector<NodeSolution>& place,
+                         std::vector<EdgeSample>* samples, DiagramPlacement* placement, std::vector<InFree>& in_free,
+                         KeptEdges& kept) {
+  const Sites& sites = free_sides.sites();
+  const std::size_t nedge = d.edges.size();
+  std::vector<LPoint> mid(nedge);
+  in_free.assign(nedge, InFree::unjudged);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nedge, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const Diagram::Edge& e = d.edges[i];
+      if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
+      const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
+      mid[i] = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
+      const bool fa = free_sides.free_at(e.a, mid[i]), fb = free_sides.free_at(e.b, mid[i]);
+      in_free[i] = fa != fb ? InFree::undecided : (fa ? InFree::yes : InFree::no);
+    }
+  });
+  for (std::size_t i = 0; i < nedge; ++i)
+    if (in_free[i] == InFree::undecided) {
+      if (!placement) return Status::internal(undecided_message(sites, d.edges[i], mid[i]));
+      if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, d.edges[i], mid[i]);
+    }
+  for (std::uint32_t i = 0; i < nedge; ++i) {
+    if (in_free[i] == InFree::unjudged || in_free[i] == InFree::undecided) continue;
+    if (in_free[i] == InFree::yes) {
+      kept.edges.push_back(i);
+      kept.mid.push_back(mid[i]);
+    }
+    if (samples) {
+      const GridSpec& g = sites.grid;
+      const LPoint m = mid[i];
+      samples->push_back(
+          {{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
+           static_cast<double>(site_distance(site_shape(sites, d.edges[i].a), m) * g.step),
+           in_free[i] == InFree::yes});
+    }
+  }
+  kept.finite = kept.edges.size();
+  return {};
+}
+
+/// In a tile, an infinite edge in F may cross the core: its rays become
+/// pieces to virtual nodes (no sites) far beyond any window, which the tiler
+/// clips away.
+Status keep_infinite_edges(const FreeSides& free_sides, const Diagram& d, const std::vector<NodeSolution>& place,
+                           DiagramPlacement& placement, std::vector<InFree>& in_free, KeptEdges& kept) {
+  constexpr LD kFar = 17179869184.0L;  // 2^34 grid units
+  const Sites& sites = free_sides.sites();
+  for (std::uint32_t i = 0; i < d.edges.size(); ++i) {
+    const Diagram::Edge& e = d.edges[i];
+    if (e.secondary || (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone)) continue;
+    Bisector c;
+    EdgeRay rays[2];
+    const int n = infinite_edge_rays(sites, d, place, e, c, rays);
+    if (n == 0) return Status::internal("an infinite Voronoi edge whose bisector is not a line");
+    const LPoint sample = ray_point(c, rays[0], 1);
+    const bool fa = free_sides.free_at(e.a, sample), fb = free_sides.free_at(e.b, sample);
+    if (fa != fb) {  // the finality rule grows the window
+      in_free[i] = InFree::undecided;
+      if (placement.undecided++ == 0) placement.first_undecided = undecided_message(sites, e, sample);
+      continue;
+    }
+    if (!fa) continue;
+    kept.edges.push_back(i);
+    kept.mid.push_back(sample);
+    std::array<LPoint, 2> far{};
+    std::array<char, 2> is_far{0, 0};
+    // The edge runs v0 -> v1; a missing end is the far point of its ray.
+    if (n == 2) {
+      far = {ray_point(c, rays[1], kFar), ray_point(c, rays[0], kFar)};
+      is_far = {1, 1};
+    } else if (e.v0 == Diagram::kNone) {
+      far[0] = ray_point(c, rays[0], kFar);
+      is_far[0] = 1;
+    } else {
+      far[1] = ray_point(c, rays[0], kFar);
+      is_far[1] = 1;
+    }
+    kept.far_end.push_back(far);
+    kept.far_side.push_back(is_far);
+  }
+  return {};
+}
+
+/// The ends of the kept edges: diagram vertices (ids below the vertex count)
+/// and extra nodes (ids from there): far points of rays, and corners.  A node
+/// of clearance 0 sits on a point site p (a corner of F); its edges there are
+/// grouped by the cluster of free sectors they leave p through, so that free
+/// regions touching only at p stay apart whichever way the backend grouped
+/// its vertices.
+struct EdgeEnds {
+  std::vector<std::vector<SiteId>> extra_keys;
+  std::vector<LPoint> extra_place;
+  std::vector<std::array<std::uint32_t, 2>> ends;  ///< per kept edge
+};
+
+EdgeEnds edge_ends(const FreeSides& free_sides, const Diagram& d, const std::vector<NodeSolution>& place,
+                   const KeptEdges& kept) {
+  const Sites& sites = free_sides.sites();
+  const auto nv = static_cast<std::uint32_t>(d.vertex_count());
+  EdgeEnds out;
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> corners;
+  out.ends.resize(kept.edges.size());
+  for (std::size_t k = 0; k < kept.edges.size(); ++k) {
+    const Diagram::Edge& e = d.edges[kept.edges[k]];
+    const LPoint m = kept.mid[k];
+    for (int side = 0; side < 2; ++side) {
+      if (k >= kept.finite && kept.far_side[k - kept.finite][side]) {
+        out.ends[k][side] = nv + static_cast<std::uint32_t>(out.extra_keys.size());
+        out.extra_keys.push_back({});
+        out.extra_place.push_back(kept.far_end[k - kept.finite][side]);
+        continue;
+      }
+      const std::uint32_t v = side == 0 ? e.v0 : e.v1;
+      out.ends[k][side] = v;
+      if (place[v].r != 0) continue;
+      // The point site there: a point of the key, or an endpoint of its segments.
+      std::uint32_t pt = Diagram::kNone;
+      for (SiteId id : d.sites_of(v)) {
+        const std::uint32_t cands[2] = {is_segment_site(id) ? sites.segments[site_index(id)].a : site_index(id),
+                                        is_segment_site(id) ? sites.segments[site_index(id)].b : site_index(id)};
+        for (std::uint32_t c : cands) {
+          const IPoint q = sites.points[c];
+          if (static_cast<LD>(q.x) == place[v].q.x && static_cast<LD>(q.y) == place[v].q.y) pt = c;
+        }
+      }
+      if (pt == Diagram::kNone) continue;
+      const auto key = std::make_pair(pt, free_sides.cluster_at(pt, m));
+      auto [it, fresh] = corners.try_emplace(key, nv + static_cast<std::uint32_t>(out.extra_keys.size()));
+      if (fresh) {
+        out.extra_keys.push_back({point_site(pt)});
+        out.extra_place.push_back(place[v].q);
+      }
+      auto& sk = out.extra_keys[it->second - nv];
+      sk.push_back(e.a);
+      sk.push_back(e.b);
+      out.ends[k][side] = it->second;
+    }
+  }
+  return out;
+}
+
+/// 3. Collapses zero-length edges: one node per group of ends joined by
+/// them, keyed by the sorted union of their sites (and placed again from all
+/// of them), and the kept edges as pieces between those nodes.
+Status collapse(const Sites& sites, const Diagram& d, const std::vector<NodeSolution>& place, const KeptEdges& kept,
+                const EdgeEnds& ee, MedialAxisStats& st, MaGraph& g) {
+  const auto nv = static_cast<std::uint32_t>(d.vertex_count());
+  const std::uint32_t total = nv + static_cast<std::uint32_t>(ee.extra_keys.size());
+  auto position = [&](std::uint32_t v) { return v < nv ? place[v].q : ee.extra_place[v - nv]; };
+  UnionFind uf(total);
+  for (const auto& [a, b] : ee.ends) {
+    const LPoint p = position(a), q = position(b);
+    const LD dx = p.x - q.x, dy = p.y - q.y;
+    if (dx * dx + dy * dy <= kCollapse * kCollapse) {
+      uf.join(a, b);
+      ++st.collapsed_edges;
+    }
+  }
+  std::vector<std::uint32_t> node_index(total, Diagram::kNone);
+  std::vector<std::uint32_t> root_of;                            // node -> its union-find root
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> members;  // (node, member vertex)
+  std::vector<char> member_seen(total, 0);
+  for (const auto& end : ee.ends)
+    for (std::uint32_t v : end) {
+      const std::uint32_t r = uf.find(v);
+      if (node_index[r] == Diagram::kNone) {
+        node_index[r] = static_cast<std::uint32_t>(root_of.size());
+        root_of.push_back(r);
+      }
+      if (!member_seen[v]) {
+        member_seen[v] = 1;
+        members.push_back({node_index[r], v});
+      }
+    }
+  std::sort(members.begin(), members.end());
+  g.nodes.reserve(root_of.size());
+  std::vector<SiteId> scratch;
+  for (std::size_t i = 0, m = 0; i < root_of.size(); ++i) {
+    scratch.clear();
+    for (; m < members.size() && members[m].first == i; ++m) {
+      const std::uint32_t v = members[m].second;
+      if (v < nv) {
+        const auto sv = d.sites_of(v);
+        scratch.insert(scratch.end(), sv.begin(), sv.end());
+      } else {
+        scratch.insert(scratch.end(), ee.extra_keys[v - nv].begin(), ee.extra_keys[v - nv].end());
+      }
+    }
+    std::sort(scratch.begin(), scratch.end());
+    scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    const std::uint32_t r = root_of[i];
+    LPoint q = position(r);
+    // A merged node is placed from all its sites; a single one keeps its solution.
+    if (r < nv && scratch.size() != d.sites_of(r).size()) {
+      NodeSolution sol;
+      if (!solve_node(sites, scratch, {static_cast<double>(q.x), static_cast<double>(q.y)}, sol))
+        return Status::internal("cannot place a collapsed node of " + std::to_string(scratch.size()) + " sites");
+      q = sol.q;
+    }
+    g.add_node(scratch, q);
+  }
+  g.pieces.reserve(kept.edges.size());
+  for (std::size_t k = 0; k < kept.edges.size(); ++k) {
+    const Diagram::Edge& e = d.edges[kept.edges[k]];
+    const std::uint32_t n0 = node_index[uf.find(ee.ends[k][0])], n1 = node_index[uf.find(ee.ends[k][1])];
+    if (n0 == n1) continue;
+    g.pieces.push_back({n0, n1, std::min(e.a, e.b), std::max(e.a, e.b)});
+  }
+  return {};
+}
+
 }  // namespace
 
 std::uint32_t MaGraph::add_node(std::span<const SiteId> key, const LPoint& q) {
@@ -89,232 +346,24 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   PhaseClock lap(st, 0);
   st.diagram_vertices = d.vertex_count();
   st.diagram_edges = d.edges.size();
-
-  // 1-2. Edges of MA(F), with their vertices placed canonically.  Both loops
+  // 1-2. Edges of MA(F), with their vertices placed canonically.  The loops
   // write by index, so the result does not depend on the schedule.
-  const std::size_t nvert = d.vertex_count(), nedge = d.edges.size();
-  std::vector<char> needed(nvert, 0);
-  for (const Diagram::Edge& e : d.edges) {
-    if (!placement && (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone)) continue;
-    if (e.v0 != Diagram::kNone) needed[e.v0] = 1;  // the finality rule needs every vertex
-    if (e.v1 != Diagram::kNone) needed[e.v1] = 1;
-  }
-  std::vector<NodeSolution> place(nvert);
-  std::atomic<std::size_t> unplaced{nvert};
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvert, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      if (!needed[v]) continue;
-      if (!solve_node(sites, d.sites_of(static_cast<std::uint32_t>(v)), d.vertex_hint[v], place[v])) {
-        std::size_t cur = unplaced.load();
-        while (v < cur && !unplaced.compare_exchange_weak(cur, v)) {
-        }
-      }
-    }
-  });
-  if (const std::size_t v = unplaced.load(); v < nvert)
-    return Status::internal("cannot place the Voronoi vertex near (" + std::to_string(d.vertex_hint[v].x) + ", " +
-                            std::to_string(d.vertex_hint[v].y) + ") from its " +
-                            std::to_string(d.sites_of(static_cast<std::uint32_t>(v)).size()) + " sites");
-  std::vector<LPoint> mid(nedge);
-  std::vector<InFree> in_free(nedge, InFree::unjudged);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nedge, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      const Diagram::Edge& e = d.edges[i];
-      if (e.secondary || e.v0 == Diagram::kNone || e.v1 == Diagram::kNone) continue;
-      const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
-      mid[i] = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
-      const bool fa = free_sides.free_at(e.a, mid[i]), fb = free_sides.free_at(e.b, mid[i]);
-      in_free[i] = fa != fb ? InFree::undecided : (fa ? InFree::yes : InFree::no);
-    }
-  });
-  // Both sites of an edge judge whether it lies in F.  In a correct diagram
-  // they agree (the midpoint is nearest to both, at positive clearance); a
-  // tile's window not yet large enough can make them disagree, and then the
-  // finality rule grows it (DESIGN.md §3).  The single tile has no such
-  // excuse: its diagram was validated.
-  for (std::size_t i = 0; i < nedge; ++i)
-    if (in_free[i] == InFree::undecided) {
-      if (!placement) return Status::internal(undecided_message(sites, d.edges[i], mid[i]));
-      if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, d.edges[i], mid[i]);
-    }
-  std::vector<std::uint32_t> kept;
-  std::vector<LPoint> kept_mid;
-  for (std::uint32_t i = 0; i < nedge; ++i) {
-    if (in_free[i] == InFree::unjudged || in_free[i] == InFree::undecided) continue;
-    if (in_free[i] == InFree::yes) {
-      kept.push_back(i);
-      kept_mid.push_back(mid[i]);
-    }
-    if (samples) {
-      const GridSpec& g = sites.grid;
-      const LPoint m = mid[i];
-      samples->push_back(
-          {{static_cast<double>(g.origin.x + g.step * m.x), static_cast<double>(g.origin.y + g.step * m.y)},
-           static_cast<double>(site_distance(site_shape(sites, d.edges[i].a), m) * g.step),
-           in_free[i] == InFree::yes});
-    }
-  }
-  mid = {};
-  // In a tile, an infinite edge in F may cross the core: its rays become
-  // pieces to virtual nodes (no sites) far beyond any window, which the
-  // tiler clips away.
-  constexpr LD kFar = 17179869184.0L;  // 2^34 grid units
-  std::vector<std::array<LPoint, 2>> far_end;  // per kept edge from here on
-  std::vector<std::array<char, 2>> far_side;
-  const std::size_t finite_kept = kept.size();
-  if (placement) {
-    for (std::uint32_t i = 0; i < nedge; ++i) {
-      const Diagram::Edge& e = d.edges[i];
-      if (e.secondary || (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone)) continue;
-      Bisector c;
-      EdgeRay rays[2];
-      const int n = infinite_edge_rays(sites, d, place, e, c, rays);
-      if (n == 0) return Status::internal("an infinite Voronoi edge whose bisector is not a line");
-      const LPoint sample = ray_point(c, rays[0], 1);
-      const bool fa = free_sides.free_at(e.a, sample), fb = free_sides.free_at(e.b, sample);
-      if (fa != fb) {  // the finality rule grows the window
-        in_free[i] = InFree::undecided;
-        if (placement->undecided++ == 0) placement->first_undecided = undecided_message(sites, e, sample);
-        continue;
-      }
-      if (!fa) continue;
-      kept.push_back(i);
-      kept_mid.push_back(sample);
-      std::array<LPoint, 2> far{};
-      std::array<char, 2> is_far{0, 0};
-      // The edge runs v0 -> v1; a missing end is the far point of its ray.
-      if (n == 2) {
-        far = {ray_point(c, rays[1], kFar), ray_point(c, rays[0], kFar)};
-        is_far = {1, 1};
-      } else if (e.v0 == Diagram::kNone) {
-        far[0] = ray_point(c, rays[0], kFar);
-        is_far[0] = 1;
-      } else {
-        far[1] = ray_point(c, rays[0], kFar);
-        is_far[1] = 1;
-      }
-      far_end.push_back(far);
-      far_side.push_back(is_far);
-    }
-  }
-  st.kept_edges = kept.size();
+  std::vector<NodeSolution> place;
+  TECM_RETURN_IF_ERROR(place_vertices(sites, d, placement != nullptr, place));
+  std::vector<InFree> in_free;
+  KeptEdges kept;
+  TECM_RETURN_IF_ERROR(keep_finite_edges(free_sides, d, place, samples, placement, in_free, kept));
+  if (placement) TECM_RETURN_IF_ERROR(keep_infinite_edges(free_sides, d, place, *placement, in_free, kept));
+  st.kept_edges = kept.edges.size();
   if (placement) {
     placement->place = place;
     placement->in_free = in_free;
   }
   lap("place and keep");
-
-  // Ends of kept edges.  A node of clearance 0 sits on a point site p (a
-  // corner of F); its edges there are grouped by the cluster of free sectors
-  // they leave p through, so that free regions touching only at p stay apart
-  // whichever way the backend grouped its vertices.
-  const std::uint32_t nv = static_cast<std::uint32_t>(d.vertex_count());
-  std::vector<std::vector<SiteId>> extra_keys;
-  std::vector<LPoint> extra_place;
-  std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> corners;
-  std::vector<std::array<std::uint32_t, 2>> ends(kept.size());
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    const Diagram::Edge& e = d.edges[kept[k]];
-    const LPoint m = kept_mid[k];
-    for (int side = 0; side < 2; ++side) {
-      if (k >= finite_kept && far_side[k - finite_kept][side]) {
-        ends[k][side] = nv + static_cast<std::uint32_t>(extra_keys.size());
-        extra_keys.push_back({});
-        extra_place.push_back(far_end[k - finite_kept][side]);
-        continue;
-      }
-      const std::uint32_t v = side == 0 ? e.v0 : e.v1;
-      ends[k][side] = v;
-      if (place[v].r != 0) continue;
-      // The point site there: a point of the key, or an endpoint of its segments.
-      std::uint32_t pt = Diagram::kNone;
-      for (SiteId id : d.sites_of(v)) {
-        const std::uint32_t cands[2] = {is_segment_site(id) ? sites.segments[site_index(id)].a : site_index(id),
-                                        is_segment_site(id) ? sites.segments[site_index(id)].b : site_index(id)};
-        for (std::uint32_t c : cands) {
-          const IPoint q = sites.points[c];
-          if (static_cast<LD>(q.x) == place[v].q.x && static_cast<LD>(q.y) == place[v].q.y) pt = c;
-        }
-      }
-      if (pt == Diagram::kNone) continue;
-      const auto key = std::make_pair(pt, free_sides.cluster_at(pt, m));
-      auto [it, fresh] = corners.try_emplace(key, nv + static_cast<std::uint32_t>(extra_keys.size()));
-      if (fresh) {
-        extra_keys.push_back({point_site(pt)});
-        extra_place.push_back(place[v].q);
-      }
-      auto& sk = extra_keys[it->second - nv];
-      sk.push_back(e.a);
-      sk.push_back(e.b);
-      ends[k][side] = it->second;
-    }
-  }
-  const std::uint32_t total = nv + static_cast<std::uint32_t>(extra_keys.size());
-  auto position = [&](std::uint32_t v) { return v < nv ? place[v].q : extra_place[v - nv]; };
-
+  const EdgeEnds ends = edge_ends(free_sides, d, place, kept);
   lap("corners");
-  // 3. Collapse zero-length edges.
-  UnionFind uf(total);
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    const LPoint p = position(ends[k][0]), q = position(ends[k][1]);
-    const LD dx = p.x - q.x, dy = p.y - q.y;
-    if (dx * dx + dy * dy <= kCollapse * kCollapse) {
-      uf.join(ends[k][0], ends[k][1]);
-      ++st.collapsed_edges;
-    }
-  }
-  // One node per root, keyed by the sorted union of its members' sites.
-  std::vector<std::uint32_t> node_index(total, Diagram::kNone);
-  std::vector<std::uint32_t> root_of;  // node -> its union-find root
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> members;  // (node, member vertex)
-  std::vector<char> member_seen(total, 0);
-  for (std::size_t k = 0; k < kept.size(); ++k)
-    for (std::uint32_t v : ends[k]) {
-      const std::uint32_t r = uf.find(v);
-      if (node_index[r] == Diagram::kNone) {
-        node_index[r] = static_cast<std::uint32_t>(root_of.size());
-        root_of.push_back(r);
-      }
-      if (!member_seen[v]) {
-        member_seen[v] = 1;
-        members.push_back({node_index[r], v});
-      }
-    }
-  std::sort(members.begin(), members.end());
   MaGraph g;
-  g.nodes.reserve(root_of.size());
-  std::vector<SiteId> scratch;
-  for (std::size_t i = 0, m = 0; i < root_of.size(); ++i) {
-    scratch.clear();
-    for (; m < members.size() && members[m].first == i; ++m) {
-      const std::uint32_t v = members[m].second;
-      if (v < nv) {
-        const auto sv = d.sites_of(v);
-        scratch.insert(scratch.end(), sv.begin(), sv.end());
-      } else {
-        scratch.insert(scratch.end(), extra_keys[v - nv].begin(), extra_keys[v - nv].end());
-      }
-    }
-    std::sort(scratch.begin(), scratch.end());
-    scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
-    const std::uint32_t r = root_of[i];
-    LPoint q = position(r);
-    // A merged node is placed from all its sites; a single one keeps its solution.
-    if (r < nv && scratch.size() != d.sites_of(r).size()) {
-      NodeSolution sol;
-      if (!solve_node(sites, scratch, {static_cast<double>(q.x), static_cast<double>(q.y)}, sol))
-        return Status::internal("cannot place a collapsed node of " + std::to_string(scratch.size()) + " sites");
-      q = sol.q;
-    }
-    g.add_node(scratch, q);
-  }
-  g.pieces.reserve(kept.size());
-  for (std::size_t k = 0; k < kept.size(); ++k) {
-    const Diagram::Edge& e = d.edges[kept[k]];
-    const std::uint32_t n0 = node_index[uf.find(ends[k][0])], n1 = node_index[uf.find(ends[k][1])];
-    if (n0 == n1) continue;
-    g.pieces.push_back({n0, n1, std::min(e.a, e.b), std::max(e.a, e.b)});
-  }
+  TECM_RETURN_IF_ERROR(collapse(sites, d, place, kept, ends, st, g));
   lap("collapse and keys");
   if (stats) *stats = st;
   out = std::move(g);
