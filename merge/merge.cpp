@@ -74,24 +74,20 @@ void join_into(const TileGrid& g, Partial& left, Partial&& right) {
   left.matched.insert(left.matched.end(), right.matched.begin(), right.matched.end());
 }
 
-}  // namespace
+constexpr std::uint32_t kSeam = 0xffffffffu;
 
-Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph& out, MergeStats* stats) {
-  const auto start = std::chrono::steady_clock::now();
-  MergeStats st;
-  // 1. The nodes: every tile's owned nodes, one after another (form_ecm
-  // orders them canonically and refuses duplicates).
-  MaGraph g;
+/// 1. The nodes: every tile's owned nodes, one after another (form_ecm
+/// orders them canonically and refuses duplicates); the tiles' copies are
+/// freed.  Returns where each tile's nodes begin.
+std::vector<std::uint32_t> gather_nodes(std::vector<TileOutput>& tiles, MaGraph& g) {
   std::vector<std::uint32_t> node_base(tiles.size() + 1, 0);
-  std::size_t total_keys = 0;
+  std::vector<std::size_t> key_base(tiles.size() + 1, 0);
   for (std::size_t t = 0; t < tiles.size(); ++t) {
     node_base[t + 1] = node_base[t] + static_cast<std::uint32_t>(tiles[t].owned.nodes.size());
-    total_keys += tiles[t].owned.key_sites.size();
+    key_base[t + 1] = key_base[t] + tiles[t].owned.key_sites.size();
   }
-  std::vector<std::size_t> key_base(tiles.size() + 1, 0);
-  for (std::size_t t = 0; t < tiles.size(); ++t) key_base[t + 1] = key_base[t] + tiles[t].owned.key_sites.size();
   g.nodes.resize(node_base.back());
-  g.key_sites.resize(total_keys);
+  g.key_sites.resize(key_base.back());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t t = r.begin(); t != r.end(); ++t) {
       MaGraph& own = tiles[t].owned;
@@ -106,22 +102,40 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
     }
   });
   release_free_memory();  // the tiles' copies of the nodes
+  return node_base;
+}
 
-  // 2. Fragments with their node ends resolved.  Ends at a node another tile
-  // owns (on the closed boundary of the core) are looked up among all nodes.
-  std::vector<std::uint64_t> first(tiles.size() + 1, 0);
-  for (std::size_t t = 0; t < tiles.size(); ++t) first[t + 1] = first[t] + tiles[t].fragments.size();
-  const std::uint64_t nfrag = first.back();
-  st.fragments = nfrag;
-  constexpr std::uint32_t kSeam = 0xffffffffu;
-  std::vector<std::uint32_t> node_at(2 * nfrag, kSeam);  // per fragment end: its node, or kSeam
-  // A global fragment's sites, read from its tile (fragments stay there until the end).
-  auto sites_of = [&](std::uint64_t gf) {
+/// Every tile's fragments, numbered globally tile by tile, and the node each
+/// fragment end is at (kSeam for a seam point).  End e of global fragment f
+/// is 2 f + e.
+struct Fragments {
+  const std::vector<TileOutput>& tiles;
+  std::vector<std::uint64_t> first;   ///< per tile, its first global fragment
+  std::vector<std::uint32_t> node_at;
+
+  explicit Fragments(const std::vector<TileOutput>& all) : tiles(all), first(all.size() + 1, 0) {
+    for (std::size_t t = 0; t < tiles.size(); ++t) first[t + 1] = first[t] + tiles[t].fragments.size();
+    node_at.assign(2 * count(), kSeam);
+  }
+  std::uint64_t count() const { return first.back(); }
+  /// A global fragment's sites, read from its tile (fragments stay there until the end).
+  std::pair<SiteId, SiteId> sites_of(std::uint64_t gf) const {
     const std::size_t t =
         static_cast<std::size_t>(std::upper_bound(first.begin(), first.end(), gf) - first.begin()) - 1;
     const Fragment& fr = tiles[t].fragments[gf - first[t]];
-    return std::make_pair(fr.a, fr.b);
-  };
+    return {fr.a, fr.b};
+  }
+  bool direct(std::uint64_t f) const {
+    return node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam && node_at[2 * f] != node_at[2 * f + 1];
+  }
+};
+
+/// 2. Fragment ends at nodes.  Ends at a node another tile owns (on the
+/// closed boundary of the core) are looked up among all nodes; returns how
+/// many there were in `foreign_ends`.
+Status resolve_ends(const TileGrid& grid, const MaGraph& g, const std::vector<std::uint32_t>& node_base,
+                    Fragments& fr, std::uint64_t& foreign_ends) {
+  const std::vector<TileOutput>& tiles = fr.tiles;
   struct Foreign {
     std::uint32_t tile, ref;
     std::uint64_t end;
@@ -130,65 +144,70 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   for (std::size_t t = 0; t < tiles.size(); ++t) {
     const TileOutput& tile = tiles[t];
     for (std::size_t f = 0; f < tile.fragments.size(); ++f) {
-      const Fragment& fr = tile.fragments[f];
-      const std::uint64_t gf = first[t] + f;
+      const Fragment& frag = tile.fragments[f];
+      const std::uint64_t gf = fr.first[t] + f;
       for (int side = 0; side < 2; ++side) {
-        if (fr.end[side].kind == FragmentEnd::owned) node_at[2 * gf + side] = node_base[t] + fr.end[side].index;
-        else if (fr.end[side].kind == FragmentEnd::ref)
-          foreign.push_back({static_cast<std::uint32_t>(t), fr.end[side].index, 2 * gf + side});
+        if (frag.end[side].kind == FragmentEnd::owned) fr.node_at[2 * gf + side] = node_base[t] + frag.end[side].index;
+        else if (frag.end[side].kind == FragmentEnd::ref)
+          foreign.push_back({static_cast<std::uint32_t>(t), frag.end[side].index, 2 * gf + side});
       }
     }
   }
-  if (!foreign.empty()) {
-    // Sort the owned nodes' ids once, then search each foreign reference.
-    auto key_less = [](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
-      const auto kx = gx.key(x), ky = gy.key(y);
-      if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
-        return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
-      if (x.q.x != y.q.x) return x.q.x < y.q.x;
-      return x.q.y < y.q.y;
-    };
-    // Few ends point at another tile's node: hash them by position, then
-    // look every owned node up among them (in parallel).
-    struct PosHash {
-      std::size_t operator()(const std::pair<double, double>& p) const {
-        return std::hash<double>()(p.first) * 0x9E3779B97F4A7C15ULL ^ std::hash<double>()(p.second);
-      }
-    };
-    std::unordered_multimap<std::pair<double, double>, std::uint32_t, PosHash> by_position;
-    by_position.reserve(foreign.size());
-    for (std::uint32_t i = 0; i < foreign.size(); ++i) {
-      const MaNode& ref = tiles[foreign[i].tile].refs.nodes[foreign[i].ref];
-      by_position.emplace(std::make_pair(static_cast<double>(ref.q.x), static_cast<double>(ref.q.y)), i);
+  foreign_ends = foreign.size();
+  if (foreign.empty()) return {};
+  auto key_less = [](const MaNode& x, const MaGraph& gx, const MaNode& y, const MaGraph& gy) {
+    const auto kx = gx.key(x), ky = gy.key(y);
+    if (!std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
+      return std::lexicographical_compare(kx.begin(), kx.end(), ky.begin(), ky.end());
+    if (x.q.x != y.q.x) return x.q.x < y.q.x;
+    return x.q.y < y.q.y;
+  };
+  // Few ends point at another tile's node: hash them by position, then
+  // look every owned node up among them (in parallel).
+  struct PosHash {
+    std::size_t operator()(const std::pair<double, double>& p) const {
+      return std::hash<double>()(p.first) * 0x9E3779B97F4A7C15ULL ^ std::hash<double>()(p.second);
     }
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096), [&](const tbb::blocked_range<
-                                                                                    std::size_t>& r) {
-      for (std::size_t n = r.begin(); n != r.end(); ++n) {
-        const MaNode& node = g.nodes[n];
-        const auto [lo, hi] = by_position.equal_range({static_cast<double>(node.q.x), static_cast<double>(node.q.y)});
-        for (auto it = lo; it != hi; ++it) {
-          const Foreign& fe = foreign[it->second];
-          const MaGraph& refs = tiles[fe.tile].refs;
-          const MaNode& ref = refs.nodes[fe.ref];
-          if (!key_less(ref, refs, node, g) && !key_less(node, g, ref, refs))
-            node_at[fe.end] = static_cast<std::uint32_t>(n);
-        }
-      }
-    });
-    for (const Foreign& fe : foreign)
-      if (node_at[fe.end] == kSeam) {
-        const MaNode& ref = tiles[fe.tile].refs.nodes[fe.ref];
-        return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
-                                std::to_string(sites_of(fe.end / 2).first) + " and " +
-                                std::to_string(sites_of(fe.end / 2).second) + " ending at a node at (" +
-                                std::to_string(static_cast<double>(ref.q.x)) + ", " +
-                                std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
-                                " sites that no tile owns");
-      }
+  };
+  std::unordered_multimap<std::pair<double, double>, std::uint32_t, PosHash> by_position;
+  by_position.reserve(foreign.size());
+  for (std::uint32_t i = 0; i < foreign.size(); ++i) {
+    const MaNode& ref = tiles[foreign[i].tile].refs.nodes[foreign[i].ref];
+    by_position.emplace(std::make_pair(static_cast<double>(ref.q.x), static_cast<double>(ref.q.y)), i);
   }
-  st.foreign_ends = foreign.size();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t n = r.begin(); n != r.end(); ++n) {
+                        const MaNode& node = g.nodes[n];
+                        const auto [lo, hi] =
+                            by_position.equal_range({static_cast<double>(node.q.x), static_cast<double>(node.q.y)});
+                        for (auto it = lo; it != hi; ++it) {
+                          const Foreign& fe = foreign[it->second];
+                          const MaGraph& refs = tiles[fe.tile].refs;
+                          const MaNode& ref = refs.nodes[fe.ref];
+                          if (!key_less(ref, refs, node, g) && !key_less(node, g, ref, refs))
+                            fr.node_at[fe.end] = static_cast<std::uint32_t>(n);
+                        }
+                      }
+                    });
+  for (const Foreign& fe : foreign)
+    if (fr.node_at[fe.end] == kSeam) {
+      const MaNode& ref = tiles[fe.tile].refs.nodes[fe.ref];
+      return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
+                              std::to_string(fr.sites_of(fe.end / 2).first) + " and " +
+                              std::to_string(fr.sites_of(fe.end / 2).second) + " ending at a node at (" +
+                              std::to_string(static_cast<double>(ref.q.x)) + ", " +
+                              std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
+                              " sites that no tile owns");
+    }
+  return {};
+}
 
-  // 3. Seam points matched up the tree.
+/// 3. Seam points matched up the tree (Morton order): every seam end and
+/// its partner, both ways, sorted; the count of seam points in `seam_points`.
+Status match_seams(const TileGrid& grid, const Fragments& fr,
+                   std::vector<std::pair<std::uint64_t, std::uint64_t>>& partner, std::uint64_t& seam_points) {
+  const std::vector<TileOutput>& tiles = fr.tiles;
   std::vector<std::uint32_t> morton = grid.morton_order();
   Partial root = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, morton.size(), 1), Partial{},
@@ -196,7 +215,7 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
         for (std::size_t k = r.begin(); k != r.end(); ++k) {
           const TileOutput& tile = tiles[morton[k]];
           Partial leaf;
-          const std::uint64_t base = first[morton[k]];
+          const std::uint64_t base = fr.first[morton[k]];
           for (std::size_t f = 0; f < tile.fragments.size(); ++f)
             for (int side = 0; side < 2; ++side)
               if (tile.fragments[f].end[side].kind == FragmentEnd::seam) {
@@ -225,9 +244,7 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
       });
   if (!root.error.empty()) return Status::internal("merge: " + root.error);
   if (!root.open.empty()) return Status::internal("merge: " + describe(grid, root.open.front()) + " has no partner");
-  st.seam_points = root.matched.size();
-  // Seam ends and their partners, sorted (few next to the fragments).
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> partner;
+  seam_points = root.matched.size();
   partner.reserve(2 * root.matched.size());
   for (const auto& [x, y] : root.matched) {
     partner.push_back({x, y});
@@ -235,60 +252,64 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   }
   root = {};
   tbb::parallel_sort(partner.begin(), partner.end());
+  return {};
+}
+
+/// 4a. A fragment between two nodes is one piece (most are: in parallel, per
+/// tile, in tile order).
+void direct_pieces(const Fragments& fr, MaGraph& g) {
+  const std::vector<TileOutput>& tiles = fr.tiles;
+  std::vector<std::uint64_t> count(tiles.size() + 1, 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t)
+      for (std::uint64_t f = fr.first[t]; f < fr.first[t + 1]; ++f) count[t + 1] += fr.direct(f);
+  });
+  for (std::size_t t = 0; t < tiles.size(); ++t) count[t + 1] += count[t];
+  g.pieces.resize(count.back());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t t = r.begin(); t != r.end(); ++t) {
+      std::uint64_t at = count[t];
+      for (std::uint64_t f = fr.first[t]; f < fr.first[t + 1]; ++f)
+        if (fr.direct(f)) {
+          const Fragment& frag = tiles[t].fragments[f - fr.first[t]];
+          g.pieces[at++] = {fr.node_at[2 * f], fr.node_at[2 * f + 1], frag.a, frag.b};
+        }
+    }
+  });
+}
+
+/// 4b. Chains of fragments through seam points, from a node to a node, are
+/// the other pieces.  Every fragment must be used once.
+Status chained_pieces(const Fragments& fr, const std::vector<std::pair<std::uint64_t, std::uint64_t>>& partner,
+                      MaGraph& g) {
   auto partner_of = [&](std::uint64_t end) {
     auto it = std::lower_bound(partner.begin(), partner.end(), std::make_pair(end, std::uint64_t{0}));
     return it != partner.end() && it->first == end ? it->second : ~std::uint64_t{0};
   };
-
-  // 4. Pieces: a fragment between two nodes is one (most are: in parallel,
-  // per tile); chains of fragments through seam points are the others.
-  {
-    std::vector<std::uint64_t> count(tiles.size() + 1, 0);
-    auto direct = [&](std::uint64_t f) {
-      return node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam && node_at[2 * f] != node_at[2 * f + 1];
-    };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t t = r.begin(); t != r.end(); ++t)
-                          for (std::uint64_t f = first[t]; f < first[t + 1]; ++f) count[t + 1] += direct(f);
-                      });
-    for (std::size_t t = 0; t < tiles.size(); ++t) count[t + 1] += count[t];
-    g.pieces.resize(count.back());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, tiles.size(), 1),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t t = r.begin(); t != r.end(); ++t) {
-                          std::uint64_t at = count[t];
-                          for (std::uint64_t f = first[t]; f < first[t + 1]; ++f)
-                            if (direct(f)) {
-                              const Fragment& fr = tiles[t].fragments[f - first[t]];
-                              g.pieces[at++] = {node_at[2 * f], node_at[2 * f + 1], fr.a, fr.b};
-                            }
-                        }
-                      });
-  }
+  const std::uint64_t nfrag = fr.count();
   std::vector<char> used(nfrag, 0);
   for (std::uint64_t f = 0; f < nfrag; ++f) {
     if (used[f]) continue;
-    if (node_at[2 * f] != kSeam && node_at[2 * f + 1] != kSeam) {  // done above (or a loop at one node)
+    if (fr.node_at[2 * f] != kSeam && fr.node_at[2 * f + 1] != kSeam) {  // direct (or a loop at one node)
       used[f] = 1;
       continue;
     }
     int side = -1;
-    if (node_at[2 * f] != kSeam) side = 0;
-    else if (node_at[2 * f + 1] != kSeam) side = 1;
+    if (fr.node_at[2 * f] != kSeam) side = 0;
+    else if (fr.node_at[2 * f + 1] != kSeam) side = 1;
     if (side < 0) continue;  // an inner fragment: reached from a chain's end
-    const std::uint32_t n0 = node_at[2 * f + side];
+    const std::uint32_t n0 = fr.node_at[2 * f + side];
     std::uint64_t cur = f;
     int enter = side;
     for (;;) {
       used[cur] = 1;
-      const auto sites = sites_of(cur);
-      if (sites != sites_of(f))
+      const auto sites = fr.sites_of(cur);
+      if (sites != fr.sites_of(f))
         return Status::internal("merge: a chain of fragments changes sites at a seam (sites " +
                                 std::to_string(sites.first) + ", " + std::to_string(sites.second) + ")");
       const std::uint64_t exit = 2 * cur + (1 - enter);
-      if (node_at[exit] != kSeam) {
-        const std::uint32_t n1 = node_at[exit];
+      if (fr.node_at[exit] != kSeam) {
+        const std::uint32_t n1 = fr.node_at[exit];
         if (n0 != n1) g.pieces.push_back({n0, n1, sites.first, sites.second});
         break;
       }
@@ -301,6 +322,23 @@ Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph
   }
   for (std::uint64_t f = 0; f < nfrag; ++f)
     if (!used[f]) return Status::internal("merge: a closed loop of seam points without a node");
+  return {};
+}
+
+}  // namespace
+
+Status merge_tiles(const TileGrid& grid, std::vector<TileOutput>& tiles, MaGraph& out, MergeStats* stats) {
+  const auto start = std::chrono::steady_clock::now();
+  MergeStats st;
+  MaGraph g;
+  const std::vector<std::uint32_t> node_base = gather_nodes(tiles, g);
+  Fragments fr(tiles);
+  st.fragments = fr.count();
+  TECM_RETURN_IF_ERROR(resolve_ends(grid, g, node_base, fr, st.foreign_ends));
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> partner;
+  TECM_RETURN_IF_ERROR(match_seams(grid, fr, partner, st.seam_points));
+  direct_pieces(fr, g);
+  TECM_RETURN_IF_ERROR(chained_pieces(fr, partner, g));
   st.pieces = g.pieces.size();
   for (TileOutput& t : tiles) {
     t.refs = {};
