@@ -437,7 +437,8 @@ struct PieceIndex {
                         }
                       });
     auto tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
-    tbb::parallel_sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return tie(x) < tie(y); });
+    tbb::parallel_sort(pieces.begin(), pieces.end(),
+                       [&](const MaPiece& x, const MaPiece& y) { return tie(x) < tie(y); });
     pieces.erase(std::unique(pieces.begin(), pieces.end(),
                              [&](const MaPiece& x, const MaPiece& y) { return tie(x) == tie(y); }),
                  pieces.end());

@@ -243,14 +243,9 @@ Status write_text_file(const std::string& path, const std::string& text) {
   return out.commit();
 }
 
-Status run_build(const BuildCommand& o) {
-  const auto start = std::chrono::steady_clock::now();
-  Scene scene;
-  PriReadOptions read;
-  read.grid = o.grid;
-  TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene, read));
-  const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
+/// The pipeline's options from the command line, with progress on stderr
+/// (stdout keeps the report) unless quiet.
+BuildOptions build_options(const BuildCommand& o) {
   BuildOptions options;
   options.grid = o.grid;
   options.strict = o.strict;
@@ -260,86 +255,104 @@ Status run_build(const BuildCommand& o) {
   options.threads = o.threads;
   options.tile = o.tile;
   options.overlap = o.overlap;
+  if (o.quiet) return options;
   auto progress = std::make_shared<TileProgress>();
-  if (!o.quiet)
-    options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
-  const bool quiet = o.quiet;  // progress on stderr, so that stdout keeps the report
-  options.on_stage = [quiet](std::string_view stage, double seconds) {
-    if (!quiet)
-      std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
-                   static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
+  options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
+  options.on_stage = [](std::string_view stage, double seconds) {
+    std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
+                 static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
   };
+  return options;
+}
+
+/// The summary on stdout: the scene, normalization, validation, the tiles
+/// and the seconds of each stage, then one line about the file.
+void print_summary(const BuildCommand& o, const std::string& output, const std::string& counts,
+                   const BuildResult& result, const EcmFile& file, const RunTotals& run) {
+  std::printf("%s: %s\n", o.scene.c_str(), counts.c_str());
+  std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
+  std::printf("  normalized: %s\n", describe(result.normalize).c_str());
+  for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
+  if (const BackendReport& b = result.backend_report; !b.headline.empty() && !b.fallback.empty()) {
+    const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
+    std::printf("  %s: %llu of %zu tiles fell back to %s%s%s\n", b.headline.c_str(),
+                static_cast<unsigned long long>(result.fallback_tiles), tiles, b.fallback.c_str(),
+                result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
+  }
+  if (result.diagrams_recomputed == 0)
+    std::printf("  validated %llu diagram(s): all passed\n",
+                static_cast<unsigned long long>(result.diagrams_validated));
+  else
+    std::printf("  validated %llu diagram(s): %llu failed and were recomputed by cgal; first: %s\n",
+                static_cast<unsigned long long>(result.diagrams_validated),
+                static_cast<unsigned long long>(result.diagrams_recomputed), result.fallback_reason.c_str());
+  if (result.diagrams_undecided > 0)
+    std::printf("  validation: %llu exact (cgal) diagram(s) kept that the long double test could not confirm\n",
+                static_cast<unsigned long long>(result.diagrams_undecided));
+  if (result.tiles.empty()) {
+    std::printf("  one tile (--tile 0)\n");
+    std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", run.read_seconds,
+                result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, run.write_seconds);
+  } else {
+    std::uint64_t grown = 0;
+    std::uint32_t max_iterations = 1;
+    for (const TileSummary& t : result.tiles) {
+      grown += t.iterations > 1;
+      max_iterations = std::max(max_iterations, t.iterations);
+    }
+    std::printf("  %u x %u tiles of %s world units, halo %s; %llu grew their window (at most %u windows); %llu seam "
+                "points joined\n",
+                result.tiles_x, result.tiles_y, format_double(file.info.tile).c_str(),
+                format_double(file.info.overlap).c_str(), static_cast<unsigned long long>(grown), max_iterations,
+                static_cast<unsigned long long>(result.seam_points));
+    std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n",
+                run.read_seconds, result.seconds_normalize, result.seconds_tiles, result.seconds_merge,
+                result.seconds_medial_axis, run.write_seconds);
+    const double* p = result.tile_phase_seconds;
+    std::printf("  tile seconds, summed over tiles: sites %.3f, voronoi %.3f, medial axis %.3f, finality %.3f, clip "
+                "%.3f\n",
+                p[0], p[1], p[2], p[3], p[4]);
+    const double* m = result.medial_axis.phase_seconds;
+    std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m[3], m[4], m[5]);
+  }
+  const Ecm& e = file.ecm;
+  std::printf(
+      "%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
+      "components, %.3f s, peak memory %.1f MiB\n",
+      output.c_str(), result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
+      result.sites.segments.size(), e.vertices.size(), e.edges.size(), static_cast<unsigned long long>(e.event_points),
+      e.components.size(), run.total_seconds, run.peak_rss_mib);
+}
+
+Status run_build(const BuildCommand& o) {
+  const auto start = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  Scene scene;
+  PriReadOptions read;
+  read.grid = o.grid;
+  TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene, read));
+  RunTotals run;
+  run.read_seconds = since(start);
   BuildResult result;
   const SceneCounts scene_counts = scene.counts();
   const std::string counts = describe_counts(scene_counts);
-  TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene after normalizing
+  TECM_RETURN_IF_ERROR(build(std::move(scene), build_options(o), result));  // frees the scene after normalizing
 
   const auto write_start = std::chrono::steady_clock::now();
   const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, o.tile});
-  std::uint32_t max_iterations = 1;
-  for (const TileStats& t : file.tiles) max_iterations = std::max(max_iterations, t.iterations);
   const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
   H5WriteOptions h5;
   h5.deflate = o.deflate;
   TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
-  const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!o.stats.empty()) {
-    const RunTotals run{read_seconds, write_seconds, total, peak_rss_mib()};
+  run.write_seconds = since(write_start);
+  run.total_seconds = since(start);
+  run.peak_rss_mib = peak_rss_mib();
+  if (!o.stats.empty())
     TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, run)));
-  }
-
-  if (!o.quiet) {
-    std::printf("%s: %s\n", o.scene.c_str(), counts.c_str());
-    std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
-    std::printf("  normalized: %s\n", describe(result.normalize).c_str());
-    for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
-    for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
-    if (const BackendReport& b = result.backend_report; !b.headline.empty() && !b.fallback.empty()) {
-      const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
-      std::printf("  %s: %llu of %zu tiles fell back to %s%s%s\n", b.headline.c_str(),
-                  static_cast<unsigned long long>(result.fallback_tiles), tiles, b.fallback.c_str(),
-                  result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
-    }
-    if (result.diagrams_recomputed == 0)
-      std::printf("  validated %llu diagram(s): all passed\n",
-                  static_cast<unsigned long long>(result.diagrams_validated));
-    else
-      std::printf("  validated %llu diagram(s): %llu failed and were recomputed by cgal; first: %s\n",
-                  static_cast<unsigned long long>(result.diagrams_validated),
-                  static_cast<unsigned long long>(result.diagrams_recomputed), result.fallback_reason.c_str());
-    if (result.diagrams_undecided > 0)
-      std::printf("  validation: %llu exact (cgal) diagram(s) kept that the long double test could not confirm\n",
-                  static_cast<unsigned long long>(result.diagrams_undecided));
-    if (result.tiles.empty()) {
-      std::printf("  one tile (--tile 0)\n");
-      std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", read_seconds,
-                  result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, write_seconds);
-    } else {
-      std::uint64_t grown = 0;
-      for (const TileSummary& t : result.tiles) grown += t.iterations > 1;
-      std::printf("  %u x %u tiles of %s world units, halo %s; %llu grew their window (at most %u windows); %llu seam "
-                  "points joined\n",
-                  result.tiles_x, result.tiles_y, format_double(file.info.tile).c_str(),
-                  format_double(file.info.overlap).c_str(), static_cast<unsigned long long>(grown), max_iterations,
-                  static_cast<unsigned long long>(result.seam_points));
-      std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n", read_seconds,
-                  result.seconds_normalize, result.seconds_tiles, result.seconds_merge, result.seconds_medial_axis,
-                  write_seconds);
-      const double* p = result.tile_phase_seconds;
-      std::printf("  tile seconds, summed over tiles: sites %.3f, voronoi %.3f, medial axis %.3f, finality %.3f, clip "
-                  "%.3f\n",
-                  p[0], p[1], p[2], p[3], p[4]);
-      const double* m = result.medial_axis.phase_seconds;
-      std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m[3], m[4], m[5]);
-    }
-    const Ecm& e = file.ecm;
-    std::printf("%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
-                "components, %.3f s, peak memory %.1f MiB\n",
-                output.c_str(), result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
-                result.sites.segments.size(), e.vertices.size(), e.edges.size(),
-                static_cast<unsigned long long>(e.event_points), e.components.size(), total, peak_rss_mib());
-  }
+  if (!o.quiet) print_summary(o, output, counts, result, file, run);
   return {};
 }
 

@@ -59,8 +59,10 @@ Status single_tile(const Backend& backend, const BuildOptions& options, BuildRes
   return {};
 }
 
-Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& out) {
-  const Sites& sites = out.sites;
+/// The tile grid and halo of a tiled build (grid units), or a usage error;
+/// warns when far more tiles than sites make empty tiles the work.
+Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResult& out, TileGrid& grid,
+                     std::int64_t& halo) {
   const double step = sites.grid.step;
   const IBox bounds = site_bounds(sites);
   // A tile larger than the scene is the whole scene (one tile, its window all sites).
@@ -70,9 +72,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     return Status::usage("--tile " + format_double(options.tile) + " is less than one grid step (" +
                          format_double(step) + " world units); expected a tile of at least one step");
   const double overlap = options.overlap < 0 ? options.tile / 8 : options.overlap;
-  const std::int64_t halo = std::max<std::int64_t>(
-      1, static_cast<std::int64_t>(std::min(std::ceil(overlap / step), 4.0 * span)));
-  const TileGrid grid = TileGrid::covering(bounds, static_cast<std::int64_t>(tile_steps));
+  halo = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(std::ceil(overlap / step), 4.0 * span)));
+  grid = TileGrid::covering(bounds, static_cast<std::int64_t>(tile_steps));
   if (grid.count() > kMaxTiles)
     return Status::usage("--tile " + format_double(options.tile) + " cuts the scene into " + std::to_string(grid.nx) +
                          " x " + std::to_string(grid.ny) + " tiles; at most " + std::to_string(kMaxTiles) +
@@ -82,7 +83,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   // give about 25000 sites each.
   const double site_count = static_cast<double>(sites.points.size() + sites.segments.size());
   if (grid.count() >= 256 && site_count < 64.0 * static_cast<double>(grid.count())) {
-    const double area = static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
+    const double area =
+        static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
     const double suggested =
         std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
     char buf[256];
@@ -97,21 +99,14 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   out.halo = halo;
   out.tiles_x = grid.nx;
   out.tiles_y = grid.ny;
+  return {};
+}
 
-  auto t = std::chrono::steady_clock::now();
-  MaGraph graph;
-  {  // what only the tiles need is freed before the ECM stage
-  const FreeSides free_sides(sites);
-  const SiteIndex index(sites, grid.size);
-  TileContext ctx;
-  ctx.free_sides = &free_sides;
-  ctx.index = &index;
-  ctx.backend = &backend;
-  ctx.grid = grid;
-  ctx.halo = halo;
-  HaloHint learn(halo);  // --overlap given: every first window uses it
-  if (options.overlap < 0) ctx.learn = &learn;
-  std::vector<TileOutput> outputs(grid.count());
+/// Runs every tile (in Morton order, in parallel), reporting progress; the
+/// first failing tile in id order is the error.
+Status run_tiles(const TileContext& ctx, const BuildOptions& options, std::vector<TileOutput>& outputs) {
+  const TileGrid& grid = ctx.grid;
+  outputs.assign(grid.count(), TileOutput{});
   std::vector<Status> failures(grid.count());
   std::mutex progress;
   std::uint64_t done = 0;
@@ -128,7 +123,11 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
   });
   for (const Status& s : failures)
     if (!s.ok()) return s;
-  out.seconds_tiles = since(t);
+  return {};
+}
+
+/// The build result's tile rows and totals from the tiles' outputs.
+void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildResult& out) {
   out.tiles.resize(outputs.size());
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const TileOutput& o = outputs[i];
@@ -147,13 +146,36 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
       out.fallback_reason = tile_name(grid, static_cast<std::uint32_t>(i)) + ": " + o.fallback_reason;
     for (int k = 0; k < TileOutput::kPhases; ++k) out.tile_phase_seconds[k] += o.phase_seconds[k];
   }
-  release_free_memory();
-  if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
+}
 
-  t = std::chrono::steady_clock::now();
-  MergeStats merge;
-  TECM_RETURN_IF_ERROR(merge_tiles(grid, outputs, graph, &merge));
-  out.seam_points = merge.seam_points;
+Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& out) {
+  const Sites& sites = out.sites;
+  TileGrid grid;
+  std::int64_t halo = 0;
+  TECM_RETURN_IF_ERROR(choose_tiling(sites, options, out, grid, halo));
+  auto t = std::chrono::steady_clock::now();
+  MaGraph graph;
+  {  // what only the tiles need is freed before the ECM stage
+    const FreeSides free_sides(sites);
+    const SiteIndex index(sites, grid.size);
+    TileContext ctx;
+    ctx.free_sides = &free_sides;
+    ctx.index = &index;
+    ctx.backend = &backend;
+    ctx.grid = grid;
+    ctx.halo = halo;
+    HaloHint learn(halo);  // --overlap given: every first window uses it
+    if (options.overlap < 0) ctx.learn = &learn;
+    std::vector<TileOutput> outputs;
+    TECM_RETURN_IF_ERROR(run_tiles(ctx, options, outputs));
+    out.seconds_tiles = since(t);
+    summarize_tiles(grid, outputs, out);
+    release_free_memory();
+    if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
+    t = std::chrono::steady_clock::now();
+    MergeStats merge;
+    TECM_RETURN_IF_ERROR(merge_tiles(grid, outputs, graph, &merge));
+    out.seam_points = merge.seam_points;
   }
   out.seconds_merge = since(t);
   release_free_memory();
