@@ -79,6 +79,11 @@ find_package(CLI11 CONFIG QUIET)
 if(NOT CLI11_FOUND)
   tecm_missing("CLI11" libcli11-dev)
 endif()
+# --stats is written with nlohmann's JSON (ordered keys), header only.
+find_package(nlohmann_json 3.11 CONFIG QUIET)
+if(NOT nlohmann_json_FOUND)
+  tecm_missing("nlohmann-json" nlohmann-json3-dev)
+endif()
 
 find_package(PkgConfig QUIET)
 if(NOT PKG_CONFIG_FOUND)

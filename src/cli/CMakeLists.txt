@@ -5,4 +5,5 @@ add_executable(tiled_ecm
   cmd_gen.cpp
   cmd_render.cpp
   main.cpp)
-target_link_libraries(tiled_ecm PRIVATE tecm::pipeline tecm::backends tecm::check tecm::h5 tecm::io tecm::gen tecm::render tecm::core CLI11::CLI11)
+target_link_libraries(tiled_ecm PRIVATE tecm::pipeline tecm::backends tecm::check tecm::h5 tecm::io tecm::gen tecm::render tecm::core CLI11::CLI11
+  nlohmann_json::nlohmann_json)

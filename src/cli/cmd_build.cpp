@@ -11,11 +11,12 @@
 #include <cstdio>
 #include <sys/resource.h>
 
+#include <nlohmann/json.hpp>
+
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
 #include "io/atomic_file.h"
 #include "src/cli/commands.h"
-#include "src/cli/json.h"
 #include "src/cli/memory.h"
 #include "src/pipeline/ecm_file.h"
 #include "src/pipeline/pipeline.h"
@@ -87,22 +88,26 @@ class TileProgress {
   std::uint64_t last_decile_ = 0;
 };
 
+using Json = nlohmann::ordered_json;
+
+/// A double for JSON: NaN and infinities, which JSON lacks, as null.
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
 /// min, median and max of one per-tile quantity.
 template <typename T>
-void spread(JsonWriter& j, std::string_view key, std::vector<T> values) {
-  j.key(key).begin_object();
-  if (!values.empty()) {
-    std::sort(values.begin(), values.end());
-    j.field("min", values.front());
-    const std::size_t n = values.size();
-    if constexpr (std::is_floating_point_v<T>) {
-      j.field("median", n % 2 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2);
-    } else {
-      j.field("median", values[n / 2]);  // the upper median: a value some tile has
-    }
-    j.field("max", values.back());
+Json spread(std::vector<T> values) {
+  Json j = Json::object();
+  if (values.empty()) return j;
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  j["min"] = values.front();
+  if constexpr (std::is_floating_point_v<T>) {
+    j["median"] = number(n % 2 ? values[n / 2] : (values[n / 2 - 1] + values[n / 2]) / 2);
+  } else {
+    j["median"] = values[n / 2];  // the upper median: a value some tile has
   }
-  j.end_object();
+  j["max"] = values.back();
+  return j;
 }
 
 /// What the CLI measures around the pipeline.
@@ -110,82 +115,62 @@ struct RunTotals {
   double read_seconds = 0, write_seconds = 0, total_seconds = 0, peak_rss_mib = 0;
 };
 
-/// Everything the summary lines say, as JSON with stable keys (docs/FORMAT.md
-/// "Build statistics").
-std::string stats_json(const BuildCommand& o, const std::string& output, const SceneCounts& counts,
-                       const BuildResult& r, const EcmFile& file, const RunTotals& run) {
-  JsonWriter j;
-  j.begin_object();
-  j.field("format", "tiled_ecm build stats").field("version", 1);
-  j.key("scene").begin_object();
-  j.field("file", o.scene);
-  j.key("primitives").begin_object();
-  for (int i = 0; i < kKindCount; ++i) j.field(kind_name(static_cast<Kind>(i)), counts.by_kind[i]);
-  j.end_object();
-  j.field("vertices", counts.vertices).field("segments", counts.segments).field("points", counts.points);
-  j.end_object();
+Json scene_json(const BuildCommand& o, const SceneCounts& counts) {
+  Json primitives = Json::object();
+  for (int i = 0; i < kKindCount; ++i) primitives[std::string(kind_name(static_cast<Kind>(i)))] = counts.by_kind[i];
+  return {{"file", o.scene},
+          {"primitives", primitives},
+          {"vertices", counts.vertices},
+          {"segments", counts.segments},
+          {"points", counts.points}};
+}
 
-  const NormalizeReport& n = r.normalize;
-  j.key("normalization").begin_object();
-  j.field("obstacles_in", n.obstacles_in)
-      .field("degenerate_polygons", n.degenerate_polygons)
-      .field("duplicate_points", n.duplicate_points)
-      .field("zero_length_segments", n.zero_length_segments)
-      .field("collinear_vertices", n.collinear_vertices)
-      .field("split_pieces", n.split_pieces)
-      .field("outside_boundary", n.outside_boundary)
-      .field("clipped", n.clipped)
-      .field("hidden_walls", n.hidden_walls)
-      .field("hidden_points", n.hidden_points)
-      .field("rings_repaired", n.rings_repaired)
-      .field("self_crossing_rings", n.self_crossing_rings)
-      .field("self_touching_rings", n.self_touching_rings)
-      .field("zero_width_parts", n.zero_width_parts)
-      .field("holes_merged", n.holes_merged)
-      .field("holes_clipped", n.holes_clipped);
-  j.key("repaired_lines").begin_array();
-  for (std::uint64_t line : n.repaired_lines) j.value(line);
-  j.end_array();
-  j.key("warnings").begin_array();
-  for (const std::string& w : n.warnings) j.value(w);
-  j.end_array();
-  j.end_object();
+Json normalization_json(const NormalizeReport& n) {
+  return {{"obstacles_in", n.obstacles_in},
+          {"degenerate_polygons", n.degenerate_polygons},
+          {"duplicate_points", n.duplicate_points},
+          {"zero_length_segments", n.zero_length_segments},
+          {"collinear_vertices", n.collinear_vertices},
+          {"split_pieces", n.split_pieces},
+          {"outside_boundary", n.outside_boundary},
+          {"clipped", n.clipped},
+          {"hidden_walls", n.hidden_walls},
+          {"hidden_points", n.hidden_points},
+          {"rings_repaired", n.rings_repaired},
+          {"self_crossing_rings", n.self_crossing_rings},
+          {"self_touching_rings", n.self_touching_rings},
+          {"zero_width_parts", n.zero_width_parts},
+          {"holes_merged", n.holes_merged},
+          {"holes_clipped", n.holes_clipped},
+          {"repaired_lines", n.repaired_lines},
+          {"warnings", n.warnings}};
+}
 
-  const GridSpec& g = r.sites.grid;
-  j.key("grid").begin_object();
-  j.field("step", g.step).field("automatic", g.automatic);
-  j.key("origin").begin_array().value(g.origin.x).value(g.origin.y).end_array();
-  j.end_object();
-
-  std::uint64_t wall_segments = 0;
-  for (const SiteSegment& seg : r.sites.segments) wall_segments += seg.side == SegmentSide::both;
-  j.key("sites").begin_object();
-  j.field("points", static_cast<std::uint64_t>(r.sites.points.size()))
-      .field("segments", static_cast<std::uint64_t>(r.sites.segments.size()))
-      .field("thin_wall_segments", wall_segments)
-      .field("point_obstacles", static_cast<std::uint64_t>(r.sites.isolated.size()));
-  j.end_object();
-
-  j.key("build").begin_object();
-  j.field("backend", o.backend).field("threads", r.threads).field("tile", o.tile);
-  j.field("fallback_tiles", r.fallback_tiles);
-  j.field("diagrams_validated", r.diagrams_validated).field("diagrams_recomputed", r.diagrams_recomputed);
-  j.field("diagrams_undecided", r.diagrams_undecided);
+Json build_json(const BuildCommand& o, const std::string& output, const BuildResult& r, const EcmFile& file) {
+  Json j = {{"backend", o.backend},
+            {"threads", r.threads},
+            {"tile", number(o.tile)},
+            {"fallback_tiles", r.fallback_tiles},
+            {"diagrams_validated", r.diagrams_validated},
+            {"diagrams_recomputed", r.diagrams_recomputed},
+            {"diagrams_undecided", r.diagrams_undecided}};
   if (const BackendReport& b = r.backend_report; !b.empty()) {  // under the backend's name
-    j.key(o.backend).begin_object();
-    for (const auto& [key, value] : b.fields) std::visit([&j, &key](const auto& v) { j.field(key, v); }, value);
-    j.key("seconds").begin_object();
-    for (const auto& [key, seconds] : b.seconds) j.field(key, seconds);
-    j.end_object();
-    j.end_object();
+    Json own = Json::object();
+    for (const auto& [key, value] : b.fields) std::visit([&own, &key](const auto& v) { own[key] = v; }, value);
+    Json seconds = Json::object();
+    for (const auto& [key, value] : b.seconds) seconds[key] = number(value);
+    own["seconds"] = seconds;
+    j[o.backend] = own;
   }
-  j.field("halo", file.info.overlap).field("tiles_x", r.tiles_x).field("tiles_y", r.tiles_y);
-  j.field("output", output);
-  j.key("warnings").begin_array();
-  for (const std::string& w : r.warnings) j.value(w);
-  j.end_array();
-  j.end_object();
+  j["halo"] = number(file.info.overlap);
+  j["tiles_x"] = r.tiles_x;
+  j["tiles_y"] = r.tiles_y;
+  j["output"] = output;
+  j["warnings"] = r.warnings;
+  return j;
+}
 
+Json tiles_json(const BuildResult& r, const EcmFile& file) {
   std::vector<std::uint64_t> sites, nodes;
   std::vector<std::uint32_t> iterations;
   std::vector<double> tile_seconds;
@@ -197,42 +182,56 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
     tile_seconds.push_back(t.seconds);
     grown += t.iterations > 1;
   }
-  j.key("tiles").begin_object();
-  j.field("count", static_cast<std::uint64_t>(file.tiles.size())).field("grown", grown);
-  j.field("seam_points", r.seam_points);
-  spread(j, "sites", sites);
-  spread(j, "nodes", nodes);
-  spread(j, "iterations", iterations);
-  spread(j, "seconds", tile_seconds);
-  j.key("phase_seconds").begin_object();
-  static constexpr std::string_view kPhases[5] = {"sites", "voronoi", "medial_axis", "finality", "clip"};
-  for (int i = 0; i < 5; ++i) j.field(kPhases[i], r.tile_phase_seconds[i]);
-  j.end_object();
-  j.end_object();
+  Json phases = Json::object();
+  static constexpr const char* kPhases[5] = {"sites", "voronoi", "medial_axis", "finality", "clip"};
+  for (int i = 0; i < 5; ++i) phases[kPhases[i]] = number(r.tile_phase_seconds[i]);
+  return {{"count", file.tiles.size()}, {"grown", grown},          {"seam_points", r.seam_points},
+          {"sites", spread(sites)},     {"nodes", spread(nodes)},  {"iterations", spread(iterations)},
+          {"seconds", spread(tile_seconds)}, {"phase_seconds", phases}};
+}
 
+/// Everything the summary lines say, as JSON with stable keys (docs/FORMAT.md
+/// "Build statistics").
+std::string stats_json(const BuildCommand& o, const std::string& output, const SceneCounts& counts,
+                       const BuildResult& r, const EcmFile& file, const RunTotals& run) {
+  const GridSpec& g = r.sites.grid;
+  std::uint64_t wall_segments = 0;
+  for (const SiteSegment& seg : r.sites.segments) wall_segments += seg.side == SegmentSide::both;
   const bool single = r.tiles.empty();
-  j.key("seconds").begin_object();
-  j.field("read", run.read_seconds).field("normalize", r.seconds_normalize);
-  j.field("voronoi", single ? r.seconds_voronoi : 0.0);
-  j.field("tiles", single ? 0.0 : r.seconds_tiles).field("merge", single ? 0.0 : r.seconds_merge);
-  j.field("ecm", r.seconds_medial_axis).field("write", run.write_seconds).field("total", run.total_seconds);
-  j.end_object();
-
-  j.key("memory").begin_object();
-  j.field("peak_rss_mib", run.peak_rss_mib);
-  j.end_object();
-
   const Ecm& e = file.ecm;
-  j.key("ecm").begin_object();
-  j.field("vertices", static_cast<std::uint64_t>(e.vertices.size()))
-      .field("edges", static_cast<std::uint64_t>(e.edges.size()))
-      .field("nodes", static_cast<std::uint64_t>(e.nodes.size()))
-      .field("event_points", e.event_points)
-      .field("components", static_cast<std::uint64_t>(e.components.size()))
-      .field("vertex_sites", static_cast<std::uint64_t>(e.vertex_sites.size()));
-  j.end_object();
-  j.end_object();
-  return j.text();
+  const Json j = {
+      {"format", "tiled_ecm build stats"},
+      {"version", 1},
+      {"scene", scene_json(o, counts)},
+      {"normalization", normalization_json(r.normalize)},
+      {"grid",
+       {{"step", number(g.step)}, {"automatic", g.automatic}, {"origin", {number(g.origin.x), number(g.origin.y)}}}},
+      {"sites",
+       {{"points", r.sites.points.size()},
+        {"segments", r.sites.segments.size()},
+        {"thin_wall_segments", wall_segments},
+        {"point_obstacles", r.sites.isolated.size()}}},
+      {"build", build_json(o, output, r, file)},
+      {"tiles", tiles_json(r, file)},
+      {"seconds",
+       {{"read", number(run.read_seconds)},
+        {"normalize", number(r.seconds_normalize)},
+        {"voronoi", number(single ? r.seconds_voronoi : 0.0)},
+        {"tiles", number(single ? 0.0 : r.seconds_tiles)},
+        {"merge", number(single ? 0.0 : r.seconds_merge)},
+        {"ecm", number(r.seconds_medial_axis)},
+        {"write", number(run.write_seconds)},
+        {"total", number(run.total_seconds)}}},
+      {"memory", {{"peak_rss_mib", number(run.peak_rss_mib)}}},
+      {"ecm",
+       {{"vertices", e.vertices.size()},
+        {"edges", e.edges.size()},
+        {"nodes", e.nodes.size()},
+        {"event_points", e.event_points},
+        {"components", e.components.size()},
+        {"vertex_sites", e.vertex_sites.size()}}}};
+  // A file name need not be UTF-8: invalid bytes become U+FFFD, never an exception.
+  return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
 Status write_text_file(const std::string& path, const std::string& text) {
