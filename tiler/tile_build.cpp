@@ -26,58 +26,75 @@ bool owns(const IBox& core, const Sides& sides, const LPoint& q) {
 std::int64_t floor_ld(LD v) { return static_cast<std::int64_t>(std::floor(v)); }
 std::int64_t ceil_ld(LD v) { return static_cast<std::int64_t>(std::ceil(v)); }
 
-}  // namespace
-
-Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out) {
-  const Sides sides{{seam[0], seam[1], seam[2], seam[3]}};
-  auto owns = [&](const LPoint& q) { return tecm::owns(core, sides, q); };
-  // Each node once: owned by this tile, referred to, or not needed (-1).
-  std::vector<FragmentEnd> end_of(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u});
-  std::vector<LD> radius(g.nodes.size(), -1);  // clearance; -1 for virtual far nodes
-  for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
-    const MaNode& n = g.nodes[i];
-    if (n.key_count == 0) continue;  // virtual far nodes (no sites) are nobody's
-    radius[i] = site_distance(site_shape(sites, g.key(n)[0]), n.q);
-    if (owns(n.q)) end_of[i] = {FragmentEnd::owned, out.owned.add_node(g.key(n), n.q)};
+/// Clips the pieces of one tile's MA graph to its core, one at a time.
+class CoreClipper {
+ public:
+  CoreClipper(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out)
+      : sites_(sites), g_(g), core_(core), sides_{{seam[0], seam[1], seam[2], seam[3]}}, out_(out),
+        end_of_(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u}), radius_(g.nodes.size(), -1) {
+    // Each node once: owned by this tile, referred to, or not needed.
+    for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
+      const MaNode& n = g.nodes[i];
+      if (n.key_count == 0) continue;  // virtual far nodes (no sites) are nobody's
+      radius_[i] = site_distance(site_shape(sites, g.key(n)[0]), n.q);
+      if (owns(n.q)) end_of_[i] = {FragmentEnd::owned, out.owned.add_node(g.key(n), n.q)};
+    }
   }
-  std::string problem;
-  auto node_end = [&](std::uint32_t n) {
-    if (g.nodes[n].key_count == 0 && problem.empty())
-      problem = "a piece of MA(F) in the core runs to infinity near (" +
-                std::to_string(static_cast<double>(g.nodes[n].q.x)) + ", " +
-                std::to_string(static_cast<double>(g.nodes[n].q.y)) + ")";
-    if (end_of[n].index == ~0u) end_of[n] = {FragmentEnd::ref, out.refs.add_node(g.key(g.nodes[n]), g.nodes[n].q)};
-    return end_of[n];
-  };
-  const std::int64_t lines[4] = {core.x0, core.x1, core.y0, core.y1};
+
+  Status clip(const MaPiece& p) {
+    if (placed_without_crossings(p)) return {};
+    return clip_crossing(p);
+  }
+  /// A piece of MA(F) in the core that runs to infinity, if one was met.
+  const std::string& problem() const { return problem_; }
+
+ private:
   struct Break {
     LD t;
     SeamKey key;
     LPoint q;
   };
-  std::vector<Break> breaks;
-  for (const MaPiece& p : g.pieces) {
-    std::uint32_t n0 = p.n0, n1 = p.n1;
-    LPoint q0 = g.nodes[n0].q, q1 = g.nodes[n1].q;
-    // The piece lies in the hull of its end disks: when their box is strictly
-    // inside the core, or misses it, nothing crosses a seam.
-    if (radius[n0] >= 0 && radius[n1] >= 0) {
-      const LD bx0 = std::min(q0.x - radius[n0], q1.x - radius[n1]),
-               bx1 = std::max(q0.x + radius[n0], q1.x + radius[n1]);
-      const LD by0 = std::min(q0.y - radius[n0], q1.y - radius[n1]),
-               by1 = std::max(q0.y + radius[n0], q1.y + radius[n1]);
-      const bool inside = (!sides.active[0] || bx0 > core.x0) && (!sides.active[1] || bx1 < core.x1) &&
-                          (!sides.active[2] || by0 > core.y0) && (!sides.active[3] || by1 < core.y1);
-      if (inside) {
-        out.fragments.push_back({{node_end(n0), node_end(n1)}, p.a, p.b});
-        continue;
-      }
-      const bool apart = (sides.active[0] && bx1 < core.x0) || (sides.active[1] && bx0 > core.x1) ||
-                         (sides.active[2] && by1 < core.y0) || (sides.active[3] && by0 > core.y1);
-      if (apart) continue;
+
+  bool owns(const LPoint& q) const { return tecm::owns(core_, sides_, q); }
+
+  FragmentEnd node_end(std::uint32_t n) {
+    const MaNode& node = g_.nodes[n];
+    if (node.key_count == 0 && problem_.empty())
+      problem_ = "a piece of MA(F) in the core runs to infinity near (" +
+                 std::to_string(static_cast<double>(node.q.x)) + ", " + std::to_string(static_cast<double>(node.q.y)) +
+                 ")";
+    if (end_of_[n].index == ~0u) end_of_[n] = {FragmentEnd::ref, out_.refs.add_node(g_.key(node), node.q)};
+    return end_of_[n];
+  }
+
+  /// The piece lies in the hull of its end disks: when their box is strictly
+  /// inside the core, or misses it, nothing crosses a seam (the piece is then
+  /// one fragment, or none).
+  bool placed_without_crossings(const MaPiece& p) {
+    const std::uint32_t n0 = p.n0, n1 = p.n1;
+    if (radius_[n0] < 0 || radius_[n1] < 0) return false;
+    const LPoint q0 = g_.nodes[n0].q, q1 = g_.nodes[n1].q;
+    const LD r0 = radius_[n0], r1 = radius_[n1];
+    const LD bx0 = std::min(q0.x - r0, q1.x - r1), bx1 = std::max(q0.x + r0, q1.x + r1);
+    const LD by0 = std::min(q0.y - r0, q1.y - r1), by1 = std::max(q0.y + r0, q1.y + r1);
+    const bool* active = sides_.active;
+    const bool inside = (!active[0] || bx0 > core_.x0) && (!active[1] || bx1 < core_.x1) &&
+                        (!active[2] || by0 > core_.y0) && (!active[3] || by1 < core_.y1);
+    if (inside) {
+      out_.fragments.push_back({{node_end(n0), node_end(n1)}, p.a, p.b});
+      return true;
     }
-    const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
-    const Bisector c = make_bisector(sites, p.a, p.b, piece_midpoint(sa, sb, q0, q1));
+    return (active[0] && bx1 < core_.x0) || (active[1] && bx0 > core_.x1) || (active[2] && by1 < core_.y0) ||
+           (active[3] && by0 > core_.y1);
+  }
+
+  /// A piece that may cross the core's seams: cut at its crossings (seam
+  /// points), keeping the stretches inside.
+  Status clip_crossing(const MaPiece& p) {
+    std::uint32_t n0 = p.n0, n1 = p.n1;
+    LPoint q0 = g_.nodes[n0].q, q1 = g_.nodes[n1].q;
+    const SiteShape sa = site_shape(sites_, p.a), sb = site_shape(sites_, p.b);
+    const Bisector c = make_bisector(sites_, p.a, p.b, piece_midpoint(sa, sb, q0, q1));
     if (c.kind == Bisector::Kind::none)
       return Status::internal("no bisector curve for the piece of sites " + std::to_string(p.a) + " and " +
                               std::to_string(p.b));
@@ -87,20 +104,21 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
       std::swap(n0, n1);
       std::swap(q0, q1);
     }
+    const std::int64_t lines[4] = {core_.x0, core_.x1, core_.y0, core_.y1};
     Crossing roots[4][2];
     int nroots[4];
-    breaks.clear();
+    breaks_.clear();
     for (int l = 0; l < 4; ++l) {
-      nroots[l] = sides.active[l] ? bisector_crossings(c, l / 2, lines[l], roots[l]) : 0;
+      nroots[l] = sides_.active[l] ? bisector_crossings(c, l / 2, lines[l], roots[l]) : 0;
       for (int k = 0; k < nroots[l]; ++k)
         if (roots[l][k].t >= t0 && roots[l][k].t <= t1)
-          breaks.push_back(
+          breaks_.push_back(
               {roots[l][k].t,
                SeamKey{c.a, c.b, c.sides, static_cast<std::uint8_t>(l / 2), static_cast<std::uint8_t>(k), lines[l]},
                roots[l][k].q});
     }
     const bool own0 = owns(q0), own1 = owns(q1);
-    std::sort(breaks.begin(), breaks.end(), [](const Break& x, const Break& y) {
+    std::sort(breaks_.begin(), breaks_.end(), [](const Break& x, const Break& y) {
       if (x.t != y.t) return x.t < y.t;
       return x.key < y.key;
     });
@@ -109,19 +127,19 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
     auto stretch_in = [&](LD ta, LD tb) {
       const LD t = ta + (tb - ta) / 2;
       for (int l = 0; l < 4; ++l)
-        if (sides.active[l] && bisector_side(c, l / 2, lines[l], roots[l], nroots[l], t) != (l % 2 == 0 ? 1 : -1))
+        if (sides_.active[l] && bisector_side(c, l / 2, lines[l], roots[l], nroots[l], t) != (l % 2 == 0 ? 1 : -1))
           return false;
       return true;
     };
     // Points P0 .. P(k+1) (ends and breaks) alternate with stretches S0 .. Sk.
-    const std::size_t npts = breaks.size() + 2;
-    auto point_t = [&](std::size_t i) { return i == 0 ? t0 : (i == npts - 1 ? t1 : breaks[i - 1].t); };
-    auto point_in = [&](std::size_t i) { return i == 0 ? own0 : (i == npts - 1 ? own1 : owns(breaks[i - 1].q)); };
+    const std::size_t npts = breaks_.size() + 2;
+    auto point_t = [&](std::size_t i) { return i == 0 ? t0 : (i == npts - 1 ? t1 : breaks_[i - 1].t); };
+    auto point_in = [&](std::size_t i) { return i == 0 ? own0 : (i == npts - 1 ? own1 : owns(breaks_[i - 1].q)); };
     auto point_end = [&](std::size_t i) -> FragmentEnd {
       if (i == 0) return node_end(n0);
       if (i == npts - 1) return node_end(n1);
-      out.seams.push_back({breaks[i - 1].key, breaks[i - 1].q});
-      return {FragmentEnd::seam, static_cast<std::uint32_t>(out.seams.size() - 1)};
+      out_.seams.push_back({breaks_[i - 1].key, breaks_[i - 1].q});
+      return {FragmentEnd::seam, static_cast<std::uint32_t>(out_.seams.size() - 1)};
     };
     // A run of elements in the core that holds a stretch is a fragment; its
     // ends are the points that bound it (inside the core or not).  A point
@@ -134,17 +152,35 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
         start = s;
         open = true;
       } else if (!in && open) {
-        out.fragments.push_back({{point_end(start), point_end(s)}, c.a, c.b});
+        out_.fragments.push_back({{point_end(start), point_end(s)}, c.a, c.b});
         open = false;
       }
       if (open && in && s + 1 < npts - 1 && !point_in(s + 1)) {
-        out.fragments.push_back({{point_end(start), point_end(s + 1)}, c.a, c.b});
+        out_.fragments.push_back({{point_end(start), point_end(s + 1)}, c.a, c.b});
         open = false;
       }
     }
-    if (open) out.fragments.push_back({{point_end(start), point_end(npts - 1)}, c.a, c.b});
+    if (open) out_.fragments.push_back({{point_end(start), point_end(npts - 1)}, c.a, c.b});
+    return {};
   }
-  if (!problem.empty()) return Status::internal(problem);
+
+  const Sites& sites_;
+  const MaGraph& g_;
+  IBox core_;
+  Sides sides_;
+  TileOutput& out_;
+  std::vector<FragmentEnd> end_of_;
+  std::vector<LD> radius_;  ///< clearance; -1 for virtual far nodes
+  std::vector<Break> breaks_;
+  std::string problem_;
+};
+
+}  // namespace
+
+Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out) {
+  CoreClipper clipper(sites, g, core, seam, out);
+  for (const MaPiece& p : g.pieces) TECM_RETURN_IF_ERROR(clipper.clip(p));
+  if (!clipper.problem().empty()) return Status::internal(clipper.problem());
   return {};
 }
 
