@@ -526,27 +526,13 @@ bool disjoint_inside(const Snapped& sn) {
   return true;
 }
 
-}  // namespace
-
-Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report) {
-  report = {};
-  Bbox walk;
-  Status s = walkable_box(scene, walk);
-  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{options.source});
-  GridSpec grid;
-  TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
-  const Snapper snap(grid);
-  Snapped sn;
-  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options, sn, report));
-  TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
-
-  // The boundary of F, F on the left.
-  std::vector<DirectedEdge> free_edges;
+/// The boundary of F (F on the left) and the pieces that become segment
+/// sites (boundary edges, and walls with F on both sides).
+Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, NormalizeReport& report,
+                         std::vector<DirectedEdge>& free_edges, std::vector<Piece>& kept) {
   // Without walls, obstacles strictly inside a rectangle and apart from each
   // other are free space's holes as they are: nothing to round or unite.
-  const bool fast = !options.force_boolean && sn.walls.empty() && disjoint_inside(sn);
-  std::vector<Piece> kept;
-  if (fast) {
+  if (!options.force_boolean && sn.walls.empty() && disjoint_inside(sn)) {
     free_edges = sn.boundary_edges;
     std::size_t total = free_edges.size();
     for (const auto& obstacle : sn.areal) total += obstacle.size();
@@ -555,26 +541,29 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
       for (const DirectedEdge& e : obstacle) free_edges.push_back({e.b, e.a});
     kept.reserve(free_edges.size());
     for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
-  } else {
-    // Otherwise one arrangement of every edge and wall, snap rounded together,
-    // and classified after rounding: a sliver that rounding closes becomes a
-    // wall, never two edges that disagree about which side is free.
-    RegionResult region;
-    TECM_RETURN_IF_ERROR(free_space(sn, options, report, region));
-    free_edges = std::move(region.boundary);
-    kept.reserve(free_edges.size() + region.inside.size());
-    for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
-    for (const DirectedEdge& e : region.inside) kept.push_back({e.a, e.b, SegmentSide::both});
-    report.hidden_walls += region.outside.size();
-    report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
-    std::size_t in = sn.boundary.size() + sn.walls.size();
-    for (const auto& obstacle : sn.areal) in += obstacle.size();
-    const std::size_t pieces_out = kept.size() + region.outside.size();
-    if (pieces_out > in) report.split_pieces += pieces_out - in;
+    return {};
   }
-  dedupe(kept);
+  // Otherwise one arrangement of every edge and wall, snap rounded together,
+  // and classified after rounding: a sliver that rounding closes becomes a
+  // wall, never two edges that disagree about which side is free.
+  RegionResult region;
+  TECM_RETURN_IF_ERROR(free_space(sn, options, report, region));
+  free_edges = std::move(region.boundary);
+  kept.reserve(free_edges.size() + region.inside.size());
+  for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+  for (const DirectedEdge& e : region.inside) kept.push_back({e.a, e.b, SegmentSide::both});
+  report.hidden_walls += region.outside.size();
+  report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
+  std::size_t in = sn.boundary.size() + sn.walls.size();
+  for (const auto& obstacle : sn.areal) in += obstacle.size();
+  const std::size_t pieces_out = kept.size() + region.outside.size();
+  if (pieces_out > in) report.split_pieces += pieces_out - in;
+  return {};
+}
 
-  // Point obstacles: only where they are in F and on no other site.
+/// Point obstacles: only where they are in F and on no other site.
+std::vector<IPoint> point_obstacles(std::vector<IPoint>& points, const std::vector<Piece>& kept,
+                                    const std::vector<DirectedEdge>& free_edges, NormalizeReport& report) {
   std::vector<IPoint> ends(2 * kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) {
     ends[2 * i] = kept[i].a;
@@ -583,27 +572,29 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   tbb::parallel_sort(ends.begin(), ends.end());
   ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
   std::vector<IPoint> isolated;
-  std::sort(sn.points.begin(), sn.points.end());
-  for (std::size_t i = 0; i < sn.points.size(); ++i) {
-    const IPoint& q = sn.points[i];
-    if (i > 0 && sn.points[i - 1] == q) {
+  std::sort(points.begin(), points.end());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const IPoint& q = points[i];
+    if (i > 0 && points[i - 1] == q) {
       ++report.duplicate_points;
       continue;
     }
     bool hidden =
         std::binary_search(ends.begin(), ends.end(), q) || classify_doubled({2 * q.x, 2 * q.y}, free_edges) <= 0;
-    for (std::size_t k = 0; k < kept.size() && !hidden; ++k)
-      hidden = segments_intersect(kept[k].a, kept[k].b, q, q);
+    for (std::size_t k = 0; k < kept.size() && !hidden; ++k) hidden = segments_intersect(kept[k].a, kept[k].b, q, q);
     if (hidden) {
       ++report.hidden_points;
       continue;
     }
     isolated.push_back(q);
   }
-  merge_collinear(kept, isolated, report);
+  return isolated;
+}
 
-  // Canonical sites.
-  Sites sites;
+/// The canonical sites of the pieces and points: points sorted and unique,
+/// segments by their endpoints' indices, checked against Sites' contract.
+Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, const std::vector<IPoint>& isolated,
+                       Sites& sites) {
   sites.grid = grid;
   for (const Piece& p : kept) {
     sites.points.push_back(p.a);
@@ -632,6 +623,30 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
       return Status::internal("normalization produced a coordinate outside int32");
   if (const std::string why = sites.validate(); !why.empty())
     return Status::internal("normalization broke its own contract (" + why + "): a bug, please report the scene");
+  return {};
+}
+
+}  // namespace
+
+Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report) {
+  report = {};
+  Bbox walk;
+  Status s = walkable_box(scene, walk);
+  if (!s.ok()) return Status::bad_input(s.message(), SourceLocation{options.source});
+  GridSpec grid;
+  TECM_RETURN_IF_ERROR(choose_grid(walk, options.grid, grid));
+  const Snapper snap(grid);
+  Snapped sn;
+  TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options, sn, report));
+  TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
+  std::vector<DirectedEdge> free_edges;
+  std::vector<Piece> kept;
+  TECM_RETURN_IF_ERROR(free_space_pieces(sn, options, report, free_edges, kept));
+  dedupe(kept);
+  std::vector<IPoint> isolated = point_obstacles(sn.points, kept, free_edges, report);
+  merge_collinear(kept, isolated, report);
+  Sites sites;
+  TECM_RETURN_IF_ERROR(canonical_sites(grid, kept, isolated, sites));
   out = std::move(sites);
   return {};
 }
