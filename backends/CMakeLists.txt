@@ -4,6 +4,7 @@ add_library(tecm_backends STATIC
   backend.cpp
   validate.cpp
   boost/boost_backend.cpp
+  gpu/assemble.cpp
   gpu/gl_context.cpp
   gpu/gpu_backend.cpp)
 add_library(tecm::backends ALIAS tecm_backends)
