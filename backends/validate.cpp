@@ -194,6 +194,9 @@ std::string where(const Sites& s, const LPoint& q) {
 
 bool in_key(std::span<const SiteId> key, SiteId s) { return std::binary_search(key.begin(), key.end(), s); }
 
+/// Vertices or edges per parallel work item.
+constexpr std::size_t kGrain = 1024;
+
 /// Tree nodes visited per emptiness test before it turns local.
 constexpr int kBudget = 256;
 
@@ -253,7 +256,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
     while (k < cur && !first.compare_exchange_weak(cur, k)) {
     }
   };
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
       const auto key = d.sites_of(static_cast<std::uint32_t>(v));
       if (!solve_node(sites, key, d.vertex_hint[v], place[v])) {
@@ -272,7 +275,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
     }
   });
   if (first.load() < nv) return problem[first.load()];
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ne, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ne, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Diagram::Edge& e = d.edges[i];
       const std::size_t k = nv + i;

@@ -17,6 +17,8 @@ namespace tecm {
 namespace {
 
 using LD = long double;
+/// Nodes per parallel work item (tiles are one each: they differ in size).
+constexpr std::size_t kNodeGrain = 4096;
 
 /// An open seam end: its key, data, and where it is (tile, fragment end).
 struct OpenEnd {
@@ -175,7 +177,7 @@ Status resolve_ends(const TileGrid& grid, const MaGraph& g, const std::vector<st
     const MaNode& ref = tiles[foreign[i].tile].refs.nodes[foreign[i].ref];
     by_position.emplace(std::make_pair(static_cast<double>(ref.q.x), static_cast<double>(ref.q.y)), i);
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), 4096),
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, g.nodes.size(), kNodeGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t n = r.begin(); n != r.end(); ++n) {
                         const MaNode& node = g.nodes[n];

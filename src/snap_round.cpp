@@ -11,6 +11,9 @@
 namespace tecm {
 namespace {
 
+/// Segments per parallel work item.
+constexpr std::size_t kGrain = 1024;
+
 Int128 cross(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by) {
   return static_cast<Int128>(ax) * by - static_cast<Int128>(ay) * bx;
 }
@@ -142,7 +145,7 @@ class SegmentGrid {
   /// Every pair (i < j) of segments that share a cell: each once, sorted.
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs() const {
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> parts(segs_.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, segs_.size(), 1024),
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, segs_.size(), kGrain),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         std::vector<std::uint32_t> found;
                         for (std::size_t i = r.begin(); i != r.end(); ++i) {

@@ -368,7 +368,7 @@ bool Assembler::edge_ok(const Diagram::Edge& e) {
     if (ok && !clamped) {
       const LD h = site_distance(sc, pm) - site_distance(sa, pm);
       const LD mag = std::fabs(pm.x) + std::fabs(pm.y);
-      if (!(h > 1e-10L + 1e-13L * std::max(u.at.r, z.at.r) + 1e-16L * mag)) ok = false;
+      if (!(h > edge_margin(std::max(u.at.r, z.at.r), mag))) ok = false;
     }
     if (!ok) {
       why_.reason = "a site comes near the edge between (" + fmt(u.at.q.x) + ", " + fmt(u.at.q.y) + ") and (" +

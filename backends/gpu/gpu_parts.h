@@ -49,6 +49,16 @@ inline std::string fmt(LD v) {
   return buf;
 }
 
+/// The backend's tolerances (grid units) at radius r and coordinate
+/// magnitude mag = |x| + |y|, from the long double rounding of canonical
+/// solutions and of coordinates up to 2^31.  A site within on_circle of a
+/// circle is on it; beyond off_circle it is off; in between the tile is not
+/// decided here.  Along an edge, another site must be farther than the edge's
+/// own by edge_margin.
+inline LD on_circle(LD r, LD mag) { return 1e-10L + 1e-13L * r + 1e-17L * mag; }
+inline LD off_circle(LD r, LD mag) { return 1e-8L + 1e-10L * r + 1e-15L * mag; }
+inline LD edge_margin(LD r, LD mag) { return 1e-10L + 1e-13L * r + 1e-16L * mag; }
+
 /// Why a tile's own answer was not proven: the reason, and where.
 struct Unproven {
   std::string reason;
@@ -373,8 +383,8 @@ class Validator {
     // the canonical solution and of coordinates up to 2^31); farther than
     // `amb` it is off; in between the tile is not decided here.
     const LD mag = std::fabs(sol.q.x) + std::fabs(sol.q.y);
-    const LD on = 1e-10L + 1e-13L * r + 1e-17L * mag;
-    const LD amb = 1e-8L + 1e-10L * r + 1e-15L * mag;
+    const LD on = on_circle(r, mag);
+    const LD amb = off_circle(r, mag);
     bool inside = false, ambiguous = false;
     grid_.query(sol.q.x - r - amb, sol.q.y - r - amb, sol.q.x + r + amb, sol.q.y + r + amb, [&](std::uint32_t k) {
       if (inside) return;
@@ -417,7 +427,7 @@ class Validator {
     if (key.size() > 3) {
       // The core places this vertex from all its sites: that position must
       // touch them all too, or the core's geometry would not be this vertex.
-      const LD tol = 1e-8L + 1e-10L * canon.r + 1e-15L * (std::fabs(canon.q.x) + std::fabs(canon.q.y));
+      const LD tol = off_circle(canon.r, std::fabs(canon.q.x) + std::fabs(canon.q.y));
       for (SiteId id : key)
         if (!(std::fabs(site_distance(site_shape(*t_.sites, id), canon.q) - canon.r) <= tol)) {
           if (!why)

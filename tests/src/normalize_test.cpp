@@ -48,7 +48,8 @@ void expect_contract(const Sites& s) {
 }
 
 int segments_with(const Sites& s, SegmentSide side) {
-  return static_cast<int>(std::count_if(s.segments.begin(), s.segments.end(), [&](const SiteSegment& x) { return x.side == side; }));
+  return static_cast<int>(
+      std::count_if(s.segments.begin(), s.segments.end(), [&](const SiteSegment& x) { return x.side == side; }));
 }
 
 TEST(Normalize, RoomWithASquareObstacleOrientedWithFreeSpaceOnTheLeft) {
@@ -73,7 +74,8 @@ TEST(Normalize, RoomWithASquareObstacleOrientedWithFreeSpaceOnTheLeft) {
 
 TEST(Normalize, TouchingSquaresBecomeTheirUnion) {
   NormalizeReport r;
-  const Sites grid = norm("boundary -5 -5 15 -5 15 15 -5 15\nrect 0 0 5 5\nrect 5 0 10 5\nrect 0 5 5 10\nrect 5 5 10 10\n", &r);
+  const Sites grid =
+      norm("boundary -5 -5 15 -5 15 15 -5 15\nrect 0 0 5 5\nrect 5 0 10 5\nrect 0 5 5 10\nrect 5 5 10 10\n", &r);
   const Sites whole = norm("boundary -5 -5 15 -5 15 15 -5 15\npolygon 0 0 10 0 10 10 0 10\n");
   EXPECT_EQ(grid.points, whole.points);
   EXPECT_EQ(grid.segments, whole.segments);
@@ -179,8 +181,9 @@ TEST(Normalize, NoFreeSpaceIsAnError) {
 
 TEST(Normalize, GeneratedFamiliesMeetTheContract) {
   using gen::Family;
-  const std::pair<Family, std::uint64_t> cases[] = {{Family::overlap, 60}, {Family::city, 60}, {Family::mccmp, 2},
-                                                    {Family::random, 200}, {Family::aa, 6},   {Family::degsegments, 16}};
+  const std::pair<Family, std::uint64_t> cases[] = {{Family::overlap, 60}, {Family::city, 60},
+                                                    {Family::mccmp, 2},    {Family::random, 200},
+                                                    {Family::aa, 6},       {Family::degsegments, 16}};
   for (const auto& [family, size] : cases) {
     const Scene scene = test::generated(test::config(family, size, 3));
     Sites s;
@@ -215,7 +218,8 @@ namespace {
 
 TEST(Normalize, DisjointObstaclesSkipTheBooleanWithTheSameResult) {
   using gen::Family;
-  for (const auto& [family, size] : {std::pair{Family::city, 300u}, {Family::plaza, 1536u}, {Family::aa, 8u}, {Family::random, 100u}}) {
+  for (const auto& [family, size] :
+       {std::pair{Family::city, 300u}, {Family::plaza, 1536u}, {Family::aa, 8u}, {Family::random, 100u}}) {
     const Scene scene = test::generated(test::config(family, size, 5));
     Sites fast, slow;
     NormalizeReport rf, rs;
@@ -277,7 +281,8 @@ TEST(Normalize, DefaultBoundaryCollapsedByAFarHoleIsRefusedClearly) {
   NormalizeReport report;
   NormalizeOptions o;
   o.source = "far.pri";
-  const Status st = normalize(parse("polygon 10 10 90 10 90 90 18 90\nhole 20 20 60 2588099275631 1008 4\n"), o, sites, report);
+  const Status st =
+      normalize(parse("polygon 10 10 90 10 90 90 18 90\nhole 20 20 60 2588099275631 1008 4\n"), o, sites, report);
   EXPECT_EQ(st.code(), StatusCode::bad_input) << st.to_string();
   EXPECT_NE(st.message().find("default boundary"), std::string::npos) << st.message();
   EXPECT_NE(st.to_string().find("far.pri"), std::string::npos) << st.to_string();
@@ -292,8 +297,8 @@ TEST(Normalize, ThinQuadrilateralsKeepEveryVertex) {
       "polygon 2612 4697 1949 5453 1727 5709 3088 4155\n";
   const Sites s = norm(text);
   EXPECT_EQ(s.segments.size(), 12u);
-  for (const IPoint q : {IPoint{1935, 2650}, IPoint{2965, 3280}, IPoint{4466, 4186}, IPoint{781, 1933}, IPoint{2612, 4697},
-                         IPoint{1949, 5453}, IPoint{1727, 5709}, IPoint{3088, 4155}})
+  for (const IPoint q : {IPoint{1935, 2650}, IPoint{2965, 3280}, IPoint{4466, 4186}, IPoint{781, 1933},
+                         IPoint{2612, 4697}, IPoint{1949, 5453}, IPoint{1727, 5709}, IPoint{3088, 4155}})
     EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), q)) << q.x << ", " << q.y;
   expect_contract(s);
 }
@@ -389,6 +394,90 @@ TEST(Normalize, ASliverClosedByRoundingBecomesAWall) {
   EXPECT_EQ(side_of({1, 5}, {3, 3}), static_cast<int>(SegmentSide::left)) << "its lower edge, rerouted";
   EXPECT_EQ(side_of({0, 5}, {3, 3}), -1);
   expect_contract(s);
+}
+
+}  // namespace
+}  // namespace tecm
+
+namespace tecm {
+namespace {
+
+/// Normalizes the scene with the points added and expects exactly the points
+/// that brute force keeps: in F (the sites' free winding) and on no site.
+void expect_points_kept_as_brute_force(std::string text, std::vector<IPoint> points, const char* what) {
+  SCOPED_TRACE(what);
+  for (const IPoint& p : points) text += "point " + std::to_string(p.x) + " " + std::to_string(p.y) + "\n";
+  NormalizeReport r;
+  const Sites s = norm(text, &r);
+  std::sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  std::vector<IPoint> expected;
+  for (const IPoint& q : points) {
+    if (test::free_winding(s, {2 * q.x, 2 * q.y}) != 1) continue;
+    bool on_site =
+        std::binary_search(s.points.begin(), s.points.end(), q) &&
+        std::none_of(s.isolated.begin(), s.isolated.end(), [&](std::uint32_t i) { return s.points[i] == q; });
+    for (const SiteSegment& g : s.segments)
+      on_site = on_site || segments_intersect(s.points[g.a], s.points[g.b], q, q);
+    if (!on_site) expected.push_back(q);
+  }
+  std::vector<IPoint> kept;
+  for (std::uint32_t i : s.isolated) kept.push_back(s.points[i]);
+  std::sort(kept.begin(), kept.end());
+  EXPECT_EQ(kept, expected);
+  EXPECT_GT(expected.size(), 1000u);
+  EXPECT_GT(r.hidden_points, 300u);  // the scene does hide some
+  EXPECT_GT(s.segments.size(), 80u * 80u);  // grids of more than 64 rows: long-edge lists in use
+}
+
+// Point obstacles are kept where they lie in F and on no site; normalization
+// finds that through grids of the edges (not every edge for every point):
+// the same answer as testing every segment, on points placed inside
+// obstacles, on their edges and corners, on walls and in the open.  Two
+// scenes: overlapping rects and walls (the exact Boolean, whose edges come
+// out split), and disjoint rects (the fast path, whose boundary sides span
+// the whole grid).
+TEST(Normalize, PointObstaclesAreKeptExactlyWhereBruteForceKeepsThem) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> u(0, 1000);
+  const std::string room = "boundary 0 0 1000 0 1000 1000 0 1000\n";
+  std::string text = room;
+  std::vector<IPoint> points;
+  for (int i = 0; i < 4000; ++i) {
+    const int x = u(rng) % 880, y = u(rng) % 985, w = 2 + u(rng) % 10, h = 2 + u(rng) % 10;
+    text += "rect " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(x + w) + " " +
+            std::to_string(y + h) + "\n";
+    points.push_back({x, y});
+    points.push_back({x + w, y + h / 2});  // on an edge
+  }
+  for (int i = 0; i < 40; ++i) {
+    const int x = u(rng), y = u(rng), x2 = std::min(1000, x + u(rng) % 200), y2 = std::min(1000, y + u(rng) % 50);
+    text += "segment " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(x2) + " " +
+            std::to_string(y2) + "\n";
+    if ((x2 - x) % 2 == 0 && (y2 - y) % 2 == 0) points.push_back({(x + x2) / 2, (y + y2) / 2});  // on the wall
+  }
+  text += "rect 950 1 952 999\nsegment 920 2 920 998\n";
+  for (int y = 0; y <= 1000; y += 7)
+    for (int x : {919, 920, 921, 949, 950, 951, 952, 953}) points.push_back({x, y});
+  for (int i = 0; i < 3000; ++i) points.push_back({u(rng), u(rng)});
+  expect_points_kept_as_brute_force(text, points, "overlapping rects and walls");
+
+  std::string grid = room;
+  std::vector<IPoint> near;
+  for (int i = 0; i < 45; ++i)
+    for (int j = 0; j < 45; ++j) {
+      const int x = 5 + 20 * i, y = 5 + 20 * j;
+      grid += "rect " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(x + 9) + " " +
+              std::to_string(y + 9) + "\n";
+      near.push_back({x, y + 4});      // on an edge
+      near.push_back({x + 9, y + 9});  // a corner
+      near.push_back({x + 4, y + 4});  // inside
+    }
+  grid += "rect 950 1 952 999\n";
+  for (int y = 0; y <= 1000; y += 7)
+    for (int x : {0, 1, 949, 950, 951, 952, 953, 999, 1000}) near.push_back({x, y});
+  for (int i = 0; i < 3000; ++i) near.push_back({u(rng), u(rng)});
+  expect_points_kept_as_brute_force(grid, near, "disjoint rects");
 }
 
 }  // namespace
