@@ -515,14 +515,27 @@ Chains walk_chains(const PieceIndex& index, std::vector<char>& is_vertex) {
 }
 
 /// Turns every chain to run from its smaller end vertex and returns the
-/// chains in canonical edge order.
-std::vector<std::uint32_t> canonical_chain_order(Chains& ch) {
+/// chains in canonical edge order: by their nodes, then by the sites of their
+/// pieces (two edges can share every node: a lens between two vertices).  A
+/// closed chain whose nodes read the same both ways runs the way its pieces'
+/// sites are smaller.  The order is total, so parallel_sort (not stable)
+/// gives the same edges every run.
+std::vector<std::uint32_t> canonical_chain_order(const std::vector<MaPiece>& pieces, Chains& ch) {
+  auto sites_less = [&](std::span<const std::uint32_t> x, std::span<const std::uint32_t> y) {
+    return std::lexicographical_compare(x.begin(), x.end(), y.begin(), y.end(), [&](std::uint32_t i, std::uint32_t j) {
+      return std::tie(pieces[i].a, pieces[i].b) < std::tie(pieces[j].a, pieces[j].b);
+    });
+  };
   for (std::size_t c = 0; c < ch.count(); ++c) {
     const auto ns = ch.nodes_of(c);
-    const bool flip = ns.front() > ns.back() || (ns.front() == ns.back() && ns.size() > 2 && ns[1] > ns[ns.size() - 2]);
+    const auto ps = ch.pieces_of(c);
+    bool flip = ns.front() > ns.back() || (ns.front() == ns.back() && ns.size() > 2 && ns[1] > ns[ns.size() - 2]);
+    if (!flip && ns.front() == ns.back() && std::equal(ns.begin(), ns.end(), ns.rbegin())) {
+      const std::vector<std::uint32_t> reversed(ps.rbegin(), ps.rend());
+      flip = sites_less(reversed, ps);
+    }
     if (flip) {
       std::reverse(ns.begin(), ns.end());
-      const auto ps = ch.pieces_of(c);
       std::reverse(ps.begin(), ps.end());
     }
   }
@@ -532,7 +545,9 @@ std::vector<std::uint32_t> canonical_chain_order(Chains& ch) {
     const auto a = ch.nodes_of(x), b = ch.nodes_of(y);
     if (a.front() != b.front()) return a.front() < b.front();
     if (a.back() != b.back()) return a.back() < b.back();
-    return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end());
+    if (!std::equal(a.begin(), a.end(), b.begin(), b.end()))
+      return std::lexicographical_compare(a.begin(), a.end(), b.begin(), b.end());
+    return sites_less(ch.pieces_of(x), ch.pieces_of(y));
   });
   return order;
 }
@@ -675,7 +690,7 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
   std::vector<char> is_vertex(graph.nodes.size(), 0);
   Chains chains = walk_chains(index, is_vertex);
   lap("chains");
-  const std::vector<std::uint32_t> order = canonical_chain_order(chains);
+  const std::vector<std::uint32_t> order = canonical_chain_order(index.pieces, chains);
   const ToWorld world{sites, graph};
   Ecm ecm;
   std::vector<std::uint32_t> vertex_id = fill_vertices(world, index, is_vertex, ecm);

@@ -226,7 +226,8 @@ TEST(MedialAxis, OneComponentPerFreeSpaceComponent) {
 }
 
 TEST(MedialAxis, TouchingSquaresGiveTheSameEcmAsTheirUnion) {
-  const Ecm grid = build("boundary -5 -5 25 -5 25 25 -5 25\nrect 0 0 10 10\nrect 10 0 20 10\nrect 0 10 10 20\nrect 10 10 20 20\n");
+  const Ecm grid =
+      build("boundary -5 -5 25 -5 25 25 -5 25\nrect 0 0 10 10\nrect 10 0 20 10\nrect 0 10 10 20\nrect 10 10 20 20\n");
   const Ecm whole = build("boundary -5 -5 25 -5 25 25 -5 25\npolygon 0 0 20 0 20 20 0 20\n");
   EXPECT_TRUE(grid == whole);
 }
@@ -302,7 +303,8 @@ TEST(MedialAxis, FreeSpaceTestAgreesWithEmbreeInsideQueries) {
     for (const EdgeSample& s : samples) {
       if (s.clearance <= 4 * sites.grid.step) continue;  // snapping decides there
       const bool embree_free = point_in_ring(s.m, boundary) && !index->inside(s.m);
-      EXPECT_EQ(s.in_free_space, embree_free) << gen::family_info(family).name << " at (" << s.m.x << ", " << s.m.y << ")";
+      EXPECT_EQ(s.in_free_space, embree_free)
+          << gen::family_info(family).name << " at (" << s.m.x << ", " << s.m.y << ")";
       ++compared;
       in_f += s.in_free_space;
     }
@@ -310,6 +312,69 @@ TEST(MedialAxis, FreeSpaceTestAgreesWithEmbreeInsideQueries) {
     EXPECT_GT(in_f, 0u);
     EXPECT_LT(in_f, compared) << "some diagram edges lie inside obstacles";
   }
+}
+
+}  // namespace
+}  // namespace tecm
+
+#include <random>
+
+namespace tecm {
+namespace {
+
+// Two ECM edges can share every node (a lens between two vertices: a point
+// obstacle near a wall gives many).  Their order must still be canonical,
+// by their pieces' sites, or the arrays change from run to run (parallel_sort
+// is not stable): found on a city with 20000 random points, where two runs
+// of the same binary wrote different files.
+TEST(MedialAxis, EdgesThroughTheSameNodesAreOrderedByTheirSites) {
+  Scene scene = test::generated(test::config(gen::Family::city, 3000, 4));
+  BuildResult probe;
+  ASSERT_TRUE(build_single_tile(scene, {}, probe).ok());
+  const Bbox box = [&] {
+    Bbox b;
+    for (const IPoint& p : probe.sites.points) {
+      const Vec2 w = probe.sites.world(p);
+      b.add(w.x, w.y);
+    }
+    return b;
+  }();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(box.xmin, box.xmax), uy(box.ymin, box.ymax);
+  for (int i = 0; i < 6000; ++i) {
+    const double p[2] = {ux(rng), uy(rng)};
+    ASSERT_TRUE(scene.add(Kind::point, p).ok());
+  }
+  BuildResult one, two;
+  BuildOptions o1;
+  o1.threads = 1;
+  ASSERT_TRUE(build_single_tile(scene, o1, one).ok());
+  ASSERT_TRUE(build_single_tile(scene, {}, two).ok());
+  EXPECT_TRUE(one.ecm == two.ecm) << "one thread and two differ";
+  const Ecm& e = one.ecm;
+  auto nodes_equal = [&](const EcmEdge& x, const EcmEdge& y) {
+    if (x.v0 != y.v0 || x.v1 != y.v1 || x.node_count != y.node_count) return false;
+    for (std::uint32_t k = 0; k < x.node_count; ++k) {
+      const EcmNode &p = e.nodes[x.node_offset + k], &q = e.nodes[y.node_offset + k];
+      if (p.x != q.x || p.y != q.y) return false;
+    }
+    return true;
+  };
+  auto sites = [&](const EcmEdge& x) {
+    std::vector<std::pair<SiteId, SiteId>> s;
+    for (std::uint32_t k = 0; k + 1 < x.node_count; ++k) {
+      const EcmNode& n = e.nodes[x.node_offset + k];
+      s.push_back(std::minmax(n.left_site, n.right_site));
+    }
+    return s;
+  };
+  int ties = 0;
+  for (std::size_t i = 0; i + 1 < e.edges.size(); ++i) {
+    if (!nodes_equal(e.edges[i], e.edges[i + 1])) continue;
+    ++ties;
+    EXPECT_LT(sites(e.edges[i]), sites(e.edges[i + 1])) << "edges " << i << " and " << i + 1;
+  }
+  EXPECT_GT(ties, 10) << "the scene should hold edges through the same nodes";
 }
 
 }  // namespace
