@@ -160,107 +160,14 @@ class Renderer {
   Renderer(const EcmReader& reader, const RenderOptions& options, cairo_t* cr, const Transform& t, RenderReport& r)
       : reader_(reader), options_(options), cr_(cr), t_(t), report_(r) {}
 
+  /// The obstacles: areas filled (the outermost loop first), then thin
+  /// walls and point obstacles.
   Status obstacles() {
-    using D = EcmReader::Dataset;
-    std::vector<Vec2> pts;
-    std::vector<std::uint32_t> ends, isolated;
-    std::vector<std::uint8_t> sides;
-    TECM_RETURN_IF_ERROR(reader_.read_site_points(0, reader_.rows(D::vertices), pts));
-    TECM_RETURN_IF_ERROR(reader_.read_segments(0, reader_.rows(D::segments), ends, sides));
-    for (std::size_t e = 0; e < sides.size(); ++e) {
-      if (ends[2 * e] >= pts.size() || ends[2 * e + 1] >= pts.size())
-        return bad("/obstacles/segments row " + std::to_string(e) + " refers to vertex " +
-                   std::to_string(std::max(ends[2 * e], ends[2 * e + 1])) + "; the file has " +
-                   std::to_string(pts.size()) + " vertices");
-      if (sides[e] != 1 && sides[e] != 2)
-        return bad("/obstacles/segment_sides row " + std::to_string(e) + " is " + std::to_string(sides[e]) +
-                   "; expected 1 or 2");
-    }
-    const Loops loops = chain_loops(pts, ends, sides);
-    const std::size_t count = loops.offsets.size() - 1;
-    std::vector<double> area(count);
-    std::vector<Box> boxes(count);
-    for (std::size_t l = 0; l < count; ++l) {
-      const std::span<const std::uint32_t> ring(loops.points.data() + loops.offsets[l],
-                                                loops.offsets[l + 1] - loops.offsets[l]);
-      const Vec2 o = pts[ring[0]];
-      double a = 0;
-      for (std::size_t i = 0; i < ring.size(); ++i) {
-        const Vec2 &p = pts[ring[i]], &q = pts[ring[(i + 1) % ring.size()]];
-        a += (p.x - o.x) * (q.y - o.y) - (q.x - o.x) * (p.y - o.y);
-        boxes[l].add(p);
-      }
-      area[l] = a / 2;
-    }
-    std::vector<std::uint32_t> order(count);
-    for (std::size_t l = 0; l < count; ++l) order[l] = static_cast<std::uint32_t>(l);
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-      return std::abs(area[a]) != std::abs(area[b]) ? std::abs(area[a]) > std::abs(area[b]) : a < b;
-    });
-    // The outermost loop running clockwise is a boundary: outside it is obstacle.
-    if (count > 0 && area[order[0]] < 0) {
-      set_colour(cr_, kObstacle);
-      cairo_paint(cr_);
-    }
-    cairo_set_fill_rule(cr_, CAIRO_FILL_RULE_WINDING);
-    for (const std::uint32_t l : order) {
-      if (!t_.shows(boxes[l])) continue;
-      ++report_.obstacle_loops;
-      const Box& b = boxes[l];
-      const double w = (b.xmax - b.xmin) * t_.s, h = (b.ymax - b.ymin) * t_.s;
-      if (w < 1 && h < 1) {  // below a pixel: a pixel-sized mark, so small obstacles stay visible
-        if (area[l] < 0) continue;
-        cairo_rectangle(cr_, t_.px((b.xmin + b.xmax) / 2) - 0.5, t_.py((b.ymin + b.ymax) / 2) - 0.5, 1, 1);
-      } else {
-        double lx = HUGE_VAL, ly = HUGE_VAL;
-        for (std::uint64_t i = loops.offsets[l]; i < loops.offsets[l + 1]; ++i) {
-          const Vec2& p = pts[loops.points[i]];
-          const double x = t_.px(p.x), y = t_.py(p.y);
-          if (i == loops.offsets[l]) {
-            cairo_move_to(cr_, x, y);
-          } else if (std::abs(x - lx) + std::abs(y - ly) < 0.25) {
-            continue;
-          } else {
-            cairo_line_to(cr_, x, y);
-          }
-          lx = x, ly = y;
-        }
-        cairo_close_path(cr_);
-      }
-      set_colour(cr_, area[l] > 0 ? kObstacle : kFree);
-      cairo_fill(cr_);
-    }
-    // Thin walls and point obstacles.
-    set_colour(cr_, kObstacle);
-    cairo_set_line_width(cr_, 1.5);
-    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
-    std::uint64_t pending = 0;
-    for (std::size_t e = 0; e < sides.size(); ++e) {
-      if (sides[e] != 2) continue;
-      const Vec2 &a = pts[ends[2 * e]], &b = pts[ends[2 * e + 1]];
-      Box box;
-      box.add(a);
-      box.add(b);
-      if (!t_.shows(box)) continue;
-      ++report_.walls;
-      cairo_move_to(cr_, t_.px(a.x), t_.py(a.y));
-      cairo_line_to(cr_, t_.px(b.x), t_.py(b.y));
-      if (++pending == 20000) cairo_stroke(cr_), pending = 0;
-    }
-    cairo_stroke(cr_);
-    TECM_RETURN_IF_ERROR(reader_.read_isolated(0, reader_.rows(D::points), isolated));
-    for (const std::uint32_t i : isolated) {
-      if (i >= pts.size())
-        return bad("/obstacles/points refers to vertex " + std::to_string(i) + "; the file has " +
-                   std::to_string(pts.size()) + " vertices");
-      if (!t_.shows(pts[i])) continue;
-      ++report_.points;
-      cairo_new_sub_path(cr_);
-      cairo_arc(cr_, t_.px(pts[i].x), t_.py(pts[i].y), 2.0, 0, 2 * std::numbers::pi);
-      if (++pending == 20000) cairo_fill(cr_), pending = 0;
-    }
-    cairo_fill(cr_);
-    return {};
+    Obstacles o;
+    TECM_RETURN_IF_ERROR(read_obstacles(o));
+    fill_loops(o);
+    draw_walls(o);
+    return draw_points(o);
   }
 
   /// Counts the vertices in view and decides whether markers are drawn.
@@ -414,6 +321,134 @@ class Renderer {
   }
 
  private:
+  /// The obstacle arrays, checked, and their boundary loops.
+  struct Obstacles {
+    std::vector<Vec2> pts;
+    std::vector<std::uint32_t> ends;
+    std::vector<std::uint8_t> sides;
+    Loops loops;
+  };
+
+  Status read_obstacles(Obstacles& o) {
+    using D = EcmReader::Dataset;
+    TECM_RETURN_IF_ERROR(reader_.read_site_points(0, reader_.rows(D::vertices), o.pts));
+    TECM_RETURN_IF_ERROR(reader_.read_segments(0, reader_.rows(D::segments), o.ends, o.sides));
+    for (std::size_t e = 0; e < o.sides.size(); ++e) {
+      if (o.ends[2 * e] >= o.pts.size() || o.ends[2 * e + 1] >= o.pts.size())
+        return bad("/obstacles/segments row " + std::to_string(e) + " refers to vertex " +
+                   std::to_string(std::max(o.ends[2 * e], o.ends[2 * e + 1])) + "; the file has " +
+                   std::to_string(o.pts.size()) + " vertices");
+      if (o.sides[e] != 1 && o.sides[e] != 2)
+        return bad("/obstacles/segment_sides row " + std::to_string(e) + " is " + std::to_string(o.sides[e]) +
+                   "; expected 1 or 2");
+    }
+    o.loops = chain_loops(o.pts, o.ends, o.sides);
+    return {};
+  }
+
+  /// Fills every boundary loop in view, largest first: obstacle where it
+  /// runs counter-clockwise, free space where clockwise (a boundary, or a
+  /// hole's edge); below a pixel, a pixel-sized mark.
+  void fill_loops(const Obstacles& o) {
+    const Loops& loops = o.loops;
+    const std::size_t count = loops.offsets.size() - 1;
+    std::vector<double> area(count);
+    std::vector<Box> boxes(count);
+    for (std::size_t l = 0; l < count; ++l) {
+      const std::span<const std::uint32_t> ring(loops.points.data() + loops.offsets[l],
+                                                loops.offsets[l + 1] - loops.offsets[l]);
+      const Vec2 origin = o.pts[ring[0]];
+      double a = 0;
+      for (std::size_t i = 0; i < ring.size(); ++i) {
+        const Vec2 &p = o.pts[ring[i]], &q = o.pts[ring[(i + 1) % ring.size()]];
+        a += (p.x - origin.x) * (q.y - origin.y) - (q.x - origin.x) * (p.y - origin.y);
+        boxes[l].add(p);
+      }
+      area[l] = a / 2;
+    }
+    std::vector<std::uint32_t> order(count);
+    for (std::size_t l = 0; l < count; ++l) order[l] = static_cast<std::uint32_t>(l);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return std::abs(area[a]) != std::abs(area[b]) ? std::abs(area[a]) > std::abs(area[b]) : a < b;
+    });
+    // The outermost loop running clockwise is a boundary: outside it is obstacle.
+    if (count > 0 && area[order[0]] < 0) {
+      set_colour(cr_, kObstacle);
+      cairo_paint(cr_);
+    }
+    cairo_set_fill_rule(cr_, CAIRO_FILL_RULE_WINDING);
+    for (const std::uint32_t l : order) {
+      if (!t_.shows(boxes[l])) continue;
+      ++report_.obstacle_loops;
+      const Box& b = boxes[l];
+      const double w = (b.xmax - b.xmin) * t_.s, h = (b.ymax - b.ymin) * t_.s;
+      if (w < 1 && h < 1) {  // below a pixel: a pixel-sized mark, so small obstacles stay visible
+        if (area[l] < 0) continue;
+        cairo_rectangle(cr_, t_.px((b.xmin + b.xmax) / 2) - 0.5, t_.py((b.ymin + b.ymax) / 2) - 0.5, 1, 1);
+      } else {
+        trace_loop(o, l);
+      }
+      set_colour(cr_, area[l] > 0 ? kObstacle : kFree);
+      cairo_fill(cr_);
+    }
+  }
+
+  /// Loop l as a closed path, skipping points a quarter pixel from the last.
+  void trace_loop(const Obstacles& o, std::size_t l) {
+    double lx = HUGE_VAL, ly = HUGE_VAL;
+    for (std::uint64_t i = o.loops.offsets[l]; i < o.loops.offsets[l + 1]; ++i) {
+      const Vec2& p = o.pts[o.loops.points[i]];
+      const double x = t_.px(p.x), y = t_.py(p.y);
+      if (i == o.loops.offsets[l]) {
+        cairo_move_to(cr_, x, y);
+      } else if (std::abs(x - lx) + std::abs(y - ly) < 0.25) {
+        continue;
+      } else {
+        cairo_line_to(cr_, x, y);
+      }
+      lx = x, ly = y;
+    }
+    cairo_close_path(cr_);
+  }
+
+  void draw_walls(const Obstacles& o) {
+    set_colour(cr_, kObstacle);
+    cairo_set_line_width(cr_, 1.5);
+    cairo_set_line_cap(cr_, CAIRO_LINE_CAP_ROUND);
+    std::uint64_t pending = 0;
+    for (std::size_t e = 0; e < o.sides.size(); ++e) {
+      if (o.sides[e] != 2) continue;
+      const Vec2 &a = o.pts[o.ends[2 * e]], &b = o.pts[o.ends[2 * e + 1]];
+      Box box;
+      box.add(a);
+      box.add(b);
+      if (!t_.shows(box)) continue;
+      ++report_.walls;
+      cairo_move_to(cr_, t_.px(a.x), t_.py(a.y));
+      cairo_line_to(cr_, t_.px(b.x), t_.py(b.y));
+      if (++pending == 20000) cairo_stroke(cr_), pending = 0;
+    }
+    cairo_stroke(cr_);
+  }
+
+  Status draw_points(const Obstacles& o) {
+    std::vector<std::uint32_t> isolated;
+    TECM_RETURN_IF_ERROR(reader_.read_isolated(0, reader_.rows(EcmReader::Dataset::points), isolated));
+    std::uint64_t pending = 0;
+    for (const std::uint32_t i : isolated) {
+      if (i >= o.pts.size())
+        return bad("/obstacles/points refers to vertex " + std::to_string(i) + "; the file has " +
+                   std::to_string(o.pts.size()) + " vertices");
+      if (!t_.shows(o.pts[i])) continue;
+      ++report_.points;
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(o.pts[i].x), t_.py(o.pts[i].y), 2.0, 0, 2 * std::numbers::pi);
+      if (++pending == 20000) cairo_fill(cr_), pending = 0;
+    }
+    cairo_fill(cr_);
+    return {};
+  }
+
   Status bad(const std::string& message) const { return Status::bad_input(message, SourceLocation{reader_.path()}); }
 
   template <typename F>
@@ -590,9 +625,10 @@ Status cairo_failed(cairo_status_t s, const std::string& what, const std::string
 
 }  // namespace
 
-Status render_ecm(const std::string& input, const RenderOptions& options, RenderReport* report_out) {
-  const bool svg = ends_with(options.output, ".svg");
-  if (!svg && !ends_with(options.output, ".png"))
+namespace {
+
+Status check_options(const RenderOptions& options) {
+  if (!ends_with(options.output, ".svg") && !ends_with(options.output, ".png"))
     return Status::usage("output '" + options.output + "': expected a name ending in .png or .svg");
   if (options.width < 16 || options.width > kMaxSide)
     return Status::usage("--width " + std::to_string(options.width) + ": expected 16 to " + std::to_string(kMaxSide) +
@@ -602,11 +638,13 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
         options.clearance_range[1] > options.clearance_range[0]))
     return Status::usage("--clearance-range " + format_double(options.clearance_range[0]) + " " +
                          format_double(options.clearance_range[1]) + ": expected two finite numbers, LO < HI");
-  EcmReader reader;
-  TECM_RETURN_IF_ERROR(reader.open(input));
-  const EcmFileInfo& info = reader.info();
+  return {};
+}
 
-  RenderReport report;
+/// The view (x0 y0 x1 y1, world units): --view, or the sites' box with a
+/// margin; the image's height, scale and the transform, in `report` and `t`.
+Status choose_view(const RenderOptions& options, const EcmFileInfo& info, bool svg, RenderReport& report,
+                   Transform& t) {
   double v[4];
   if (options.has_view) {
     std::copy(options.view, options.view + 4, v);
@@ -640,26 +678,16 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   report.height = height;
   report.scale = scale;
   std::copy(v, v + 4, report.view);
-
-  Transform t;
   t.x0 = v[0];
   t.y1 = v[3];
   t.s = scale;
   t.world = {v[0], v[1], v[2], v[3]};
   t.world.grow(4 / scale);
+  return {};
+}
 
-  AtomicFile out(options.output);
-  out.reserve();
-  SurfacePtr surface(svg ? cairo_svg_surface_create(out.temp_path().c_str(), options.width, height)
-                         : cairo_image_surface_create(CAIRO_FORMAT_RGB24, options.width, height));
-  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
-    return cairo_failed(cairo_surface_status(surface.get()), "create the image", options.output);
-  if (svg) cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
-  ContextPtr cr(cairo_create(surface.get()));
-  set_colour(cr.get(), kFree);
-  cairo_paint(cr.get());
-
-  Renderer r(reader, options, cr.get(), t, report);
+/// Draws every layer, reporting each stage's seconds.
+Status draw(Renderer& r, const RenderOptions& options) {
   auto lap = std::chrono::steady_clock::now();
   const auto stage = [&](std::string_view name) {
     const auto now = std::chrono::steady_clock::now();
@@ -679,7 +707,33 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   TECM_RETURN_IF_ERROR(r.markers());
   if (options.clearance) r.legend();
   stage("markers");
+  return {};
+}
 
+}  // namespace
+
+Status render_ecm(const std::string& input, const RenderOptions& options, RenderReport* report_out) {
+  TECM_RETURN_IF_ERROR(check_options(options));
+  const bool svg = ends_with(options.output, ".svg");
+  EcmReader reader;
+  TECM_RETURN_IF_ERROR(reader.open(input));
+  RenderReport report;
+  Transform t;
+  TECM_RETURN_IF_ERROR(choose_view(options, reader.info(), svg, report, t));
+
+  AtomicFile out(options.output);
+  out.reserve();
+  SurfacePtr surface(svg ? cairo_svg_surface_create(out.temp_path().c_str(), options.width, report.height)
+                         : cairo_image_surface_create(CAIRO_FORMAT_RGB24, options.width, report.height));
+  if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
+    return cairo_failed(cairo_surface_status(surface.get()), "create the image", options.output);
+  if (svg) cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
+  ContextPtr cr(cairo_create(surface.get()));
+  set_colour(cr.get(), kFree);
+  cairo_paint(cr.get());
+  Renderer r(reader, options, cr.get(), t, report);
+  TECM_RETURN_IF_ERROR(draw(r, options));
+  const auto written = std::chrono::steady_clock::now();
   if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
     return cairo_failed(cairo_status(cr.get()), "draw", options.output);
   cr.reset();
@@ -693,7 +747,8 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   }
   surface.reset();
   TECM_RETURN_IF_ERROR(out.commit());
-  stage("write");
+  if (options.on_stage)
+    options.on_stage("write", std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count());
   if (report_out) *report_out = report;
   return {};
 }
