@@ -445,78 +445,83 @@ class Validator {
   /// The star of v: its edges, from the angular order of where it touches its
   /// sites (a corner of radius 0: from the directions of its segments).
   bool star(std::uint32_t vi, const Vertex& v, std::vector<HalfEdge>& out, Unproven& why) {
+    return v.at.r == 0 ? corner_star(vi, v, out, why) : circle_star(vi, v, out, why);
+  }
+
+ private:
+  static LPoint unit(LD x, LD y) {
+    const LD n = std::hypot(x, y);
+    return LPoint{x / n, y / n};
+  }
+  static void push(std::vector<HalfEdge>& out, std::uint32_t vi, SiteId a, SiteId b, LPoint d) {
+    out.push_back({vi, std::min(a, b), std::max(a, b), d});
+  }
+
+  /// A corner P: its segments by direction; between two of them either
+  /// their bisector (a gap below 180 degrees) or P's own cell with the
+  /// perpendiculars of both.
+  bool corner_star(std::uint32_t vi, const Vertex& v, std::vector<HalfEdge>& out, Unproven& why) {
     const Sites& s = *t_.sites;
     const LPoint q = v.at.q;
-    auto unit = [](LD x, LD y) {
-      const LD n = std::hypot(x, y);
-      return LPoint{x / n, y / n};
-    };
-    auto push = [&](SiteId a, SiteId b, LPoint d) { out.push_back({vi, std::min(a, b), std::max(a, b), d}); };
-    if (v.at.r == 0) {
-      // A corner P: its segments by direction; between two of them either
-      // their bisector (a gap below 180 degrees) or P's own cell with the
-      // perpendiculars of both.
-      SiteId point = 0;
-      bool have_point = false;
-      struct Dir {
-        LD angle;
-        SiteId id;
-        IPoint d;
-      };
-      std::vector<Dir> dirs;
-      for (SiteId id : v.key) {
-        if (!is_segment_site(id)) {
-          point = id;
-          have_point = true;
-          continue;
-        }
-        const SiteSegment& seg = s.segments[site_index(id)];
-        const IPoint a = s.points[seg.a], b = s.points[seg.b];
-        const bool at_a = static_cast<LD>(a.x) == q.x && static_cast<LD>(a.y) == q.y;
-        const IPoint d = at_a ? IPoint{b.x - a.x, b.y - a.y} : IPoint{a.x - b.x, a.y - b.y};
-        dirs.push_back({std::atan2(static_cast<LD>(d.y), static_cast<LD>(d.x)), id, d});
-      }
-      if (!have_point || dirs.size() < 2) {
-        why.reason = "a corner vertex near (" + fmt(q.x) + ", " + fmt(q.y) + ") without its point";
-        return false;
-      }
-      std::sort(dirs.begin(), dirs.end(), [](const Dir& x, const Dir& y) { return x.angle < y.angle; });
-      for (std::size_t i = 0; i < dirs.size(); ++i) {
-        const Dir& d0 = dirs[i];
-        const Dir& d1 = dirs[(i + 1) % dirs.size()];
-        const Int128 cross = Int128{d0.d.x} * d1.d.y - Int128{d0.d.y} * d1.d.x;
-        const Int128 dot = Int128{d0.d.x} * d1.d.x + Int128{d0.d.y} * d1.d.y;
-        if (cross == 0 && dot > 0) {
-          why.reason = "two segments in one direction from (" + fmt(q.x) + ", " + fmt(q.y) + ")";
-          return false;
-        }
-        const bool below_half = cross > 0;  // the ccw gap from d0 to d1 is below 180 degrees
-        const LPoint u0 = unit(static_cast<LD>(d0.d.x), static_cast<LD>(d0.d.y));
-        const LPoint u1 = unit(static_cast<LD>(d1.d.x), static_cast<LD>(d1.d.y));
-        if (below_half) {
-          push(d0.id, d1.id, unit(u0.x + u1.x, u0.y + u1.y));
-        } else {
-          push(d0.id, point, {-u0.y, u0.x});  // d0 turned +90 degrees, into the gap
-          push(point, d1.id, {u1.y, -u1.x});  // d1 turned -90 degrees
-        }
-      }
-      return true;
-    }
-    struct Touch {
+    SiteId point = 0;
+    bool have_point = false;
+    struct Dir {
       LD angle;
       SiteId id;
-      LPoint at;
+      IPoint d;
     };
-    std::vector<Touch> touch;
+    std::vector<Dir> dirs;
     for (SiteId id : v.key) {
-      const SiteShape sh = site_shape(s, id);
-      const LPoint c = closest_point(sh, q);
-      touch.push_back({std::atan2(c.y - q.y, c.x - q.x), id, c});
+      if (!is_segment_site(id)) {
+        point = id;
+        have_point = true;
+        continue;
+      }
+      const SiteSegment& seg = s.segments[site_index(id)];
+      const IPoint a = s.points[seg.a], b = s.points[seg.b];
+      const bool at_a = static_cast<LD>(a.x) == q.x && static_cast<LD>(a.y) == q.y;
+      const IPoint d = at_a ? IPoint{b.x - a.x, b.y - a.y} : IPoint{a.x - b.x, a.y - b.y};
+      dirs.push_back({std::atan2(static_cast<LD>(d.y), static_cast<LD>(d.x)), id, d});
     }
-    std::sort(touch.begin(), touch.end(), [](const Touch& x, const Touch& y) { return x.angle < y.angle; });
-    // Ties: segments touching at their common endpoint P, with P itself.
-    // Going counter-clockwise: the segments that run clockwise from P, then
-    // P's own cell, then those that run counter-clockwise.
+    if (!have_point || dirs.size() < 2) {
+      why.reason = "a corner vertex near (" + fmt(q.x) + ", " + fmt(q.y) + ") without its point";
+      return false;
+    }
+    std::sort(dirs.begin(), dirs.end(), [](const Dir& x, const Dir& y) { return x.angle < y.angle; });
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const Dir& d0 = dirs[i];
+      const Dir& d1 = dirs[(i + 1) % dirs.size()];
+      const Int128 cross = Int128{d0.d.x} * d1.d.y - Int128{d0.d.y} * d1.d.x;
+      const Int128 dot = Int128{d0.d.x} * d1.d.x + Int128{d0.d.y} * d1.d.y;
+      if (cross == 0 && dot > 0) {
+        why.reason = "two segments in one direction from (" + fmt(q.x) + ", " + fmt(q.y) + ")";
+        return false;
+      }
+      const bool below_half = cross > 0;  // the ccw gap from d0 to d1 is below 180 degrees
+      const LPoint u0 = unit(static_cast<LD>(d0.d.x), static_cast<LD>(d0.d.y));
+      const LPoint u1 = unit(static_cast<LD>(d1.d.x), static_cast<LD>(d1.d.y));
+      if (below_half) {
+        push(out, vi, d0.id, d1.id, unit(u0.x + u1.x, u0.y + u1.y));
+      } else {
+        push(out, vi, d0.id, point, {-u0.y, u0.x});  // d0 turned +90 degrees, into the gap
+        push(out, vi, point, d1.id, {u1.y, -u1.x});  // d1 turned -90 degrees
+      }
+    }
+    return true;
+  }
+
+  struct Touch {
+    LD angle;
+    SiteId id;
+    LPoint at;
+  };
+
+  /// Ties among the touch points in angular order: segments touching at
+  /// their common endpoint P, with P itself.  Going counter-clockwise: the
+  /// segments that run clockwise from P, then P's own cell, then those that
+  /// run counter-clockwise.
+  bool order_ties(const LPoint& q, std::vector<Touch>& touch, Unproven& why) {
+    const Sites& s = *t_.sites;
     for (std::size_t i = 0; i < touch.size();) {
       std::size_t j = i + 1;
       while (j < touch.size() && std::fabs(touch[j].angle - touch[i].angle) <= 1e-12L) ++j;
@@ -545,6 +550,22 @@ class Validator {
       }
       i = j;
     }
+    return true;
+  }
+
+  /// A vertex of positive radius: an edge between each two sites whose
+  /// touch points follow each other around the circle.
+  bool circle_star(std::uint32_t vi, const Vertex& v, std::vector<HalfEdge>& out, Unproven& why) {
+    const Sites& s = *t_.sites;
+    const LPoint q = v.at.q;
+    std::vector<Touch> touch;
+    for (SiteId id : v.key) {
+      const SiteShape sh = site_shape(s, id);
+      const LPoint c = closest_point(sh, q);
+      touch.push_back({std::atan2(c.y - q.y, c.x - q.x), id, c});
+    }
+    std::sort(touch.begin(), touch.end(), [](const Touch& x, const Touch& y) { return x.angle < y.angle; });
+    if (!order_ties(q, touch, why)) return false;
     const std::size_t n = touch.size();
     for (std::size_t i = 0; i < n; ++i) {
       const Touch& x = touch[i];
@@ -552,12 +573,11 @@ class Validator {
       LD a0 = x.angle, a1 = y.angle;
       if (i + 1 == n) a1 += 2 * std::numbers::pi_v<LD>;
       const LD mid = (a0 + a1) / 2;
-      push(x.id, y.id, {std::cos(mid), std::sin(mid)});
+      push(out, vi, x.id, y.id, {std::cos(mid), std::sin(mid)});
     }
     return true;
   }
 
- private:
   const TileSites& t_;
   SiteGrid& grid_;
 };
