@@ -33,57 +33,75 @@ class CgalBackend final : public Backend {
   }
 
  private:
-  static Status build_or_throw(const TileInput& in, Diagram& out) {
-    const Sites& s = *in.sites;
-    // The tile's points (segment ends and isolated points), by global index.
+  /// The tile's points (segment ends and isolated points) by global index,
+  /// and the shift (an exact integer, the middle of their box) that makes
+  /// their coordinates small: CGAL's constructions are doubles, and the
+  /// positions it reports (hints for the canonical solver) are finer near 0.
+  struct LocalPoints {
     std::vector<std::uint32_t> ids;
-    for (std::uint32_t j : in.segments) {
-      ids.push_back(s.segments[j].a);
-      ids.push_back(s.segments[j].b);
+    std::int64_t ox = 0, oy = 0;
+    std::size_t local(std::uint32_t global) const {
+      return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), global) - ids.begin());
     }
-    ids.insert(ids.end(), in.points.begin(), in.points.end());
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    // Coordinates relative to the middle of the tile's points (an exact integer
-    // shift): CGAL's constructions are doubles, and the positions it reports
-    // (hints for the canonical solver) are finer near 0.
+  };
+
+  static LocalPoints local_points(const TileInput& in) {
+    const Sites& s = *in.sites;
+    LocalPoints lp;
+    for (std::uint32_t j : in.segments) {
+      lp.ids.push_back(s.segments[j].a);
+      lp.ids.push_back(s.segments[j].b);
+    }
+    lp.ids.insert(lp.ids.end(), in.points.begin(), in.points.end());
+    std::sort(lp.ids.begin(), lp.ids.end());
+    lp.ids.erase(std::unique(lp.ids.begin(), lp.ids.end()), lp.ids.end());
+    if (lp.ids.empty()) return lp;
     std::int64_t xmin = INT64_MAX, xmax = INT64_MIN, ymin = INT64_MAX, ymax = INT64_MIN;
-    for (std::uint32_t i : ids) {
+    for (std::uint32_t i : lp.ids) {
       xmin = std::min(xmin, s.points[i].x);
       xmax = std::max(xmax, s.points[i].x);
       ymin = std::min(ymin, s.points[i].y);
       ymax = std::max(ymax, s.points[i].y);
     }
-    const std::int64_t ox = ids.empty() ? 0 : xmin + (xmax - xmin) / 2, oy = ids.empty() ? 0 : ymin + (ymax - ymin) / 2;
+    lp.ox = xmin + (xmax - xmin) / 2;
+    lp.oy = ymin + (ymax - ymin) / 2;
+    return lp;
+  }
+
+  /// Inserts the tile's sites; every one must become a vertex.  The study
+  /// found CGAL silently dropping parts of its input; with the
+  /// no-intersection traits it skips a segment that crosses another (which
+  /// normalized input never has).
+  static Status insert_sites(const TileInput& in, const LocalPoints& lp, SDG& sdg,
+                             std::unordered_map<std::uint64_t, std::uint32_t>& segment_of) {
+    const Sites& s = *in.sites;
     std::vector<Gt::Point_2> points;
-    points.reserve(ids.size());
-    for (std::uint32_t i : ids)
-      points.emplace_back(static_cast<double>(s.points[i].x - ox), static_cast<double>(s.points[i].y - oy));
-    auto local = [&](std::uint32_t global) {
-      return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), global) - ids.begin());
-    };
+    points.reserve(lp.ids.size());
+    for (std::uint32_t i : lp.ids)
+      points.emplace_back(static_cast<double>(s.points[i].x - lp.ox), static_cast<double>(s.points[i].y - lp.oy));
     std::vector<std::pair<std::size_t, std::size_t>> pairs;
-    std::unordered_map<std::uint64_t, std::uint32_t> segment_of;
     pairs.reserve(in.segments.size());
     for (std::uint32_t j : in.segments) {
-      pairs.emplace_back(local(s.segments[j].a), local(s.segments[j].b));
+      pairs.emplace_back(lp.local(s.segments[j].a), lp.local(s.segments[j].b));
       segment_of.emplace(pair_key(s.segments[j].a, s.segments[j].b), j);
     }
-    SDG sdg;
     sdg.insert_segments(points, pairs.begin(), pairs.end());
-    // The study found CGAL silently dropping parts of its input; with the
-    // no-intersection traits it skips a segment that crosses another (which
-    // normalized input never has).  Every site must be a vertex.
-    const std::size_t expected = ids.size() + in.segments.size();
+    const std::size_t expected = lp.ids.size() + in.segments.size();
     if (sdg.number_of_vertices() != expected)
       return Status::internal("CGAL Segment_Delaunay_graph_2 kept " + std::to_string(sdg.number_of_vertices()) +
-                              " of the tile's " + std::to_string(expected) + " sites (" + std::to_string(ids.size()) +
-                              " points, " + std::to_string(in.segments.size()) +
+                              " of the tile's " + std::to_string(expected) + " sites (" +
+                              std::to_string(lp.ids.size()) + " points, " + std::to_string(in.segments.size()) +
                               " segments): its input broke the backend contract (crossing segments, or a point "
                               "inside a segment)");
+    return {};
+  }
 
+  /// The diagram: a vertex per finite face (its sites and circumcentre), an
+  /// edge per finite edge of the triangulation.
+  static Diagram read_diagram(const Sites& s, const LocalPoints& lp, const SDG& sdg,
+                              const std::unordered_map<std::uint64_t, std::uint32_t>& segment_of) {
     auto point_id = [&](const Gt::Point_2& p) -> std::uint32_t {
-      const IPoint q{static_cast<std::int64_t>(p.x()) + ox, static_cast<std::int64_t>(p.y()) + oy};
+      const IPoint q{static_cast<std::int64_t>(p.x()) + lp.ox, static_cast<std::int64_t>(p.y()) + lp.oy};
       return static_cast<std::uint32_t>(std::lower_bound(s.points.begin(), s.points.end(), q) - s.points.begin());
     };
     auto site_of = [&](const SDG::Vertex_handle& v) -> SiteId {
@@ -93,7 +111,6 @@ class CgalBackend final : public Backend {
       if (it == segment_of.end()) throw std::runtime_error("a segment site that is not an input segment");
       return segment_site(it->second);
     };
-
     Diagram d;
     std::unordered_map<const void*, std::uint32_t> face_index;
     std::vector<SiteId> three;
@@ -105,7 +122,7 @@ class CgalBackend final : public Backend {
       d.vertex_sites.insert(d.vertex_sites.end(), three.begin(), three.end());
       d.vertex_offset.push_back(static_cast<std::uint32_t>(d.vertex_sites.size()));
       const Gt::Point_2 c = sdg.circumcenter(SDG::Face_handle(f));
-      d.vertex_hint.push_back({c.x() + static_cast<double>(ox), c.y() + static_cast<double>(oy)});
+      d.vertex_hint.push_back({c.x() + static_cast<double>(lp.ox), c.y() + static_cast<double>(lp.oy)});
     }
     // Below dimension 2 (a window of collinear points: two isolated points,
     // say) there are no faces: each edge of the triangulation is a whole
@@ -124,7 +141,15 @@ class CgalBackend final : public Backend {
           (s.segments[site_index(seg)].a == site_index(pt) || s.segments[site_index(seg)].b == site_index(pt));
       d.edges.push_back({a, b, vertex_of(f), vertex_of(f->neighbor(i)), secondary});
     }
-    out = std::move(d);
+    return d;
+  }
+
+  static Status build_or_throw(const TileInput& in, Diagram& out) {
+    const LocalPoints lp = local_points(in);
+    SDG sdg;
+    std::unordered_map<std::uint64_t, std::uint32_t> segment_of;
+    TECM_RETURN_IF_ERROR(insert_sites(in, lp, sdg, segment_of));
+    out = read_diagram(*in.sites, lp, sdg, segment_of);
     return {};
   }
 };
