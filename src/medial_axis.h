@@ -42,6 +42,8 @@ struct MedialAxisStats {
   /// Seconds of: place and keep, corners, collapse and keys, order and
   /// pieces, chains, output.
   static constexpr std::size_t kPhases = 6;
+  static constexpr const char* kPhaseNames[kPhases] = {"place and keep",   "corners", "collapse and keys",
+                                                       "order and pieces", "chains",  "output"};
   double phase_seconds[kPhases] = {};
 };
 

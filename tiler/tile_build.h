@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "backends/backend.h"
+#include "src/build_context.h"
 #include "src/kernel/kernel.h"
 #include "src/medial_axis.h"
 #include "src/status.h"
@@ -67,7 +68,7 @@ struct TileOutput {
   std::string fallback_reason;
   double seconds = 0;
   /// Seconds of: gathering sites, the backend, MA(F), the finality rule, clipping.
-  static constexpr int kPhases = 5;
+  static constexpr int kPhases = 5;  ///< named by kTilePhaseNames (src/build_context.h)
   double phase_seconds[kPhases] = {};
   MaGraph owned;                ///< nodes owned by the core (no pieces)
   MaGraph refs;                 ///< nodes that fragments end at (no pieces)

@@ -183,8 +183,7 @@ Json tiles_json(const BuildResult& r, const EcmFile& file) {
     grown += t.iterations > 1;
   }
   Json phases = Json::object();
-  static constexpr const char* kPhases[5] = {"sites", "voronoi", "medial_axis", "finality", "clip"};
-  for (int i = 0; i < 5; ++i) phases[kPhases[i]] = number(r.tile_phase_seconds[i]);
+  for (const char* name : kTilePhaseNames) phases[name] = number(r.measures.time(std::string("tile/") + name));
   return {{"count", file.tiles.size()}, {"grown", grown},          {"seam_points", r.seam_points},
           {"sites", spread(sites)},     {"nodes", spread(nodes)},  {"iterations", spread(iterations)},
           {"seconds", spread(tile_seconds)}, {"phase_seconds", phases}};
@@ -198,6 +197,7 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   std::uint64_t wall_segments = 0;
   for (const SiteSegment& seg : r.sites.segments) wall_segments += seg.side == SegmentSide::both;
   const bool single = r.tiles.empty();
+  const Measures& m = r.measures;
   const Ecm& e = file.ecm;
   const Json j = {
       {"format", "tiled_ecm build stats"},
@@ -215,11 +215,11 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
       {"tiles", tiles_json(r, file)},
       {"seconds",
        {{"read", number(run.read_seconds)},
-        {"normalize", number(r.seconds_normalize)},
-        {"voronoi", number(single ? r.seconds_voronoi : 0.0)},
-        {"tiles", number(single ? 0.0 : r.seconds_tiles)},
-        {"merge", number(single ? 0.0 : r.seconds_merge)},
-        {"ecm", number(r.seconds_medial_axis)},
+        {"normalize", number(m.time("normalize"))},
+        {"voronoi", number(single ? m.time("voronoi") : 0.0)},
+        {"tiles", number(single ? 0.0 : m.time("tiles"))},
+        {"merge", number(single ? 0.0 : m.time("merge"))},
+        {"ecm", number(m.time("medial axis") + m.time("ECM"))},
         {"write", number(run.write_seconds)},
         {"total", number(run.total_seconds)}}},
       {"memory", {{"peak_rss_mib", number(run.peak_rss_mib)}}},
@@ -242,9 +242,8 @@ Status write_text_file(const std::string& path, const std::string& text) {
   return out.commit();
 }
 
-/// The pipeline's options from the command line, with progress on stderr
-/// (stdout keeps the report) unless quiet.
-BuildOptions build_options(const BuildCommand& o) {
+/// The pipeline's options from the command line.
+BuildOptions build_options(const BuildCommand& o, BuildContext& context) {
   BuildOptions options;
   options.grid = o.grid;
   options.strict = o.strict;
@@ -254,14 +253,19 @@ BuildOptions build_options(const BuildCommand& o) {
   options.threads = o.threads;
   options.tile = o.tile;
   options.overlap = o.overlap;
-  if (o.quiet) return options;
+  options.context = &context;
+  return options;
+}
+
+/// Progress on stderr (stdout keeps the report): tiles done, and each stage
+/// with its seconds and memory.
+void report_progress(BuildContext& context) {
   auto progress = std::make_shared<TileProgress>();
-  options.on_tile = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
-  options.on_stage = [](std::string_view stage, double seconds) {
+  context.on_progress = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
+  context.on_stage = [](std::string_view stage, double seconds) {
     std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
                  static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
   };
-  return options;
 }
 
 /// The summary on stdout: the scene, normalization, validation, the tiles
@@ -289,10 +293,11 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
   if (result.diagrams_undecided > 0)
     std::printf("  validation: %llu exact (cgal) diagram(s) kept that the long double test could not confirm\n",
                 static_cast<unsigned long long>(result.diagrams_undecided));
+  const Measures& m = result.measures;
   if (result.tiles.empty()) {
     std::printf("  one tile (--tile 0)\n");
     std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", run.read_seconds,
-                result.seconds_normalize, result.seconds_voronoi, result.seconds_medial_axis, run.write_seconds);
+                m.time("normalize"), m.time("voronoi"), m.time("medial axis"), run.write_seconds);
   } else {
     std::uint64_t grown = 0;
     std::uint32_t max_iterations = 1;
@@ -306,14 +311,20 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
                 format_double(file.info.overlap).c_str(), static_cast<unsigned long long>(grown), max_iterations,
                 static_cast<unsigned long long>(result.seam_points));
     std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n",
-                run.read_seconds, result.seconds_normalize, result.seconds_tiles, result.seconds_merge,
-                result.seconds_medial_axis, run.write_seconds);
-    const double* p = result.tile_phase_seconds;
-    std::printf("  tile seconds, summed over tiles: sites %.3f, voronoi %.3f, medial axis %.3f, finality %.3f, clip "
-                "%.3f\n",
-                p[0], p[1], p[2], p[3], p[4]);
-    const double* m = result.medial_axis.phase_seconds;
-    std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m[3], m[4], m[5]);
+                run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
+                run.write_seconds);
+    std::string phases;
+    for (const char* name : kTilePhaseNames) {
+      std::string shown(name);
+      std::replace(shown.begin(), shown.end(), '_', ' ');
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s%s %.3f", phases.empty() ? "" : ", ", shown.c_str(),
+                    m.time(std::string("tile/") + name));
+      phases += buf;
+    }
+    std::printf("  tile seconds, summed over tiles: %s\n", phases.c_str());
+    std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m.time("ecm/order and pieces"),
+                m.time("ecm/chains"), m.time("ecm/output"));
   }
   const Ecm& e = file.ecm;
   std::printf(
@@ -338,7 +349,9 @@ Status run_build(const BuildCommand& o) {
   BuildResult result;
   const SceneCounts scene_counts = scene.counts();
   const std::string counts = describe_counts(scene_counts);
-  TECM_RETURN_IF_ERROR(build(std::move(scene), build_options(o), result));  // frees the scene after normalizing
+  BuildContext context;
+  if (!o.quiet) report_progress(context);
+  TECM_RETURN_IF_ERROR(build(std::move(scene), build_options(o, context), result));  // frees the scene once normalized
 
   const auto write_start = std::chrono::steady_clock::now();
   const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, o.tile});

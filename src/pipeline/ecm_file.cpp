@@ -18,7 +18,7 @@ EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source) {
     tile.sites = r.sites.points.size() + r.sites.segments.size();
     tile.nodes = r.ecm.nodes.size();
     tile.fallback = r.fallback_tiles > 0;
-    tile.seconds = r.seconds_voronoi + r.seconds_medial_axis;
+    tile.seconds = r.measures.time("voronoi") + r.measures.time("medial axis");
     file.tiles.push_back(tile);
   }
   for (const TileSummary& t : r.tiles) {

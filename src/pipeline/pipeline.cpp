@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <atomic>
 #include <mutex>
+#include <optional>
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -21,42 +23,33 @@
 namespace tecm {
 namespace {
 
-double since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
 /// Most tiles one build may have.
 constexpr std::uint64_t kMaxTiles = 1u << 22;
 
-Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildResult& out) {
-  const auto t = std::chrono::steady_clock::now();
+Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out) {
+  const BuildContext::Stage stage(bc, "normalize");
   NormalizeOptions n;
   n.grid = options.grid;
   n.strict = options.strict;
   n.source = options.source;
   TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
-  out.seconds_normalize = since(t);
   release_free_memory();
-  if (options.on_stage) options.on_stage("normalize", out.seconds_normalize);
   return {};
 }
 
-Status single_tile(const Backend& backend, const BuildOptions& options, BuildResult& out) {
-  auto t = std::chrono::steady_clock::now();
+Status single_tile(const Backend& backend, BuildContext& bc, BuildResult& out) {
   Diagram diagram;
-  TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
-  if (diagram.fallback) {
-    out.fallback_tiles = 1;
-    out.fallback_reason = diagram.fallback_reason;
+  {
+    const BuildContext::Stage stage(bc, "voronoi");
+    TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
+    if (diagram.fallback) {
+      out.fallback_tiles = 1;
+      out.fallback_reason = diagram.fallback_reason;
+    }
+    release_free_memory();
   }
-  out.seconds_voronoi = since(t);
-  release_free_memory();
-  if (options.on_stage) options.on_stage("voronoi", out.seconds_voronoi);
-  t = std::chrono::steady_clock::now();
-  TECM_RETURN_IF_ERROR(build_ecm(out.sites, diagram, out.ecm, &out.medial_axis));
-  out.seconds_medial_axis = since(t);
-  if (options.on_stage) options.on_stage("medial axis", out.seconds_medial_axis);
-  return {};
+  const BuildContext::Stage stage(bc, "medial axis");
+  return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis);
 }
 
 /// The tile grid and halo of a tiled build (grid units), or a usage error;
@@ -104,21 +97,17 @@ Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResul
 
 /// Runs every tile (in Morton order, in parallel), reporting progress; the
 /// first failing tile in id order is the error.
-Status run_tiles(const TileContext& ctx, const BuildOptions& options, std::vector<TileOutput>& outputs) {
+Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutput>& outputs) {
   const TileGrid& grid = ctx.grid;
   outputs.assign(grid.count(), TileOutput{});
   std::vector<Status> failures(grid.count());
-  std::mutex progress;
-  std::uint64_t done = 0;
+  std::atomic<std::uint64_t> done{0};
   const std::vector<std::uint32_t> order = grid.morton_order();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const std::uint32_t id = order[k];
       failures[id] = run_tile(ctx, id, outputs[id]);
-      if (options.on_tile) {
-        std::lock_guard lock(progress);
-        options.on_tile(++done, grid.count());
-      }
+      bc.progress(++done, grid.count());
     }
   });
   for (const Status& s : failures)
@@ -127,7 +116,8 @@ Status run_tiles(const TileContext& ctx, const BuildOptions& options, std::vecto
 }
 
 /// The build result's tile rows and totals from the tiles' outputs.
-void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildResult& out) {
+void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildContext& bc,
+                     BuildResult& out) {
   out.tiles.resize(outputs.size());
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const TileOutput& o = outputs[i];
@@ -144,17 +134,21 @@ void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& output
     s.seconds = o.seconds;
     if (o.fallback && out.fallback_tiles++ == 0)
       out.fallback_reason = tile_name(grid, static_cast<std::uint32_t>(i)) + ": " + o.fallback_reason;
-    for (int k = 0; k < TileOutput::kPhases; ++k) out.tile_phase_seconds[k] += o.phase_seconds[k];
+  }
+  for (int k = 0; k < TileOutput::kPhases; ++k) {  // CPU seconds summed over tiles
+    double sum = 0;
+    for (const TileOutput& o : outputs) sum += o.phase_seconds[k];
+    bc.add_time(std::string("tile/") + kTilePhaseNames[k], sum);
   }
 }
 
-Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& out) {
+Status tiled(const Backend& backend, const BuildOptions& options, BuildContext& bc, BuildResult& out) {
   const Sites& sites = out.sites;
   TileGrid grid;
   std::int64_t halo = 0;
   TECM_RETURN_IF_ERROR(choose_tiling(sites, options, out, grid, halo));
-  auto t = std::chrono::steady_clock::now();
   MaGraph graph;
+  std::optional<BuildContext::Stage> merge_stage;  // ends once the tiles' memory is given back
   {  // what only the tiles need is freed before the ECM stage
     const FreeSides free_sides(sites);
     const SiteIndex index(sites, grid.size);
@@ -167,24 +161,21 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildResult& o
     HaloHint learn(halo);  // --overlap given: every first window uses it
     if (options.overlap < 0) ctx.learn = &learn;
     std::vector<TileOutput> outputs;
-    TECM_RETURN_IF_ERROR(run_tiles(ctx, options, outputs));
-    out.seconds_tiles = since(t);
-    summarize_tiles(grid, outputs, out);
-    release_free_memory();
-    if (options.on_stage) options.on_stage("tiles", out.seconds_tiles);
-    t = std::chrono::steady_clock::now();
+    {
+      const BuildContext::Stage stage(bc, "tiles");
+      TECM_RETURN_IF_ERROR(run_tiles(ctx, bc, outputs));
+      summarize_tiles(grid, outputs, bc, out);
+      release_free_memory();
+    }
+    merge_stage.emplace(bc, "merge");
     MergeStats merge;
     TECM_RETURN_IF_ERROR(merge_tiles(grid, outputs, graph, &merge));
     out.seam_points = merge.seam_points;
   }
-  out.seconds_merge = since(t);
   release_free_memory();
-  if (options.on_stage) options.on_stage("merge", out.seconds_merge);
-  t = std::chrono::steady_clock::now();
-  TECM_RETURN_IF_ERROR(form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis));
-  out.seconds_medial_axis = since(t);
-  if (options.on_stage) options.on_stage("ECM", out.seconds_medial_axis);
-  return {};
+  merge_stage.reset();
+  const BuildContext::Stage stage(bc, "ECM");
+  return form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis);
 }
 
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
@@ -203,14 +194,19 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   if (options.backend != "cgal" && !(exact = make_backend("cgal", error))) return error;
   const ValidatingBackend validated(*backend, exact.get());
   tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
+  BuildContext own;
+  BuildContext& bc = options.context ? *options.context : own;
   Status result;
   arena.execute([&] {
     out.threads = tbb::this_task_arena::max_concurrency();
-    result = normalize_stage(scene, options, out);
+    result = normalize_stage(scene, options, bc, out);
     if (!result.ok()) return;
     if (release) release();
-    result = force_single || options.tile == 0 ? single_tile(validated, options, out) : tiled(validated, options, out);
+    result = force_single || options.tile == 0 ? single_tile(validated, bc, out) : tiled(validated, options, bc, out);
   });
+  for (std::size_t k = 0; k < MedialAxisStats::kPhases; ++k)
+    bc.add_time(std::string("ecm/") + MedialAxisStats::kPhaseNames[k], out.medial_axis.phase_seconds[k]);
+  out.measures = bc.measures();
   out.diagrams_validated = validated.calls();
   out.diagrams_recomputed = validated.recomputed();
   out.diagrams_undecided = validated.undecided();

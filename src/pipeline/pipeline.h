@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "backends/backend.h"
+#include "src/build_context.h"
 #include "src/ecm.h"
 #include "src/medial_axis.h"
 #include "src/normalize.h"
@@ -34,10 +35,10 @@ struct BuildOptions {
   /// more than the farthest their clearance disks reached past their cores),
   /// at most tile / 8; the first tiles use tile / 8.
   double overlap = -1;
-  /// Called as each stage ends, with its name and seconds (progress for long builds).
-  std::function<void(std::string_view stage, double seconds)> on_stage;
-  /// Called (from worker threads, one at a time) as each tile ends.
-  std::function<void(std::uint64_t done, std::uint64_t total)> on_tile;
+  /// Where the build's timers and counters go and whom it tells of its
+  /// stages and tiles (src/build_context.h); null: a context of its own.
+  /// Either way BuildResult::measures holds the totals.
+  BuildContext* context = nullptr;
 };
 
 /// Per tile, in grid units (see io/ecm_h5.h for the file's world units).
@@ -72,16 +73,13 @@ struct BuildResult {
   /// named fields and seconds, empty for Boost and CGAL.
   BackendReport backend_report;
   std::vector<std::string> warnings;  ///< about the build's settings, one line each
-  double seconds_normalize = 0, seconds_voronoi = 0, seconds_medial_axis = 0;
+  /// Every named timer and counter (src/build_context.h says the names).
+  Measures measures;
   // The tiled build: tiles in id order (row-major from the lower left).
   std::int64_t tile_size = 0, halo = 0;  ///< grid units; 0 for a single tile
   std::uint32_t tiles_x = 1, tiles_y = 1;
   std::vector<TileSummary> tiles;
   std::uint64_t seam_points = 0;
-  double seconds_tiles = 0, seconds_merge = 0;
-  /// Seconds summed over tiles (CPU time, not wall): gathering sites, the
-  /// backend, MA(F), the finality rule, clipping.
-  double tile_phase_seconds[5] = {};
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);
