@@ -8,7 +8,9 @@ TileInput TileInput::whole(const Sites& sites) {
   t.points = sites.isolated;
   t.segments.resize(sites.segments.size());
   for (std::uint32_t i = 0; i < t.segments.size(); ++i) t.segments[i] = i;
-  t.has_focus = integer_bounds(sites.points, t.focus);
+  const auto box = integer_bounds(sites.points);
+  t.has_focus = box.has_value();
+  if (box) t.focus = *box;
   return t;
 }
 

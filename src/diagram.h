@@ -31,7 +31,7 @@ struct TileInput {
   /// closed, in grid units: a backend that works at a resolution (gpu)
   /// spends it there.  The diagram must be complete all the same.
   bool has_focus = false;
-  std::int64_t focus[4] = {0, 0, 0, 0};  ///< x0 y0 x1 y1
+  IBox focus;
   /// Everything in `sites`, for the single-tile build.
   static TileInput whole(const Sites& sites);
 };

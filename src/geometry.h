@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -32,19 +33,27 @@ struct IPoint {
   friend auto operator<=>(const IPoint&, const IPoint&) = default;
 };
 
-/// The bounding box {x0, y0, x1, y1} of integer points (closed); false,
-/// and the box untouched, for none.
-inline bool integer_bounds(std::span<const IPoint> points, std::int64_t box[4]) {
-  if (points.empty()) return false;
-  box[0] = box[2] = points[0].x;
-  box[1] = box[3] = points[0].y;
+/// A closed box of integer grid coordinates (a tile's core is read half-open).
+struct IBox {
+  std::int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool contains(const IBox& b) const { return x0 <= b.x0 && y0 <= b.y0 && b.x1 <= x1 && b.y1 <= y1; }
+  IBox grown(std::int64_t h) const { return {x0 - h, y0 - h, x1 + h, y1 + h}; }
+  std::int64_t width() const { return x1 - x0; }
+  std::int64_t height() const { return y1 - y0; }
+  friend bool operator==(const IBox&, const IBox&) = default;
+};
+
+/// The bounding box of integer points (closed); none for no points.
+inline std::optional<IBox> integer_bounds(std::span<const IPoint> points) {
+  if (points.empty()) return std::nullopt;
+  IBox box{points[0].x, points[0].y, points[0].x, points[0].y};
   for (const IPoint& p : points) {
-    box[0] = std::min(box[0], p.x);
-    box[1] = std::min(box[1], p.y);
-    box[2] = std::max(box[2], p.x);
-    box[3] = std::max(box[3], p.y);
+    box.x0 = std::min(box.x0, p.x);
+    box.y0 = std::min(box.y0, p.y);
+    box.x1 = std::max(box.x1, p.x);
+    box.y1 = std::max(box.y1, p.y);
   }
-  return true;
+  return box;
 }
 
 /// Axis-aligned box; empty() until something is added.
@@ -65,6 +74,13 @@ struct Bbox {
     if (b.empty()) return;
     add(b.xmin, b.ymin);
     add(b.xmax, b.ymax);
+  }
+  void add(const Vec2& p) { add(p.x, p.y); }
+  void grow(double d) {
+    xmin -= d;
+    ymin -= d;
+    xmax += d;
+    ymax += d;
   }
   double width() const { return empty() ? 0.0 : xmax - xmin; }
   double height() const { return empty() ? 0.0 : ymax - ymin; }

@@ -89,9 +89,7 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
       if (!find_improper_pair(edges)) return std::nullopt;
     }
   }
-  std::int64_t box[4] = {0, 0, 0, 0};
-  integer_bounds(r, box);
-  const std::int64_t x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
+  const auto [x0, y0, x1, y1] = integer_bounds(r).value_or(IBox{});
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
   const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
@@ -492,9 +490,7 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
 bool disjoint_inside(const Snapped& sn) {
   const Ring& b = sn.boundary;
   if (sn.boundary_repaired || b.size() != 4) return false;
-  std::int64_t box[4] = {0, 0, 0, 0};
-  integer_bounds(b, box);
-  const std::int64_t x0 = box[0], y0 = box[1], x1 = box[2], y1 = box[3];
+  const auto [x0, y0, x1, y1] = integer_bounds(b).value_or(IBox{});
   for (const IPoint& p : b)
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
   double size = 0;

@@ -6,9 +6,7 @@
 namespace tecm {
 
 IBox site_bounds(const Sites& sites) {
-  std::int64_t b[4];
-  if (!integer_bounds(sites.points, b)) return {};
-  return {b[0], b[1], b[2], b[3]};
+  return integer_bounds(sites.points).value_or(IBox{});
 }
 
 bool segment_meets_box(const IPoint& a, const IPoint& b, const IBox& box) {
@@ -85,10 +83,7 @@ TileInput SiteIndex::gather(const IBox& w) const {
   TileInput in;
   in.sites = &sites_;
   in.has_focus = true;
-  in.focus[0] = w.x0;
-  in.focus[1] = w.y0;
-  in.focus[2] = w.x1;
-  in.focus[3] = w.y1;
+  in.focus = w;
   if (w.x1 < bounds_.x0 || w.x0 > bounds_.x1 || w.y1 < bounds_.y0 || w.y0 > bounds_.y1) return in;
   if (w.contains(bounds_)) return TileInput::whole(sites_);
   const std::int64_t cx0 = cell_x(w.x0), cx1 = cell_x(w.x1), cy0 = cell_y(w.y0), cy1 = cell_y(w.y1);

@@ -12,16 +12,6 @@
 
 namespace tecm {
 
-/// A closed box of integer grid coordinates (a core is read half-open).
-struct IBox {
-  std::int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  bool contains(const IBox& b) const { return x0 <= b.x0 && y0 <= b.y0 && b.x1 <= x1 && b.y1 <= y1; }
-  IBox grown(std::int64_t h) const { return {x0 - h, y0 - h, x1 + h, y1 + h}; }
-  std::int64_t width() const { return x1 - x0; }
-  std::int64_t height() const { return y1 - y0; }
-  friend bool operator==(const IBox&, const IBox&) = default;
-};
-
 struct TileGrid {
   std::int64_t ox = 0, oy = 0;  ///< lower-left corner of tile (0, 0)
   std::int64_t size = 1;        ///< core side, grid units

@@ -111,12 +111,11 @@ inline TileSites tile_sites(const TileInput& in) {
   t.shape.reserve(t.ids.size());
   for (SiteId id : t.ids) t.shape.push_back(site_shape(s, id));
   for (std::uint32_t i : pts) t.points.push_back(s.points[i]);
-  std::int64_t box[4];
-  if (integer_bounds(t.points, box)) {
-    t.x0 = box[0];
-    t.y0 = box[1];
-    t.x1 = box[2];
-    t.y1 = box[3];
+  if (const auto box = integer_bounds(t.points)) {
+    t.x0 = box->x0;
+    t.y0 = box->y0;
+    t.x1 = box->x1;
+    t.y1 = box->y1;
   }
   return t;
 }
@@ -218,10 +217,10 @@ struct Raster {
 inline Raster make_raster(const TileInput& in, const TileSites& t, int resolution) {
   LD bx0 = static_cast<LD>(t.x0), by0 = static_cast<LD>(t.y0), bx1 = static_cast<LD>(t.x1), by1 = static_cast<LD>(t.y1);
   if (in.has_focus) {  // the focus, where it holds sites
-    bx0 = std::max(bx0, static_cast<LD>(in.focus[0]));
-    by0 = std::max(by0, static_cast<LD>(in.focus[1]));
-    bx1 = std::min(bx1, static_cast<LD>(in.focus[2]));
-    by1 = std::min(by1, static_cast<LD>(in.focus[3]));
+    bx0 = std::max(bx0, static_cast<LD>(in.focus.x0));
+    by0 = std::max(by0, static_cast<LD>(in.focus.y0));
+    bx1 = std::min(bx1, static_cast<LD>(in.focus.x1));
+    by1 = std::min(by1, static_cast<LD>(in.focus.y1));
     if (bx1 < bx0 || by1 < by0) {
       bx0 = static_cast<LD>(t.x0), by0 = static_cast<LD>(t.y0), bx1 = static_cast<LD>(t.x1),
       by1 = static_cast<LD>(t.y1);

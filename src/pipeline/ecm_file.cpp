@@ -23,10 +23,12 @@ EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source) {
   }
   for (const TileSummary& t : r.tiles) {
     TileStats tile;
+    const std::int64_t c[4] = {t.core.x0, t.core.y0, t.core.x1, t.core.y1},
+                       w[4] = {t.window.x0, t.window.y0, t.window.x1, t.window.y1};
     for (int i = 0; i < 4; ++i) {
       const double origin = i % 2 == 0 ? g.origin.x : g.origin.y;
-      tile.core[i] = origin + static_cast<double>(t.core[i]) * g.step;
-      tile.window[i] = origin + static_cast<double>(t.window[i]) * g.step;
+      tile.core[i] = origin + static_cast<double>(c[i]) * g.step;
+      tile.window[i] = origin + static_cast<double>(w[i]) * g.step;
     }
     tile.sites = t.sites;
     tile.nodes = t.nodes;

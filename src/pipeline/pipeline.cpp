@@ -122,10 +122,8 @@ void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& output
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const TileOutput& o = outputs[i];
     TileSummary& s = out.tiles[i];
-    const std::int64_t c[4] = {o.core.x0, o.core.y0, o.core.x1, o.core.y1},
-                       w[4] = {o.window.x0, o.window.y0, o.window.x1, o.window.y1};
-    std::copy(c, c + 4, s.core);
-    std::copy(w, w + 4, s.window);
+    s.core = o.core;
+    s.window = o.window;
     s.sites = o.sites;
     s.nodes = o.owned.nodes.size();
     s.fragments = o.fragments.size();

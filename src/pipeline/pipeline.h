@@ -43,8 +43,7 @@ struct BuildOptions {
 
 /// Per tile, in grid units (see io/ecm_h5.h for the file's world units).
 struct TileSummary {
-  std::int64_t core[4] = {0, 0, 0, 0};    ///< x0 y0 x1 y1
-  std::int64_t window[4] = {0, 0, 0, 0};  ///< the final window
+  IBox core, window;  ///< the core and the final window
   std::uint64_t sites = 0, nodes = 0, fragments = 0;
   std::uint32_t iterations = 0;
   bool fallback = false;  ///< the final window's diagram came from the backend's fallback

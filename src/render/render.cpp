@@ -51,29 +51,13 @@ Rgb ramp(double t) {
   return {a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b)};
 }
 
-struct Box {
-  double xmin = HUGE_VAL, ymin = HUGE_VAL, xmax = -HUGE_VAL, ymax = -HUGE_VAL;
-  void add(const Vec2& p) {
-    xmin = std::min(xmin, p.x);
-    ymin = std::min(ymin, p.y);
-    xmax = std::max(xmax, p.x);
-    ymax = std::max(ymax, p.y);
-  }
-  void grow(double d) {
-    xmin -= d;
-    ymin -= d;
-    xmax += d;
-    ymax += d;
-  }
-};
-
 /// World to pixel: x right, y down.
 struct Transform {
   double x0 = 0, y1 = 0, s = 1;
-  Box world;  ///< the view, grown by a few pixels: what can show
+  Bbox world;  ///< the view, grown by a few pixels: what can show
   double px(double x) const { return (x - x0) * s; }
   double py(double y) const { return (y1 - y) * s; }
-  bool shows(const Box& b) const {
+  bool shows(const Bbox& b) const {
     return b.xmax >= world.xmin && b.xmin <= world.xmax && b.ymax >= world.ymin && b.ymin <= world.ymax;
   }
   bool shows(const Vec2& p) const {
@@ -277,9 +261,9 @@ class Renderer {
     const double dash[2] = {6, 4};
     cairo_set_dash(cr_, dash, 2, 0);
     for (const TileStats& t : tiles) {
-      Box b;
-      b.add({t.core[0], t.core[1]});
-      b.add({t.core[2], t.core[3]});
+      Bbox b;
+      b.add(Vec2{t.core[0], t.core[1]});
+      b.add(Vec2{t.core[2], t.core[3]});
       if (!t_.shows(b)) continue;
       cairo_rectangle(cr_, t_.px(b.xmin), t_.py(b.ymax), (b.xmax - b.xmin) * t_.s, (b.ymax - b.ymin) * t_.s);
     }
@@ -353,7 +337,7 @@ class Renderer {
     const Loops& loops = o.loops;
     const std::size_t count = loops.offsets.size() - 1;
     std::vector<double> area(count);
-    std::vector<Box> boxes(count);
+    std::vector<Bbox> boxes(count);
     for (std::size_t l = 0; l < count; ++l) {
       const std::span<const std::uint32_t> ring(loops.points.data() + loops.offsets[l],
                                                 loops.offsets[l + 1] - loops.offsets[l]);
@@ -380,7 +364,7 @@ class Renderer {
     for (const std::uint32_t l : order) {
       if (!t_.shows(boxes[l])) continue;
       ++report_.obstacle_loops;
-      const Box& b = boxes[l];
+      const Bbox& b = boxes[l];
       const double w = (b.xmax - b.xmin) * t_.s, h = (b.ymax - b.ymin) * t_.s;
       if (w < 1 && h < 1) {  // below a pixel: a pixel-sized mark, so small obstacles stay visible
         if (area[l] < 0) continue;
@@ -419,7 +403,7 @@ class Renderer {
     for (std::size_t e = 0; e < o.sides.size(); ++e) {
       if (o.sides[e] != 2) continue;
       const Vec2 &a = o.pts[o.ends[2 * e]], &b = o.pts[o.ends[2 * e + 1]];
-      Box box;
+      Bbox box;
       box.add(a);
       box.add(b);
       if (!t_.shows(box)) continue;
@@ -493,12 +477,12 @@ class Renderer {
         }
         // Every point of a piece is within its largest clearance of the
         // closest points on its sides, which lie between the nodes' feet.
-        Box b;
+        Bbox b;
         double reach = 0;
         for (const EcmNode& n : nodes) {
-          b.add({n.x, n.y});
-          b.add({n.left_x, n.left_y});
-          b.add({n.right_x, n.right_y});
+          b.add(Vec2{n.x, n.y});
+          b.add(Vec2{n.left_x, n.left_y});
+          b.add(Vec2{n.right_x, n.right_y});
           reach = std::max(reach, n.clearance);
         }
         b.grow(reach);

@@ -58,10 +58,10 @@ TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
   std::uint32_t most = 0;
   for (const TileSummary& t : r.tiles) {
     most = std::max(most, t.iterations);
-    if (t.core[0] <= cx && cx < t.core[2] && t.core[1] <= cy && cy < t.core[3]) {
+    if (t.core.x0 <= cx && cx < t.core.x1 && t.core.y0 <= cy && cy < t.core.y1) {
       found = true;
       EXPECT_GT(t.iterations, 1u) << "the central tile's first window should fail the finality rule";
-      EXPECT_LT(t.window[0], t.core[0] - r.halo) << "and its window should have grown";
+      EXPECT_LT(t.window.x0, t.core.x0 - r.halo) << "and its window should have grown";
     }
   }
   EXPECT_TRUE(found);
@@ -174,7 +174,9 @@ struct HandTile {
     diagram = d;
     return check_finality(*free_sides, input, d, placement, core, window);
   }
-  FinalityReport final_for(const IBox& core, const IBox& window) { return final_for(index->gather(window), core, window); }
+  FinalityReport final_for(const IBox& core, const IBox& window) {
+    return final_for(index->gather(window), core, window);
+  }
 
   Scene scene;
   Sites sites;
