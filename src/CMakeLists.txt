@@ -11,6 +11,7 @@ add_library(tecm_core STATIC
   medial_axis.cpp
   memory.cpp
   normalize.cpp
+  point_location.cpp
   scene.cpp
   sites.cpp
   region.cpp

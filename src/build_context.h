@@ -62,7 +62,8 @@ struct Measures {
 class BuildContext {
  public:
   /// A stage finished (name, seconds); tiles done of total.  Either may be
-  /// empty.  Progress is called under the context's lock, one call at a time.
+  /// empty.  Progress is called under the context's lock, one call at a time,
+  /// with `done` counting up.
   std::function<void(std::string_view stage, double seconds)> on_stage;
   std::function<void(std::uint64_t done, std::uint64_t total)> on_progress;
 
@@ -94,9 +95,11 @@ class BuildContext {
     std::lock_guard lock(m_);
     measures_.add_count(name, n);
   }
-  void progress(std::uint64_t done, std::uint64_t total) {
+  /// One more of `total` done (tiles): on_progress hears the counts in order.
+  void advance(std::uint64_t total) {
     std::lock_guard lock(m_);
-    if (on_progress) on_progress(done, total);
+    ++done_;
+    if (on_progress) on_progress(done_, total);
   }
   Measures measures() const {
     std::lock_guard lock(m_);
@@ -106,6 +109,7 @@ class BuildContext {
  private:
   mutable std::mutex m_;
   Measures measures_;
+  std::uint64_t done_ = 0;
 };
 
 }  // namespace tecm

@@ -56,16 +56,16 @@ set_tests_properties(tools_test PROPERTIES LABELS cli
   ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_READ_EXAMPLE=$<TARGET_FILE:read_ecm_example>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
 
 # Includes run one way (cli -> pipeline -> {tiler, merge} -> backends -> core;
-# io and core include neither), and the script that says so catches a planted
-# wrong include (two, in a fixture tree).
-add_test(NAME Layers.IncludesRunOneWay COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
-add_test(NAME Layers.APlantedWrongIncludeFails
-         COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers_fixture)
-add_test(NAME Style.LinesWithin120Columns COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_style.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(Layers.IncludesRunOneWay Layers.APlantedWrongIncludeFails Style.LinesWithin120Columns PROPERTIES
+# io and core include neither) and lines fit in 120 columns; the script that
+# says so catches a planted wrong include and a planted long line (a fixture tree).
+add_test(NAME Sources.IncludesRunOneWayAndLinesFit
+         COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_sources.py ${PROJECT_SOURCE_DIR})
+add_test(NAME Sources.APlantedWrongIncludeAndLongLineFail
+         COMMAND ${TECM_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_sources.py ${CMAKE_CURRENT_SOURCE_DIR}/tools/layers_fixture)
+set_tests_properties(Sources.IncludesRunOneWayAndLinesFit Sources.APlantedWrongIncludeAndLongLineFail PROPERTIES
   LABELS unit)
-set_tests_properties(Layers.APlantedWrongIncludeFails PROPERTIES
-  PASS_REGULAR_EXPRESSION "io/reader.cpp:3: io includes \"tiler/tile_grid.h\".*src/core_file.h:5: core includes \"backends/backend.h\".*2 include\\(s\\) against")
+set_tests_properties(Sources.APlantedWrongIncludeAndLongLineFail PROPERTIES
+  PASS_REGULAR_EXPRESSION "io/reader.cpp:3: io includes \"tiler/tile_grid.h\".*src/core_file.h:5: core includes \"backends/backend.h\".*src/core_file.h:7: 1[0-9][0-9] columns.*3 problem\\(s\\)")
 
 # The libFuzzer target for the .pri reader and normalization (tests/fuzz/):
 # with TECM_LIBFUZZER (the `fuzz` preset, clang) it is a libFuzzer binary;

@@ -3,8 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <atomic>
-#include <mutex>
 #include <optional>
 
 #include <oneapi/tbb/blocked_range.h>
@@ -101,13 +99,12 @@ Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutpu
   const TileGrid& grid = ctx.grid;
   outputs.assign(grid.count(), TileOutput{});
   std::vector<Status> failures(grid.count());
-  std::atomic<std::uint64_t> done{0};
   const std::vector<std::uint32_t> order = grid.morton_order();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const std::uint32_t id = order[k];
       failures[id] = run_tile(ctx, id, outputs[id]);
-      bc.progress(++done, grid.count());
+      bc.advance(grid.count());
     }
   });
   for (const Status& s : failures)

@@ -1,17 +1,25 @@
 #!/usr/bin/env python3
-"""Checks that the project's includes run one way (docs/DESIGN.md §7):
+"""Checks two rules of the product's sources that the compiler does not:
 
-    cli -> pipeline -> {tiler, merge} -> backends -> core
-    check, render -> {tiler, io} -> core;  io -> core
+1. Includes run one way (docs/DESIGN.md §7):
 
-Each source file belongs to a layer by its path; a file may include its own
-layer's headers and those of the layers listed for it below, nothing else of
-the project.  Prints every include that breaks the rule and exits 1 if any
-does.  Usage: check_layers.py [REPOSITORY_ROOT]
+       cli -> pipeline -> {tiler, merge} -> backends -> core
+       check, render -> {tiler, io} -> core;  io -> core
+
+   Each source file belongs to a layer by its path; a file may include its
+   own layer's headers and those of the layers listed for it below, nothing
+   else of the project.
+2. Lines fit in 120 columns (.clang-format's limit).
+
+Prints every break of either rule and exits 1 if there is any; also lists,
+without failing, files over 800 lines.  Usage: check_sources.py [ROOT]
 """
 import pathlib
 import re
 import sys
+
+LINE_LIMIT = 120
+FILE_LIMIT = 800
 
 ALLOWED = {
     "core": set(),
@@ -48,7 +56,7 @@ def layer(path: str) -> str | None:
 def main() -> int:
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
     include = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
-    bad = []
+    bad, notes = [], []
     checked = 0
     for f in sorted(root.rglob("*")):
         if f.suffix not in (".h", ".cpp") or "build" in f.relative_to(root).parts[:1]:
@@ -58,7 +66,12 @@ def main() -> int:
         if own is None:
             continue
         checked += 1
-        for n, line in enumerate(f.read_text(errors="replace").splitlines(), 1):
+        lines = f.read_text(errors="replace").splitlines()
+        if len(lines) > FILE_LIMIT:
+            notes.append(f"note: {rel}: {len(lines)} lines (over {FILE_LIMIT})")
+        for n, line in enumerate(lines, 1):
+            if len(line) > LINE_LIMIT:
+                bad.append(f"{rel}:{n}: {len(line)} columns (at most {LINE_LIMIT})")
             m = include.match(line)
             if not m:
                 continue
@@ -67,12 +80,12 @@ def main() -> int:
                 continue
             bad.append(f'{rel}:{n}: {own} includes "{m.group(1)}" ({target}); '
                        f'{own} may include only {", ".join(sorted(ALLOWED[own] | {own}))}')
-    for b in bad:
-        print(b)
+    for line in bad + notes:
+        print(line)
     if checked == 0:
-        print(f"check_layers: no source files under {root}", file=sys.stderr)
+        print(f"check_sources: no source files under {root}", file=sys.stderr)
         return 2
-    print(f"check_layers: {checked} files, {len(bad)} include(s) against the layers")
+    print(f"check_sources: {checked} files, {len(bad)} problem(s)")
     return 1 if bad else 0
 
 
