@@ -101,6 +101,39 @@ TEST(Validate, BoostsSwappedFarCellsFailAndCgalsPass) {
   EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
 }
 
+// Found by the fuzzer (tests/data/exactness/micro_event_piece.pri): P, the
+// end of two segments that turn there by 1/1386781, 0.28 grid steps above a
+// third wall.  The exact diagram has two vertices, one on each segment's
+// perpendicular at P, 2e-7 steps apart; Boost reports one vertex of all four
+// sites.  Such a key is impossible away from P, which validation decides on
+// the integer ends.
+TEST(Validate, BoostsMergedVerticesAtTheEndOfTwoTurningSegmentsFailAndCgalsPass) {
+  Scene scene;
+  ASSERT_TRUE(read_pri_file("tests/data/exactness/micro_event_piece.pri", scene).ok());
+  const Sites s = sites_of(scene);
+  const TileInput in = TileInput::whole(s);
+  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("two vertices merged"), std::string::npos);
+  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+}
+
+// The same key is possible where the two segments continue each other
+// straight through P: their perpendiculars at P are one line, and the point
+// on it 10 below P touches both, P and the wall below.  A wall with a T
+// (a third segment from P keeps P an end) over a parallel wall.
+TEST(Validate, FourSitesAtTheMiddleOfAStraightSplitWallPass) {
+  Scene scene;
+  ASSERT_TRUE(read_pri_text("boundary 0 0 100 0 100 100 0 100\n"
+                            "polyline 20 50 50 50 80 50\nsegment 50 50 50 80\nsegment 20 30 80 30\n",
+                            "split.pri", scene)
+                  .ok());
+  const Sites s = sites_of(scene);
+  const TileInput in = TileInput::whole(s);
+  for (const char* b : {"boost", "cgal"}) {
+    const Diagram d = diagram(b, in);
+    EXPECT_EQ(validate_diagram(in, d), "") << b;
+  }
+}
+
 TEST(Validate, AFailingDiagramIsRecomputedByTheExactBackendAndCounted) {
   const Sites s = family(gen::Family::city, 300);
   const TileInput in = TileInput::whole(s);

@@ -244,27 +244,32 @@ TEST(Exactness, SwappedFarCellsAreRecomputed) {
   }
 }
 
-// Open: the fuzzer's failures not fixed yet, each kept in
-// tests/data/exactness/open/ with what is known about it.  Disabled until
-// they pass; run with --gtest_also_run_disabled_tests.  One class is left:
-//  - Boost and CGAL differ, both passing check (Boost omits an event piece a
-//    fraction of a grid step long that CGAL keeps): micro_event_piece (the
-//    first, scene 15 of the CTest fuzz seed), shallow_crossings_cgal_differs
-//    (fuzz.sh seed 2 scene 108), fuzz_seed3_scene27_cgal_differs.
-TEST(Exactness, DISABLED_OpenFuzzFailures) {
-  for (const char* name : {"micro_event_piece", "shallow_crossings_cgal_differs", "fuzz_seed3_scene27_cgal_differs"})
-    expect_exact(std::string("tests/data/exactness/open/") + name + ".pri", true, 37);
+// Found by the fuzzer: an end P of two segments that turn there by about
+// 1e-6, beside a wall 0.1 to 0.3 grid steps away.  The exact diagram has a
+// piece of P's cell, a fraction of a grid step long, between the vertex on
+// each segment's perpendicular at P; Boost's circle events for the two fall
+// within its comparison's ulps and it reports one vertex of all four sites.
+// Validation refuses such a vertex exactly and CGAL recomputes the diagram.
+TEST(Exactness, MergedVerticesAtTheEndOfTwoTurningSegmentsAreRecomputed) {
+  for (const char* name :
+       {"micro_event_piece", "shallow_crossings_micro_event_piece", "fuzz_seed3_scene27_micro_event_pieces"}) {
+    const std::string path = std::string("tests/data/exactness/") + name + ".pri";
+    expect_exact(path, true, 37);
+    BuildResult r;
+    ASSERT_TRUE(build_single_tile(read_scene(path), {}, r).ok());
+    EXPECT_EQ(r.diagrams_recomputed, 1u) << name;
+  }
 }
 
-// The fuzz run: TECM_FUZZ_SCENES scenes (default 15: scene 15 of seed 1 is the
-// first open failure, kept above) from TECM_FUZZ_SEED (default 1);
+// The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
+// (default 1);
 // benchmarks/fuzz.sh runs it long.  Each scene: Boost passes the
 // checker, equals CGAL where CGAL takes it, and equals the tiled build.  A
 // failing scene is written out to keep as a test.
 TEST(Exactness, FuzzedNearDegenerateScenes) {
   const char* env_n = std::getenv("TECM_FUZZ_SCENES");
   const char* env_seed = std::getenv("TECM_FUZZ_SEED");
-  const long scenes = env_n ? std::atol(env_n) : 15;
+  const long scenes = env_n ? std::atol(env_n) : 20;
   std::mt19937_64 rng(env_seed ? std::strtoull(env_seed, nullptr, 10) : 1);
   for (long i = 0; i < scenes; ++i) {
     const std::string text = fuzz_scene(rng);

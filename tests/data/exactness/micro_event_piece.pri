@@ -1,6 +1,6 @@
-# Open (issue 13): found by Exactness.FuzzedNearDegenerateScenes, seed 1, scene 15.  Boost and CGAL both pass check and validation but
-# differ by one event point: CGAL keeps a piece 2e-7 grid units long where a point site (the shared end of two nearly collinear
-# segments) is nearest; Boost omits it.  Above the core's collapse threshold (1e-7), below what the long double test resolves.
+# Found by Exactness.FuzzedNearDegenerateScenes, seed 1, scene 15 (issue 13).  Boost and CGAL both passed check but
+# differed by one event point: CGAL keeps a piece 2e-7 grid units long where a point site (the shared end of two nearly
+# collinear segments) is nearest; Boost merged its two vertices into one of four sites.  Validation now refuses that vertex.
 boundary -200 -200 200 -200 200 200 -200 200
 rect -127.62842230666834 -4.8084904266078654 -47.628422306668348 5.1915095733921346
 polygon -47.62742230666835 0.19150957339213459 -47.626422306668346 0.19151057339213459 -47.62742230666835 0.19350957339213459

@@ -1,5 +1,5 @@
-# Open (issue 13): found by benchmarks/fuzz.sh, seed 2, scene 108.  Shallow crossings of nearly parallel walls: Boost and
-# CGAL single-tile ECMs both pass check but differ in one edge (the micro-event-piece class, see micro_event_piece.pri).
+# Found by benchmarks/fuzz.sh, seed 2, scene 108 (issue 13).  Shallow crossings of nearly parallel walls: Boost and CGAL
+# single-tile ECMs both passed check but differed in one edge (the merged-vertex class, see micro_event_piece.pri).
 boundary -200 -200 200 -200 200 200 -200 200
 segment -99.283550875777024 -28.503960474621277 0.7164491242229829 -28.499168511800203
 segment -99.283550875777024 -28.503852010617937 0.7164491242229829 -28.499266975803543

@@ -1,4 +1,5 @@
-# Open (issues 13, 24): found by benchmarks/fuzz.sh, seed 3, scene 27: Boost and CGAL single-tile ECMs differ (4 differences).
+# Found by benchmarks/fuzz.sh, seed 3, scene 27 (issues 13, 24): Boost and CGAL single-tile ECMs differed in 4 edges
+# (the merged-vertex class, see micro_event_piece.pri).
 boundary -200 -200 200 -200 200 200 -200 200
 segment -1.6746856259637539 -55.501754130564201 98.325314374036253 -55.506436823396932
 segment -1.6746856259637539 -55.501957500766117 98.325314374036253 -55.506223453195012
