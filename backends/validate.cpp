@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "backends/one_point.h"
 #include "src/kernel/kernel.h"
 #include "src/text.h"
 
@@ -194,47 +195,6 @@ std::string where(const Sites& s, const LPoint& q) {
 
 bool in_key(std::span<const SiteId> key, SiteId s) { return std::binary_search(key.begin(), key.end(), s); }
 
-/// Whether a vertex's sites cannot meet at one point away from their common
-/// end: they hold a point P, two segments that end at P and turn there, and a
-/// site that does not touch P.  The cells of such a P and segment S meet only
-/// on S's perpendicular at P, and the perpendiculars of two segments that
-/// turn at P cross only at P, where the site that does not touch P cannot be
-/// as near.  Decided exactly, on the integer ends.  Boost reports such a
-/// vertex when the circle events of the two true vertices, a sliver of P's
-/// cell apart (0.28 grid steps from P, segments turning by 1e-6: 2e-7 steps),
-/// fall within its comparison's few ulps: the piece of P's cell between them
-/// is lost.
-bool merges_two_vertices(const Sites& sites, std::span<const SiteId> key) {
-  for (SiteId p : key) {
-    if (is_segment_site(p)) continue;
-    const std::uint32_t at = site_index(p);
-    const IPoint& pp = sites.points[at];
-    // The other ends of the key's segments that end at P, and whether some
-    // site does not touch P.
-    IPoint other[2];
-    int ends = 0;
-    bool turns = false, away = false;
-    for (SiteId s : key) {
-      if (s == p) continue;
-      if (!is_segment_site(s)) {
-        away = true;
-        continue;
-      }
-      const SiteSegment& seg = sites.segments[site_index(s)];
-      if (seg.a != at && seg.b != at) {
-        away = true;
-        continue;
-      }
-      const IPoint& q = sites.points[seg.a == at ? seg.b : seg.a];
-      for (int k = 0; k < ends; ++k)
-        if (orient(pp, other[k], q) != 0) turns = true;
-      if (ends < 2) other[ends++] = q;
-    }
-    if (turns && away) return true;
-  }
-  return false;
-}
-
 /// Vertices or edges per parallel work item.
 constexpr std::size_t kGrain = 1024;
 
@@ -300,10 +260,14 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v) {
       const auto key = d.sites_of(static_cast<std::uint32_t>(v));
-      if (key.size() > 3 && merges_two_vertices(sites, key)) {
-        fail(v, "the vertex near " + where(sites, LPoint{d.vertex_hint[v].x, d.vertex_hint[v].y}) +
-                    " joins two segments that turn at their common end to a site away from it: two vertices merged");
-        continue;
+      if (key.size() > 3) {
+        const KeyPoint kp = one_point_of_key(sites, key, d.vertex_hint[v]);
+        if (kp == KeyPoint::none) {
+          fail(v, "the " + std::to_string(key.size()) + " sites of the vertex near " +
+                      where(sites, LPoint{d.vertex_hint[v].x, d.vertex_hint[v].y}) +
+                      " do not meet at one point: two vertices merged");
+          continue;
+        }
       }
       if (!solve_node(sites, key, d.vertex_hint[v], place[v])) {
         fail(v, "no circle touches the sites of the vertex near (" + format_double(d.vertex_hint[v].x) + ", " +

@@ -15,6 +15,8 @@
 // as far as it can move the difference of the two distances, |u_s - u_a|
 // times it (u: unit vectors from the contact points), plus 1e-17 r: far from
 // two sites close together a flat 1e-9 r hides swapped cells (DESIGN.md §6).
+// A vertex of four or more sites must be one point, exactly (one_point.h):
+// below what long double resolves Boost merges two vertices into one.
 #pragma once
 
 #include <atomic>

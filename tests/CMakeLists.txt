@@ -19,6 +19,7 @@ tecm_test(normalize_test src/normalize_test.cpp unit tecm::io tecm::gen tecm::co
 tecm_test(snap_round_test src/snap_round_test.cpp unit tecm::core)
 tecm_test(region_test src/region_test.cpp unit tecm::core)
 tecm_test(exactness_test src/exactness_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
+tecm_test(one_point_test backends/one_point_test.cpp unit tecm::backends)
 tecm_test(validate_test backends/validate_test.cpp unit tecm::pipeline tecm::backends tecm::io tecm::gen)
 tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)

@@ -249,10 +249,13 @@ TEST(Exactness, SwappedFarCellsAreRecomputed) {
 // piece of P's cell, a fraction of a grid step long, between the vertex on
 // each segment's perpendicular at P; Boost's circle events for the two fall
 // within its comparison's ulps and it reports one vertex of all four sites.
-// Validation refuses such a vertex exactly and CGAL recomputes the diagram.
+// The same with the ends of two nearly parallel segments (seed 7, scene 43).
+// Validation refuses such a vertex exactly (backends/one_point.h) and CGAL
+// recomputes the diagram.
 TEST(Exactness, MergedVerticesAtTheEndOfTwoTurningSegmentsAreRecomputed) {
   for (const char* name :
-       {"micro_event_piece", "shallow_crossings_micro_event_piece", "fuzz_seed3_scene27_micro_event_pieces"}) {
+       {"micro_event_piece", "shallow_crossings_micro_event_piece", "fuzz_seed3_scene27_micro_event_pieces",
+        "fuzz_seed7_scene43_merged_vertices"}) {
     const std::string path = std::string("tests/data/exactness/") + name + ".pri";
     expect_exact(path, true, 37);
     BuildResult r;

@@ -1,0 +1,146 @@
+// The exact test of a vertex key with four or more sites
+// (backends/one_point.h), on keys whose answer is known by construction:
+// cocircular points, a square's centre, a corner, a straight wall split at
+// a T, a kite (an irrational centre), and keys of two vertices merged.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "backends/one_point.h"
+
+namespace tecm {
+namespace {
+
+/// Sites from points and segments (pairs of point indices); the key is every
+/// site named.
+struct Scene {
+  Sites sites;
+  std::vector<SiteId> key;
+  void point(std::int64_t x, std::int64_t y) {
+    key.push_back(point_site(static_cast<std::uint32_t>(sites.points.size())));
+    sites.points.push_back({x, y});
+  }
+  /// A segment between two points added with `end` (not in the key).
+  std::uint32_t end(std::int64_t x, std::int64_t y) {
+    sites.points.push_back({x, y});
+    return static_cast<std::uint32_t>(sites.points.size() - 1);
+  }
+  void segment(std::uint32_t a, std::uint32_t b) {
+    key.push_back(segment_site(static_cast<std::uint32_t>(sites.segments.size())));
+    sites.segments.push_back({a, b, SegmentSide::left});
+  }
+  void in_key(std::uint32_t p) { key.push_back(point_site(p)); }
+  KeyPoint test(double hx, double hy) {
+    std::sort(key.begin(), key.end());
+    return one_point_of_key(sites, key, {hx, hy});
+  }
+};
+
+TEST(OnePoint, FourCocircularPointsMeetAndAMovedOneDoesNot) {
+  for (std::int64_t dx : {0, 1}) {
+    Scene s;  // on the circle of radius 5 about (0, 0): 3-4-5 points
+    s.point(5, 0);
+    s.point(3 + dx, 4);
+    s.point(-4, 3);
+    s.point(0, -5);
+    EXPECT_EQ(s.test(0, 0), dx == 0 ? KeyPoint::one : KeyPoint::none) << dx;
+  }
+}
+
+TEST(OnePoint, TheCentreOfASquareRoomTouchesItsFourWalls) {
+  // Walls of a 10 x 10 room, seen from inside; and of a 10 x 12 room.
+  for (std::int64_t h : {10, 12}) {
+    Scene r;
+    const auto a = r.end(0, 0), b = r.end(10, 0), c = r.end(10, h), d = r.end(0, h);
+    r.segment(a, b);
+    r.segment(b, c);
+    r.segment(c, d);
+    r.segment(d, a);
+    EXPECT_EQ(r.test(5, h / 2.0), h == 10 ? KeyPoint::one : KeyPoint::none) << h;
+  }
+}
+
+TEST(OnePoint, ACornerOfFourSegmentsIsOnePoint) {
+  Scene s;
+  const auto o = s.end(0, 0);
+  for (auto [x, y] : std::vector<std::pair<int, int>>{{7, 1}, {-3, 5}, {-2, -9}, {4, -4}}) s.segment(o, s.end(x, y));
+  s.in_key(o);
+  EXPECT_EQ(s.test(0, 0), KeyPoint::one);
+}
+
+// P, the end of two segments, and a wall 3 below P.  Straight through P
+// (both perpendiculars at P are one line): the point 1.5 below P touches all
+// four.  Turning at P by any amount: the perpendiculars cross only at P.
+TEST(OnePoint, AnEndOfTwoSegmentsMeetsAWallOnlyIfTheyGoStraightOn) {
+  for (std::int64_t turn : {0, 1}) {
+    Scene s;
+    const auto p = s.end(0, 0);
+    s.segment(s.end(-1000, 0), p);
+    s.segment(p, s.end(1000000, turn));
+    s.in_key(p);
+    s.segment(s.end(-2000, -3), s.end(2000, -3));
+    EXPECT_EQ(s.test(0, -1.5), turn == 0 ? KeyPoint::one : KeyPoint::none) << turn;
+  }
+}
+
+// Two nearly parallel segments whose left ends lie 2 apart on one vertical
+// line, and the two ends (fuzz seed 7, scene 43).  The perpendiculars at the
+// ends cross at y = 8/7, not on the ends' bisector y = 1; mirrored (slopes
+// -3 and 3 in a million) they cross on it and the four sites meet.
+TEST(OnePoint, TheEndsOfTwoNearlyParallelSegmentsAreTwoVertices) {
+  for (std::int64_t rise : {3, 4}) {
+    Scene s;
+    const auto p = s.end(0, 0), q = s.end(0, 2);
+    s.segment(p, s.end(1000000, -3));
+    s.segment(q, s.end(1000000, 2 + rise));
+    s.in_key(p);
+    s.in_key(q);
+    EXPECT_EQ(s.test(0, 1), rise == 3 ? KeyPoint::one : KeyPoint::none) << rise;
+  }
+}
+
+// A kite is tangential, and the centre of its incircle is irrational when
+// its two pairs of sides have incommensurable lengths (9 sqrt 2 and
+// sqrt 181): decided along the symmetry axis, a root in Q(sqrt D).  Moving
+// the top corner up a grid step breaks the symmetry, and the incircle.
+TEST(OnePoint, AKitesIrrationalIncentreIsOnePoint) {
+  for (std::int64_t dx : {0, 1}) {
+    Scene s;
+    const auto l = s.end(-9, 0), b = s.end(0, -9), r = s.end(10, 0), t = s.end(0, 9 + dx);
+    s.segment(l, b);
+    s.segment(b, r);
+    s.segment(r, t);
+    s.segment(t, l);
+    // The incentre: on y = 0 at x = (9 sqrt 181 - 90 sqrt 2) / (9 sqrt 2 + sqrt 181) ~ 0.2446.
+    EXPECT_EQ(s.test(0.2446, 0), dx == 0 ? KeyPoint::one : KeyPoint::none) << dx;
+  }
+}
+
+// One line of condition (the walls y = -5 and y = 5 give y = 0) and a point
+// and a segment on it that meet no common point of it: the point (5, 0) is
+// 5 away from (0, 0) and (10, 0) only, and the slanted wall (length squared
+// 68, incommensurable with the walls') is not 5 away from either.
+TEST(OnePoint, NoCommonRootAlongTheOneLineIsNone) {
+  Scene s;
+  s.segment(s.end(-10, -5), s.end(10, -5));
+  s.segment(s.end(10, 5), s.end(-10, 5));
+  s.point(5, 0);
+  s.segment(s.end(-20, -4), s.end(-18, 4));
+  EXPECT_EQ(s.test(0, 0), KeyPoint::none);
+}
+
+// Four segments at general angles (lengths squared 401, 404, 409, 442: no
+// two commensurable) and no end among the sites give no condition linear in
+// the point: not decided here.
+TEST(OnePoint, FourSegmentsAtGeneralAnglesAreUndecided) {
+  Scene s;
+  s.segment(s.end(-10, -3), s.end(10, -4));
+  s.segment(s.end(7, -10), s.end(5, 10));
+  s.segment(s.end(10, 5), s.end(-10, 2));
+  s.segment(s.end(-6, 10), s.end(-7, -11));
+  EXPECT_EQ(s.test(0, 0), KeyPoint::undecided);
+}
+
+}  // namespace
+}  // namespace tecm
