@@ -27,6 +27,15 @@ struct Segment {
   mpz_class dx, dy, len2;
 };
 
+Segment segment_of(const Sites& sites, SiteId s) {
+  const SiteSegment& g = sites.segments[site_index(s)];
+  Segment seg{sites.points[g.a], sites.points[g.b], 0, 0, 0};
+  seg.dx = big(seg.b.x - seg.a.x);
+  seg.dy = big(seg.b.y - seg.a.y);
+  seg.len2 = seg.dx * seg.dx + seg.dy * seg.dy;
+  return seg;
+}
+
 /// The conditions of the key on its point (see the header), necessary ones
 /// first.
 class Conditions {
@@ -38,10 +47,7 @@ class Conditions {
     for (SiteId s : key) {
       if (!is_segment_site(s)) continue;
       const SiteSegment& g = sites.segments[site_index(s)];
-      Segment seg{sites.points[g.a], sites.points[g.b], 0, 0, 0};
-      seg.dx = big(seg.b.x - seg.a.x);
-      seg.dy = big(seg.b.y - seg.a.y);
-      seg.len2 = seg.dx * seg.dx + seg.dy * seg.dy;
+      const Segment seg = segment_of(sites, s);
       for (std::uint32_t end : {g.a, g.b})
         for (std::uint32_t p : points)
           if (p == end) perpendicular_at(seg, sites.points[end]);
@@ -100,17 +106,6 @@ class Conditions {
   std::vector<Segment> segments_;
 };
 
-/// The squared distance from x to the segment, or nullopt if the segment's
-/// cell does not reach x (x beyond its strip).  Sides play no part: the
-/// diagram is of the segments alone, inside obstacles as well.
-std::optional<mpq_class> reach2(const Segment& s, const Point2& x) {
-  const mpq_class ux = x.x - big(s.a.x), uy = x.y - big(s.a.y);
-  const mpq_class t = ux * s.dx + uy * s.dy;
-  if (t < 0 || t > s.len2) return std::nullopt;
-  const mpq_class cross = s.dx * uy - s.dy * ux;
-  return cross * cross / s.len2;
-}
-
 /// The point every site of the key touches, if there is one: an end of
 /// every segment, and every point.
 std::optional<Point2> common_end(const Sites& sites, std::span<const SiteId> key) {
@@ -136,10 +131,10 @@ std::optional<Point2> common_end(const Sites& sites, std::span<const SiteId> key
   return std::nullopt;
 }
 
-// Along one line of condition: the point is X(t) = x0 + t u, every site's
-// squared distance a polynomial in t of degree 2 at most, with rational
-// coefficients (a segment's: its line's, f(t)^2 / |s|^2).  Its point is a
-// common root of their differences: a root of their gcd.
+// The point is X(t) = x0 + t u (u = 0 for a rational point); along a line
+// every site's squared distance is a polynomial in t of degree 2 at most,
+// with rational coefficients (a segment's line: f(t)^2 / |s|^2), and the
+// key's point is a common root of their differences: a root of their gcd.
 
 /// Coefficients, constant first, without trailing zeros (the zero
 /// polynomial is empty).
@@ -214,93 +209,147 @@ std::vector<Quadratic> roots(const Poly& g) {
   return {Quadratic{p, -q, disc}, Quadratic{p, q, disc}};
 }
 
-KeyPoint along(const Sites& sites, std::span<const SiteId> key, const std::vector<Segment>& segments,
-               const Condition& line, const Vec2& hint) {
-  // x0 on the line, u along it.
-  const Point2 x0 = line.b != 0 ? Point2{0, line.c / line.b} : Point2{line.c / line.a, 0};
-  const mpq_class ux = line.b, uy = -line.a;
-  std::vector<Poly> d2;
-  std::size_t next_segment = 0;
-  for (SiteId s : key) {
-    if (is_segment_site(s)) {
-      const Segment& g = segments[next_segment++];
-      // f(t) = dx (y - ay) - dy (x - ax) = f0 + f1 t
-      const mpq_class f0 = g.dx * (x0.y - big(g.a.y)) - g.dy * (x0.x - big(g.a.x));
-      const mpq_class f1 = g.dx * uy - g.dy * ux;
-      const mpq_class n = g.len2;
-      d2.push_back({f0 * f0 / n, 2 * f0 * f1 / n, f1 * f1 / n});
-    } else {
-      const IPoint& p = sites.points[site_index(s)];
-      const mpq_class ex = x0.x - big(p.x), ey = x0.y - big(p.y);
-      d2.push_back({ex * ex + ey * ey, 2 * (ex * ux + ey * uy), ux * ux + uy * uy});
-    }
-    trim(d2.back());
-  }
-  Poly g;
-  for (std::size_t k = 1; k < d2.size(); ++k) g = gcd(g, minus(d2[k], d2[0]));
-  if (g.empty()) return KeyPoint::undecided;  // every point of the line is as near to all
-  if (g.size() == 1) return KeyPoint::none;   // no common root
-  const std::vector<Quadratic> ts = roots(g);
-  if (ts.empty()) return KeyPoint::none;
-  // The root nearest to the backend's vertex; it must lie within every
-  // segment's strip: 0 <= (X(t) - a) . d <= |d|^2.
-  const double th = ((hint.x - x0.x.get_d()) * ux.get_d() + (hint.y - x0.y.get_d()) * uy.get_d()) /
-                    (ux.get_d() * ux.get_d() + uy.get_d() * uy.get_d());
-  const Quadratic& t = ts.size() == 1 || std::fabs(ts[0].value() - th) <= std::fabs(ts[1].value() - th) ? ts[0] : ts[1];
-  for (const Segment& g2 : segments) {
-    const mpq_class beta = (x0.x - big(g2.a.x)) * g2.dx + (x0.y - big(g2.a.y)) * g2.dy;
-    const mpq_class alpha = ux * g2.dx + uy * g2.dy;
-    // beta + alpha t = (beta + alpha p) + alpha q sqrt(d)
-    if (sign(beta + alpha * t.p, alpha * t.q, t.d) < 0) return KeyPoint::none;
-    if (sign(g2.len2 - beta - alpha * t.p, -alpha * t.q, t.d) < 0) return KeyPoint::none;
-  }
-  return KeyPoint::one;
+/// The value a + b sqrt(d) of an expression at the point.
+struct Value {
+  mpq_class a, b;
+};
+
+/// A polynomial in t (degree 2 at most) at t = p + q sqrt(d):
+/// t^2 = p^2 + q^2 d + 2 p q sqrt(d).
+Value at(const Poly& c, const Quadratic& t) {
+  const auto k = [&](std::size_t i) { return i < c.size() ? c[i] : mpq_class(0); };
+  return {k(0) + k(1) * t.p + k(2) * (t.p * t.p + t.q * t.q * t.d), k(1) * t.q + 2 * k(2) * t.p * t.q};
 }
 
 }  // namespace
 
-KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) {
+struct ExactVertex::Where {
+  Point2 x0;
+  mpq_class ux, uy;
+  Quadratic t;
+  Poly radius2;  ///< the squared distance to the key's first site, as a polynomial in t
+
+  /// The squared distance to a point, as a polynomial in t.
+  Poly to_point(const IPoint& p) const {
+    const mpq_class ex = x0.x - big(p.x), ey = x0.y - big(p.y);
+    Poly c{ex * ex + ey * ey, 2 * (ex * ux + ey * uy), ux * ux + uy * uy};
+    trim(c);
+    return c;
+  }
+  /// The squared distance to a segment's line.
+  Poly to_line(const Segment& g) const {
+    const mpq_class f0 = g.dx * (x0.y - big(g.a.y)) - g.dy * (x0.x - big(g.a.x));
+    const mpq_class f1 = g.dx * uy - g.dy * ux;
+    Poly c{f0 * f0 / g.len2, 2 * f0 * f1 / g.len2, f1 * f1 / g.len2};
+    trim(c);
+    return c;
+  }
+  /// Where the point projects on the segment: -1 before its start, +1 past
+  /// its end, 0 within (its closed strip).
+  int strip(const Segment& g) const {
+    // lambda(t) = (X(t) - a) . d = beta + alpha t
+    const mpq_class beta = (x0.x - big(g.a.x)) * g.dx + (x0.y - big(g.a.y)) * g.dy;
+    const mpq_class alpha = ux * g.dx + uy * g.dy;
+    if (sign(beta + alpha * t.p, alpha * t.q, t.d) < 0) return -1;
+    if (sign(g.len2 - beta - alpha * t.p, -alpha * t.q, t.d) < 0) return 1;
+    return 0;
+  }
+  /// The squared distance to a site (a segment's nearest point, clamped).
+  Poly to_site(const Sites& sites, SiteId s) const {
+    if (!is_segment_site(s)) return to_point(sites.points[site_index(s)]);
+    const Segment g = segment_of(sites, s);
+    const int k = strip(g);
+    return k < 0 ? to_point(g.a) : k > 0 ? to_point(g.b) : to_line(g);
+  }
+  double distance_to(const Vec2& h) const {
+    const double x = x0.x.get_d() + ux.get_d() * t.value(), y = x0.y.get_d() + uy.get_d() * t.value();
+    return std::hypot(x - h.x, y - h.y);
+  }
+};
+
+ExactVertex::ExactVertex() = default;
+ExactVertex::~ExactVertex() = default;
+ExactVertex::ExactVertex(ExactVertex&&) noexcept = default;
+ExactVertex& ExactVertex::operator=(ExactVertex&&) noexcept = default;
+
+int ExactVertex::compare(const Sites& sites, SiteId s) const {
+  const Value v = at(minus(where_->to_site(sites, s), where_->radius2), where_->t);
+  return sign(v.a, v.b, where_->t.d);
+}
+
+std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const SiteId> key, const Vec2& hint,
+                                           KeyPoint& verdict) {
   const Conditions conditions(sites, key, hint);
   const std::vector<Condition>& rows = conditions.all();
-  // The point: the first two independent conditions.  Two necessary ones
-  // that are parallel and distinct cannot both hold.
-  std::optional<Point2> x;
-  for (std::size_t i = 0; i < rows.size() && !x; ++i)
-    for (std::size_t j = i + 1; j < rows.size() && !x; ++j) {
+  verdict = KeyPoint::undecided;
+  std::optional<Where> where;
+  // A rational point: the first two independent conditions.  Two necessary
+  // ones that are parallel and distinct cannot both hold.
+  for (std::size_t i = 0; i < rows.size() && !where; ++i)
+    for (std::size_t j = i + 1; j < rows.size() && !where; ++j) {
       const Condition &p = rows[i], &q = rows[j];
       const mpq_class det = p.a * q.b - p.b * q.a;
       if (det != 0) {
-        x = Point2{(p.c * q.b - p.b * q.c) / det, (p.a * q.c - p.c * q.a) / det};
+        where = Where{{(p.c * q.b - p.b * q.c) / det, (p.a * q.c - p.c * q.a) / det}, 0, 0, {0, 0, 0}, {}};
       } else if (p.necessary && q.necessary && (p.a * q.c != q.a * p.c || p.b * q.c != q.b * p.c)) {
-        return KeyPoint::none;
+        verdict = KeyPoint::none;
+        return std::nullopt;
       }
     }
   // A vertex at the common end of all its segments (a corner, a star's
   // centre): the hint is on every segment's line, so no side is known.
-  if (!x) x = common_end(sites, key);
-  // One line of condition: the point is a common root along it.
-  if (!x) return rows.empty() ? KeyPoint::undecided : along(sites, key, conditions.segments(), rows.front(), hint);
-  // Every site exactly as near as the first, and reaching the point.
-  std::optional<mpq_class> r2;
-  std::size_t next_segment = 0;
-  for (SiteId s : key) {
-    mpq_class d2;
-    if (is_segment_site(s)) {
-      const std::optional<mpq_class> d = reach2(conditions.segments()[next_segment++], *x);
-      if (!d) return KeyPoint::none;
-      d2 = *d;
-    } else {
-      const IPoint& p = sites.points[site_index(s)];
-      const mpq_class dx = x->x - big(p.x), dy = x->y - big(p.y);
-      d2 = dx * dx + dy * dy;
+  if (!where)
+    if (const std::optional<Point2> e = common_end(sites, key)) where = Where{*e, 0, 0, {0, 0, 0}, {}};
+  // One line of condition: a common root along it, the one nearest the hint.
+  if (!where && !rows.empty()) {
+    const Condition& line = rows.front();
+    Where w{line.b != 0 ? Point2{0, line.c / line.b} : Point2{line.c / line.a, 0}, line.b, -line.a, {0, 0, 0}, {}};
+    const Segment* next = conditions.segments().data();
+    std::vector<Poly> d2;
+    for (SiteId s : key)
+      d2.push_back(is_segment_site(s) ? w.to_line(*next++) : w.to_point(sites.points[site_index(s)]));
+    Poly g;
+    for (std::size_t k = 1; k < d2.size(); ++k) g = gcd(g, minus(d2[k], d2[0]));
+    if (g.empty()) return std::nullopt;  // every point of the line is as near to all: undecided
+    const std::vector<Quadratic> ts = g.size() == 1 ? std::vector<Quadratic>{} : roots(g);
+    if (ts.empty()) {
+      verdict = KeyPoint::none;  // no common root
+      return std::nullopt;
     }
-    if (!r2) {
-      r2 = d2;
-    } else if (d2 != *r2) {
-      return KeyPoint::none;
+    w.t = ts[0];
+    if (ts.size() == 2) {
+      Where other = w;
+      other.t = ts[1];
+      if (other.distance_to(hint) < w.distance_to(hint)) w.t = ts[1];
+    }
+    where = std::move(w);
+  }
+  if (!where) return std::nullopt;
+  // Every site of the key exactly as near as the first, and a segment
+  // reaching the point (within its strip).
+  ExactVertex v;
+  v.where_ = std::make_unique<Where>(std::move(*where));
+  const Segment* next = conditions.segments().data();
+  for (SiteId s : key) {
+    if (is_segment_site(s) && v.where_->strip(*next++) != 0) {
+      verdict = KeyPoint::none;
+      return std::nullopt;
     }
   }
-  return KeyPoint::one;
+  v.where_->radius2 = v.where_->to_site(sites, key.front());
+  for (SiteId s : key.subspan(1))
+    if (v.compare(sites, s) != 0) {
+      verdict = KeyPoint::none;
+      return std::nullopt;
+    }
+  verdict = KeyPoint::one;
+  return v;
+}
+
+KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) {
+  KeyPoint verdict;
+  (void)ExactVertex::of(sites, key, hint, verdict);
+  return verdict;
 }
 
 }  // namespace tecm

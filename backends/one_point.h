@@ -25,6 +25,8 @@
 // point) are undecided here.
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <span>
 
 #include "src/diagram.h"
@@ -38,7 +40,33 @@ enum class KeyPoint {
 };
 
 /// `key`: sorted site ids, four or more; `hint`: the backend's position of
-/// the vertex (grid units), used only for the sides of segments.
+/// the vertex (grid units), used for the sides of segments and to choose
+/// between two roots.
 KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
+
+/// The exact point of a key of three or more sites, where it is rational or
+/// a root in Q(sqrt D) along a line of condition, to ask exactly whether
+/// another site is nearer: a near tie that the long double test cannot
+/// decide (Boost has flipped the Delaunay edge of four nearly cocircular
+/// sites 0.8 grid steps from their common point).
+class ExactVertex {
+ public:
+  /// The point, with `verdict` one; or nullopt with verdict none (no one
+  /// point) or undecided.
+  static std::optional<ExactVertex> of(const Sites& sites, std::span<const SiteId> key, const Vec2& hint,
+                                       KeyPoint& verdict);
+  /// The sign of (the distance from the point to site s) - (its sites'):
+  /// -1 nearer, 0 as near, +1 farther.  Exact.
+  int compare(const Sites& sites, SiteId s) const;
+
+  ExactVertex(ExactVertex&&) noexcept;
+  ExactVertex& operator=(ExactVertex&&) noexcept;
+  ~ExactVertex();
+
+ private:
+  ExactVertex();
+  struct Where;
+  std::unique_ptr<Where> where_;  ///< the point, and its squared distance to the key's first site
+};
 
 }  // namespace tecm

@@ -29,8 +29,8 @@ class SiteTree {
   }
 
   enum class Answer { no, yes, unknown };
-  /// Whether some site lies nearer to q than d and `beyond(shape, d2)` (its
-  /// squared distance d2 < d^2) says it is nearer beyond what rounding explains,
+  /// Whether some site lies nearer to q than d and `beyond(shape, id, d2)`
+  /// (its squared distance d2 < d^2) says it is nearer beyond what rounding explains,
   /// looking at no more than `budget` tree nodes: unknown when that was not
   /// enough (a vertex at the middle of a dense circle has every one of its
   /// sites just outside its own circle, and no box around an arc of them stays
@@ -55,7 +55,7 @@ class SiteTree {
       if (n.count > 0) {
         for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
           const LD e2 = distance2(items_[k].shape, q);
-          if (e2 < d2 && beyond(items_[k].shape, e2)) return Answer::yes;
+          if (e2 < d2 && beyond(items_[k].shape, items_[k].id, e2)) return Answer::yes;
         }
         continue;
       }
@@ -69,6 +69,7 @@ class SiteTree {
  private:
   struct Item {
     SiteShape shape;
+    SiteId id;
     double box[4];
   };
   struct Node {
@@ -78,7 +79,7 @@ class SiteTree {
   };
 
   static Item make(const Sites& s, SiteId id) {
-    Item it{site_shape(s, id), {}};
+    Item it{site_shape(s, id), id, {}};
     it.box[0] = static_cast<double>(std::min(it.shape.p.x, it.shape.q.x));
     it.box[1] = static_cast<double>(std::min(it.shape.p.y, it.shape.q.y));
     it.box[2] = static_cast<double>(std::max(it.shape.p.x, it.shape.q.x));
@@ -146,6 +147,15 @@ struct Own {
   /// tolerance is at least kRounding * r + 1e-6): the search radius.
   LD reach() const;
 
+  /// The radius within which a site ties with the own ones: as near as
+  /// they are within the widest tolerance.
+  LD band() const;
+  /// Whether a site at squared distance e2, not nearer beyond rounding, is
+  /// as near as the own sites within their tolerance, and not simply as near
+  /// as one of the key's points because its nearest point is that point
+  /// (a segment from a corner of the key).
+  bool ties(const SiteShape& s, LD e2, std::span<const SiteId> key, const Sites& sites) const;
+
   void add(const SiteShape& s) {
     if (n == kOwn) return;
     contact[n] = closest_point(s, q);
@@ -170,6 +180,41 @@ struct Own {
 constexpr LD kPosition = 1e-9L;
 constexpr LD kRounding = 1e-17L;
 LD Own::reach() const { return max_dist - (kRounding * max_dist + 1e-6L); }
+LD Own::band() const { return max_dist + (2 * kPosition * max_dist + kRounding * max_dist + 1e-6L); }
+bool Own::ties(const SiteShape& s, LD e2, std::span<const SiteId> key, const Sites& sites) const {
+  if (!(std::sqrt(e2) < band())) return false;
+  if (!s.segment) return true;
+  // A segment whose nearest point is clearly one of its ends, an end that
+  // is a point of the key: exactly as near as that point.
+  const LD dx = static_cast<LD>(s.q.x - s.p.x), dy = static_cast<LD>(s.q.y - s.p.y);
+  const LD t = ((q.x - static_cast<LD>(s.p.x)) * dx + (q.y - static_cast<LD>(s.p.y)) * dy) / (dx * dx + dy * dy);
+  constexpr LD kClear = 1e-12L;
+  for (SiteId k : key) {
+    if (is_segment_site(k)) continue;
+    const IPoint& p = sites.points[site_index(k)];
+    if ((t < -kClear && p == s.p) || (t > 1 + kClear && p == s.q)) return false;
+  }
+  return true;
+}
+
+/// Sites that tie with a vertex's own within the tolerance: decided
+/// exactly where the vertex's point can be computed (one_point.h).
+struct Ties {
+  static constexpr int kTies = 8;
+  SiteId id[kTies];
+  int n = 0;
+  void add(SiteId s) {
+    if (n < kTies) id[n++] = s;
+  }
+  bool nearer(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) const {
+    KeyPoint verdict;
+    const std::optional<ExactVertex> x = ExactVertex::of(sites, key, hint, verdict);
+    if (!x) return false;
+    for (int k = 0; k < n; ++k)
+      if (x->compare(sites, id[k]) < 0) return true;
+    return false;
+  }
+};
 bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
   const LD ds = std::sqrt(e2);
   const LPoint cs = closest_point(s, own.q);
@@ -277,11 +322,20 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
       Own own;
       own.q = place[v].q;
       for (SiteId s : key) own.add(site_shape(sites, s));
-      const auto beyond = [&](const SiteShape& s, LD e2) { return beyond_rounding(own, s, e2); };
-      const auto a = tree.nearer(own.q, own.reach(), kBudget, beyond);
+      Ties ties;
+      const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
+        if (beyond_rounding(own, s, e2)) return true;
+        if (!in_key(key, id) && own.ties(s, e2, key, sites)) ties.add(id);
+        return false;
+      };
+      const auto a = tree.nearer(own.q, own.band(), kBudget, beyond);
       if (a == SiteTree::Answer::yes ||
-          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), own)))
+          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), own))) {
         fail(v, "the circle of the vertex at " + where(sites, place[v].q) + " holds another site");
+      } else if (ties.n > 0 && ties.nearer(sites, key, d.vertex_hint[v])) {
+        fail(v, "the circle of the vertex at " + where(sites, place[v].q) +
+                    " holds another site by less than long double resolves (decided exactly)");
+      }
     }
   });
   if (first.load() < nv) return problem[first.load()];
@@ -316,7 +370,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
       own.add(b);
       const LD da = own.dist[0], db = own.dist[1];
       const std::uint32_t end = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-      const auto beyond = [&](const SiteShape& s, LD e2) { return beyond_rounding(own, s, e2); };
+      const auto beyond = [&](const SiteShape& s, SiteId, LD e2) { return beyond_rounding(own, s, e2); };
       const auto near = tree.nearer(m, own.reach(), kBudget, beyond);
       if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
           (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, own)))

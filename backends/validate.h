@@ -16,7 +16,9 @@
 // times it (u: unit vectors from the contact points), plus 1e-17 r: far from
 // two sites close together a flat 1e-9 r hides swapped cells (DESIGN.md §6).
 // A vertex of four or more sites must be one point, exactly (one_point.h):
-// below what long double resolves Boost merges two vertices into one.
+// below what long double resolves Boost merges two vertices into one.  A
+// site that ties with a vertex's own within the tolerance is compared with
+// its circle exactly where the vertex's point can be computed.
 #pragma once
 
 #include <atomic>

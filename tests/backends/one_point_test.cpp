@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
 #include <vector>
 
 #include "backends/one_point.h"
@@ -140,6 +141,41 @@ TEST(OnePoint, FourSegmentsAtGeneralAnglesAreUndecided) {
   s.segment(s.end(10, 5), s.end(-10, 2));
   s.segment(s.end(-6, 10), s.end(-7, -11));
   EXPECT_EQ(s.test(0, 0), KeyPoint::undecided);
+}
+
+// The exact comparison with a vertex's circle: the circumcentre of (0, 0),
+// (1000000, 0) and (0, 1000001) against a fourth point exactly on, just
+// inside and just outside the circle (by 1e-12 of its radius), and against
+// the tangent at (0, 0) (direction (1000001, -1000000)), from (0, 0) and
+// through it, and the tangent moved out and in by (1, 1).
+TEST(OnePoint, AnotherSiteIsComparedWithTheCircleExactly) {
+  Scene s;
+  s.point(0, 0);
+  s.point(1000000, 0);
+  s.point(0, 1000001);
+  s.end(1000000, 1000001);  // on the circle
+  s.end(1000000, 1000002);  // outside: farther
+  s.end(999999, 1000001);   // inside: nearer
+  const auto wall = [&](std::int64_t x0, std::int64_t y0, std::int64_t x1, std::int64_t y1) {
+    const auto a = s.end(x0, y0), b = s.end(x1, y1);
+    s.sites.segments.push_back({a, b, SegmentSide::both});
+  };
+  wall(0, 0, 1000001, -1000000);               // tangent, from the touching point
+  wall(-1000001, 1000000, 1000001, -1000000);  // tangent, through it
+  wall(-1000002, 999999, 1000000, -1000001);   // moved out
+  wall(-1000000, 1000001, 1000002, -999999);   // moved in
+  std::sort(s.key.begin(), s.key.end());
+  KeyPoint verdict;
+  const std::optional<ExactVertex> x = ExactVertex::of(s.sites, s.key, {500000, 500000.5}, verdict);
+  ASSERT_TRUE(x.has_value());
+  EXPECT_EQ(verdict, KeyPoint::one);
+  EXPECT_EQ(x->compare(s.sites, point_site(3)), 0);
+  EXPECT_EQ(x->compare(s.sites, point_site(4)), 1);
+  EXPECT_EQ(x->compare(s.sites, point_site(5)), -1);
+  EXPECT_EQ(x->compare(s.sites, segment_site(0)), 0);
+  EXPECT_EQ(x->compare(s.sites, segment_site(1)), 0);
+  EXPECT_EQ(x->compare(s.sites, segment_site(2)), 1);
+  EXPECT_EQ(x->compare(s.sites, segment_site(3)), -1);
 }
 
 }  // namespace

@@ -116,6 +116,19 @@ TEST(Validate, BoostsMergedVerticesAtTheEndOfTwoTurningSegmentsFailAndCgalsPass)
   EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
 }
 
+// Found by the fuzzer (tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri):
+// Boost's Delaunay edge of four nearly cocircular sites is flipped; the
+// fourth lies inside a vertex's circle by less than long double resolves,
+// and the exact test of that near tie fails it.
+TEST(Validate, BoostsFlippedEdgeOfNearlyCocircularSitesFailsExactlyAndCgalsPasses) {
+  Scene scene;
+  ASSERT_TRUE(read_pri_file("tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri", scene).ok());
+  const Sites s = sites_of(scene);
+  const TileInput in = TileInput::whole(s);
+  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("decided exactly"), std::string::npos);
+  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+}
+
 // The same key is possible where the two segments continue each other
 // straight through P: their perpendiculars at P are one line, and the point
 // on it 10 below P touches both, P and the wall below.  A wall with a T

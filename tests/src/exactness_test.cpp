@@ -264,6 +264,19 @@ TEST(Exactness, MergedVerticesAtTheEndOfTwoTurningSegmentsAreRecomputed) {
   }
 }
 
+// Found by the fuzzer: Boost flipped the Delaunay edge of four nearly
+// cocircular sites (walls crossing near one point, 0.8 grid steps from it).
+// The fourth site is inside the circle by less than the long double test
+// resolves; validation decides such near ties exactly where the vertex's
+// point is rational or quadratic (backends/one_point.h).
+TEST(Exactness, AFlippedEdgeOfNearlyCocircularSitesIsRecomputed) {
+  const std::string path = "tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri";
+  expect_exact(path, true, 37);
+  BuildResult r;
+  ASSERT_TRUE(build_single_tile(read_scene(path), {}, r).ok());
+  EXPECT_EQ(r.diagrams_recomputed, 1u);
+}
+
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
 // (default 1);
 // benchmarks/fuzz.sh runs it long.  Each scene: Boost passes the
