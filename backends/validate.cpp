@@ -1,5 +1,6 @@
 #include "backends/validate.h"
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 
@@ -235,7 +236,7 @@ bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
 std::string where(const Sites& s, const LPoint& q) {
   const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step,
                s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
-  return "(" + format_double(w.x) + ", " + format_double(w.y) + ")";
+  return fmt::format("({}, {})", format_double(w.x), format_double(w.y));
 }
 
 bool in_key(std::span<const SiteId> key, SiteId s) { return std::binary_search(key.begin(), key.end(), s); }
@@ -308,15 +309,14 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
       if (key.size() > 3) {
         const KeyPoint kp = one_point_of_key(sites, key, d.vertex_hint[v]);
         if (kp == KeyPoint::none) {
-          fail(v, "the " + std::to_string(key.size()) + " sites of the vertex near " +
-                      where(sites, LPoint{d.vertex_hint[v].x, d.vertex_hint[v].y}) +
-                      " do not meet at one point: two vertices merged");
+          fail(v, fmt::format("the {} sites of the vertex near {} do not meet at one point: two vertices merged",
+                              key.size(), where(sites, LPoint{d.vertex_hint[v].x, d.vertex_hint[v].y})));
           continue;
         }
       }
       if (!solve_node(sites, key, d.vertex_hint[v], place[v])) {
-        fail(v, "no circle touches the sites of the vertex near (" + format_double(d.vertex_hint[v].x) + ", " +
-                    format_double(d.vertex_hint[v].y) + ") (grid units)");
+        fail(v, fmt::format("no circle touches the sites of the vertex near ({}, {}) (grid units)",
+                            format_double(d.vertex_hint[v].x), format_double(d.vertex_hint[v].y)));
         continue;
       }
       Own own;

@@ -5,7 +5,8 @@
 set(TECM_DEBIAN_PACKAGES
     libboost-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libembree-dev libhdf5-dev
     hdf5-tools libegl-dev libgl-dev libegl1-mesa-dev libgl1-mesa-dri libgtest-dev libgmock-dev
-    libbenchmark-dev libcli11-dev libcairo2-dev python3-h5py python3-matplotlib pkg-config)
+    libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev python3-h5py python3-matplotlib
+    pkg-config)
 
 function(tecm_missing what package)
   message(FATAL_ERROR
@@ -79,6 +80,11 @@ endif()
 find_package(CLI11 CONFIG QUIET)
 if(NOT CLI11_FOUND)
   tecm_missing("CLI11" libcli11-dev)
+endif()
+# Messages are built with fmt.
+find_package(fmt 9 CONFIG QUIET)
+if(NOT fmt_FOUND)
+  tecm_missing("fmt" libfmt-dev)
 endif()
 # --stats is written with nlohmann's JSON (ordered keys), header only.
 find_package(nlohmann_json 3.11 CONFIG QUIET)

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <fmt/format.h>
 #include <unistd.h>
 
 namespace tecm {
@@ -25,7 +26,7 @@ void AtomicFile::discard() {
 
 Status AtomicFile::open() {
   discard();
-  temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+  temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) {
     const std::string reason = why();
@@ -37,7 +38,7 @@ Status AtomicFile::open() {
 
 void AtomicFile::reserve() {
   discard();
-  temp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(g_counter++);
+  temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
 }
 
 Status AtomicFile::commit() {

@@ -1,5 +1,6 @@
 #include "io/ecm_h5.h"
 
+#include <fmt/format.h>
 #include <hdf5.h>
 
 #include <cstddef>
@@ -336,8 +337,7 @@ Status EcmReader::open(const std::string& path) {
   int version = 0;
   TECM_RETURN_IF_ERROR(read_attribute(f, "format_version", H5T_NATIVE_INT, &version, path));
   if (format != "tiled_ecm" || version != kFormatVersion)
-    return Status::bad_input("format '" + format + "' version " + std::to_string(version) +
-                                 "; expected tiled_ecm version 1",
+    return Status::bad_input(fmt::format("format '{}' version {}; expected tiled_ecm version 1", format, version),
                              SourceLocation{path});
   TECM_RETURN_IF_ERROR(read_string(f, "source", info.source, path));
   TECM_RETURN_IF_ERROR(read_string(f, "backend", info.backend, path));
@@ -357,14 +357,14 @@ Status EcmReader::open(const std::string& path) {
     if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space.get(), dims, nullptr) != rank ||
         (rank == 2 && dims[1] != spec.cols) || (rank == 1 && spec.cols != 1))
       return Status::bad_input(std::string("dataset ") + spec.name + " has an unexpected shape (expected " +
-                                   (spec.cols == 1 ? std::string("N") : "N x " + std::to_string(spec.cols)) + ")",
+                                   (spec.cols == 1 ? std::string("N") : fmt::format("N x {}", spec.cols)) + ")",
                                SourceLocation{path});
     s.rows = dims[0];
     s.type = memory_type(static_cast<int>(i));
   }
   if (impl->sets[kSides].rows != impl->sets[1].rows)
-    return Status::bad_input("/obstacles/segment_sides has " + std::to_string(impl->sets[kSides].rows) +
-                                 " rows; expected one per segment (" + std::to_string(impl->sets[1].rows) + ")",
+    return Status::bad_input(fmt::format("/obstacles/segment_sides has {} rows; expected one per segment ({})",
+                                         impl->sets[kSides].rows, impl->sets[1].rows),
                              SourceLocation{path});
   Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
   TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &event_points_, path));
@@ -399,9 +399,9 @@ Status EcmReader::check_range(int index, std::uint64_t first, std::uint64_t coun
   if (!impl_) return Status::internal("EcmReader: read before a successful open");
   const std::uint64_t rows = impl_->sets[index].rows;
   if (first > rows || count > rows - first)
-    return Status::bad_input(std::string("rows ") + std::to_string(first) + ".." + std::to_string(first + count) +
-                                 " of " + kDatasets[index].name + " requested; it has " + std::to_string(rows),
-                             SourceLocation{path_});
+    return Status::bad_input(
+        fmt::format("rows {}..{} of {} requested; it has {}", first, first + count, kDatasets[index].name, rows),
+        SourceLocation{path_});
   return {};
 }
 

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <optional>
 #include <vector>
@@ -124,11 +125,10 @@ class LineParser {
       return error("the 'pri' header must come before every primitive, once", col);
     seen_header_ = true;
     if (values_.size() != 1)
-      return error("'pri' takes exactly one number, the format version (pri 1); found " +
-                       std::to_string(values_.size()),
+      return error(fmt::format("'pri' takes exactly one number, the format version (pri 1); found {}", values_.size()),
                    col);
     if (values_[0] != 1)
-      return error("unsupported format version " + format_double(values_[0]) + "; this reader reads version 1",
+      return error(fmt::format("unsupported format version {}; this reader reads version 1", format_double(values_[0])),
                    columns_[0]);
     return {};
   }
@@ -138,10 +138,11 @@ class LineParser {
     for (std::size_t i = 0; i < n; ++i) {
       const double steps = values_[i] / options_.grid;
       if (std::fabs(steps) > 2147483647.0)
-        return error("value " + format_double(values_[i]) + " is beyond the representable grid: with --grid " +
-                         format_double(options_.grid) + " it is " + format_double(std::round(steps)) +
-                         " steps, and the int32 grid holds at most +-2147483647; choose a coarser --grid",
-                     columns_[i]);
+        return error(
+            fmt::format("value {} is beyond the representable grid: with --grid {} it is {} steps, and the int32 grid "
+                        "holds at most +-2147483647; choose a coarser --grid",
+                        format_double(values_[i]), format_double(options_.grid), format_double(std::round(steps))),
+            columns_[i]);
     }
     return {};
   }
@@ -160,7 +161,8 @@ class LineParser {
 
 Status check_options(const PriReadOptions& o) {
   if (!(o.grid >= 0) || !std::isfinite(o.grid))
-    return Status::usage("the grid step must be a positive number of world units; found " + format_double(o.grid));
+    return Status::usage(
+        fmt::format("the grid step must be a positive number of world units; found {}", format_double(o.grid)));
   if (o.chunk_bytes < 16) return Status::usage("the read chunk must be at least 16 bytes");
   return {};
 }

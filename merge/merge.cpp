@@ -2,6 +2,7 @@
 
 #include "src/memory.h"
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_reduce.h>
@@ -35,18 +36,16 @@ struct Partial {
 };
 
 std::string describe(const TileGrid& g, const OpenEnd& e) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "the seam point of sites %u and %u on %c = %lld (crossing %u, near %.3Lf, %.3Lf)",
-                e.key.a, e.key.b, e.key.axis == 0 ? 'x' : 'y', static_cast<long long>(e.key.coord), e.key.ordinal,
-                e.q.x, e.q.y);
-  return std::string(buf) + " from " + tile_name(g, e.tile);
+  return fmt::format("the seam point of sites {} and {} on {} = {} (crossing {}, near {:.3f}, {:.3f}) from {}", e.key.a,
+                     e.key.b, e.key.axis == 0 ? 'x' : 'y', static_cast<long long>(e.key.coord), e.key.ordinal, e.q.x,
+                     e.q.y, tile_name(g, e.tile));
 }
 
 /// Records two ends of one seam key as matched, or the disagreement.
 bool match(const TileGrid& g, const OpenEnd& x, const OpenEnd& y, Partial& into) {
   if (x.q.x != y.q.x || x.q.y != y.q.y) {
-    into.error = describe(g, x) + " and " + tile_name(g, y.tile) + " disagree on its position (" +
-                 std::to_string(static_cast<double>(y.q.x)) + ", " + std::to_string(static_cast<double>(y.q.y)) + ")";
+    into.error = fmt::format("{} and {} disagree on its position ({:f}, {:f})", describe(g, x), tile_name(g, y.tile),
+                             static_cast<double>(y.q.x), static_cast<double>(y.q.y));
     return false;
   }
   into.matched.push_back({x.end, y.end});
@@ -195,12 +194,10 @@ Status resolve_ends(const TileGrid& grid, const MaGraph& g, const std::vector<st
   for (const Foreign& fe : foreign)
     if (fr.node_at[fe.end] == kSeam) {
       const MaNode& ref = tiles[fe.tile].refs.nodes[fe.ref];
-      return Status::internal("merge: " + tile_name(grid, tiles[fe.tile].id) + " has a piece of sites " +
-                              std::to_string(fr.sites_of(fe.end / 2).first) + " and " +
-                              std::to_string(fr.sites_of(fe.end / 2).second) + " ending at a node at (" +
-                              std::to_string(static_cast<double>(ref.q.x)) + ", " +
-                              std::to_string(static_cast<double>(ref.q.y)) + ") of " + std::to_string(ref.key_count) +
-                              " sites that no tile owns");
+      return Status::internal(fmt::format(
+          "merge: {} has a piece of sites {} and {} ending at a node at ({:f}, {:f}) of {} sites that no tile owns",
+          tile_name(grid, tiles[fe.tile].id), fr.sites_of(fe.end / 2).first, fr.sites_of(fe.end / 2).second,
+          static_cast<double>(ref.q.x), static_cast<double>(ref.q.y), ref.key_count));
     }
   return {};
 }
@@ -307,8 +304,8 @@ Status chained_pieces(const Fragments& fr, const std::vector<std::pair<std::uint
       used[cur] = 1;
       const auto sites = fr.sites_of(cur);
       if (sites != fr.sites_of(f))
-        return Status::internal("merge: a chain of fragments changes sites at a seam (sites " +
-                                std::to_string(sites.first) + ", " + std::to_string(sites.second) + ")");
+        return Status::internal(fmt::format("merge: a chain of fragments changes sites at a seam (sites {}, {})",
+                                            sites.first, sites.second));
       const std::uint64_t exit = 2 * cur + (1 - enter);
       if (fr.node_at[exit] != kSeam) {
         const std::uint32_t n1 = fr.node_at[exit];

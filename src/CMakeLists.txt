@@ -19,4 +19,4 @@ add_library(tecm_core STATIC
   status.cpp)
 add_library(tecm::core ALIAS tecm_core)
 target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tecm_core PUBLIC tecm::options PRIVATE Boost::headers TBB::tbb)
+target_link_libraries(tecm_core PUBLIC tecm::options fmt::fmt PRIVATE Boost::headers TBB::tbb)

@@ -1,6 +1,7 @@
 #include "src/grid.h"
 
 #include <cmath>
+#include <fmt/format.h>
 
 #include "src/text.h"
 
@@ -9,8 +10,8 @@ namespace tecm {
 Status choose_grid(const Bbox& box, double user_step, GridSpec& out) {
   if (box.empty()) return Status::bad_input("the scene is empty: no boundary and no obstacles");
   if (user_step < 0 || !std::isfinite(user_step))
-    return Status::usage("--grid must be a positive number of world units per step; found " +
-                         format_double(user_step));
+    return Status::usage(
+        fmt::format("--grid must be a positive number of world units per step; found {}", format_double(user_step)));
   GridSpec g;
   if (user_step > 0) {
     g.automatic = false;
@@ -18,10 +19,10 @@ Status choose_grid(const Bbox& box, double user_step, GridSpec& out) {
     const double reach = std::max({std::fabs(box.xmin), std::fabs(box.xmax), std::fabs(box.ymin),
                                    std::fabs(box.ymax)}) / user_step;
     if (!(reach <= kMaxGridSteps))
-      return Status::bad_input("with --grid " + format_double(user_step) + " the scene reaches " +
-                               format_double(std::round(reach)) +
-                               " steps from the origin; the int32 grid holds at most 2147483647: "
-                               "choose a coarser --grid");
+      return Status::bad_input(
+          fmt::format("with --grid {} the scene reaches {} steps from the origin; the int32 grid holds at most "
+                      "2147483647: choose a coarser --grid",
+                      format_double(user_step), format_double(std::round(reach))));
   } else {
     const double extent = std::max(box.extent(), 1e-300);
     int e = static_cast<int>(std::ceil(std::log2(extent / kDefaultGridSteps)));

@@ -1,5 +1,6 @@
 #include "src/medial_axis.h"
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
@@ -47,9 +48,10 @@ double to_world(LD v, double origin, double step) {
 
 std::string undecided_message(const Sites& sites, const Diagram::Edge& e, const LPoint& m) {
   const GridSpec& g = sites.grid;
-  return "a bug: the two sites of the Voronoi edge through (" + std::to_string(to_world(m.x, g.origin.x, g.step)) +
-         ", " + std::to_string(to_world(m.y, g.origin.y, g.step)) + ") (sites " + std::to_string(e.a) + " and " +
-         std::to_string(e.b) + ") disagree whether it lies in free space; please report it with the scene";
+  return fmt::format(
+      "a bug: the two sites of the Voronoi edge through ({:f}, {:f}) (sites {} and {}) disagree whether it lies in "
+      "free space; please report it with the scene",
+      to_world(m.x, g.origin.x, g.step), to_world(m.y, g.origin.y, g.step), e.a, e.b);
 }
 
 /// Seconds of each phase of MedialAxisStats, from `first` on: each call ends
@@ -93,9 +95,9 @@ Status place_vertices(const Sites& sites, const Diagram& d, bool all, std::vecto
     }
   });
   if (const std::size_t v = unplaced.load(); v < nvert)
-    return Status::internal("cannot place the Voronoi vertex near (" + std::to_string(d.vertex_hint[v].x) + ", " +
-                            std::to_string(d.vertex_hint[v].y) + ") from its " +
-                            std::to_string(d.sites_of(static_cast<std::uint32_t>(v)).size()) + " sites");
+    return Status::internal(fmt::format("cannot place the Voronoi vertex near ({:f}, {:f}) from its {} sites",
+                                        d.vertex_hint[v].x, d.vertex_hint[v].y,
+                                        d.sites_of(static_cast<std::uint32_t>(v)).size()));
   return {};
 }
 
@@ -312,7 +314,7 @@ Status collapse(const Sites& sites, const Diagram& d, const std::vector<NodeSolu
     if (r < nv && scratch.size() != d.sites_of(r).size()) {
       NodeSolution sol;
       if (!solve_node(sites, scratch, {static_cast<double>(q.x), static_cast<double>(q.y)}, sol))
-        return Status::internal("cannot place a collapsed node of " + std::to_string(scratch.size()) + " sites");
+        return Status::internal(fmt::format("cannot place a collapsed node of {} sites", scratch.size()));
       q = sol.q;
     }
     g.add_node(scratch, q);
@@ -414,8 +416,8 @@ Status sort_nodes(MaGraph& graph, std::vector<std::uint32_t>& rank) {
     const MaNode &x = recs[i - 1], &y = recs[i];
     const auto kx = key_of(graph, x), ky = key_of(graph, y);
     if (x.q.x == y.q.x && x.q.y == y.q.y && std::equal(kx.begin(), kx.end(), ky.begin(), ky.end()))
-      return Status::internal("two records of the node at (" + std::to_string(static_cast<double>(x.q.x)) + ", " +
-                              std::to_string(static_cast<double>(x.q.y)) + ")");
+      return Status::internal(fmt::format("two records of the node at ({:f}, {:f})", static_cast<double>(x.q.x),
+                                          static_cast<double>(x.q.y)));
   }
   return {};
 }
@@ -722,21 +724,21 @@ std::string Ecm::validate() const {
   std::vector<std::uint32_t> ends(vertices.size(), 0);
   for (std::size_t i = 0; i < edges.size(); ++i) {
     const EcmEdge& e = edges[i];
-    if (e.v0 >= vertices.size() || e.v1 >= vertices.size()) return "edge " + std::to_string(i) + " has a bad vertex";
+    if (e.v0 >= vertices.size() || e.v1 >= vertices.size()) return fmt::format("edge {} has a bad vertex", i);
     if (e.node_count < 2 || std::uint64_t{e.node_offset} + e.node_count > nodes.size())
-      return "edge " + std::to_string(i) + " has bad nodes";
+      return fmt::format("edge {} has bad nodes", i);
     const EcmNode &first = nodes[e.node_offset], &last = nodes[e.node_offset + e.node_count - 1];
     if (first.x != vertices[e.v0].x || first.y != vertices[e.v0].y || last.x != vertices[e.v1].x ||
         last.y != vertices[e.v1].y)
-      return "edge " + std::to_string(i) + " does not start and end at its vertices";
+      return fmt::format("edge {} does not start and end at its vertices", i);
     ++ends[e.v0];
     ++ends[e.v1];
   }
   for (std::size_t v = 0; v < vertices.size(); ++v) {
-    if (ends[v] != vertices[v].degree) return "vertex " + std::to_string(v) + " degree mismatch";
-    if (vertices[v].component >= components.size()) return "vertex " + std::to_string(v) + " has a bad component";
+    if (ends[v] != vertices[v].degree) return fmt::format("vertex {} degree mismatch", v);
+    if (vertices[v].component >= components.size()) return fmt::format("vertex {} has a bad component", v);
     if (std::uint64_t{vertices[v].site_offset} + vertices[v].site_count > vertex_sites.size())
-      return "vertex " + std::to_string(v) + " has bad sites";
+      return fmt::format("vertex {} has bad sites", v);
   }
   return "";
 }

@@ -1,5 +1,6 @@
 #include "src/normalize.h"
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
@@ -45,7 +46,7 @@ class Snapper {
   GridSpec g_;
 };
 
-std::string point_text(const Vec2& p) { return "(" + format_double(p.x) + ", " + format_double(p.y) + ")"; }
+std::string point_text(const Vec2& p) { return fmt::format("({}, {})", format_double(p.x), format_double(p.y)); }
 
 /// Removes repeated consecutive vertices (and a last vertex equal to the first).
 std::uint64_t drop_repeats(Ring& r) {
@@ -196,7 +197,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
   for (const Primitive& p : scene.primitives()) {
     const auto v = scene.values(p);
     const SourceLocation where{source, p.line, 0};
-    const std::string what = std::string(kind_name(p.kind)) + (p.line ? " at line " + std::to_string(p.line) : "");
+    const std::string what = std::string(kind_name(p.kind)) + (p.line ? fmt::format(" at line {}", p.line) : "");
     if (p.kind != Kind::hole) open_polygon = kNoPolygon;
     if (p.kind != Kind::boundary && p.kind != Kind::hole) ++report.obstacles_in;
     switch (p.kind) {
@@ -296,10 +297,11 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
     drop_repeats(out.boundary);
     // A grid coarsened by far-reaching holes can collapse it.
     if (out.boundary.size() < 3 || twice_signed_area(out.boundary) == 0)
-      return Status::bad_input("the default boundary (the obstacles' box grown by 5%) has zero area after snapping to "
-                               "the grid of " + format_double(snap.step()) +
-                               " world units per step; add a `boundary` line or give a finer --grid",
-                               SourceLocation{source});
+      return Status::bad_input(
+          fmt::format("the default boundary (the obstacles' box grown by 5%) has zero area after snapping to the grid "
+                      "of {} world units per step; add a `boundary` line or give a finer --grid",
+                      format_double(snap.step())),
+          SourceLocation{source});
     out.boundary_edges = ccw_edges(out.boundary);
   }
   return {};
@@ -315,7 +317,7 @@ Status subtract_holes(Snapped& sn, NormalizeReport& report) {
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
     if (sn.holes[i].empty()) continue;
     sn.had_holes[i] = 1;
-    const std::string what = "the polygon at line " + std::to_string(sn.lines[i]);
+    const std::string what = fmt::format("the polygon at line {}", sn.lines[i]);
     std::vector<ChannelEdge> edges;
     for (const DirectedEdge& e : sn.areal[i]) edges.push_back({e.a, e.b, 0});
     Int128 sum = 0;
@@ -456,8 +458,7 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
     if (crosses) ++report.clipped;
   }
   if (report.outside_boundary > 0)
-    report.warnings.push_back(std::to_string(report.outside_boundary) +
-                              " obstacle(s) lie outside the boundary: dropped");
+    report.warnings.push_back(fmt::format("{} obstacle(s) lie outside the boundary: dropped", report.outside_boundary));
   if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
     report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
   return {};
@@ -640,13 +641,13 @@ std::string describe(const NormalizeReport& r) {
   auto item = [&](std::uint64_t n, const char* what) {
     if (n == 0) return;
     if (!s.empty()) s += ", ";
-    s += std::to_string(n) + " " + what;
+    s += fmt::format("{} {}", n, what);
   };
   auto lines = [&](const std::vector<std::uint64_t>& l, std::uint64_t count) {
     if (l.empty()) return;
     s += " (line";
     s += l.size() > 1 ? "s " : " ";
-    for (std::size_t i = 0; i < l.size(); ++i) s += (i ? ", " : "") + std::to_string(l[i]);
+    for (std::size_t i = 0; i < l.size(); ++i) s += fmt::format("{}{}", (i ? ", " : ""), l[i]);
     if (count > l.size()) s += ", ...";
     s += ")";
   };

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <fmt/format.h>
 
 #include "src/text.h"
 
@@ -14,7 +15,7 @@ constexpr std::array<std::string_view, kKindCount> kNames = {
 std::string found(std::size_t n, std::string_view unit) {
   std::string word(unit);
   if (n != 1) word = word == "vertex" ? "vertices" : word + "s";
-  return "found " + std::to_string(n) + " " + word;
+  return fmt::format("found {} {}", n, word);
 }
 
 std::optional<PrimitiveProblem> check_pairs(Kind kind, std::span<const double> v, std::size_t min_vertices) {
@@ -23,8 +24,8 @@ std::optional<PrimitiveProblem> check_pairs(Kind kind, std::span<const double> v
     return PrimitiveProblem{name + " takes x y pairs; " + found(v.size(), "number") + " (an odd count)",
                             static_cast<int>(v.size()) - 1};
   if (v.size() / 2 < min_vertices)
-    return PrimitiveProblem{name + " needs at least " + std::to_string(min_vertices) + " vertices; " +
-                            found(v.size() / 2, "vertex")};
+    return PrimitiveProblem{
+        fmt::format("{} needs at least {} vertices; {}", name, min_vertices, found(v.size() / 2, "vertex"))};
   return std::nullopt;
 }
 
@@ -32,8 +33,8 @@ std::optional<PrimitiveProblem> check_exact(Kind kind, std::span<const double> v
                                             std::string_view form) {
   if (v.size() == n) return std::nullopt;
   // Point at the first extra number, or at the keyword when numbers are missing.
-  return PrimitiveProblem{std::string(kind_name(kind)) + " takes exactly " + std::to_string(n) +
-                              " numbers (" + std::string(form) + "); " + found(v.size(), "number"),
+  return PrimitiveProblem{fmt::format("{} takes exactly {} numbers ({}); {}", std::string(kind_name(kind)), n, form,
+                                      found(v.size(), "number")),
                           v.size() > n ? static_cast<int>(n) : -1};
 }
 
@@ -70,31 +71,30 @@ std::optional<PrimitiveProblem> check_primitive(Kind kind, std::span<const doubl
   const std::size_t coordinates = kind == Kind::circle ? 3 : v.size();
   for (std::size_t i = 0; i < coordinates; ++i) {
     if (!std::isfinite(v[i]))
-      return PrimitiveProblem{"value " + format_double(v[i]) + " is not a finite number", static_cast<int>(i)};
+      return PrimitiveProblem{fmt::format("value {} is not a finite number", format_double(v[i])), static_cast<int>(i)};
     if (std::fabs(v[i]) > kMaxWorldCoordinate)
-      return PrimitiveProblem{"value " + format_double(v[i]) +
-                                  " is beyond the representable range of +-2^52 world units",
-                              static_cast<int>(i)};
+      return PrimitiveProblem{
+          fmt::format("value {} is beyond the representable range of +-2^52 world units", format_double(v[i])),
+          static_cast<int>(i)};
   }
   if (kind == Kind::circle) {
-    if (!(v[2] > 0)) return PrimitiveProblem{"circle radius must be > 0; found " + format_double(v[2]), 2};
+    if (!(v[2] > 0))
+      return PrimitiveProblem{fmt::format("circle radius must be > 0; found {}", format_double(v[2])), 2};
     if (v.size() == 4) {
       const double n = v[3];
       if (!(n >= 3 && n <= kMaxCircleVertices && n == std::floor(n)))
-        return PrimitiveProblem{"circle vertex count n must be an integer from 3 to " +
-                                    std::to_string(kMaxCircleVertices) + "; found " + format_double(n),
+        return PrimitiveProblem{fmt::format("circle vertex count n must be an integer from 3 to {}; found {}",
+                                            kMaxCircleVertices, format_double(n)),
                                 3};
     }
   }
   if (kind == Kind::rect) {
     if (!(v[0] < v[2]))
-      return PrimitiveProblem{"rect needs xmin < xmax; found xmin " + format_double(v[0]) + ", xmax " +
-                                  format_double(v[2]),
-                              2};
+      return PrimitiveProblem{
+          fmt::format("rect needs xmin < xmax; found xmin {}, xmax {}", format_double(v[0]), format_double(v[2])), 2};
     if (!(v[1] < v[3]))
-      return PrimitiveProblem{"rect needs ymin < ymax; found ymin " + format_double(v[1]) + ", ymax " +
-                                  format_double(v[3]),
-                              3};
+      return PrimitiveProblem{
+          fmt::format("rect needs ymin < ymax; found ymin {}, ymax {}", format_double(v[1]), format_double(v[3])), 3};
   }
   return std::nullopt;
 }
@@ -102,13 +102,13 @@ std::optional<PrimitiveProblem> check_primitive(Kind kind, std::span<const doubl
 std::optional<std::string> SequenceRules::accept(Kind kind, std::uint64_t line) {
   std::optional<std::string> problem;
   if (kind == Kind::boundary && boundary_line_ != 0) {
-    problem = "a second boundary; the scene already has one (line " + std::to_string(boundary_line_) +
-              "), and at most one is allowed";
+    problem = fmt::format("a second boundary; the scene already has one (line {}), and at most one is allowed",
+                          boundary_line_);
   } else if (kind == Kind::hole && previous_ != Kind::polygon && previous_ != Kind::hole) {
     problem = "hole without a polygon: a hole must come right after its polygon (or another hole of it)";
     if (previous_)
-      problem.value() += ", but the previous primitive (line " + std::to_string(previous_line_) + ") is a " +
-                         std::string(kind_name(*previous_));
+      problem.value() += fmt::format(", but the previous primitive (line {}) is a {}", previous_line_,
+                                     std::string(kind_name(*previous_)));
   }
   if (problem) return problem;
   if (kind == Kind::boundary) boundary_line_ = line == 0 ? 1 : line;
@@ -198,11 +198,11 @@ std::string describe_counts(const SceneCounts& c) {
   for (int i = 0; i < kKindCount; ++i) {
     if (c.by_kind[i] == 0) continue;
     if (!out.empty()) out += ", ";
-    out += std::to_string(c.by_kind[i]) + " " +
-           std::string(c.by_kind[i] == 1 ? kind_name(static_cast<Kind>(i)) : kPlural[i]);
+    out += fmt::format("{} {}", c.by_kind[i],
+                       std::string(c.by_kind[i] == 1 ? kind_name(static_cast<Kind>(i)) : kPlural[i]));
   }
   if (out.empty()) return "nothing";
-  out += " (" + std::to_string(c.vertices) + " vertices, " + std::to_string(c.segments) + " segments)";
+  out += fmt::format(" ({} vertices, {} segments)", c.vertices, c.segments);
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "src/snap_round.h"
 
+#include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
@@ -258,8 +259,8 @@ Status snap_round(std::vector<SnapSegment>& segments, SnapRoundStats* stats) {
   for (const SnapSegment& s : segments)
     for (const IPoint& p : {s.a, s.b})
       if (std::llabs(p.x) >= (1LL << 31) || std::llabs(p.y) >= (1LL << 31))
-        return Status::internal("snap rounding: coordinate (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
-                                ") is outside the grid's int32 range");
+        return Status::internal(
+            fmt::format("snap rounding: coordinate ({}, {}) is outside the grid's int32 range", p.x, p.y));
   constexpr int kMaxRounds = 32;
   for (int round = 0;; ++round) {
     const SegmentGrid grid(segments);
@@ -279,8 +280,8 @@ Status snap_round(std::vector<SnapSegment>& segments, SnapRoundStats* stats) {
     }
     if (clean) break;
     if (round == kMaxRounds)
-      return Status::internal("snap rounding did not converge after " + std::to_string(kMaxRounds) +
-                              " rounds (a bug: please report the scene)");
+      return Status::internal(
+          fmt::format("snap rounding did not converge after {} rounds (a bug: please report the scene)", kMaxRounds));
     ++st.rounds;
     for (const SnapSegment& s : segments) {
       hot.push_back(s.a);

@@ -1,12 +1,14 @@
 #include "src/status.h"
 
+#include <fmt/format.h>
+
 namespace tecm {
 
 std::string Status::where_string() const {
   std::string out = where_.file;
   if (!out.empty() && where_.line > 0) {
-    out += ':' + std::to_string(where_.line);
-    if (where_.column > 0) out += ':' + std::to_string(where_.column);
+    out += fmt::format(":{}", where_.line);
+    if (where_.column > 0) out += fmt::format(":{}", where_.column);
   }
   return out;
 }

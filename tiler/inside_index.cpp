@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <limits>
 #include <string>
 
@@ -133,7 +134,7 @@ Status InsideIndex::build(const std::vector<ObstacleRings>& obstacles, int threa
             [](const Edge& x, const Edge& y) { return x.a.y < y.a.y; });
   std::sort(impl->flat.begin(), impl->flat.end(),
             [](const Edge& x, const Edge& y) { return std::min(x.a.y, x.b.y) < std::min(y.a.y, y.b.y); });
-  const std::string config = "threads=" + std::to_string(std::max(0, threads));
+  const std::string config = fmt::format("threads={}", std::max(0, threads));
   impl->device = rtcNewDevice(config.c_str());
   if (!impl->device) return Status::internal("Embree: cannot create a device");
   impl->scene = rtcNewScene(impl->device);
@@ -148,7 +149,7 @@ Status InsideIndex::build(const std::vector<ObstacleRings>& obstacles, int threa
         rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(unsigned), n));
     if (!v || !idx) {
       rtcReleaseGeometry(geom);
-      return Status::internal("Embree: cannot allocate " + std::to_string(n) + " walls");
+      return Status::internal(fmt::format("Embree: cannot allocate {} walls", n));
     }
     for (std::size_t i = 0; i < n; ++i) {
       const Edge& e = impl->edges[i];
@@ -169,7 +170,8 @@ Status InsideIndex::build(const std::vector<ObstacleRings>& obstacles, int threa
   }
   rtcCommitScene(impl->scene);
   const RTCError err = rtcGetDeviceError(impl->device);
-  if (err != RTC_ERROR_NONE) return Status::internal("Embree: scene build failed, error " + std::to_string(err));
+  if (err != RTC_ERROR_NONE)
+    return Status::internal(fmt::format("Embree: scene build failed, error {}", static_cast<int>(err)));
   out.reset(new InsideIndex(std::move(impl)));
   return {};
 }

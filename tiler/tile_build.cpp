@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fmt/format.h>
 
 #include "src/kernel/kernel.h"
 #include "tiler/finality.h"
@@ -60,9 +61,8 @@ class CoreClipper {
   FragmentEnd node_end(std::uint32_t n) {
     const MaNode& node = g_.nodes[n];
     if (node.key_count == 0 && problem_.empty())
-      problem_ = "a piece of MA(F) in the core runs to infinity near (" +
-                 std::to_string(static_cast<double>(node.q.x)) + ", " + std::to_string(static_cast<double>(node.q.y)) +
-                 ")";
+      problem_ = fmt::format("a piece of MA(F) in the core runs to infinity near ({:f}, {:f})",
+                             static_cast<double>(node.q.x), static_cast<double>(node.q.y));
     if (end_of_[n].index == ~0u) end_of_[n] = {FragmentEnd::ref, out_.refs.add_node(g_.key(node), node.q)};
     return end_of_[n];
   }
@@ -96,8 +96,7 @@ class CoreClipper {
     const SiteShape sa = site_shape(sites_, p.a), sb = site_shape(sites_, p.b);
     const Bisector c = make_bisector(sites_, p.a, p.b, piece_midpoint(sa, sb, q0, q1));
     if (c.kind == Bisector::Kind::none)
-      return Status::internal("no bisector curve for the piece of sites " + std::to_string(p.a) + " and " +
-                              std::to_string(p.b));
+      return Status::internal(fmt::format("no bisector curve for the piece of sites {} and {}", p.a, p.b));
     LD t0 = bisector_param(c, q0), t1 = bisector_param(c, q1);
     if (t1 < t0) {
       std::swap(t0, t1);
@@ -208,9 +207,8 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     lap(0);
     Diagram diagram;
     if (Status s = ctx.backend->build(input, diagram); !s.ok())
-      return Status::internal(tile_name(ctx.grid, id) + ", window [" + std::to_string(window.x0) + ", " +
-                              std::to_string(window.x1) + "] x [" + std::to_string(window.y0) + ", " +
-                              std::to_string(window.y1) + "]: " + s.message());
+      return Status::internal(fmt::format("{}, window [{}, {}] x [{}, {}]: {}", tile_name(ctx.grid, id), window.x0,
+                                          window.x1, window.y0, window.y1, s.message()));
     lap(1);
     out.fallback = diagram.fallback;
     out.fallback_reason = diagram.fallback_reason;

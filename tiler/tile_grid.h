@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <fmt/format.h>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,7 @@ struct TileGrid {
 
 /// "tile (ix, iy)" for messages.
 inline std::string tile_name(const TileGrid& g, std::uint32_t id) {
-  return "tile (" + std::to_string(id % g.nx) + ", " + std::to_string(id / g.nx) + ")";
+  return fmt::format("tile ({}, {})", id % g.nx, id / g.nx);
 }
 
 }  // namespace tecm

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <fmt/format.h>
 #include <unordered_map>
 
 namespace tecm {
@@ -88,11 +89,10 @@ class CgalBackend final : public Backend {
     sdg.insert_segments(points, pairs.begin(), pairs.end());
     const std::size_t expected = lp.ids.size() + in.segments.size();
     if (sdg.number_of_vertices() != expected)
-      return Status::internal("CGAL Segment_Delaunay_graph_2 kept " + std::to_string(sdg.number_of_vertices()) +
-                              " of the tile's " + std::to_string(expected) + " sites (" +
-                              std::to_string(lp.ids.size()) + " points, " + std::to_string(in.segments.size()) +
-                              " segments): its input broke the backend contract (crossing segments, or a point "
-                              "inside a segment)");
+      return Status::internal(
+          fmt::format("CGAL Segment_Delaunay_graph_2 kept {} of the tile's {} sites ({} points, {} segments): its "
+                      "input broke the backend contract (crossing segments, or a point inside a segment)",
+                      sdg.number_of_vertices(), expected, lp.ids.size(), in.segments.size()));
     return {};
   }
 

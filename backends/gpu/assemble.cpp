@@ -1,5 +1,6 @@
 #include "backends/gpu/assemble.h"
 
+#include <fmt/format.h>
 #include <limits>
 #include <string>
 
@@ -169,12 +170,12 @@ bool Assembler::add_stars() {
       const LPoint on = verts_[he.v].at.r == 0 ? LPoint{q.x + he.dir.x, q.y + he.dir.y} : q;
       Curve c{make_bisector(s_, he.a, he.b, on)};
       if (c.c.kind == Bisector::Kind::none) {
-        why_.reason = "no bisector for two sites of the vertex near (" + fmt(q.x) + ", " + fmt(q.y) + ")";
+        why_.reason = fmt::format("no bisector for two sites of the vertex near ({:.6g}, {:.6g})", q.x, q.y);
         return false;
       }
       const int sg = c.sign(he.dir);
       if (sg == 0) {
-        why_.reason = "an edge across its own bisector at (" + fmt(q.x) + ", " + fmt(q.y) + ")";
+        why_.reason = fmt::format("an edge across its own bisector at ({:.6g}, {:.6g})", q.x, q.y);
         return false;
       }
       auto [it, fresh] =
@@ -276,7 +277,7 @@ int Assembler::complete(const HalfEdge& he, const Curve& c, int sg, LD t_from) {
     grow += std::max(need, grow) + 1;
     if (grow > 4 * tile_span_ + half) grow = 4 * tile_span_ + half;
   }
-  const std::string beyond = "(" + fmt(from.q.x) + ", " + fmt(from.q.y) + ")";
+  const std::string beyond = fmt::format("({:.6g}, {:.6g})", from.q.x, from.q.y);
   if (!std::isfinite(best)) {
     why_.reason = "an edge of the vertex near " + beyond + " has no end";
     return 0;
@@ -371,8 +372,8 @@ bool Assembler::edge_ok(const Diagram::Edge& e) {
       if (!(h > edge_margin(std::max(u.at.r, z.at.r), mag))) ok = false;
     }
     if (!ok) {
-      why_.reason = "a site comes near the edge between (" + fmt(u.at.q.x) + ", " + fmt(u.at.q.y) + ") and (" +
-                    fmt(z.at.q.x) + ", " + fmt(z.at.q.y) + ")";
+      why_.reason = fmt::format("a site comes near the edge between ({:.6g}, {:.6g}) and ({:.6g}, {:.6g})", u.at.q.x,
+                                u.at.q.y, z.at.q.x, z.at.q.y);
       return false;
     }
   }
@@ -383,8 +384,8 @@ bool Assembler::edge_ok(const Diagram::Edge& e) {
 bool Assembler::finish(const HalfEdge& he, const Curve& c, int sg, LD from) {
   pending_ = true;
   if (++completions_ > max_completions_) {
-    why_.reason = "more than " + std::to_string(max_completions_) +
-                  " vertices missing from the pixels (features below the resolution)";
+    why_.reason =
+        fmt::format("more than {} vertices missing from the pixels (features below the resolution)", max_completions_);
     return false;
   }
   const int got = complete(he, c, sg, from);
@@ -460,8 +461,7 @@ bool Assembler::edges(std::vector<Diagram::Edge>& edges) {
     }
     if (!pending_) return true;
     if (!grew_) {
-      why_.reason =
-          "edges that do not pair up along their bisectors (" + std::to_string(completions_) + " completions)";
+      why_.reason = fmt::format("edges that do not pair up along their bisectors ({} completions)", completions_);
       return false;
     }
   }

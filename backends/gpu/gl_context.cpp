@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <fmt/format.h>
 
 namespace tecm::gpu {
 namespace {
@@ -102,11 +103,7 @@ bool load_api(GlApi& g, std::string& missing) {
   return true;
 }
 
-std::string egl_error() {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "0x%04x", static_cast<unsigned>(eglGetError()));
-  return buf;
-}
+std::string egl_error() { return fmt::format("0x{:04x}", static_cast<unsigned>(eglGetError())); }
 
 const EGLint kContextAttribs[] = {EGL_CONTEXT_MAJOR_VERSION,
                                   4,
@@ -331,11 +328,10 @@ class GlIdRenderer final : public IdRenderer {
     const GLenum status = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
       width_ = height_ = 0;
-      return Status::internal("GPU backend: a " + std::to_string(width) + " x " + std::to_string(height) +
-                              " R32UI framebuffer is not complete (status " + std::to_string(status) + ")");
+      return Status::internal(
+          fmt::format("GPU backend: a {} x {} R32UI framebuffer is not complete (status {})", width, height, status));
     }
-    TECM_RETURN_IF_ERROR(
-        check("allocating a " + std::to_string(width) + " x " + std::to_string(height) + " framebuffer"));
+    TECM_RETURN_IF_ERROR(check(fmt::format("allocating a {} x {} framebuffer", width, height)));
     width_ = width;
     height_ = height;
     return {};
@@ -374,8 +370,7 @@ class GlIdRenderer final : public IdRenderer {
     }
     gl_.Finish();
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return check("drawing " + std::to_string(sites.size()) + " sites into " + std::to_string(width_) + " x " +
-                 std::to_string(height_) + " pixels");
+    return check(fmt::format("drawing {} sites into {} x {} pixels", sites.size(), width_, height_));
   }
 
   Status read(std::vector<std::uint32_t>& ids, double& seconds) override {
@@ -386,7 +381,7 @@ class GlIdRenderer final : public IdRenderer {
     gl_.PixelStorei(GL_PACK_ALIGNMENT, 4);
     gl_.ReadPixels(0, 0, width_, height_, GL_RED_INTEGER, GL_UNSIGNED_INT, ids.data());
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return check("reading back " + std::to_string(width_) + " x " + std::to_string(height_) + " ids");
+    return check(fmt::format("reading back {} x {} ids", width_, height_));
   }
 
  private:
@@ -406,7 +401,7 @@ class GlIdRenderer final : public IdRenderer {
     if (e == GL_NO_ERROR) return {};
     if (e == GL_OUT_OF_MEMORY)
       return Status::unavailable("GPU backend: out of GPU memory " + what + "; use a smaller --gpu-resolution");
-    return Status::internal("GPU backend: OpenGL error " + std::to_string(e) + " " + what);
+    return Status::internal(fmt::format("GPU backend: OpenGL error {} {}", e, what));
   }
 
   const GlApi& gl_;

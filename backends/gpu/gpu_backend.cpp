@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fmt/format.h>
 #include <numbers>
 #include <unordered_map>
 #include <vector>
@@ -42,7 +43,7 @@ class GpuBackend final : public Backend {
   BackendReport report() const override {
     BackendReport r;
     const std::string device = device_description();
-    r.headline = "gpu (" + device + ", " + std::to_string(options_.resolution) + " px)";
+    r.headline = fmt::format("gpu ({}, {} px)", device, options_.resolution);
     r.fallback = "boost";
     r.fields = {{"device", device},
                 {"resolution", static_cast<std::int64_t>(options_.resolution)},
@@ -118,9 +119,8 @@ std::unique_ptr<Backend> make_gpu_backend(const GpuOptions& options, Status& err
     return nullptr;
   }
   if (options.resolution < 16 || options.resolution > info.max_renderbuffer) {
-    error =
-        Status::usage("--gpu-resolution " + std::to_string(options.resolution) + " is outside 16 .. " +
-                      std::to_string(info.max_renderbuffer) + " (the largest renderbuffer of " + info.renderer + ")");
+    error = Status::usage(fmt::format("--gpu-resolution {} is outside 16 .. {} (the largest renderbuffer of {})",
+                                      options.resolution, info.max_renderbuffer, info.renderer));
     return nullptr;
   }
   return std::make_unique<GpuBackend>(options);

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fmt/format.h>
 #include <numbers>
 #include <string>
 #include <unordered_map>
@@ -41,12 +42,6 @@ using Clock = std::chrono::steady_clock;
 
 inline std::uint64_t nanos_since(Clock::time_point t0) {
   return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
-}
-
-inline std::string fmt(LD v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.6Lg", v);
-  return buf;
 }
 
 /// The backend's tolerances (grid units) at radius r and coordinate
@@ -403,7 +398,7 @@ class Validator {
     });
     if (inside) return false;
     if (ambiguous && !why)
-      why.reason = "a near tie at a Voronoi vertex near (" + fmt(sol.q.x) + ", " + fmt(sol.q.y) + ")";
+      why.reason = fmt::format("a near tie at a Voronoi vertex near ({:.6g}, {:.6g})", sol.q.x, sol.q.y);
     if (ambiguous) return false;
     std::sort(key.begin(), key.end());
     return key.size() >= 3;
@@ -419,8 +414,8 @@ class Validator {
     if (key.size() > 3 &&
         !solve_node(*t_.sites, key, {static_cast<double>(sol.q.x), static_cast<double>(sol.q.y)}, canon)) {
       if (!why)
-        why.reason = "no canonical circle for the " + std::to_string(key.size()) + " sites of a vertex near (" +
-                     fmt(sol.q.x) + ", " + fmt(sol.q.y) + ")";
+        why.reason = fmt::format("no canonical circle for the {} sites of a vertex near ({:.6g}, {:.6g})", key.size(),
+                                 sol.q.x, sol.q.y);
       return false;
     }
     if (key.size() > 3) {
@@ -430,8 +425,9 @@ class Validator {
       for (SiteId id : key)
         if (!(std::fabs(site_distance(site_shape(*t_.sites, id), canon.q) - canon.r) <= tol)) {
           if (!why)
-            why.reason = "the " + std::to_string(key.size()) + " sites of the vertex near (" + fmt(sol.q.x) + ", " +
-                         fmt(sol.q.y) + ") give an ill-conditioned canonical position";
+            why.reason = fmt::format(
+                "the {} sites of the vertex near ({:.6g}, {:.6g}) give an ill-conditioned canonical position",
+                key.size(), sol.q.x, sol.q.y);
           return false;
         }
     }
@@ -483,7 +479,7 @@ class Validator {
       dirs.push_back({std::atan2(static_cast<LD>(d.y), static_cast<LD>(d.x)), id, d});
     }
     if (!have_point || dirs.size() < 2) {
-      why.reason = "a corner vertex near (" + fmt(q.x) + ", " + fmt(q.y) + ") without its point";
+      why.reason = fmt::format("a corner vertex near ({:.6g}, {:.6g}) without its point", q.x, q.y);
       return false;
     }
     std::sort(dirs.begin(), dirs.end(), [](const Dir& x, const Dir& y) { return x.angle < y.angle; });
@@ -493,7 +489,7 @@ class Validator {
       const Int128 cross = Int128{d0.d.x} * d1.d.y - Int128{d0.d.y} * d1.d.x;
       const Int128 dot = Int128{d0.d.x} * d1.d.x + Int128{d0.d.y} * d1.d.y;
       if (cross == 0 && dot > 0) {
-        why.reason = "two segments in one direction from (" + fmt(q.x) + ", " + fmt(q.y) + ")";
+        why.reason = fmt::format("two segments in one direction from ({:.6g}, {:.6g})", q.x, q.y);
         return false;
       }
       const bool below_half = cross > 0;  // the ccw gap from d0 to d1 is below 180 degrees
@@ -543,7 +539,7 @@ class Validator {
                   [&](const Touch& x, const Touch& y) { return rank(x) < rank(y); });
         for (std::size_t k = i + 1; k < j; ++k)
           if (rank(touch[k]) == rank(touch[k - 1])) {
-            why.reason = "two sites touch a vertex near (" + fmt(q.x) + ", " + fmt(q.y) + ") at one point";
+            why.reason = fmt::format("two sites touch a vertex near ({:.6g}, {:.6g}) at one point", q.x, q.y);
             return false;
           }
       }

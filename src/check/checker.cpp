@@ -1,6 +1,7 @@
 #include "src/check/checker.h"
 #include "src/check/floor.h"
 
+#include <fmt/format.h>
 #include <gmpxx.h>
 
 #include <algorithm>
@@ -280,8 +281,7 @@ class Checker {
     r_.free_components = free_faces(f_);
     r_.ecm_components = e_.components.size();
     if (r_.free_components != r_.ecm_components)
-      fail("the ECM has " + std::to_string(r_.ecm_components) + " components but free space has " +
-           std::to_string(r_.free_components));
+      fail(fmt::format("the ECM has {} components but free space has {}", r_.ecm_components, r_.free_components));
     return {};
   }
 
@@ -290,15 +290,16 @@ class Checker {
     if (r_.failures.size() < o_.max_failures) r_.failures.push_back(what);
     ++r_.failure_count;
   }
-  static std::string at(double x, double y) { return "(" + format_double(x) + ", " + format_double(y) + ")"; }
+  static std::string at(double x, double y) { return fmt::format("({}, {})", format_double(x), format_double(y)); }
 
   void check_point(const std::string& name, double x, double y, double clearance, SiteId left, SiteId right,
                    double lx, double ly, double rx, double ry) {
     const Vec2 q{x, y};
     const LD dl = sites_.distance(left, q), dr = sites_.distance(right, q);
     if (std::fabs(dl - clearance) > tol_ || std::fabs(dr - clearance) > tol_)
-      return fail(name + " at " + at(x, y) + ": clearance " + format_double(clearance) + " but its sites are at " +
-                  format_double(static_cast<double>(dl)) + " and " + format_double(static_cast<double>(dr)));
+      return fail(fmt::format("{} at {}: clearance {} but its sites are at {} and {}", name, at(x, y),
+                              format_double(clearance), format_double(static_cast<double>(dl)),
+                              format_double(static_cast<double>(dr))));
     // The stored points must be the sites' nearest points to q (which puts
     // them on the sites at the clearance), not merely points of the sites at
     // the right distance: a point slid along its site, or a node moved along
@@ -310,8 +311,8 @@ class Checker {
     SiteId near_site = left;
     const LD nearest = sites_.nearest(q, static_cast<LD>(clearance), &near_site);
     if (below_exactly(f_, near_site, q, nearest, static_cast<LD>(clearance) - tol_))
-      fail(name + " at " + at(x, y) + ": a site is nearer (" + format_double(static_cast<double>(nearest)) +
-           ") than its clearance " + format_double(clearance));
+      fail(fmt::format("{} at {}: a site is nearer ({}) than its clearance {}", name, at(x, y),
+                       format_double(static_cast<double>(nearest)), format_double(clearance)));
   }
 
   void check_nodes() {
@@ -322,8 +323,8 @@ class Checker {
       for (std::uint32_t k = 0; k < edge.node_count; ++k) {
         const EcmNode& n = e_.nodes[edge.node_offset + k];
         ++r_.nodes;
-        check_point("edge " + std::to_string(i) + " node " + std::to_string(k), n.x, n.y, n.clearance, n.left_site,
-                    n.right_site, n.left_x, n.left_y, n.right_x, n.right_y);
+        check_point(fmt::format("edge {} node {}", i, k), n.x, n.y, n.clearance, n.left_site, n.right_site, n.left_x,
+                    n.left_y, n.right_x, n.right_y);
         if (k > 0 && k + 1 < edge.node_count) {  // an event point: its sites before and after
           const EcmNode& prev = e_.nodes[edge.node_offset + k - 1];
           std::vector<SiteId> ids{n.left_site, n.right_site, prev.left_site, prev.right_site};
@@ -349,8 +350,8 @@ class Checker {
       for (SiteId id : ids) {
         const LD d = sites_.distance(id, {x.x, x.y});
         if (std::fabs(d - x.clearance) > tol_) {
-          fail("vertex " + std::to_string(v) + " at " + at(x.x, x.y) + ": clearance " + format_double(x.clearance) +
-               " but a defining site is at " + format_double(static_cast<double>(d)));
+          fail(fmt::format("vertex {} at {}: clearance {} but a defining site is at {}", v, at(x.x, x.y),
+                           format_double(x.clearance), format_double(static_cast<double>(d))));
           break;
         }
       }
@@ -464,11 +465,10 @@ class Checker {
           const LD d = sites_.distance(u.left_site, q);
           SiteId near_site = u.left_site;
           const LD nearest = sites_.nearest(q, d, &near_site);
-          const std::string name = "edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " +
-                                   std::to_string(k + 1) + " at " + at(q.x, q.y);
+          const std::string name = fmt::format("edge {} between nodes {} and {} at {}", i, k, k + 1, at(q.x, q.y));
           if (below_exactly(f_, near_site, q, nearest, d - tol_)) {
-            fail(name + ": a site is nearer (" + format_double(static_cast<double>(nearest)) +
-                 ") than the edge's own (" + format_double(static_cast<double>(d)) + "): not on the medial axis");
+            fail(fmt::format("{}: a site is nearer ({}) than the edge's own ({}): not on the medial axis", name,
+                             format_double(static_cast<double>(nearest)), format_double(static_cast<double>(d))));
           } else if (d > margin && !space_.free_at(q)) {
             fail(name + ": inside an obstacle or outside the boundary of the scene");
           }
@@ -519,8 +519,10 @@ class Checker {
       return cross > 1e-9L * scale ? 1 : (cross < -1e-9L * scale ? -1 : 0);
     };
     if (side(u.left_site) < 0 || side(u.right_site) > 0)
-      fail("edge " + std::to_string(i) + " between nodes " + std::to_string(k) + " and " + std::to_string(k + 1) +
-           " at " + at(m.x, m.y) + ": its left site lies right of the direction of travel, or its right site left");
+      fail(
+          fmt::format("edge {} between nodes {} and {} at {}: its left site lies right of the direction of travel, or "
+                      "its right site left",
+                      i, k, k + 1, at(m.x, m.y)));
   }
 
   /// Each edge's length and least clearance, measured here along its pieces:
@@ -556,13 +558,13 @@ class Checker {
         }
         least = std::min(least, clearance(0.5 * (lo + hi)));
       }
-      const std::string name = "edge " + std::to_string(i);
+      const std::string name = fmt::format("edge {}", i);
       if (std::fabs(length - edge.length) > 1e-9L * length + tol_ + slack)
-        fail(name + ": length " + format_double(edge.length) + " but it measures " +
-             format_double(static_cast<double>(length)));
+        fail(fmt::format("{}: length {} but it measures {}", name, format_double(edge.length),
+                         format_double(static_cast<double>(length))));
       if (std::fabs(least - edge.min_clearance) > tol_)
-        fail(name + ": least clearance " + format_double(edge.min_clearance) + " but it measures " +
-             format_double(static_cast<double>(least)));
+        fail(fmt::format("{}: least clearance {} but it measures {}", name, format_double(edge.min_clearance),
+                         format_double(static_cast<double>(least))));
     }
   }
 
@@ -577,8 +579,8 @@ class Checker {
     for (std::size_t v = 0; v < e_.vertices.size(); ++v) {
       const EcmVertex& x = e_.vertices[v];
       ++r_.vertices;
-      if (degree[v] != x.degree) fail("vertex " + std::to_string(v) + ": degree " + std::to_string(x.degree) +
-                                      " but " + std::to_string(degree[v]) + " edges end there");
+      if (degree[v] != x.degree)
+        fail(fmt::format("vertex {}: degree {} but {} edges end there", v, x.degree, degree[v]));
       if (x.clearance <= tol_ || (x.degree == 2 && opens_loop[v]))
         continue;  // a dead end at a corner, a loop's opening
       // Directions of the closest points; a branch leaves through each gap between them.
@@ -595,8 +597,8 @@ class Checker {
         if (k == 0 || dirs[k] - dirs[k - 1] > same) ++distinct;
       if (distinct > 1 && dirs.back() - dirs.front() > 2 * std::acos(-1.0) - same) --distinct;  // wrapped around
       if (distinct != x.degree)
-        fail("vertex " + std::to_string(v) + " at " + at(x.x, x.y) + ": degree " + std::to_string(x.degree) + " but " +
-             std::to_string(distinct) + " branches leave between its closest points");
+        fail(fmt::format("vertex {} at {}: degree {} but {} branches leave between its closest points", v, at(x.x, x.y),
+                         x.degree, distinct));
     }
   }
 
@@ -618,7 +620,7 @@ namespace {
 /// scene with the file's grid: empty if equal, else the first difference.
 std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status& error) {
   if (!(file.info.grid > 0) || !std::isfinite(file.info.grid))
-    return "its grid step " + format_double(file.info.grid) + " is not a positive number";
+    return fmt::format("its grid step {} is not a positive number", format_double(file.info.grid));
   // The automatic grid where the file's is it (a build without --grid), else
   // the file's step as a --grid.
   NormalizeOptions no;
@@ -637,25 +639,25 @@ std::string obstacles_difference(const Scene& scene, const EcmFile& file, Status
   EcmFile own;
   set_obstacles(sites, own);
   if (own.info.origin[0] != file.info.origin[0] || own.info.origin[1] != file.info.origin[1])
-    return "its grid origin (" + format_double(file.info.origin[0]) + ", " + format_double(file.info.origin[1]) +
-           ") is not the scene's (" + format_double(own.info.origin[0]) + ", " + format_double(own.info.origin[1]) +
-           ")";
+    return fmt::format("its grid origin ({}, {}) is not the scene's ({}, {})", format_double(file.info.origin[0]),
+                       format_double(file.info.origin[1]), format_double(own.info.origin[0]),
+                       format_double(own.info.origin[1]));
   auto count = [](const char* what, std::size_t mine, std::size_t theirs) {
-    return std::string(what) + ": the scene has " + std::to_string(mine) + ", the file " + std::to_string(theirs);
+    return fmt::format("{}: the scene has {}, the file {}", what, mine, theirs);
   };
   if (own.site_points.size() != file.site_points.size())
     return count("site points", own.site_points.size(), file.site_points.size());
   for (std::size_t i = 0; i < own.site_points.size(); ++i)
     if (own.site_points[i].x != file.site_points[i].x || own.site_points[i].y != file.site_points[i].y)
-      return "site point " + std::to_string(i) + ": the scene's is (" + format_double(own.site_points[i].x) + ", " +
-             format_double(own.site_points[i].y) + "), the file's (" + format_double(file.site_points[i].x) + ", " +
-             format_double(file.site_points[i].y) + ")";
+      return fmt::format("site point {}: the scene's is ({}, {}), the file's ({}, {})", i,
+                         format_double(own.site_points[i].x), format_double(own.site_points[i].y),
+                         format_double(file.site_points[i].x), format_double(file.site_points[i].y));
   if (own.segment_sides.size() != file.segment_sides.size())
     return count("segments", own.segment_sides.size(), file.segment_sides.size());
   for (std::size_t j = 0; j < own.segment_sides.size(); ++j)
     if (own.segment_ends[2 * j] != file.segment_ends[2 * j] ||
         own.segment_ends[2 * j + 1] != file.segment_ends[2 * j + 1] || own.segment_sides[j] != file.segment_sides[j])
-      return "segment " + std::to_string(j) + " differs (its ends or its free side)";
+      return fmt::format("segment {} differs (its ends or its free side)", j);
   if (own.isolated != file.isolated) return count("isolated points", own.isolated.size(), file.isolated.size());
   return {};
 }
@@ -694,12 +696,12 @@ Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& op
   };
   for (SiteId id : file.ecm.vertex_sites)
     if (bad_site(id)) {
-      fail("a vertex names site " + std::to_string(id) + ", which /obstacles does not have");
+      fail(fmt::format("a vertex names site {}, which /obstacles does not have", id));
       return {};
     }
   for (std::size_t k = 0; k < file.ecm.nodes.size(); ++k)
     if (bad_site(file.ecm.nodes[k].left_site) || bad_site(file.ecm.nodes[k].right_site)) {
-      fail("node " + std::to_string(k) + " names a site that /obstacles does not have");
+      fail(fmt::format("node {} names a site that /obstacles does not have", k));
       return {};
     }
   Status error;

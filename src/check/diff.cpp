@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <map>
 #include <tuple>
 
@@ -82,21 +83,21 @@ DiffReport diff_ecms(const EcmFile& a, const EcmFile& b, double tolerance, std::
         best = it;
       }
     }
-    const std::string name = "vertex at (" + format_double(x.x) + ", " + format_double(x.y) + ")";
+    const std::string name = fmt::format("vertex at ({}, {})", format_double(x.x), format_double(x.y));
     if (best == hi) {
       differ(name + " of " + std::string(name_a) + " is not in " + std::string(name_b));
       continue;
     }
     const EcmVertex& y = b.ecm.vertices[best->second];
     if (best_d > tol || std::fabs(x.clearance - y.clearance) > tol)
-      differ(name + " moved by " + format_double(best_d) + " (clearance " + format_double(x.clearance) + " vs " +
-             format_double(y.clearance) + ")");
-    if (x.degree != y.degree) differ(name + ": degree " + std::to_string(x.degree) + " vs " + std::to_string(y.degree));
+      differ(fmt::format("{} moved by {} (clearance {} vs {})", name, format_double(best_d), format_double(x.clearance),
+                         format_double(y.clearance)));
+    if (x.degree != y.degree) differ(fmt::format("{}: degree {} vs {}", name, x.degree, y.degree));
     in_b.erase(best);
   }
   for (const auto& [key, v] : in_b)
-    differ("vertex at (" + format_double(b.ecm.vertices[v].x) + ", " + format_double(b.ecm.vertices[v].y) + ") of " +
-           std::string(name_b) + " is not in " + std::string(name_a));
+    differ(fmt::format("vertex at ({}, {}) of {} is not in {}", format_double(b.ecm.vertices[v].x),
+                       format_double(b.ecm.vertices[v].y), name_b, name_a));
   // Edges by key, with their nodes' positions.
   std::multimap<std::vector<SiteKey>, std::uint32_t> edges_b;
   for (std::uint32_t i = 0; i < b.ecm.edges.size(); ++i) edges_b.emplace(edge_key(b, b.ecm.edges[i]), i);
@@ -104,13 +105,12 @@ DiffReport diff_ecms(const EcmFile& a, const EcmFile& b, double tolerance, std::
     const EcmEdge& e = a.ecm.edges[i];
     auto it = edges_b.find(edge_key(a, e));
     if (it == edges_b.end()) {
-      differ("edge " + std::to_string(i) + " of " + std::string(name_a) + " is not in " + std::string(name_b));
+      differ(fmt::format("edge {} of {} is not in {}", i, name_a, name_b));
       continue;
     }
     const EcmEdge& f = b.ecm.edges[it->second];
     if (e.node_count != f.node_count) {
-      differ("edge " + std::to_string(i) + ": " + std::to_string(e.node_count) + " vs " + std::to_string(f.node_count) +
-             " nodes");
+      differ(fmt::format("edge {}: {} vs {} nodes", i, e.node_count, f.node_count));
     } else {
       const bool same_way = std::hypot(a.ecm.nodes[e.node_offset].x - b.ecm.nodes[f.node_offset].x,
                                        a.ecm.nodes[e.node_offset].y - b.ecm.nodes[f.node_offset].y) <= tol;
@@ -118,32 +118,28 @@ DiffReport diff_ecms(const EcmFile& a, const EcmFile& b, double tolerance, std::
         const EcmNode& p = a.ecm.nodes[e.node_offset + k];
         const EcmNode& q = b.ecm.nodes[f.node_offset + (same_way ? k : e.node_count - 1 - k)];
         if (std::hypot(p.x - q.x, p.y - q.y) > tol) {
-          differ("edge " + std::to_string(i) + " node " + std::to_string(k) + " moved by " +
-                 format_double(std::hypot(p.x - q.x, p.y - q.y)));
+          differ(fmt::format("edge {} node {} moved by {}", i, k, format_double(std::hypot(p.x - q.x, p.y - q.y))));
           break;
         }
       }
     }
     edges_b.erase(it);
   }
-  for (const auto& [key, i] : edges_b)
-    differ("edge " + std::to_string(i) + " of " + std::string(name_b) + " is not in " + std::string(name_a));
+  for (const auto& [key, i] : edges_b) differ(fmt::format("edge {} of {} is not in {}", i, name_b, name_a));
   return r;
 }
 
 std::string first_bitwise_difference(const Ecm& a, const Ecm& b) {
   if (a.vertices.size() != b.vertices.size())
-    return "vertices " + std::to_string(a.vertices.size()) + " vs " + std::to_string(b.vertices.size());
-  if (a.edges.size() != b.edges.size())
-    return "edges " + std::to_string(a.edges.size()) + " vs " + std::to_string(b.edges.size());
-  if (a.nodes.size() != b.nodes.size())
-    return "nodes " + std::to_string(a.nodes.size()) + " vs " + std::to_string(b.nodes.size());
+    return fmt::format("vertices {} vs {}", a.vertices.size(), b.vertices.size());
+  if (a.edges.size() != b.edges.size()) return fmt::format("edges {} vs {}", a.edges.size(), b.edges.size());
+  if (a.nodes.size() != b.nodes.size()) return fmt::format("nodes {} vs {}", a.nodes.size(), b.nodes.size());
   for (std::size_t i = 0; i < a.vertices.size(); ++i)
-    if (!(a.vertices[i] == b.vertices[i])) return "vertex " + std::to_string(i);
+    if (!(a.vertices[i] == b.vertices[i])) return fmt::format("vertex {}", i);
   for (std::size_t i = 0; i < a.edges.size(); ++i)
-    if (!(a.edges[i] == b.edges[i])) return "edge " + std::to_string(i);
+    if (!(a.edges[i] == b.edges[i])) return fmt::format("edge {}", i);
   for (std::size_t i = 0; i < a.nodes.size(); ++i)
-    if (!(a.nodes[i] == b.nodes[i])) return "node " + std::to_string(i);
+    if (!(a.nodes[i] == b.nodes[i])) return fmt::format("node {}", i);
   return a == b ? "" : "components or sites";
 }
 

@@ -1,6 +1,7 @@
 // `tiled_ecm [build] SCENE.pri`: the whole pipeline (normalize, tiles of
 // Voronoi and medial axis in parallel, merge, ECM), written to SCENE.ecm.h5.
 // --tile 0 builds the single-tile reference.
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -50,10 +51,9 @@ std::string default_output(const std::string& scene) {
 }
 
 std::string grid_text(const GridSpec& g) {
-  std::string s =
-      g.automatic ? "2^" + std::to_string(g.step_log2) + " = " + format_double(g.step) : format_double(g.step);
-  return s + " world units per step (" + (g.automatic ? "automatic" : "--grid") + "), the scene spans " +
-         format_double(std::round(g.span_steps)) + " steps";
+  std::string s = g.automatic ? fmt::format("2^{} = {}", g.step_log2, format_double(g.step)) : format_double(g.step);
+  return fmt::format("{} world units per step ({}), the scene spans {} steps", s,
+                     (g.automatic ? "automatic" : "--grid"), format_double(std::round(g.span_steps)));
 }
 
 /// Tiles done / total, rate and ETA on stderr: one line redrawn on a
@@ -76,10 +76,9 @@ class TileProgress {
     last_ = now;
     const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
     const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
-    std::fprintf(stderr, "%stiled_ecm: tiles %llu/%llu (%.1f%%), %.1f tiles/s, ETA %.0f s%s", tty_ ? "\r" : "",
-                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total),
-                 total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta,
-                 tty_ ? (end ? "\n" : "\x1b[K") : "\n");
+    fmt::print(stderr, "{}tiled_ecm: tiles {}/{} ({:.1f}%), {:.1f} tiles/s, ETA {:.0f} s{}", tty_ ? "\r" : "", done,
+               total, total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta,
+               tty_ ? (end ? "\n" : "\x1b[K") : "\n");
   }
 
  private:
@@ -263,8 +262,8 @@ void report_progress(BuildContext& context) {
   auto progress = std::make_shared<TileProgress>();
   context.on_progress = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
   context.on_stage = [](std::string_view stage, double seconds) {
-    std::fprintf(stderr, "tiled_ecm: %.*s done in %.3f s (memory %.0f MiB, peak so far %.0f MiB)\n",
-                 static_cast<int>(stage.size()), stage.data(), seconds, current_rss_mib(), peak_rss_mib());
+    fmt::print(stderr, "tiled_ecm: {} done in {:.3f} s (memory {:.0f} MiB, peak so far {:.0f} MiB)\n", stage, seconds,
+               current_rss_mib(), peak_rss_mib());
   };
 }
 
@@ -272,32 +271,29 @@ void report_progress(BuildContext& context) {
 /// and the seconds of each stage, then one line about the file.
 void print_summary(const BuildCommand& o, const std::string& output, const std::string& counts,
                    const BuildResult& result, const EcmFile& file, const RunTotals& run) {
-  std::printf("%s: %s\n", o.scene.c_str(), counts.c_str());
-  std::printf("  grid %s\n", grid_text(result.sites.grid).c_str());
-  std::printf("  normalized: %s\n", describe(result.normalize).c_str());
-  for (const std::string& w : result.normalize.warnings) std::printf("  warning: %s\n", w.c_str());
-  for (const std::string& w : result.warnings) std::printf("  warning: %s\n", w.c_str());
+  fmt::print("{}: {}\n", o.scene, counts);
+  fmt::print("  grid {}\n", grid_text(result.sites.grid));
+  fmt::print("  normalized: {}\n", describe(result.normalize));
+  for (const std::string& w : result.normalize.warnings) fmt::print("  warning: {}\n", w);
+  for (const std::string& w : result.warnings) fmt::print("  warning: {}\n", w);
   if (const BackendReport& b = result.backend_report; !b.headline.empty() && !b.fallback.empty()) {
     const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
-    std::printf("  %s: %llu of %zu tiles fell back to %s%s%s\n", b.headline.c_str(),
-                static_cast<unsigned long long>(result.fallback_tiles), tiles, b.fallback.c_str(),
-                result.fallback_tiles ? "; first: " : "", result.fallback_reason.c_str());
+    fmt::print("  {}: {} of {} tiles fell back to {}{}{}\n", b.headline, result.fallback_tiles, tiles, b.fallback,
+               result.fallback_tiles ? "; first: " : "", result.fallback_reason);
   }
   if (result.diagrams_recomputed == 0)
-    std::printf("  validated %llu diagram(s): all passed\n",
-                static_cast<unsigned long long>(result.diagrams_validated));
+    fmt::print("  validated {} diagram(s): all passed\n", result.diagrams_validated);
   else
-    std::printf("  validated %llu diagram(s): %llu failed and were recomputed by cgal; first: %s\n",
-                static_cast<unsigned long long>(result.diagrams_validated),
-                static_cast<unsigned long long>(result.diagrams_recomputed), result.fallback_reason.c_str());
+    fmt::print("  validated {} diagram(s): {} failed and were recomputed by cgal; first: {}\n",
+               result.diagrams_validated, result.diagrams_recomputed, result.fallback_reason);
   if (result.diagrams_undecided > 0)
-    std::printf("  validation: %llu exact (cgal) diagram(s) kept that the long double test could not confirm\n",
-                static_cast<unsigned long long>(result.diagrams_undecided));
+    fmt::print("  validation: {} exact (cgal) diagram(s) kept that the long double test could not confirm\n",
+               result.diagrams_undecided);
   const Measures& m = result.measures;
   if (result.tiles.empty()) {
-    std::printf("  one tile (--tile 0)\n");
-    std::printf("  seconds: read %.3f, normalize %.3f, voronoi %.3f, medial axis %.3f, write %.3f\n", run.read_seconds,
-                m.time("normalize"), m.time("voronoi"), m.time("medial axis"), run.write_seconds);
+    fmt::print("  one tile (--tile 0)\n");
+    fmt::print("  seconds: read {:.3f}, normalize {:.3f}, voronoi {:.3f}, medial axis {:.3f}, write {:.3f}\n",
+               run.read_seconds, m.time("normalize"), m.time("voronoi"), m.time("medial axis"), run.write_seconds);
   } else {
     std::uint64_t grown = 0;
     std::uint32_t max_iterations = 1;
@@ -305,34 +301,31 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
       grown += t.iterations > 1;
       max_iterations = std::max(max_iterations, t.iterations);
     }
-    std::printf("  %u x %u tiles of %s world units, halo %s; %llu grew their window (at most %u windows); %llu seam "
-                "points joined\n",
-                result.tiles_x, result.tiles_y, format_double(file.info.tile).c_str(),
-                format_double(file.info.overlap).c_str(), static_cast<unsigned long long>(grown), max_iterations,
-                static_cast<unsigned long long>(result.seam_points));
-    std::printf("  seconds: read %.3f, normalize %.3f, tiles %.3f, merge %.3f, ECM %.3f, write %.3f\n",
-                run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
-                run.write_seconds);
+    fmt::print(
+        "  {} x {} tiles of {} world units, halo {}; {} grew their window (at most {} windows); {} seam points "
+        "joined\n",
+        result.tiles_x, result.tiles_y, format_double(file.info.tile), format_double(file.info.overlap), grown,
+        max_iterations, result.seam_points);
+    fmt::print("  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
+               run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
+               run.write_seconds);
     std::string phases;
     for (const char* name : kTilePhaseNames) {
       std::string shown(name);
       std::replace(shown.begin(), shown.end(), '_', ' ');
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "%s%s %.3f", phases.empty() ? "" : ", ", shown.c_str(),
-                    m.time(std::string("tile/") + name));
-      phases += buf;
+      phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", shown, m.time(std::string("tile/") + name));
     }
-    std::printf("  tile seconds, summed over tiles: %s\n", phases.c_str());
-    std::printf("  ECM seconds: order and pieces %.3f, chains %.3f, output %.3f\n", m.time("ecm/order and pieces"),
-                m.time("ecm/chains"), m.time("ecm/output"));
+    fmt::print("  tile seconds, summed over tiles: {}\n", phases);
+    fmt::print("  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n", m.time("ecm/order and pieces"),
+               m.time("ecm/chains"), m.time("ecm/output"));
   }
   const Ecm& e = file.ecm;
-  std::printf(
-      "%s: %zu sites (%zu points, %zu segments), %zu ECM vertices, %zu edges, %llu event points, %zu "
-      "components, %.3f s, peak memory %.1f MiB\n",
-      output.c_str(), result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
-      result.sites.segments.size(), e.vertices.size(), e.edges.size(), static_cast<unsigned long long>(e.event_points),
-      e.components.size(), run.total_seconds, run.peak_rss_mib);
+  fmt::print(
+      "{}: {} sites ({} points, {} segments), {} ECM vertices, {} edges, {} event points, {} components, {:.3f} s, "
+      "peak memory {:.1f} MiB\n",
+      output, result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
+      result.sites.segments.size(), e.vertices.size(), e.edges.size(), e.event_points, e.components.size(),
+      run.total_seconds, run.peak_rss_mib);
 }
 
 Status run_build(const BuildCommand& o) {

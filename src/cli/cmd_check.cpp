@@ -3,6 +3,7 @@
 // against each other by their defining-site keys.
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 
 #include "io/ecm_h5.h"
 #include "io/pri_reader.h"
@@ -28,24 +29,19 @@ Status run_check(const CheckCommand& o) {
   options.tolerance = o.tolerance;
   CheckReport r;
   TECM_RETURN_IF_ERROR(check_ecm(scene, file, options, r));
-  std::printf("check %s against %s (tolerance %s world units):\n", o.file.c_str(), o.scene.c_str(),
-              format_double(r.tolerance_world).c_str());
-  std::printf("  %llu nodes and %llu samples along edges, %llu vertices checked\n",
-              static_cast<unsigned long long>(r.nodes), static_cast<unsigned long long>(r.samples),
-              static_cast<unsigned long long>(r.vertices));
-  std::printf("  components: %llu in the ECM, %llu in free space\n", static_cast<unsigned long long>(r.ecm_components),
-              static_cast<unsigned long long>(r.free_components));
-  std::printf("  Held imprecision (exact, GMP): mean %.3g, max %.3g\n", r.held_mean, r.held_max);
-  std::printf(
-      "  floor (exact nodes rounded to doubles, MPFR): mean %.3g, max %.3g over %llu nodes (the stored: mean %.3g "
+  fmt::print("check {} against {} (tolerance {} world units):\n", o.file, o.scene, format_double(r.tolerance_world));
+  fmt::print("  {} nodes and {} samples along edges, {} vertices checked\n", r.nodes, r.samples, r.vertices);
+  fmt::print("  components: {} in the ECM, {} in free space\n", r.ecm_components, r.free_components);
+  fmt::print("  Held imprecision (exact, GMP): mean {:.3g}, max {:.3g}\n", r.held_mean, r.held_max);
+  fmt::print(
+      "  floor (exact nodes rounded to doubles, MPFR): mean {:.3g}, max {:.3g} over {} nodes (the stored: mean {:.3g} "
       "there)\n",
-      r.floor_mean, r.floor_max, static_cast<unsigned long long>(r.floor_nodes), r.floor_held_mean);
-  for (const std::string& f : r.failures) std::printf("  FAIL %s\n", f.c_str());
+      r.floor_mean, r.floor_max, r.floor_nodes, r.floor_held_mean);
+  for (const std::string& f : r.failures) fmt::print("  FAIL {}\n", f);
   if (r.failure_count > r.failures.size())
-    std::printf("  ... and %llu more failures\n", static_cast<unsigned long long>(r.failure_count - r.failures.size()));
-  if (!r.ok())
-    return Status::internal(std::to_string(r.failure_count) + " check(s) failed for " + o.file);
-  std::printf("OK\n");
+    fmt::print("  ... and {} more failures\n", r.failure_count - r.failures.size());
+  if (!r.ok()) return Status::internal(fmt::format("{} check(s) failed for {}", r.failure_count, o.file));
+  fmt::print("OK\n");
   return {};
 }
 
@@ -60,15 +56,13 @@ Status run_diff(const DiffCommand& o) {
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.b, b));
   const DiffReport r = diff_ecms(a, b, o.tolerance, o.a, o.b);
   if (r.same()) {
-    std::printf("same ECM: %zu vertices, %zu edges, %llu event points (tolerance %s world units)\n",
-                a.ecm.vertices.size(), a.ecm.edges.size(), static_cast<unsigned long long>(a.ecm.event_points),
-                format_double(r.tolerance_world).c_str());
+    fmt::print("same ECM: {} vertices, {} edges, {} event points (tolerance {} world units)\n", a.ecm.vertices.size(),
+               a.ecm.edges.size(), a.ecm.event_points, format_double(r.tolerance_world));
     return {};
   }
-  for (const std::string& d : r.first) std::printf("%s\n", d.c_str());
-  if (r.count > r.first.size())
-    std::printf("... and %llu more differences\n", static_cast<unsigned long long>(r.count - r.first.size()));
-  return Status::internal(std::to_string(r.count) + " difference(s) between " + o.a + " and " + o.b);
+  for (const std::string& d : r.first) fmt::print("{}\n", d);
+  if (r.count > r.first.size()) fmt::print("... and {} more differences\n", r.count - r.first.size());
+  return Status::internal(fmt::format("{} difference(s) between {} and {}", r.count, o.a, o.b));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // obstacles drawn with Cairo (src/render/render.h).
 #include <chrono>
 #include <cstdio>
+#include <fmt/format.h>
 
 #include "src/cli/commands.h"
 #include "src/render/render.h"
@@ -34,27 +35,24 @@ Status run_render(RenderCommand& o) {
                                            : RenderOptions::Markers::automatic;
   if (!o.quiet)
     o.options.on_stage = [](std::string_view stage, double seconds) {
-      std::fprintf(stderr, "tiled_ecm: render: %.*s done in %.3f s\n", static_cast<int>(stage.size()), stage.data(),
-                   seconds);
+      fmt::print(stderr, "tiled_ecm: render: {} done in {:.3f} s\n", stage, seconds);
     };
   const auto start = std::chrono::steady_clock::now();
   RenderReport r;
   TECM_RETURN_IF_ERROR(render_ecm(o.input, o.options, &r));
   if (!o.quiet) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%s: %d x %d pixels of the view %s %s %s %s (%s pixels per unit)\n", o.options.output.c_str(), r.width,
-                r.height, format_double(r.view[0]).c_str(), format_double(r.view[1]).c_str(),
-                format_double(r.view[2]).c_str(), format_double(r.view[3]).c_str(), format_double(r.scale).c_str());
-    std::printf("  drawn: %llu obstacle loops, %llu thin walls, %llu point obstacles, %llu ECM edges, %llu vertices, "
-                "%llu event points%s\n",
-                static_cast<unsigned long long>(r.obstacle_loops), static_cast<unsigned long long>(r.walls),
-                static_cast<unsigned long long>(r.points), static_cast<unsigned long long>(r.edges),
-                static_cast<unsigned long long>(r.vertices), static_cast<unsigned long long>(r.event_points),
-                r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
+    fmt::print("{}: {} x {} pixels of the view {} {} {} {} ({} pixels per unit)\n", o.options.output, r.width, r.height,
+               format_double(r.view[0]), format_double(r.view[1]), format_double(r.view[2]), format_double(r.view[3]),
+               format_double(r.scale));
+    fmt::print(
+        "  drawn: {} obstacle loops, {} thin walls, {} point obstacles, {} ECM edges, {} vertices, {} event points{}\n",
+        r.obstacle_loops, r.walls, r.points, r.edges, r.vertices, r.event_points,
+        r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
     if (o.options.clearance)
-      std::printf("  clearance colours from %.6g to %.6g%s\n", r.clearance_min, r.clearance_max,
-                  r.clearance_clamped ? " (wider clearances clamped to the top colour)" : "");
-    std::printf("  %.3f s\n", seconds);
+      fmt::print("  clearance colours from {:.6g} to {:.6g}{}\n", r.clearance_min, r.clearance_max,
+                 r.clearance_clamped ? " (wider clearances clamped to the top colour)" : "");
+    fmt::print("  {:.3f} s\n", seconds);
   }
   return {};
 }

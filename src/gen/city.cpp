@@ -14,6 +14,7 @@
 // plaza SIDE wide.
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <numbers>
 
 #include "src/gen/generator.h"
@@ -151,7 +152,7 @@ Status gen_city(std::uint64_t buildings, std::uint64_t target_segments, std::uin
 
 Status gen_plaza(std::uint64_t side, std::uint64_t seed, SceneSink& sink) {
   if (side % 64 != 0)
-    return Status::bad_input("plaza SIDE must be a multiple of 64 world units; found " + std::to_string(side));
+    return Status::bad_input(fmt::format("plaza SIDE must be a multiple of 64 world units; found {}", side));
   constexpr int kRing = 8, kPlazaLots = 64, kLots = kPlazaLots + 2 * kRing;
   const double lot = static_cast<double>(side / 64);
   TECM_RETURN_IF_ERROR(emit_box(sink, 0, 0, kLots * lot, kLots * lot));

@@ -1,6 +1,7 @@
 #include "src/gen/generator.h"
 
 #include <array>
+#include <fmt/format.h>
 
 namespace tecm::gen {
 namespace {
@@ -44,9 +45,8 @@ Status generate(const GenConfig& config, SceneSink& sink) {
   const FamilyInfo& info = family_info(config.family);
   const std::uint64_t size = config.size == 0 ? info.fallback : config.size;
   if (size < info.min || size > info.max)
-    return Status::bad_input(std::string(info.name) + " " + std::string(info.parameter) + " must be from " +
-                             std::to_string(info.min) + " to " + std::to_string(info.max) + "; found " +
-                             std::to_string(size));
+    return Status::bad_input(
+        fmt::format("{} {} must be from {} to {}; found {}", info.name, info.parameter, info.min, info.max, size));
   if (config.family != Family::random && (config.smooth || config.random_kind != RandomKind::star))
     return Status::bad_input("--kind and --smooth apply to the random family only, not to " +
                              std::string(info.name));
@@ -66,9 +66,8 @@ Status generate(const GenConfig& config, SceneSink& sink) {
 
 std::string describe(const GenConfig& config) {
   const FamilyInfo& info = family_info(config.family);
-  std::string s = "tiled_ecm gen " + std::string(info.name) + " " +
-                  std::to_string(config.size == 0 ? info.fallback : config.size) +
-                  " --seed " + std::to_string(config.seed);
+  std::string s = fmt::format("tiled_ecm gen {} {} --seed {}", info.name,
+                              config.size == 0 ? info.fallback : config.size, config.seed);
   if (config.family == Family::random)
     s += std::string(" --kind ") + (config.random_kind == RandomKind::star ? "star" : "2opt");
   if (config.smooth) s += " --smooth";

@@ -12,6 +12,7 @@
 // from the next random stream if rounding broke it.
 #include <algorithm>
 #include <cmath>
+#include <fmt/format.h>
 #include <numbers>
 #include <numeric>
 #include <unordered_set>
@@ -116,11 +117,11 @@ std::vector<IPoint> chaikin(const std::vector<IPoint>& ring) {
 
 Status gen_random(std::uint64_t n, RandomKind kind, bool smooth, std::uint64_t seed, SceneSink& sink) {
   if (kind == RandomKind::two_opt && n > kMaxTwoOpt)
-    return Status::bad_input("random --kind 2opt takes N up to " + std::to_string(kMaxTwoOpt) +
-                             " (untangling is quadratic); found " + std::to_string(n) + "; use --kind star");
+    return Status::bad_input(fmt::format(
+        "random --kind 2opt takes N up to {} (untangling is quadratic); found {}; use --kind star", kMaxTwoOpt, n));
   if (smooth && (n % 2 != 0 || n < 6))
-    return Status::bad_input("random --smooth needs an even N >= 6 (it cuts the corners of an N/2-gon); found " +
-                             std::to_string(n));
+    return Status::bad_input(
+        fmt::format("random --smooth needs an even N >= 6 (it cuts the corners of an N/2-gon); found {}", n));
   const std::uint64_t base = smooth ? n / 2 : n;
   const std::int64_t unit = smooth ? 4 : 1;
   for (int attempt = 0; attempt < kAttempts; ++attempt) {
@@ -139,7 +140,7 @@ Status gen_random(std::uint64_t n, RandomKind kind, bool smooth, std::uint64_t s
     }
     return sink.add(Kind::polygon, v, 0);
   }
-  return Status::internal("random: no simple polygon after " + std::to_string(kAttempts) + " attempts");
+  return Status::internal(fmt::format("random: no simple polygon after {} attempts", kAttempts));
 }
 
 }  // namespace tecm::gen

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 #include <optional>
 
 #include <oneapi/tbb/blocked_range.h>
@@ -60,15 +61,16 @@ Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResul
   const double span = static_cast<double>(std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0)) + 1;
   const double tile_steps = std::min(std::round(options.tile / step), span);
   if (!(tile_steps >= 1))
-    return Status::usage("--tile " + format_double(options.tile) + " is less than one grid step (" +
-                         format_double(step) + " world units); expected a tile of at least one step");
+    return Status::usage(
+        fmt::format("--tile {} is less than one grid step ({} world units); expected a tile of at least one step",
+                    format_double(options.tile), format_double(step)));
   const double overlap = options.overlap < 0 ? options.tile / 8 : options.overlap;
   halo = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(std::ceil(overlap / step), 4.0 * span)));
   grid = TileGrid::covering(bounds, static_cast<std::int64_t>(tile_steps));
   if (grid.count() > kMaxTiles)
-    return Status::usage("--tile " + format_double(options.tile) + " cuts the scene into " + std::to_string(grid.nx) +
-                         " x " + std::to_string(grid.ny) + " tiles; at most " + std::to_string(kMaxTiles) +
-                         " are allowed: choose a larger tile");
+    return Status::usage(
+        fmt::format("--tile {} cuts the scene into {} x {} tiles; at most {} are allowed: choose a larger tile",
+                    format_double(options.tile), grid.nx, grid.ny, kMaxTiles));
   // Far more tiles than sites: most of the work is empty tiles growing their
   // windows (a sparse scene spanning millions of units).  Say which tile would
   // give about 25000 sites each.
@@ -78,13 +80,10 @@ Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResul
         static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
     const double suggested =
         std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
-    char buf[256];
-    std::snprintf(buf, sizeof buf,
-                  "%llu tiles for %.0f sites (%.2f per tile): empty tiles dominate the work; --tile %s would give "
-                  "about 25000 sites per tile, --tile 0 builds one tile",
-                  static_cast<unsigned long long>(grid.count()), site_count,
-                  site_count / static_cast<double>(grid.count()), format_double(suggested).c_str());
-    out.warnings.emplace_back(buf);
+    out.warnings.push_back(fmt::format(
+        "{} tiles for {:.0f} sites ({:.2f} per tile): empty tiles dominate the work; "
+        "--tile {} would give about 25000 sites per tile, --tile 0 builds one tile",
+        grid.count(), site_count, site_count / static_cast<double>(grid.count()), format_double(suggested)));
   }
   out.tile_size = grid.size;
   out.halo = halo;
@@ -177,7 +176,8 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
            const std::function<void()>& release = {}) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
-    return Status::usage("--tile " + format_double(options.tile) + ": expected 0 (one tile) or a positive size");
+    return Status::usage(
+        fmt::format("--tile {}: expected 0 (one tile) or a positive size", format_double(options.tile)));
   if (options.tile > 0 && options.overlap >= 0 && !(options.overlap > 0))
     return Status::usage("--overlap must be positive");
   Status error;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 #include <memory>
 #include <numbers>
 #include <span>
@@ -291,17 +292,15 @@ class Renderer {
     cairo_set_source_rgb(cr_, 0, 0, 0);
     cairo_select_font_face(cr_, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr_, 11);
-    char text[64];
     cairo_move_to(cr_, x, y - 5);
     cairo_show_text(cr_, "clearance");
-    std::snprintf(text, sizeof text, "%.4g", report_.clearance_min);
     cairo_move_to(cr_, x, y + h + 13);
-    cairo_show_text(cr_, text);
-    std::snprintf(text, sizeof text, "%s%.4g", report_.clearance_clamped ? ">= " : "", report_.clearance_max);
+    cairo_show_text(cr_, fmt::format("{:.4g}", report_.clearance_min).c_str());
+    const std::string text = fmt::format("{}{:.4g}", report_.clearance_clamped ? ">= " : "", report_.clearance_max);
     cairo_text_extents_t ext;
-    cairo_text_extents(cr_, text, &ext);
+    cairo_text_extents(cr_, text.c_str(), &ext);
     cairo_move_to(cr_, x + w - ext.x_advance, y + h + 13);
-    cairo_show_text(cr_, text);
+    cairo_show_text(cr_, text.c_str());
   }
 
  private:
@@ -319,12 +318,10 @@ class Renderer {
     TECM_RETURN_IF_ERROR(reader_.read_segments(0, reader_.rows(D::segments), o.ends, o.sides));
     for (std::size_t e = 0; e < o.sides.size(); ++e) {
       if (o.ends[2 * e] >= o.pts.size() || o.ends[2 * e + 1] >= o.pts.size())
-        return bad("/obstacles/segments row " + std::to_string(e) + " refers to vertex " +
-                   std::to_string(std::max(o.ends[2 * e], o.ends[2 * e + 1])) + "; the file has " +
-                   std::to_string(o.pts.size()) + " vertices");
+        return bad(fmt::format("/obstacles/segments row {} refers to vertex {}; the file has {} vertices", e,
+                               std::max(o.ends[2 * e], o.ends[2 * e + 1]), o.pts.size()));
       if (o.sides[e] != 1 && o.sides[e] != 2)
-        return bad("/obstacles/segment_sides row " + std::to_string(e) + " is " + std::to_string(o.sides[e]) +
-                   "; expected 1 or 2");
+        return bad(fmt::format("/obstacles/segment_sides row {} is {}; expected 1 or 2", e, o.sides[e]));
     }
     o.loops = chain_loops(o.pts, o.ends, o.sides);
     return {};
@@ -421,8 +418,7 @@ class Renderer {
     std::uint64_t pending = 0;
     for (const std::uint32_t i : isolated) {
       if (i >= o.pts.size())
-        return bad("/obstacles/points refers to vertex " + std::to_string(i) + "; the file has " +
-                   std::to_string(o.pts.size()) + " vertices");
+        return bad(fmt::format("/obstacles/points refers to vertex {}; the file has {} vertices", i, o.pts.size()));
       if (!t_.shows(o.pts[i])) continue;
       ++report_.points;
       cairo_new_sub_path(cr_);
@@ -457,9 +453,9 @@ class Renderer {
         const EcmEdge& e = edges_[k];
         const std::uint64_t end = std::uint64_t{e.node_offset} + e.node_count;
         if (e.node_count < 2 || end > node_rows)
-          return bad("/ecm/edges row " + std::to_string(first + k) + " has nodes [" + std::to_string(e.node_offset) +
-                     ", " + std::to_string(end) + "); expected at least 2 within the " + std::to_string(node_rows) +
-                     " rows of /ecm/edge_nodes");
+          return bad(fmt::format(
+              "/ecm/edges row {} has nodes [{}, {}); expected at least 2 within the {} rows of /ecm/edge_nodes",
+              first + k, e.node_offset, end, node_rows));
         lo = std::min<std::uint64_t>(lo, e.node_offset);
         hi = std::max(hi, end);
         sum += e.node_count;
@@ -615,13 +611,13 @@ Status check_options(const RenderOptions& options) {
   if (!ends_with(options.output, ".svg") && !ends_with(options.output, ".png"))
     return Status::usage("output '" + options.output + "': expected a name ending in .png or .svg");
   if (options.width < 16 || options.width > kMaxSide)
-    return Status::usage("--width " + std::to_string(options.width) + ": expected 16 to " + std::to_string(kMaxSide) +
-                         " pixels");
+    return Status::usage(fmt::format("--width {}: expected 16 to {} pixels", options.width, kMaxSide));
   if (options.has_clearance_range &&
       !(std::isfinite(options.clearance_range[0]) && std::isfinite(options.clearance_range[1]) &&
         options.clearance_range[1] > options.clearance_range[0]))
-    return Status::usage("--clearance-range " + format_double(options.clearance_range[0]) + " " +
-                         format_double(options.clearance_range[1]) + ": expected two finite numbers, LO < HI");
+    return Status::usage(fmt::format("--clearance-range {} {}: expected two finite numbers, LO < HI",
+                                     format_double(options.clearance_range[0]),
+                                     format_double(options.clearance_range[1])));
   return {};
 }
 
@@ -633,10 +629,11 @@ Status choose_view(const RenderOptions& options, const EcmFileInfo& info, bool s
   if (options.has_view) {
     std::copy(options.view, options.view + 4, v);
     for (int i = 0; i < 4; ++i)
-      if (!std::isfinite(v[i])) return Status::usage("--view: " + format_double(v[i]) + " is not a finite number");
+      if (!std::isfinite(v[i]))
+        return Status::usage(fmt::format("--view: {} is not a finite number", format_double(v[i])));
     if (!(v[2] > v[0]) || !(v[3] > v[1]))
-      return Status::usage("--view " + format_double(v[0]) + " " + format_double(v[1]) + " " + format_double(v[2]) +
-                           " " + format_double(v[3]) + ": expected x0 < x1 and y0 < y1");
+      return Status::usage(fmt::format("--view {} {} {} {}: expected x0 < x1 and y0 < y1", format_double(v[0]),
+                                       format_double(v[1]), format_double(v[2]), format_double(v[3])));
   } else {
     const double* b = info.bbox;
     const double extent = std::max({b[2] - b[0], b[3] - b[1], 1e-9});
@@ -651,13 +648,15 @@ Status choose_view(const RenderOptions& options, const EcmFileInfo& info, bool s
   const double scale = options.width / (v[2] - v[0]);
   const double height_exact = (v[3] - v[1]) * scale;
   if (!(height_exact <= static_cast<double>(kMaxSide)))
-    return Status::usage("the view's aspect makes the image " + format_double(std::round(height_exact)) +
-                         " pixels high at --width " + std::to_string(options.width) + "; expected at most " +
-                         std::to_string(kMaxSide) + " (lower --width or widen the view)");
+    return Status::usage(
+        fmt::format("the view's aspect makes the image {} pixels high at --width {}; expected at most {} (lower "
+                    "--width or widen the view)",
+                    format_double(std::round(height_exact)), options.width, kMaxSide));
   const int height = std::max(1, static_cast<int>(std::lround(height_exact)));
   if (!svg && static_cast<std::int64_t>(options.width) * height > kMaxPixels)
-    return Status::usage("a " + std::to_string(options.width) + " x " + std::to_string(height) +
-                         " PNG needs more than 1 GiB; expected at most 2^28 pixels (lower --width, or write .svg)");
+    return Status::usage(
+        fmt::format("a {} x {} PNG needs more than 1 GiB; expected at most 2^28 pixels (lower --width, or write .svg)",
+                    options.width, height));
   report.width = options.width;
   report.height = height;
   report.scale = scale;

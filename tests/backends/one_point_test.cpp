@@ -58,7 +58,7 @@ TEST(OnePoint, TheCentreOfASquareRoomTouchesItsFourWalls) {
     r.segment(b, c);
     r.segment(c, d);
     r.segment(d, a);
-    EXPECT_EQ(r.test(5, h / 2.0), h == 10 ? KeyPoint::one : KeyPoint::none) << h;
+    EXPECT_EQ(r.test(5, static_cast<double>(h) / 2), h == 10 ? KeyPoint::one : KeyPoint::none) << h;
   }
 }
 
