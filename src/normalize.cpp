@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <optional>
+#include <tuple>
 #include <unordered_map>
 
 #include "src/point_location.h"
@@ -183,6 +184,70 @@ bool crosses_properly(const Ring& r, std::pair<std::size_t, std::size_t> e) {
   return orient(a, b, c) * orient(a, b, d) < 0 && orient(c, d, a) * orient(c, d, b) < 0;
 }
 
+/// Whether a ring goes round the same vertices more than once (a ring drawn
+/// twice in one line): its nonzero-winding region is the ring drawn once.
+bool goes_round_again(const Ring& r) {
+  const std::size_t n = r.size();
+  for (std::size_t m = 1; m <= n / 2; ++m) {
+    if (n % m != 0) continue;
+    bool same = true;
+    for (std::size_t i = m; i < n && same; ++i) same = r[i] == r[i - m];
+    if (same) return true;
+  }
+  return false;
+}
+
+/// An obstacle ring's identity, to report one given again (the union takes
+/// it once): two 64-bit hashes of its canonical form, the vertex sequence
+/// from its smallest vertex (its first occurrence) in the direction whose
+/// next vertex is smaller, so any start vertex and either direction give the
+/// same key (a ring through its smallest vertex twice may be missed, never
+/// a different ring taken for it but by a collision of both hashes); and
+/// the line, to name the repeats.
+struct RingKey {
+  std::uint64_t h1 = 0, h2 = 0, line = 0;
+  friend bool operator<(const RingKey& a, const RingKey& b) {
+    return std::tie(a.h1, a.h2, a.line) < std::tie(b.h1, b.h2, b.line);
+  }
+};
+
+RingKey ring_key(const Ring& r, std::uint64_t line) {
+  const std::size_t n = r.size();
+  const std::size_t start = static_cast<std::size_t>(std::min_element(r.begin(), r.end()) - r.begin());
+  const bool forward = r[(start + 1) % n] < r[(start + n - 1) % n];
+  std::uint64_t h1 = 0xcbf29ce484222325ull ^ n, h2 = 0x9e3779b97f4a7c15ull + n;
+  const auto add = [&](const IPoint& v) {
+    for (std::int64_t c : {v.x, v.y}) {
+      h1 = (h1 ^ static_cast<std::uint64_t>(c)) * 0x100000001b3ull;
+      h2 = (h2 + static_cast<std::uint64_t>(c)) * 0xbf58476d1ce4e5b9ull;
+      h2 ^= h2 >> 29;
+    }
+  };
+  if (forward) {
+    for (std::size_t k = start; k < n; ++k) add(r[k]);
+    for (std::size_t k = 0; k < start; ++k) add(r[k]);
+  } else {
+    for (std::size_t k = start + 1; k-- > 0;) add(r[k]);
+    for (std::size_t k = n; k-- > start + 1;) add(r[k]);
+  }
+  return {h1, h2, line};
+}
+
+void note_line(std::vector<std::uint64_t>& lines, std::uint64_t line);
+
+/// Counts the rings whose key an earlier one had.
+void report_duplicates(std::vector<RingKey>& keys, NormalizeReport& report) {
+  tbb::parallel_sort(keys.begin(), keys.end());
+  std::vector<std::uint64_t> lines;
+  for (std::size_t k = 1; k < keys.size(); ++k)
+    if (keys[k].h1 == keys[k - 1].h1 && keys[k].h2 == keys[k - 1].h2) {
+      ++report.duplicate_rings;
+      lines.push_back(keys[k].line);
+    }
+  std::sort(lines.begin(), lines.end());
+  for (std::uint64_t l : lines) note_line(report.duplicate_lines, l);
+}
+
 void note_line(std::vector<std::uint64_t>& lines, std::uint64_t line) {
   constexpr std::size_t kLinesNamed = 8;
   if (line > 0 && lines.size() < kLinesNamed && (lines.empty() || lines.back() != line)) lines.push_back(line);
@@ -192,6 +257,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
                   Snapped& out, NormalizeReport& report) {
   const std::string& source = options.source;
   Ring ring;
+  std::vector<RingKey> keys;
   constexpr std::size_t kNoPolygon = ~std::size_t{0};
   std::size_t open_polygon = kNoPolygon;  // index in out.areal of the polygon that takes holes
   for (const Primitive& p : scene.primitives()) {
@@ -215,6 +281,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
           TECM_RETURN_IF_ERROR(snap_ring(snap, v, ring));
         }
         report.duplicate_points += drop_repeats(ring);
+        if (p.kind != Kind::boundary && p.kind != Kind::hole && ring.size() > 2) keys.push_back(ring_key(ring, p.line));
         // Zero area means every vertex on one line (a bowtie also sums to zero
         // area, but it is self-intersecting, not degenerate).
         bool degenerate = true;
@@ -239,6 +306,9 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
             if (crosses_properly(ring, *e)) {
               ++report.self_crossing_rings;
               note_line(report.crossing_lines, p.line);
+            } else if (goes_round_again(ring)) {
+              ++report.repeated_rings;
+              note_line(report.repeated_lines, p.line);
             } else {
               ++report.self_touching_rings;
               note_line(report.touching_lines, p.line);
@@ -304,6 +374,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
           SourceLocation{source});
     out.boundary_edges = ccw_edges(out.boundary);
   }
+  report_duplicates(keys, report);
   return {};
 }
 
@@ -668,6 +739,10 @@ std::string describe(const NormalizeReport& r) {
   lines(r.crossing_lines, r.self_crossing_rings);
   item(r.self_touching_rings, "self-touching rings repaired");
   lines(r.touching_lines, r.self_touching_rings);
+  item(r.repeated_rings, "rings going round more than once taken once");
+  lines(r.repeated_lines, r.repeated_rings);
+  item(r.duplicate_rings, "obstacles given again (the same ring) taken once");
+  lines(r.duplicate_lines, r.duplicate_rings);
   item(r.zero_width_parts, "zero-width parts of repaired rings kept as walls");
   lines(r.zero_width_lines, r.zero_width_parts);
   return s.empty() ? "nothing to change" : s;

@@ -43,10 +43,14 @@ struct NormalizeReport {
   std::uint64_t rings_repaired = 0;        ///< rings that cross or touch themselves: their nonzero-winding region taken
   std::uint64_t self_crossing_rings = 0;   ///< of rings_repaired, those found crossing themselves
   std::uint64_t self_touching_rings = 0;   ///< the others: a vertex or edge on another part of the ring, a fold
+  std::uint64_t repeated_rings = 0;        ///< of rings_repaired, those going round the same vertices more than once
+  std::uint64_t duplicate_rings = 0;       ///< obstacles whose ring an earlier obstacle had (any start, either way)
   std::uint64_t zero_width_parts = 0;      ///< zero-width pieces of repaired rings (spikes) kept as walls
   std::vector<std::uint64_t> repaired_lines;    ///< the first source lines of rings_repaired
   std::vector<std::uint64_t> crossing_lines;    ///< ... of self_crossing_rings
   std::vector<std::uint64_t> touching_lines;    ///< ... of self_touching_rings
+  std::vector<std::uint64_t> repeated_lines;    ///< ... of repeated_rings
+  std::vector<std::uint64_t> duplicate_lines;   ///< ... of duplicate_rings
   std::vector<std::uint64_t> zero_width_lines;  ///< the first source lines with zero_width_parts
   std::vector<std::uint64_t> degenerate_lines;  ///< the first source lines of degenerate_polygons
   std::vector<std::string> warnings;       ///< one line each, for the user

@@ -138,6 +138,8 @@ Json normalization_json(const NormalizeReport& n) {
           {"rings_repaired", n.rings_repaired},
           {"self_crossing_rings", n.self_crossing_rings},
           {"self_touching_rings", n.self_touching_rings},
+          {"repeated_rings", n.repeated_rings},
+          {"duplicate_rings", n.duplicate_rings},
           {"zero_width_parts", n.zero_width_parts},
           {"holes_merged", n.holes_merged},
           {"holes_clipped", n.holes_clipped},

@@ -98,6 +98,25 @@ TEST(Repair, ARingDrawnTwiceIsWoundTwiceAndIsOneSquare) {
   const Normalized once = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 0 10\n");
   EXPECT_EQ(segments(twice.sites), segments(once.sites));
   EXPECT_EQ(twice.report.rings_repaired, 1u);
+  EXPECT_EQ(twice.report.repeated_rings, 1u);
+  EXPECT_EQ(twice.report.self_touching_rings, 0u);
+  EXPECT_EQ(twice.report.repeated_lines, std::vector<std::uint64_t>{2});
+}
+
+// The same obstacle given again, from another vertex, the other way round,
+// and as a rect: one square, and each repeat named by its line.  A ring
+// that only shares vertices with it (a different fourth corner) is not one.
+TEST(Repair, AnObstacleGivenAgainIsTakenOnceAndReported) {
+  const Normalized again = norm(std::string(kBox) +
+                                "polygon 0 0 10 0 10 10 0 10\n"
+                                "polygon 10 10 10 0 0 0 0 10\n"
+                                "rect 0 0 10 10\n"
+                                "polygon 0 0 10 0 10 10 0 11\n");
+  const Normalized once = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 0 10\npolygon 0 0 10 0 10 10 0 11\n");
+  EXPECT_EQ(segments(again.sites), segments(once.sites));
+  EXPECT_EQ(again.report.duplicate_rings, 2u);
+  EXPECT_EQ(again.report.duplicate_lines, (std::vector<std::uint64_t>{3, 4}));
+  EXPECT_EQ(once.report.duplicate_rings, 0u);
 }
 
 TEST(Repair, ABoundaryThatCrossesItself) {
@@ -241,6 +260,76 @@ TEST(Repair, ManySmallSelfCrossingRingsKeepTheNonzeroWindingRegion) {
   }
   EXPECT_GT(repaired, cases / 4) << "most cases need a repair";
   EXPECT_GT(compared, cases * 10);
+}
+
+/// Exact areas where nothing is rounded: TECM_REPAIR_RECTILINEAR_CASES
+/// (default 5000) closed rectilinear walks of 4 to 24 steps on the integer
+/// grid of a 32 x 32 box, one to three per scene, sometimes a hole.  Every
+/// crossing of axis-parallel edges is a grid point, so normalization moves
+/// nothing, and the free area from the sites (half the sum of a x b over the
+/// free-side segments: their boundary runs with free space on its left)
+/// must equal the box less the unit cells whose centres the rings as
+/// written wind around by the scene's rule, counted cell by cell.  Walks
+/// double back along themselves, overlap each other and touch at corners.
+TEST(Repair, RectilinearWalksKeepTheExactFreeArea) {
+  const char* env_n = std::getenv("TECM_REPAIR_RECTILINEAR_CASES");
+  const long cases = env_n ? std::atol(env_n) : 5000;
+  std::mt19937_64 rng(1515);
+  std::uniform_int_distribution<int> coord(1, 31), steps(2, 12), rings_n(1, 3);
+  long repaired = 0, checked = 0, wound_twice = 0;
+  for (long i = 0; i < cases; ++i) {
+    std::string text = "boundary 0 0 32 0 32 32 0 32\n";
+    std::vector<std::vector<IPoint>> rings;
+    std::vector<char> hole;
+    for (int r = 0, k = rings_n(rng); r < k; ++r) {
+      const bool is_hole = r > 0 && i % 4 == 0;
+      // Alternate x and y moves; the last two return to the start.
+      std::vector<IPoint> ring{{coord(rng), coord(rng)}};
+      for (int m = steps(rng); m > 0; --m) {
+        ring.push_back({coord(rng), ring.back().y});
+        ring.push_back({ring.back().x, coord(rng)});
+      }
+      ring.push_back({ring.front().x, ring.back().y});
+      text += is_hole ? "hole" : "polygon";
+      for (const IPoint& v : ring) text += " " + std::to_string(v.x) + " " + std::to_string(v.y);
+      text += "\n";
+      rings.push_back(ring);
+      hole.push_back(is_hole);
+    }
+    Sites s;
+    NormalizeReport report;
+    NormalizeOptions o;
+    o.grid = 1;
+    const Status st = normalize(test::parsed(text), o, s, report);
+    if (!st.ok()) {
+      ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
+      continue;
+    }
+    ASSERT_EQ(s.validate(), "") << text;
+    repaired += report.rings_repaired > 0;
+    Int128 twice_free = 0;
+    for (const SiteSegment& g : s.segments) {
+      if (g.side != SegmentSide::left) continue;
+      const IPoint &a = s.points[g.a], &b = s.points[g.b];
+      twice_free += static_cast<Int128>(a.x) * b.y - static_cast<Int128>(a.y) * b.x;
+    }
+    std::int64_t obstacle_cells = 0;
+    bool twice = false;
+    for (std::int64_t cx = 0; cx < 32; ++cx)
+      for (std::int64_t cy = 0; cy < 32; ++cy) {
+        const IPoint q2{2 * cx + 1, 2 * cy + 1};
+        obstacle_cells += test::in_obstacle(rings, hole, q2);
+        for (const auto& r : rings) twice = twice || std::abs(test::ring_winding(r, q2)) >= 2;
+      }
+    wound_twice += twice;
+    ASSERT_EQ(static_cast<std::int64_t>(twice_free), 2 * (32 * 32 - obstacle_cells)) << "case " << i << "\n" << text;
+    ++checked;
+  }
+  EXPECT_GT(repaired, cases / 2) << "most cases need a repair";
+  EXPECT_GT(wound_twice, cases / 5) << "where even-odd and nonzero winding differ";
+  EXPECT_GT(checked, cases * 9 / 10);
+  std::printf("%ld cases, %ld checked, %ld repaired, %ld wound twice somewhere\n", cases, checked, repaired,
+              wound_twice);
 }
 
 /// TECM_REPAIR_FUZZ_SCENES (default 20) random self-crossing walks of 10 to
