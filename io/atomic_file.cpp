@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -61,6 +62,39 @@ Status AtomicFile::close_file() {
   if (write_failed || close_failed) {
     discard();
     return Status::io_error("cannot write the output file: " + reason, SourceLocation{path_});
+  }
+  return {};
+}
+
+namespace {
+
+/// Whether two paths name one file: the same inode where both exist, else
+/// the same absolute path with "." and ".." resolved.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ea, eb, eq;
+  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb)) return std::filesystem::equivalent(a, b, eq);
+  return std::filesystem::weakly_canonical(a, ea) == std::filesystem::weakly_canonical(b, eb) && !ea && !eb;
+}
+
+}  // namespace
+
+Status check_outputs(std::span<const std::string> inputs, std::span<const std::string> outputs) {
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    const std::string& out = outputs[k];
+    for (const std::string& in : inputs)
+      if (same_file(out, in))
+        return Status::usage(fmt::format("the output {} is the input {}: refusing to overwrite an input", out, in));
+    for (std::size_t j = 0; j < k; ++j)
+      if (same_file(out, outputs[j]))
+        return Status::usage(fmt::format("two outputs are one file: {} and {}", outputs[j], out));
+    std::filesystem::path dir = std::filesystem::path(out).parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code e;
+    if (!std::filesystem::is_directory(dir, e))
+      return Status::io_error(fmt::format("cannot write {}: its directory {} does not exist", out, dir.string()));
+    if (::access(dir.c_str(), W_OK) != 0)
+      return Status::io_error(fmt::format("cannot write {}: its directory {} is not writable ({})", out, dir.string(),
+                                          std::strerror(errno)));
   }
   return {};
 }

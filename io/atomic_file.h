@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdio>
+#include <span>
 #include <string>
 
 #include "src/status.h"
@@ -39,5 +40,11 @@ class AtomicFile {
   std::FILE* file_ = nullptr;
   bool committed_ = false;
 };
+
+/// A run's outputs, checked before any work: none is one of its inputs or
+/// another output (the same file, by path or by inode), and each one's
+/// directory exists and is writable.  A usage error naming both paths, or
+/// an I/O error naming the directory; nothing is created.
+Status check_outputs(std::span<const std::string> inputs, std::span<const std::string> outputs);
 
 }  // namespace tecm

@@ -3,10 +3,13 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 
 #include "io/atomic_file.h"
+#include "src/text.h"
 
 namespace tecm {
 namespace {
@@ -432,10 +435,94 @@ Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate) {
   TECM_RETURN_IF_ERROR(reader.read_components(0, reader.rows(D::components), r.ecm.components));
   TECM_RETURN_IF_ERROR(reader.read_tiles(0, reader.rows(D::tiles), r.tiles));
   r.ecm.event_points = reader.event_points();
-  const std::string problem = validate ? r.ecm.validate() : std::string();
-  if (!problem.empty())
-    return Status::bad_input("the ECM in the file is inconsistent: " + problem, SourceLocation{path});
+  const std::string problem = validate ? file_problem(r) : std::string();
+  if (!problem.empty()) return Status::bad_input("the file is inconsistent: " + problem, SourceLocation{path});
   out = std::move(r);
+  return {};
+}
+
+namespace {
+
+bool finite(double v) { return std::isfinite(v); }
+bool finite_box(const double b[4]) {
+  return finite(b[0]) && finite(b[1]) && finite(b[2]) && finite(b[3]) && b[0] <= b[2] && b[1] <= b[3];
+}
+bool clearance_ok(double c) { return finite(c) && c >= 0; }
+
+std::string obstacles_problem(const EcmFile& f) {
+  const std::size_t np = f.site_points.size();
+  for (std::size_t i = 0; i < np; ++i)
+    if (!finite(f.site_points[i].x) || !finite(f.site_points[i].y))
+      return fmt::format("/obstacles/vertices row {} is not finite", i);
+  if (f.segment_ends.size() != 2 * f.segment_sides.size())
+    return fmt::format("/obstacles/segments has {} rows, /obstacles/segment_sides {}", f.segment_ends.size() / 2,
+                       f.segment_sides.size());
+  for (std::size_t j = 0; j < f.segment_sides.size(); ++j) {
+    if (f.segment_ends[2 * j] >= np || f.segment_ends[2 * j + 1] >= np)
+      return fmt::format("/obstacles/segments row {} names vertex {}; there are {}", j,
+                         std::max(f.segment_ends[2 * j], f.segment_ends[2 * j + 1]), np);
+    if (f.segment_sides[j] != 1 && f.segment_sides[j] != 2)
+      return fmt::format("/obstacles/segment_sides row {} is {}; expected 1 (left) or 2 (both)", j,
+                         static_cast<int>(f.segment_sides[j]));
+  }
+  for (std::size_t k = 0; k < f.isolated.size(); ++k)
+    if (f.isolated[k] >= np)
+      return fmt::format("/obstacles/points row {} names vertex {}; there are {}", k, f.isolated[k], np);
+  return {};
+}
+
+std::string ecm_values_problem(const EcmFile& f) {
+  const Ecm& e = f.ecm;
+  const std::size_t np = f.site_points.size(), ns = f.segment_sides.size();
+  const auto bad_site = [&](SiteId id) { return is_segment_site(id) ? site_index(id) >= ns : site_index(id) >= np; };
+  for (std::size_t v = 0; v < e.vertices.size(); ++v)
+    if (!finite(e.vertices[v].x) || !finite(e.vertices[v].y) || !clearance_ok(e.vertices[v].clearance))
+      return fmt::format("/ecm/vertices row {}: a position or clearance that is not finite, or a negative clearance",
+                         v);
+  for (std::size_t k = 0; k < e.vertex_sites.size(); ++k)
+    if (bad_site(e.vertex_sites[k]))
+      return fmt::format("/ecm/vertex_sites row {} names site {}, which /obstacles does not have", k,
+                         e.vertex_sites[k]);
+  for (std::size_t i = 0; i < e.edges.size(); ++i)
+    if (!clearance_ok(e.edges[i].length) || !clearance_ok(e.edges[i].min_clearance))
+      return fmt::format("/ecm/edges row {}: a length or least clearance that is not finite or is negative", i);
+  for (std::size_t k = 0; k < e.nodes.size(); ++k) {
+    const EcmNode& n = e.nodes[k];
+    if (!finite(n.x) || !finite(n.y) || !clearance_ok(n.clearance) || !finite(n.left_x) || !finite(n.left_y) ||
+        !finite(n.right_x) || !finite(n.right_y))
+      return fmt::format("/ecm/edge_nodes row {}: a position or clearance that is not finite, or a negative clearance",
+                         k);
+    if (bad_site(n.left_site) || bad_site(n.right_site))
+      return fmt::format("/ecm/edge_nodes row {} names site {}, which /obstacles does not have", k,
+                         bad_site(n.left_site) ? n.left_site : n.right_site);
+  }
+  std::uint64_t vertices = 0, edges = 0;
+  for (const EcmComponent& c : e.components) {
+    vertices += c.vertices;
+    edges += c.edges;
+  }
+  if (vertices != e.vertices.size() || edges != e.edges.size())
+    return fmt::format("/ecm/components counts {} vertices and {} edges; the file has {} and {}", vertices, edges,
+                       e.vertices.size(), e.edges.size());
+  for (std::size_t t = 0; t < f.tiles.size(); ++t)
+    if (!finite_box(f.tiles[t].core) || !finite_box(f.tiles[t].window) || !finite(f.tiles[t].seconds))
+      return fmt::format("/tiles row {}: a box that is not finite or not ordered", t);
+  return {};
+}
+
+}  // namespace
+
+std::string file_problem(const EcmFile& f) {
+  const EcmFileInfo& i = f.info;
+  if (!(finite(i.grid) && i.grid > 0))
+    return fmt::format("the grid step {} is not a positive number", format_double(i.grid));
+  if (!finite(i.origin[0]) || !finite(i.origin[1])) return "the grid origin is not finite";
+  if (!finite_box(i.bbox)) return "the bbox attribute is not finite or not ordered (xmin ymin xmax ymax)";
+  if (!(finite(i.tile) && i.tile >= 0) || !(finite(i.overlap) && i.overlap >= 0))
+    return "the tile or overlap attribute is not a number >= 0";
+  if (std::string p = obstacles_problem(f); !p.empty()) return p;
+  if (std::string p = ecm_values_problem(f); !p.empty()) return p;
+  if (std::string p = f.ecm.validate(); !p.empty()) return "the ECM: " + p;
   return {};
 }
 

@@ -45,6 +45,15 @@ struct EcmFile {
   std::vector<TileStats> tiles;
 };
 
+/// What is wrong with a file's content as read, naming the dataset and row,
+/// or "": every index in range (vertices, nodes, sites, obstacle vertices),
+/// every position, clearance and length finite (clearances and lengths not
+/// negative), free sides 1 or 2, component counts summing to the vertices
+/// and edges, the grid step positive, the boxes finite and ordered, and the
+/// ECM's own invariants (Ecm::validate).  Every reader calls it before it
+/// uses what it read: the file is untrusted input.
+std::string file_problem(const EcmFile& file);
+
 /// Fills the obstacle arrays of `file` from normalized sites.
 void set_obstacles(const Sites& sites, EcmFile& file);
 
@@ -53,9 +62,8 @@ struct H5WriteOptions {
 };
 
 Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options = {});
-/// Reads the whole file and, with `validate`, checks the ECM's invariants
-/// (Ecm::validate; `check` leaves that to the checker, whose failures are
-/// exit 1, not bad input).
+/// Reads the whole file and, with `validate`, checks it (file_problem; `check`
+/// leaves that to the checker, whose failures are exit 1, not bad input).
 Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);
 
 /// Reads a .ecm.h5 file a range of rows at a time, for files too big to hold

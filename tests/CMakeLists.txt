@@ -56,6 +56,12 @@ add_test(NAME tools_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tool
 set_tests_properties(tools_test PROPERTIES LABELS cli
   ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_READ_EXAMPLE=$<TARGET_FILE:read_ecm_example>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
 
+# Hostile input: corrupted files made with h5py, clobbering outputs, missing
+# directories and hostile options against the binary (no signal, the
+# documented exit code, nothing written).
+add_test(NAME hostile_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/hostile_test.py)
+set_tests_properties(hostile_test PROPERTIES LABELS cli ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>")
+
 # Includes run one way (cli -> pipeline -> {tiler, merge} -> backends -> core;
 # io and core include neither) and lines fit in 120 columns; the script that
 # says so catches a planted wrong include and a planted long line (a fixture tree).

@@ -672,38 +672,10 @@ Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& op
     report.failures.push_back(what);
     ++report.failure_count;
   };
-  if (file.segment_ends.size() != 2 * file.segment_sides.size()) {
-    fail("the file's /obstacles/segments and /obstacles/segment_sides disagree");
+  if (const std::string problem = file_problem(file); !problem.empty()) {
+    fail("the file is inconsistent: " + problem);
     return {};
   }
-  for (std::uint32_t i : file.segment_ends)
-    if (i >= file.site_points.size()) {
-      fail("a segment of /obstacles names a vertex that does not exist");
-      return {};
-    }
-  for (std::uint32_t i : file.isolated)
-    if (i >= file.site_points.size()) {
-      fail("an isolated point of /obstacles names a vertex that does not exist");
-      return {};
-    }
-  if (const std::string problem = file.ecm.validate(); !problem.empty()) {
-    fail("the ECM in the file is inconsistent: " + problem);
-    return {};
-  }
-  const std::size_t npoints = file.site_points.size(), nsegments = file.segment_sides.size();
-  auto bad_site = [&](SiteId id) {
-    return is_segment_site(id) ? site_index(id) >= nsegments : site_index(id) >= npoints;
-  };
-  for (SiteId id : file.ecm.vertex_sites)
-    if (bad_site(id)) {
-      fail(fmt::format("a vertex names site {}, which /obstacles does not have", id));
-      return {};
-    }
-  for (std::size_t k = 0; k < file.ecm.nodes.size(); ++k)
-    if (bad_site(file.ecm.nodes[k].left_site) || bad_site(file.ecm.nodes[k].right_site)) {
-      fail(fmt::format("node {} names a site that /obstacles does not have", k));
-      return {};
-    }
   Status error;
   if (const std::string diff = obstacles_difference(scene, file, error); !diff.empty())
     fail("the file's /obstacles are not this scene's sites (normalized here with the file's grid): " + diff);

@@ -335,6 +335,13 @@ Status run_build(const BuildCommand& o) {
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
+  const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
+  {
+    std::vector<std::string> outputs{output};
+    if (!o.stats.empty()) outputs.push_back(o.stats);
+    const std::string inputs[] = {o.scene};
+    TECM_RETURN_IF_ERROR(check_outputs(inputs, outputs));
+  }
   Scene scene;
   PriReadOptions read;
   read.grid = o.grid;
@@ -350,7 +357,6 @@ Status run_build(const BuildCommand& o) {
 
   const auto write_start = std::chrono::steady_clock::now();
   const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, o.tile});
-  const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
   H5WriteOptions h5;
   h5.deflate = o.deflate;
   TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
@@ -406,8 +412,9 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->type_name("UNITS");
   cmd->add_option(
          "--threads", o->threads,
-         "Worker threads (one TBB arena); 0 = all cores.  Tiles run in parallel; the output does not depend on this")
-      ->check(CLI::NonNegativeNumber)
+         "Worker threads (one TBB arena); 0 = all cores, at most 4096.  Tiles run in parallel; the output does not "
+         "depend on this")
+      ->check(CLI::Range(0, 4096))
       ->capture_default_str();
   cmd->add_option("--backend", o->backend,
                   "Voronoi backend: boost (Boost.Polygon, the default), cgal (CGAL Segment_Delaunay_graph_2, the "

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fmt/format.h>
 
+#include "io/atomic_file.h"
 #include "io/pri_writer.h"
 #include "src/cli/commands.h"
 #include "src/gen/generator.h"
@@ -49,6 +50,10 @@ Status run_gen(const GenOptions& o) {
   if (o.scale != 1 || o.offset[0] != 0 || o.offset[1] != 0)
     comment += fmt::format(" --scale {} --offset {} {}", format_double(o.scale), format_double(o.offset[0]),
                            format_double(o.offset[1]));
+  if (o.output != "-") {
+    const std::string outputs[] = {o.output};
+    TECM_RETURN_IF_ERROR(check_outputs({}, outputs));
+  }
   SceneCounts counts;
   Status s = write_pri_file(
       o.output,

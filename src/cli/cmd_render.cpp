@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fmt/format.h>
 
+#include "io/atomic_file.h"
 #include "src/cli/commands.h"
 #include "src/render/render.h"
 #include "src/text.h"
@@ -20,6 +21,10 @@ struct RenderCommand {
 };
 
 Status run_render(RenderCommand& o) {
+  {
+    const std::string inputs[] = {o.input}, outputs[] = {o.options.output};
+    TECM_RETURN_IF_ERROR(check_outputs(inputs, outputs));
+  }
   if (!o.view.empty()) {
     o.options.has_view = true;
     std::copy(o.view.begin(), o.view.end(), o.options.view);

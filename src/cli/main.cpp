@@ -3,8 +3,11 @@
 //
 // Exit codes: 0 success, 1 the run failed (I/O, internal error), 2 bad usage or
 // bad input.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -65,7 +68,22 @@ int main(int argc, char** argv) {
     std::cerr << app.help() << "\ntiled_ecm: no scene given\n";
     return 2;
   }
-  const tecm::Status status = run();
+  // Out of memory, or an exception a library threw, is an error with its
+  // message (exit 1), never an abort; outputs are written to temporaries
+  // that unwinding removes.
+  tecm::Status status;
+  try {
+    status = run();
+  } catch (const std::bad_alloc&) {
+    status =
+        tecm::Status::io_error(fmt::format("out of memory (an allocation failed; resident memory peaked at {:.0f} MiB "
+                                           "so far): free memory, raise the limit "
+                                           "(ulimit -v), or build in smaller tiles (--tile)",
+                                           tecm::cli::peak_rss_mib()));
+  } catch (const std::exception& e) {
+    status = tecm::Status::internal(std::string("a bug: an unexpected exception (") + e.what() +
+                                    "); please report it with the scene");
+  }
   if (!status.ok()) {
     std::fflush(stdout);
     const std::string where = status.where_string();

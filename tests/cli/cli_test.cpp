@@ -158,7 +158,8 @@ TEST(CliGen, UnwritableOutputExitsOne) {
   test::TempDir dir;
   const Outcome r = run("gen aa 2 -o /nonexistent-dir/x.pri", dir);
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(contains(r.err, "/nonexistent-dir/x.pri: error: cannot create the output file")) << r.err;
+  EXPECT_TRUE(contains(r.err, "cannot write /nonexistent-dir/x.pri: its directory /nonexistent-dir does not exist"))
+      << r.err;
 }
 
 TEST(CliBuild, DefaultSceneBuildsAndWritesTheEcm) {

@@ -117,8 +117,10 @@ TEST_F(PlantedFault, DroppedEdge) {
   const EcmEdge gone = e.edges[i];
   --e.vertices[gone.v0].degree;
   --e.vertices[gone.v1].degree;
+  --e.components[e.vertices[gone.v0].component].edges;
   e.edges.erase(e.edges.begin() + static_cast<std::ptrdiff_t>(i));
   ASSERT_EQ(e.validate(), "");
+  ASSERT_EQ(file_problem(b_.file), "");
   const CheckReport r = planted();
   expect_fails_with(r, "branches leave between its closest points");
 }
