@@ -14,7 +14,7 @@ mpz_class big(std::int64_t v) { return mpz_class(static_cast<long>(v)); }
 /// a x + b y = c.  `necessary`: every point of the key satisfies it (not
 /// derived from the backend's position).
 struct Condition {
-  mpq_class a, b, c;
+  mpz_class a, b, c;  // integers: every kind of condition has integer coefficients
   bool necessary = true;
 };
 
@@ -53,12 +53,22 @@ class Conditions {
           if (p == end) perpendicular_at(seg, sites.points[end]);
       segments_.push_back(seg);
     }
-    for (std::size_t k = 1; k < points.size(); ++k) bisector(sites.points[points[0]], sites.points[points[k]]);
-    for (std::size_t i = 0; i < segments_.size(); ++i)
-      for (std::size_t k = i + 1; k < segments_.size(); ++k) line_bisector(segments_[i], segments_[k], hint);
+    // Each kind only while two independent conditions are still missing.
+    for (std::size_t k = 1; k < points.size() && !enough(); ++k)
+      bisector(sites.points[points[0]], sites.points[points[k]]);
+    for (std::size_t i = 0; i < segments_.size() && !enough(); ++i)
+      for (std::size_t k = i + 1; k < segments_.size() && !enough(); ++k)
+        line_bisector(segments_[i], segments_[k], hint);
   }
 
   const std::vector<Condition>& all() const { return rows_; }
+  /// Whether two of the conditions so far are independent.
+  bool enough() {
+    for (; !enough_ && checked_ < rows_.size(); ++checked_)
+      for (std::size_t i = 0; i < checked_ && !enough_; ++i)
+        enough_ = rows_[i].a * rows_[checked_].b != rows_[i].b * rows_[checked_].a;
+    return enough_;
+  }
   const std::vector<Segment>& segments() const { return segments_; }
 
  private:
@@ -104,6 +114,8 @@ class Conditions {
 
   std::vector<Condition> rows_;
   std::vector<Segment> segments_;
+  std::size_t checked_ = 0;
+  bool enough_ = false;
 };
 
 /// The point every site of the key touches, if there is one: an end of
@@ -221,9 +233,46 @@ Value at(const Poly& c, const Quadratic& t) {
   return {k(0) + k(1) * t.p + k(2) * (t.p * t.p + t.q * t.q * t.d), k(1) * t.q + 2 * k(2) * t.p * t.q};
 }
 
-}  // namespace
+/// A rational point in homogeneous integers, X = (nx, ny) / d with d > 0,
+/// and its squared distances as fractions num / (scale d^2) (scale 1 for a
+/// point, |s|^2 for a segment's line): compared by cross-multiplying, with
+/// no gcd (GMP's rationals reduce after every operation, several times
+/// slower).
+struct RationalPoint {
+  mpz_class nx, ny, d;
 
-struct ExactVertex::Where {
+  struct Distance2 {
+    mpz_class num, scale;
+  };
+  Distance2 to_point(const IPoint& p) const {
+    const mpz_class ex = nx - big(p.x) * d, ey = ny - big(p.y) * d;
+    return {ex * ex + ey * ey, 1};
+  }
+  /// -1 before the segment's start, +1 past its end, 0 within its strip.
+  int strip(const Segment& g) const {
+    const mpz_class lambda = (nx - big(g.a.x) * d) * g.dx + (ny - big(g.a.y) * d) * g.dy;
+    if (sgn(lambda) < 0) return -1;
+    if (lambda > g.len2 * d) return 1;
+    return 0;
+  }
+  Distance2 to_line(const Segment& g) const {
+    const mpz_class f = g.dx * (ny - big(g.a.y) * d) - g.dy * (nx - big(g.a.x) * d);
+    return {f * f, g.len2};
+  }
+  Distance2 to_site(const Sites& sites, SiteId s) const {
+    if (!is_segment_site(s)) return to_point(sites.points[site_index(s)]);
+    const Segment g = segment_of(sites, s);
+    const int k = strip(g);
+    return k < 0 ? to_point(g.a) : k > 0 ? to_point(g.b) : to_line(g);
+  }
+  static int compare(const Distance2& a, const Distance2& b) {
+    const mpz_class l = a.num * b.scale, r = b.num * a.scale;
+    return l < r ? -1 : l > r ? 1 : 0;
+  }
+};
+
+/// A point on a line of condition, X(t) = x0 + t u with t in Q(sqrt d).
+struct LinePoint {
   Point2 x0;
   mpq_class ux, uy;
   Quadratic t;
@@ -267,19 +316,29 @@ struct ExactVertex::Where {
   }
 };
 
+}  // namespace
+
+struct ExactVertex::Where {
+  std::optional<RationalPoint> rational;  ///< the point, where it is rational
+  RationalPoint::Distance2 radius2_rational;
+  std::unique_ptr<LinePoint> line;  ///< else the point, a root along a line
+};
+
 ExactVertex::ExactVertex() = default;
 ExactVertex::~ExactVertex() = default;
 ExactVertex::ExactVertex(ExactVertex&&) noexcept = default;
 ExactVertex& ExactVertex::operator=(ExactVertex&&) noexcept = default;
 
 int ExactVertex::compare(const Sites& sites, SiteId s) const {
-  const Value v = at(minus(where_->to_site(sites, s), where_->radius2), where_->t);
-  return sign(v.a, v.b, where_->t.d);
+  if (where_->rational) return RationalPoint::compare(where_->rational->to_site(sites, s), where_->radius2_rational);
+  const LinePoint& w = *where_->line;
+  const Value v = at(minus(w.to_site(sites, s), w.radius2), w.t);
+  return sign(v.a, v.b, w.t.d);
 }
 
 std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const SiteId> key, const Vec2& hint,
                                            KeyPoint& verdict) {
-  const Conditions conditions(sites, key, hint);
+  Conditions conditions(sites, key, hint);
   const std::vector<Condition>& rows = conditions.all();
   verdict = KeyPoint::undecided;
   std::optional<Where> where;
@@ -288,9 +347,16 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
   for (std::size_t i = 0; i < rows.size() && !where; ++i)
     for (std::size_t j = i + 1; j < rows.size() && !where; ++j) {
       const Condition &p = rows[i], &q = rows[j];
-      const mpq_class det = p.a * q.b - p.b * q.a;
+      const mpz_class det = p.a * q.b - p.b * q.a;
       if (det != 0) {
-        where = Where{{(p.c * q.b - p.b * q.c) / det, (p.a * q.c - p.c * q.a) / det}, 0, 0, {0, 0, 0}, {}};
+        RationalPoint x{p.c * q.b - p.b * q.c, p.a * q.c - p.c * q.a, det};
+        if (sgn(x.d) < 0) {
+          x.nx = -x.nx;
+          x.ny = -x.ny;
+          x.d = -x.d;
+        }
+        where = Where{};
+        where->rational = std::move(x);
       } else if (p.necessary && q.necessary && (p.a * q.c != q.a * p.c || p.b * q.c != q.b * p.c)) {
         verdict = KeyPoint::none;
         return std::nullopt;
@@ -299,11 +365,17 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
   // A vertex at the common end of all its segments (a corner, a star's
   // centre): the hint is on every segment's line, so no side is known.
   if (!where)
-    if (const std::optional<Point2> e = common_end(sites, key)) where = Where{*e, 0, 0, {0, 0, 0}, {}};
+    if (const std::optional<Point2> e = common_end(sites, key)) {
+      where = Where{};
+      where->rational = RationalPoint{e->x.get_num(), e->y.get_num(), 1};
+    }
   // One line of condition: a common root along it, the one nearest the hint.
   if (!where && !rows.empty()) {
     const Condition& line = rows.front();
-    Where w{line.b != 0 ? Point2{0, line.c / line.b} : Point2{line.c / line.a, 0}, line.b, -line.a, {0, 0, 0}, {}};
+    LinePoint w;
+    w.x0 = line.b != 0 ? Point2{0, mpq_class(line.c) / line.b} : Point2{mpq_class(line.c) / line.a, 0};
+    w.ux = line.b;
+    w.uy = -line.a;
     const Segment* next = conditions.segments().data();
     std::vector<Poly> d2;
     for (SiteId s : key)
@@ -318,11 +390,12 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
     }
     w.t = ts[0];
     if (ts.size() == 2) {
-      Where other = w;
+      LinePoint other = w;
       other.t = ts[1];
       if (other.distance_to(hint) < w.distance_to(hint)) w.t = ts[1];
     }
-    where = std::move(w);
+    where = Where{};
+    where->line = std::make_unique<LinePoint>(std::move(w));
   }
   if (!where) return std::nullopt;
   // Every site of the key exactly as near as the first, and a segment
@@ -330,13 +403,18 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
   ExactVertex v;
   v.where_ = std::make_unique<Where>(std::move(*where));
   const Segment* next = conditions.segments().data();
+  const std::optional<RationalPoint>& rational = v.where_->rational;
   for (SiteId s : key) {
-    if (is_segment_site(s) && v.where_->strip(*next++) != 0) {
+    if (is_segment_site(s) && (rational ? rational->strip(*next) : v.where_->line->strip(*next)) != 0) {
       verdict = KeyPoint::none;
       return std::nullopt;
     }
+    if (is_segment_site(s)) ++next;
   }
-  v.where_->radius2 = v.where_->to_site(sites, key.front());
+  if (rational)
+    v.where_->radius2_rational = rational->to_site(sites, key.front());
+  else
+    v.where_->line->radius2 = v.where_->line->to_site(sites, key.front());
   for (SiteId s : key.subspan(1))
     if (v.compare(sites, s) != 0) {
       verdict = KeyPoint::none;
@@ -346,7 +424,148 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
   return v;
 }
 
+namespace {
+
+// The fast path, for the degenerate vertices of axis-aligned scenes (half the
+// vertices of a grid of squares have four sites): the same conditions and
+// tests in 128-bit integers, taken only where every value provably fits
+// (coordinates below 2^30) and the point is a grid point; anything else goes
+// to GMP.
+using I128 = Int128;
+__extension__ using U128 = unsigned __int128;
+constexpr std::int64_t kFastLimit = std::int64_t{1} << 30;
+
+struct FastRow {
+  I128 a, b, c;  // a x + b y = c
+  bool necessary;
+};
+
+int sgn64(std::int64_t v) { return (v > 0) - (v < 0); }
+
+/// The key's conditions in 128 bits (axis-aligned segments only for the
+/// bisectors of lines), or false where a value could overflow.
+bool fast_rows(const Sites& sites, std::span<const SiteId> key, const Vec2& hint, std::vector<FastRow>& rows) {
+  const auto small = [](const IPoint& p) {
+    return p.x > -kFastLimit && p.x < kFastLimit && p.y > -kFastLimit && p.y < kFastLimit;
+  };
+  const IPoint* first_point = nullptr;
+  for (SiteId s : key) {
+    if (is_segment_site(s)) {
+      const SiteSegment& g = sites.segments[site_index(s)];
+      const IPoint &a = sites.points[g.a], &b = sites.points[g.b];
+      if (!small(a) || !small(b)) return false;
+      for (SiteId t : key)
+        if (!is_segment_site(t) && (site_index(t) == g.a || site_index(t) == g.b)) {
+          const IPoint& e = sites.points[site_index(t)];
+          const I128 dx = b.x - a.x, dy = b.y - a.y;
+          rows.push_back({dx, dy, dx * e.x + dy * e.y, true});
+        }
+    } else {
+      const IPoint& q = sites.points[site_index(s)];
+      if (!small(q)) return false;
+      if (!first_point) {
+        first_point = &q;
+        continue;
+      }
+      const IPoint& p = *first_point;
+      rows.push_back({2 * I128{q.x - p.x}, 2 * I128{q.y - p.y},
+                      I128{q.x} * q.x + I128{q.y} * q.y - I128{p.x} * p.x - I128{p.y} * p.y, true});
+    }
+  }
+  // Bisectors of two axis-aligned segments' lines, on the hint's sides: the
+  // signed distance to one is sx x + sy y + k, with sx, sy in {-1, 0, 1}.
+  struct Axis {
+    int sx, sy;
+    I128 k;
+  };
+  std::vector<Axis> axes;
+  for (SiteId s : key) {
+    if (!is_segment_site(s)) continue;
+    const SiteSegment& g = sites.segments[site_index(s)];
+    const IPoint &a = sites.points[g.a], &b = sites.points[g.b];
+    if (a.x != b.x && a.y != b.y) continue;
+    const int ux = sgn64(b.x - a.x), uy = sgn64(b.y - a.y);
+    Axis ax{-uy, ux, I128{uy} * a.x - I128{ux} * a.y};
+    const long double f = ax.sx * static_cast<long double>(hint.x) + ax.sy * static_cast<long double>(hint.y) +
+                          static_cast<long double>(ax.k);
+    if (std::fabs(f) < 1e-6L) continue;
+    if (f < 0) ax = {-ax.sx, -ax.sy, -ax.k};
+    axes.push_back(ax);
+  }
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    for (std::size_t j = i + 1; j < axes.size(); ++j)
+      rows.push_back({axes[i].sx - axes[j].sx, axes[i].sy - axes[j].sy, axes[j].k - axes[i].k, false});
+  return true;
+}
+
+/// The squared distance from the grid point x to a site, when it is an
+/// integer (a point, an axis-aligned segment's line or an end); else 0 and
+/// the numerator f^2 and scale |s|^2 of f^2 / |s|^2.  False: x is beyond
+/// the strip of a key segment.
+struct FastDistance {
+  U128 integer = 0, num = 0, scale = 0;  // scale 0: integer
+};
+FastDistance fast_distance(const IPoint& p, const IPoint& x) {
+  const I128 ex = x.x - p.x, ey = x.y - p.y;
+  return {static_cast<U128>(ex * ex + ey * ey), 0, 0};
+}
+
+}  // namespace
+
+std::optional<KeyPoint> one_point_fast(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) {
+  std::vector<FastRow> rows;
+  if (!fast_rows(sites, key, hint, rows)) return std::nullopt;
+  std::optional<IPoint> x;
+  for (std::size_t i = 0; i < rows.size() && !x; ++i)
+    for (std::size_t j = i + 1; j < rows.size() && !x; ++j) {
+      const FastRow &p = rows[i], &q = rows[j];
+      const I128 det = p.a * q.b - p.b * q.a;
+      if (det == 0) {
+        if (p.necessary && q.necessary && (p.a * q.c != q.a * p.c || p.b * q.c != q.b * p.c)) return KeyPoint::none;
+        continue;
+      }
+      const I128 nx = p.c * q.b - p.b * q.c, ny = p.a * q.c - p.c * q.a;
+      if (nx % det != 0 || ny % det != 0) return std::nullopt;  // not a grid point: GMP decides
+      const I128 gx = nx / det, gy = ny / det;
+      if (gx <= -kFastLimit || gx >= kFastLimit || gy <= -kFastLimit || gy >= kFastLimit) return std::nullopt;
+      x = IPoint{static_cast<std::int64_t>(gx), static_cast<std::int64_t>(gy)};
+    }
+  if (!x) return std::nullopt;
+  // Every site as near, exactly: integers where they are, f^2 = r^2 |s|^2
+  // for slanted segments (f below 2^63, r^2 and |s|^2 below 2^63).
+  std::vector<FastDistance> d;
+  for (SiteId s : key) {
+    if (!is_segment_site(s)) {
+      d.push_back(fast_distance(sites.points[site_index(s)], *x));
+      continue;
+    }
+    const SiteSegment& g = sites.segments[site_index(s)];
+    const IPoint &a = sites.points[g.a], &b = sites.points[g.b];
+    const I128 dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    const I128 lambda = (x->x - a.x) * dx + (x->y - a.y) * dy;
+    if (lambda < 0 || lambda > len2) return KeyPoint::none;  // the segment's cell cannot reach it
+    const I128 f = dx * (x->y - a.y) - dy * (x->x - a.x);
+    if (dx == 0 || dy == 0) {
+      const I128 q = f / (dx + dy);  // exact: f is a multiple of the nonzero one
+      d.push_back({static_cast<U128>(q * q), 0, 0});
+    } else {
+      d.push_back({0, static_cast<U128>(f * f), static_cast<U128>(len2)});
+    }
+  }
+  std::optional<U128> r2;
+  for (const FastDistance& e : d)
+    if (e.scale == 0) {
+      r2 = e.integer;
+      break;
+    }
+  if (!r2) return std::nullopt;
+  for (const FastDistance& e : d)
+    if (e.scale == 0 ? e.integer != *r2 : e.num != *r2 * e.scale) return KeyPoint::none;
+  return KeyPoint::one;
+}
+
 KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) {
+  if (const std::optional<KeyPoint> fast = one_point_fast(sites, key, hint)) return *fast;
   KeyPoint verdict;
   (void)ExactVertex::of(sites, key, hint, verdict);
   return verdict;

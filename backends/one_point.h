@@ -44,6 +44,12 @@ enum class KeyPoint {
 /// between two roots.
 KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
 
+/// The same test in 128-bit integers, where it applies (coordinates below
+/// 2^30, the point a grid point found from conditions with integer
+/// coefficients: the degenerate vertices of axis-aligned scenes); nullopt
+/// where it does not.  one_point_of_key tries it first.
+std::optional<KeyPoint> one_point_fast(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
+
 /// The exact point of a key of three or more sites, where it is rational or
 /// a root in Q(sqrt D) along a line of condition, to ask exactly whether
 /// another site is nearer: a near tie that the long double test cannot

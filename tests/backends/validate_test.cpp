@@ -4,6 +4,7 @@
 // CGAL.
 #include <gtest/gtest.h>
 
+#include "backends/one_point.h"
 #include "backends/validate.h"
 #include "io/pri_reader.h"
 #include "src/gen/generator.h"
@@ -145,6 +146,51 @@ TEST(Validate, FourSitesAtTheMiddleOfAStraightSplitWallPass) {
     const Diagram d = diagram(b, in);
     EXPECT_EQ(validate_diagram(in, d), "") << b;
   }
+}
+
+// The 128-bit fast path of the four-site test (taken for grid points in
+// axis-aligned scenes) against the GMP path, on every vertex of four or more
+// sites of Boost's diagrams of the grid families, and on the same keys with
+// one site moved by a grid step.
+TEST(Validate, TheFastFourSiteTestAgreesWithGmpOnEveryDegenerateVertex) {
+  using gen::Family;
+  std::size_t compared = 0, moved_none = 0;
+  for (auto [f, n] :
+       std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16}, {Family::city, 300}, {Family::plaza, 1536}}) {
+    Sites s = family(f, n);
+    const TileInput in = TileInput::whole(s);
+    const Diagram d = diagram("boost", in);
+    for (std::uint32_t v = 0; v < d.vertex_count(); ++v) {
+      const auto key = d.sites_of(v);
+      if (key.size() < 4) continue;
+      KeyPoint gmp;
+      (void)ExactVertex::of(s, key, d.vertex_hint[v], gmp);
+      EXPECT_EQ(one_point_of_key(s, key, d.vertex_hint[v]), gmp) << "vertex " << v;
+      if (const auto fast = one_point_fast(s, key, d.vertex_hint[v])) {
+        EXPECT_EQ(*fast, gmp) << "vertex " << v;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+  // Moving a point of the sites (by 2^10 steps, so that the point stays a
+  // grid point) breaks the degenerate vertices through it.
+  Sites s = family(Family::aa, 16);
+  const TileInput in = TileInput::whole(s);
+  const Diagram d = diagram("boost", in);
+  for (std::uint32_t v = 0; v < d.vertex_count(); ++v) {
+    const auto key = d.sites_of(v);
+    if (key.size() < 4 || is_segment_site(key[0])) continue;
+    Sites moved = s;
+    moved.points[site_index(key[0])].x += 1 << 10;
+    KeyPoint gmp;
+    (void)ExactVertex::of(moved, key, d.vertex_hint[v], gmp);
+    const std::optional<KeyPoint> fast = one_point_fast(moved, key, d.vertex_hint[v]);
+    if (!fast) continue;
+    EXPECT_EQ(*fast, gmp) << "vertex " << v;
+    moved_none += *fast == KeyPoint::none;
+  }
+  EXPECT_GT(moved_none, 10u);
 }
 
 TEST(Validate, AFailingDiagramIsRecomputedByTheExactBackendAndCounted) {
