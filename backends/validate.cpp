@@ -323,9 +323,11 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
       own.q = place[v].q;
       for (SiteId s : key) own.add(site_shape(sites, s));
       Ties ties;
+      const LD reach = own.reach(), reach2 = reach * reach;
       const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
-        if (beyond_rounding(own, s, e2)) return true;
-        if (!in_key(key, id) && own.ties(s, e2, key, sites)) ties.add(id);
+        if (in_key(key, id)) return false;  // the vertex's own sites, inside the band by definition
+        if (e2 < reach2 && beyond_rounding(own, s, e2)) return true;
+        if (own.ties(s, e2, key, sites)) ties.add(id);
         return false;
       };
       const auto a = tree.nearer(own.q, own.band(), kBudget, beyond);
