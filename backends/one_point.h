@@ -19,7 +19,10 @@
 // site of the key must then be exactly as near, and a segment must reach it
 // (the point within its closed strip; sides play no part, the diagram is of
 // the segments alone, inside obstacles too).  Exactly computed in
-// GMP rationals.  The first two kinds of condition are necessary, so two of
+// GMP integers (homogeneous coordinates, no gcd), or in 128-bit integers where
+// the point is a grid point below 2^30 (one_point_fast: the degenerate
+// vertices of axis-aligned scenes, half of a grid of squares' vertices).  The
+// first two kinds of condition are necessary, so two of
 // them that cannot both hold make the key impossible.  Keys with too few
 // linear conditions (a circle through two segments at general angles and a
 // point) are undecided here.
