@@ -336,6 +336,40 @@ int ExactVertex::compare(const Sites& sites, SiteId s) const {
   return sign(v.a, v.b, w.t.d);
 }
 
+namespace {
+
+/// The common root, along the line of `line`, of the key's squared distances
+/// (the one nearest the hint of two): null with `verdict` none where there
+/// is none, or undecided where every point of the line is as near to all.
+std::unique_ptr<LinePoint> root_along(const Sites& sites, std::span<const SiteId> key,
+                                      const std::vector<Segment>& segments, const Condition& line, const Vec2& hint,
+                                      KeyPoint& verdict) {
+  LinePoint w;
+  w.x0 = line.b != 0 ? Point2{0, mpq_class(line.c) / line.b} : Point2{mpq_class(line.c) / line.a, 0};
+  w.ux = line.b;
+  w.uy = -line.a;
+  const Segment* next = segments.data();
+  std::vector<Poly> d2;
+  for (SiteId s : key) d2.push_back(is_segment_site(s) ? w.to_line(*next++) : w.to_point(sites.points[site_index(s)]));
+  Poly g;
+  for (std::size_t k = 1; k < d2.size(); ++k) g = gcd(g, minus(d2[k], d2[0]));
+  if (g.empty()) return nullptr;  // undecided
+  const std::vector<Quadratic> ts = g.size() == 1 ? std::vector<Quadratic>{} : roots(g);
+  if (ts.empty()) {
+    verdict = KeyPoint::none;  // no common root
+    return nullptr;
+  }
+  w.t = ts[0];
+  if (ts.size() == 2) {
+    LinePoint other = w;
+    other.t = ts[1];
+    if (other.distance_to(hint) < w.distance_to(hint)) w.t = ts[1];
+  }
+  return std::make_unique<LinePoint>(std::move(w));
+}
+
+}  // namespace
+
 std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const SiteId> key, const Vec2& hint,
                                            KeyPoint& verdict) {
   Conditions conditions(sites, key, hint);
@@ -371,31 +405,10 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
     }
   // One line of condition: a common root along it, the one nearest the hint.
   if (!where && !rows.empty()) {
-    const Condition& line = rows.front();
-    LinePoint w;
-    w.x0 = line.b != 0 ? Point2{0, mpq_class(line.c) / line.b} : Point2{mpq_class(line.c) / line.a, 0};
-    w.ux = line.b;
-    w.uy = -line.a;
-    const Segment* next = conditions.segments().data();
-    std::vector<Poly> d2;
-    for (SiteId s : key)
-      d2.push_back(is_segment_site(s) ? w.to_line(*next++) : w.to_point(sites.points[site_index(s)]));
-    Poly g;
-    for (std::size_t k = 1; k < d2.size(); ++k) g = gcd(g, minus(d2[k], d2[0]));
-    if (g.empty()) return std::nullopt;  // every point of the line is as near to all: undecided
-    const std::vector<Quadratic> ts = g.size() == 1 ? std::vector<Quadratic>{} : roots(g);
-    if (ts.empty()) {
-      verdict = KeyPoint::none;  // no common root
-      return std::nullopt;
-    }
-    w.t = ts[0];
-    if (ts.size() == 2) {
-      LinePoint other = w;
-      other.t = ts[1];
-      if (other.distance_to(hint) < w.distance_to(hint)) w.t = ts[1];
-    }
+    std::unique_ptr<LinePoint> root = root_along(sites, key, conditions.segments(), rows.front(), hint, verdict);
+    if (!root) return std::nullopt;
     where = Where{};
-    where->line = std::make_unique<LinePoint>(std::move(w));
+    where->line = std::move(root);
   }
   if (!where) return std::nullopt;
   // Every site of the key exactly as near as the first, and a segment

@@ -287,6 +287,40 @@ class Neighbourhood {
 
 }  // namespace
 
+/// What is wrong with vertex v of the diagram, or "": its sites meet at one
+/// point (four or more, exactly), the canonical routine places it (into
+/// `place`), and no site is nearer, beyond rounding or, for a near tie,
+/// exactly.
+std::string check_vertex(const Sites& sites, const SiteTree& tree, const Neighbourhood& around, const Diagram& d,
+                         std::uint32_t v, NodeSolution& place) {
+  const auto key = d.sites_of(v);
+  const Vec2& hint = d.vertex_hint[v];
+  if (key.size() > 3 && one_point_of_key(sites, key, hint) == KeyPoint::none)
+    return fmt::format("the {} sites of the vertex near {} do not meet at one point: two vertices merged", key.size(),
+                       where(sites, LPoint{hint.x, hint.y}));
+  if (!solve_node(sites, key, hint, place))
+    return fmt::format("no circle touches the sites of the vertex near ({}, {}) (grid units)", format_double(hint.x),
+                       format_double(hint.y));
+  Own own;
+  own.q = place.q;
+  for (SiteId s : key) own.add(site_shape(sites, s));
+  Ties ties;
+  const LD reach = own.reach(), reach2 = reach * reach;
+  const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
+    if (in_key(key, id)) return false;  // the vertex's own sites, inside the band by definition
+    if (e2 < reach2 && beyond_rounding(own, s, e2)) return true;
+    if (own.ties(s, e2, key, sites)) ties.add(id);
+    return false;
+  };
+  const auto a = tree.nearer(own.q, own.band(), kBudget, beyond);
+  if (a == SiteTree::Answer::yes || (a == SiteTree::Answer::unknown && around.nearer(sites, v, own)))
+    return "the circle of the vertex at " + where(sites, place.q) + " holds another site";
+  if (ties.n > 0 && ties.nearer(sites, key, hint))
+    return "the circle of the vertex at " + where(sites, place.q) +
+           " holds another site by less than long double resolves (decided exactly)";
+  return {};
+}
+
 std::string validate_diagram(const TileInput& input, const Diagram& d) {
   const Sites& sites = *input.sites;
   const SiteTree tree(input);
@@ -304,41 +338,9 @@ std::string validate_diagram(const TileInput& input, const Diagram& d) {
     }
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t v = r.begin(); v != r.end(); ++v) {
-      const auto key = d.sites_of(static_cast<std::uint32_t>(v));
-      if (key.size() > 3) {
-        const KeyPoint kp = one_point_of_key(sites, key, d.vertex_hint[v]);
-        if (kp == KeyPoint::none) {
-          fail(v, fmt::format("the {} sites of the vertex near {} do not meet at one point: two vertices merged",
-                              key.size(), where(sites, LPoint{d.vertex_hint[v].x, d.vertex_hint[v].y})));
-          continue;
-        }
-      }
-      if (!solve_node(sites, key, d.vertex_hint[v], place[v])) {
-        fail(v, fmt::format("no circle touches the sites of the vertex near ({}, {}) (grid units)",
-                            format_double(d.vertex_hint[v].x), format_double(d.vertex_hint[v].y)));
-        continue;
-      }
-      Own own;
-      own.q = place[v].q;
-      for (SiteId s : key) own.add(site_shape(sites, s));
-      Ties ties;
-      const LD reach = own.reach(), reach2 = reach * reach;
-      const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
-        if (in_key(key, id)) return false;  // the vertex's own sites, inside the band by definition
-        if (e2 < reach2 && beyond_rounding(own, s, e2)) return true;
-        if (own.ties(s, e2, key, sites)) ties.add(id);
-        return false;
-      };
-      const auto a = tree.nearer(own.q, own.band(), kBudget, beyond);
-      if (a == SiteTree::Answer::yes ||
-          (a == SiteTree::Answer::unknown && around.nearer(sites, static_cast<std::uint32_t>(v), own))) {
-        fail(v, "the circle of the vertex at " + where(sites, place[v].q) + " holds another site");
-      } else if (ties.n > 0 && ties.nearer(sites, key, d.vertex_hint[v])) {
-        fail(v, "the circle of the vertex at " + where(sites, place[v].q) +
-                    " holds another site by less than long double resolves (decided exactly)");
-      }
-    }
+    for (std::size_t v = r.begin(); v != r.end(); ++v)
+      if (std::string why = check_vertex(sites, tree, around, d, static_cast<std::uint32_t>(v), place[v]); !why.empty())
+        fail(v, std::move(why));
   });
   if (first.load() < nv) return problem[first.load()];
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ne, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {

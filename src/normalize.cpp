@@ -253,6 +253,69 @@ void note_line(std::vector<std::uint64_t>& lines, std::uint64_t line) {
   if (line > 0 && lines.size() < kLinesNamed && (lines.empty() || lines.back() != line)) lines.push_back(line);
 }
 
+/// The ring of an areal primitive (a rect, a circle's polygon, a polygon,
+/// a hole or the boundary), snapped.
+Status snap_areal(Kind kind, std::span<const double> v, const Snapper& snap, Ring& ring) {
+  if (kind == Kind::rect) {
+    ring = {snap(v[0], v[1]), snap(v[2], v[1]), snap(v[2], v[3]), snap(v[0], v[3])};
+  } else if (kind == Kind::circle) {
+    ring.clear();
+    for (const Vec2& q : circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]))) ring.push_back(snap(q.x, q.y));
+  } else {
+    TECM_RETURN_IF_ERROR(snap_ring(snap, v, ring));
+  }
+  return {};
+}
+
+/// A polygon of zero area after snapping: its edges kept as thin walls,
+/// counted and warned about.
+void keep_as_walls(const Ring& ring, const std::string& what, std::uint64_t line, Snapped& out,
+                   NormalizeReport& report) {
+  ++report.degenerate_polygons;
+  note_line(report.degenerate_lines, line);
+  report.warnings.push_back(what + " has zero area after snapping: kept as thin walls");
+  for (std::size_t i = 0; i + 1 < ring.size() || (ring.size() > 2 && i < ring.size()); ++i)
+    out.walls.push_back({ring[i], ring[(i + 1) % ring.size()]});
+}
+
+/// The default boundary: the obstacles' box grown by 5%, snapped.
+Status default_boundary_ring(const Scene& scene, const Snapper& snap, const std::string& source, Snapped& out) {
+  const Bbox b = default_boundary(scene.obstacle_bbox());
+  out.boundary = {snap(b.xmin, b.ymin), snap(b.xmax, b.ymin), snap(b.xmax, b.ymax), snap(b.xmin, b.ymax)};
+  drop_repeats(out.boundary);
+  // A grid coarsened by far-reaching holes can collapse it.
+  if (out.boundary.size() < 3 || twice_signed_area(out.boundary) == 0)
+    return Status::bad_input(
+        fmt::format("the default boundary (the obstacles' box grown by 5%) has zero area after snapping to the grid "
+                    "of {} world units per step; add a `boundary` line or give a finer --grid",
+                    format_double(snap.step())),
+        SourceLocation{source});
+  out.boundary_edges = ccw_edges(out.boundary);
+  return {};
+}
+
+/// Counts a repaired ring in its class (crossing itself, going round again,
+/// else touching itself) and its zero-width parts, with its line.
+void count_repair(const Ring& ring, std::pair<std::size_t, std::size_t> e, std::size_t thin, std::uint64_t line,
+                  NormalizeReport& report) {
+  ++report.rings_repaired;
+  note_line(report.repaired_lines, line);
+  if (crosses_properly(ring, e)) {
+    ++report.self_crossing_rings;
+    note_line(report.crossing_lines, line);
+  } else if (goes_round_again(ring)) {
+    ++report.repeated_rings;
+    note_line(report.repeated_lines, line);
+  } else {
+    ++report.self_touching_rings;
+    note_line(report.touching_lines, line);
+  }
+  if (thin > 0) {
+    report.zero_width_parts += thin;
+    note_line(report.zero_width_lines, line);
+  }
+}
+
 Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOptions& options,
                   Snapped& out, NormalizeReport& report) {
   const std::string& source = options.source;
@@ -272,14 +335,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
       case Kind::hole:
       case Kind::rect:
       case Kind::circle: {
-        if (p.kind == Kind::rect) {
-          ring = {snap(v[0], v[1]), snap(v[2], v[1]), snap(v[2], v[3]), snap(v[0], v[3])};
-        } else if (p.kind == Kind::circle) {
-          ring.clear();
-          for (const Vec2& q : circle_polygon(v[0], v[1], v[2], static_cast<int>(v[3]))) ring.push_back(snap(q.x, q.y));
-        } else {
-          TECM_RETURN_IF_ERROR(snap_ring(snap, v, ring));
-        }
+        TECM_RETURN_IF_ERROR(snap_areal(p.kind, v, snap, ring));
         report.duplicate_points += drop_repeats(ring);
         if (p.kind != Kind::boundary && p.kind != Kind::hole && ring.size() > 2) keys.push_back(ring_key(ring, p.line));
         // Zero area means every vertex on one line (a bowtie also sums to zero
@@ -301,22 +357,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
             // boundary or a hole lie in free space: those are walls.
             thin = p.kind == Kind::boundary || p.kind == Kind::hole ? std::move(rr.inside) : std::move(rr.outside);
             repaired = true;
-            ++report.rings_repaired;
-            note_line(report.repaired_lines, p.line);
-            if (crosses_properly(ring, *e)) {
-              ++report.self_crossing_rings;
-              note_line(report.crossing_lines, p.line);
-            } else if (goes_round_again(ring)) {
-              ++report.repeated_rings;
-              note_line(report.repeated_lines, p.line);
-            } else {
-              ++report.self_touching_rings;
-              note_line(report.touching_lines, p.line);
-            }
-            if (!thin.empty()) {
-              report.zero_width_parts += thin.size();
-              note_line(report.zero_width_lines, p.line);
-            }
+            count_repair(ring, *e, thin.size(), p.line, report);
             for (const DirectedEdge& t : thin) out.walls.push_back({t.a, t.b});
             degenerate = region.empty();
           } else {
@@ -332,12 +373,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
         }
         if (degenerate && repaired) break;  // nothing but zero-width parts: walls already
         if (degenerate) {
-          if (p.kind == Kind::hole) break;  // an empty hole frees nothing
-          ++report.degenerate_polygons;
-          note_line(report.degenerate_lines, p.line);
-          report.warnings.push_back(what + " has zero area after snapping: kept as thin walls");
-          for (std::size_t i = 0; i + 1 < ring.size() || (ring.size() > 2 && i < ring.size()); ++i)
-            out.walls.push_back({ring[i], ring[(i + 1) % ring.size()]});
+          if (p.kind != Kind::hole) keep_as_walls(ring, what, p.line, out, report);  // an empty hole frees nothing
           break;
         }
         if (p.kind == Kind::hole) {
@@ -361,19 +397,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
       case Kind::point: out.points.push_back(snap(v[0], v[1])); break;
     }
   }
-  if (out.boundary.empty()) {
-    const Bbox b = default_boundary(scene.obstacle_bbox());
-    out.boundary = {snap(b.xmin, b.ymin), snap(b.xmax, b.ymin), snap(b.xmax, b.ymax), snap(b.xmin, b.ymax)};
-    drop_repeats(out.boundary);
-    // A grid coarsened by far-reaching holes can collapse it.
-    if (out.boundary.size() < 3 || twice_signed_area(out.boundary) == 0)
-      return Status::bad_input(
-          fmt::format("the default boundary (the obstacles' box grown by 5%) has zero area after snapping to the grid "
-                      "of {} world units per step; add a `boundary` line or give a finer --grid",
-                      format_double(snap.step())),
-          SourceLocation{source});
-    out.boundary_edges = ccw_edges(out.boundary);
-  }
+  if (out.boundary.empty()) TECM_RETURN_IF_ERROR(default_boundary_ring(scene, snap, source, out));
   report_duplicates(keys, report);
   return {};
 }
