@@ -60,17 +60,11 @@ class SweepOrder {
 
 }  // namespace
 
-Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const KeepRule> rules,
-                         std::vector<RegionResult>& results) {
-  results.assign(rules.size(), RegionResult{});
-  std::vector<SnapSegment> segs;
-  segs.reserve(edges.size());
-  for (std::uint32_t i = 0; i < edges.size(); ++i)
-    if (edges[i].a != edges[i].b) segs.push_back({edges[i].a, edges[i].b, i});
-  SnapRoundStats st;
-  TECM_RETURN_IF_ERROR(snap_round(segs, &st));
+namespace {
 
-  // Identical fragments become one piece with their windings added.
+/// The snapped fragments as pieces, identical ones one piece with their
+/// windings added; sorted by (lo, hi).
+std::vector<Piece> merged_pieces(std::span<const ChannelEdge> edges, const std::vector<SnapSegment>& segs) {
   std::vector<Piece> pieces;
   pieces.reserve(segs.size());
   for (const SnapSegment& s : segs) {
@@ -97,11 +91,19 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
     }
   }
   pieces.resize(n);
+  return pieces;
+}
 
+/// The windings above a piece, given those to its right (below it).
+std::array<std::int64_t, 2> winding_above(const Piece& p) { return {p.right[0] + p.delta[0], p.right[1] + p.delta[1]}; }
+
+/// Fills each piece's windings to its right by a sweep over x.
+void sweep_windings(std::vector<Piece>& pieces) {
   // The sweep.  Events at each x: pieces ending there leave (by handle, no
   // comparison), pieces starting there enter from the lowest, each taking the
   // winding above the piece just below it; then vertical pieces there look up
   // the piece just below their lower end, raised.
+  const auto n = static_cast<std::uint32_t>(pieces.size());
   std::vector<std::uint32_t> starts, ends, verticals;
   for (std::uint32_t i = 0; i < n; ++i) (pieces[i].vertical() ? verticals : starts).push_back(i);
   ends = starts;
@@ -119,10 +121,7 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
             [&](std::uint32_t i, std::uint32_t j) { return pieces[i].lo < pieces[j].lo; });
   std::set<std::uint32_t, SweepOrder> active(order);
   std::vector<std::set<std::uint32_t, SweepOrder>::iterator> handle(n, active.end());
-  auto above = [&](std::uint32_t i) {
-    const Piece& p = pieces[i];
-    return std::array<std::int64_t, 2>{p.right[0] + p.delta[0], p.right[1] + p.delta[1]};
-  };
+  auto above = [&](std::uint32_t i) { return winding_above(pieces[i]); };
   std::size_t si = 0, ei = 0, vi = 0;
   while (si < starts.size() || ei < ends.size() || vi < verticals.size()) {
     std::int64_t x = INT64_MAX;
@@ -144,6 +143,23 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
       v.right = it == active.begin() ? std::array<std::int64_t, 2>{0, 0} : above(*std::prev(it));
     }
   }
+}
+
+}  // namespace
+
+Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const KeepRule> rules,
+                         std::vector<RegionResult>& results) {
+  results.assign(rules.size(), RegionResult{});
+  std::vector<SnapSegment> segs;
+  segs.reserve(edges.size());
+  for (std::uint32_t i = 0; i < edges.size(); ++i)
+    if (edges[i].a != edges[i].b) segs.push_back({edges[i].a, edges[i].b, i});
+  SnapRoundStats st;
+  TECM_RETURN_IF_ERROR(snap_round(segs, &st));
+
+  std::vector<Piece> pieces = merged_pieces(edges, segs);
+  sweep_windings(pieces);
+  const auto n = static_cast<std::uint32_t>(pieces.size());
 
   for (std::size_t k = 0; k < rules.size(); ++k) {
     const KeepRule& keep = rules[k];
@@ -151,7 +167,7 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
     out.snap_rounds = st.rounds;
     for (std::uint32_t i = 0; i < n; ++i) {
       const Piece& p = pieces[i];
-      const std::array<std::int64_t, 2> left = above(i);
+      const std::array<std::int64_t, 2> left = winding_above(p);
       const bool kl = keep(left[0], left[1]), kr = keep(p.right[0], p.right[1]);
       if (kl != kr) {
         out.boundary.push_back(kl ? DirectedEdge{p.lo, p.hi} : DirectedEdge{p.hi, p.lo});

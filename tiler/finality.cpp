@@ -66,6 +66,49 @@ class Checker {
   IBox core_, w_;
 };
 
+}  // namespace
+
+namespace {
+
+/// Core corners in F: the disk of each to its nearest site among the tile's
+/// input must stay inside the window.
+void check_core_corners(const FreeSides& free_sides, const TileInput& input, const IBox& core, Checker& check) {
+  const Sites& sites = free_sides.sites();
+  const LPoint corners[4] = {{static_cast<LD>(core.x0), static_cast<LD>(core.y0)},
+                             {static_cast<LD>(core.x1), static_cast<LD>(core.y0)},
+                             {static_cast<LD>(core.x1), static_cast<LD>(core.y1)},
+                             {static_cast<LD>(core.x0), static_cast<LD>(core.y1)}};
+  for (const LPoint& q : corners) {
+    LD best = std::numeric_limits<LD>::infinity();
+    SiteId best_id = 0;
+    auto consider = [&](SiteId id, LD dist) {
+      if (dist < best) {
+        best = dist;
+        best_id = id;
+      }
+    };
+    for (std::uint32_t i : input.points) consider(point_site(i), site_distance(site_shape(sites, point_site(i)), q));
+    for (std::uint32_t j : input.segments) {
+      const SiteSegment& s = sites.segments[j];
+      const SiteShape sh = site_shape(sites, segment_site(j));
+      const LPoint cp = closest_point(sh, q);
+      const LD dist = std::hypot(cp.x - q.x, cp.y - q.y);
+      SiteId id = segment_site(j);
+      if (cp.x == sites.points[s.a].x && cp.y == sites.points[s.a].y)
+        id = point_site(s.a);
+      else if (cp.x == sites.points[s.b].x && cp.y == sites.points[s.b].y)
+        id = point_site(s.b);
+      consider(id, dist);
+    }
+    if (best == std::numeric_limits<LD>::infinity()) {
+      check.report.final = false;
+      check.report.unbounded = true;
+      continue;
+    }
+    if (best == 0 || !free_sides.free_at(best_id, q)) continue;
+    check.disk(q, best);
+  }
+}
 
 }  // namespace
 
@@ -131,39 +174,7 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
   for (std::size_t v = 0; v < d.vertex_count(); ++v)
     if (in_f[v] && check.near_core(pl.place[v].q)) check.disk(pl.place[v].q, pl.place[v].r);
 
-  // Core corners in F: their nearest site among the tile's input.
-  const LPoint corners[4] = {{static_cast<LD>(core.x0), static_cast<LD>(core.y0)},
-                             {static_cast<LD>(core.x1), static_cast<LD>(core.y0)},
-                             {static_cast<LD>(core.x1), static_cast<LD>(core.y1)},
-                             {static_cast<LD>(core.x0), static_cast<LD>(core.y1)}};
-  for (const LPoint& q : corners) {
-    LD best = std::numeric_limits<LD>::infinity();
-    SiteId best_id = 0;
-    auto consider = [&](SiteId id, LD dist) {
-      if (dist < best) {
-        best = dist;
-        best_id = id;
-      }
-    };
-    for (std::uint32_t i : input.points) consider(point_site(i), site_distance(site_shape(sites, point_site(i)), q));
-    for (std::uint32_t j : input.segments) {
-      const SiteSegment& s = sites.segments[j];
-      const SiteShape sh = site_shape(sites, segment_site(j));
-      const LPoint cp = closest_point(sh, q);
-      const LD dist = std::hypot(cp.x - q.x, cp.y - q.y);
-      SiteId id = segment_site(j);
-      if (cp.x == sites.points[s.a].x && cp.y == sites.points[s.a].y) id = point_site(s.a);
-      else if (cp.x == sites.points[s.b].x && cp.y == sites.points[s.b].y) id = point_site(s.b);
-      consider(id, dist);
-    }
-    if (best == std::numeric_limits<LD>::infinity()) {
-      check.report.final = false;
-      check.report.unbounded = true;
-      continue;
-    }
-    if (best == 0 || !free_sides.free_at(best_id, q)) continue;
-    check.disk(q, best);
-  }
+  check_core_corners(free_sides, input, core, check);
   return check.report;
 }
 
