@@ -120,7 +120,7 @@ class Conditions {
 
 /// The point every site of the key touches, if there is one: an end of
 /// every segment, and every point.
-std::optional<Point2> common_end(const Sites& sites, std::span<const SiteId> key) {
+std::optional<IPoint> common_end(const Sites& sites, std::span<const SiteId> key) {
   const auto touches = [&](SiteId s, std::uint32_t end) {
     if (!is_segment_site(s)) return site_index(s) == end;
     const SiteSegment& g = sites.segments[site_index(s)];
@@ -135,10 +135,7 @@ std::optional<Point2> common_end(const Sites& sites, std::span<const SiteId> key
   for (std::uint32_t end : candidates) {
     bool all = true;
     for (SiteId s : key) all = all && touches(s, end);
-    if (all) {
-      const IPoint& e = sites.points[end];
-      return Point2{mpq_class(big(e.x)), mpq_class(big(e.y))};
-    }
+    if (all) return sites.points[end];
   }
   return std::nullopt;
 }
@@ -399,9 +396,9 @@ std::optional<ExactVertex> ExactVertex::of(const Sites& sites, std::span<const S
   // A vertex at the common end of all its segments (a corner, a star's
   // centre): the hint is on every segment's line, so no side is known.
   if (!where)
-    if (const std::optional<Point2> e = common_end(sites, key)) {
+    if (const std::optional<IPoint> e = common_end(sites, key)) {
       where = Where{};
-      where->rational = RationalPoint{e->x.get_num(), e->y.get_num(), 1};
+      where->rational = RationalPoint{big(e->x), big(e->y), 1};
     }
   // One line of condition: a common root along it, the one nearest the hint.
   if (!where && !rows.empty()) {
@@ -511,14 +508,13 @@ bool fast_rows(const Sites& sites, std::span<const SiteId> key, const Vec2& hint
   return true;
 }
 
-/// The squared distance from the grid point x to a site, when it is an
-/// integer (a point, an axis-aligned segment's line or an end); else 0 and
-/// the numerator f^2 and scale |s|^2 of f^2 / |s|^2.  False: x is beyond
-/// the strip of a key segment.
+/// The squared distance from a grid point to a site: `integer` where it is
+/// one (a point, an axis-aligned segment's line), else f^2 / |s|^2 as `num`
+/// and `scale`.
 struct FastDistance {
   U128 integer = 0, num = 0, scale = 0;  // scale 0: integer
 };
-FastDistance fast_distance(const IPoint& p, const IPoint& x) {
+FastDistance fast_distance(const IPoint& p, const IPoint& x) {  // to a point
   const I128 ex = x.x - p.x, ey = x.y - p.y;
   return {static_cast<U128>(ex * ex + ey * ey), 0, 0};
 }

@@ -15,7 +15,7 @@ namespace {
 
 /// Sites from points and segments (pairs of point indices); the key is every
 /// site named.
-struct Scene {
+struct Key {
   Sites sites;
   std::vector<SiteId> key;
   void point(std::int64_t x, std::int64_t y) {
@@ -40,7 +40,7 @@ struct Scene {
 
 TEST(OnePoint, FourCocircularPointsMeetAndAMovedOneDoesNot) {
   for (std::int64_t dx : {0, 1}) {
-    Scene s;  // on the circle of radius 5 about (0, 0): 3-4-5 points
+    Key s;  // on the circle of radius 5 about (0, 0): 3-4-5 points
     s.point(5, 0);
     s.point(3 + dx, 4);
     s.point(-4, 3);
@@ -52,7 +52,7 @@ TEST(OnePoint, FourCocircularPointsMeetAndAMovedOneDoesNot) {
 TEST(OnePoint, TheCentreOfASquareRoomTouchesItsFourWalls) {
   // Walls of a 10 x 10 room, seen from inside; and of a 10 x 12 room.
   for (std::int64_t h : {10, 12}) {
-    Scene r;
+    Key r;
     const auto a = r.end(0, 0), b = r.end(10, 0), c = r.end(10, h), d = r.end(0, h);
     r.segment(a, b);
     r.segment(b, c);
@@ -63,7 +63,7 @@ TEST(OnePoint, TheCentreOfASquareRoomTouchesItsFourWalls) {
 }
 
 TEST(OnePoint, ACornerOfFourSegmentsIsOnePoint) {
-  Scene s;
+  Key s;
   const auto o = s.end(0, 0);
   for (auto [x, y] : std::vector<std::pair<int, int>>{{7, 1}, {-3, 5}, {-2, -9}, {4, -4}}) s.segment(o, s.end(x, y));
   s.in_key(o);
@@ -75,7 +75,7 @@ TEST(OnePoint, ACornerOfFourSegmentsIsOnePoint) {
 // four.  Turning at P by any amount: the perpendiculars cross only at P.
 TEST(OnePoint, AnEndOfTwoSegmentsMeetsAWallOnlyIfTheyGoStraightOn) {
   for (std::int64_t turn : {0, 1}) {
-    Scene s;
+    Key s;
     const auto p = s.end(0, 0);
     s.segment(s.end(-1000, 0), p);
     s.segment(p, s.end(1000000, turn));
@@ -91,7 +91,7 @@ TEST(OnePoint, AnEndOfTwoSegmentsMeetsAWallOnlyIfTheyGoStraightOn) {
 // -3 and 3 in a million) they cross on it and the four sites meet.
 TEST(OnePoint, TheEndsOfTwoNearlyParallelSegmentsAreTwoVertices) {
   for (std::int64_t rise : {3, 4}) {
-    Scene s;
+    Key s;
     const auto p = s.end(0, 0), q = s.end(0, 2);
     s.segment(p, s.end(1000000, -3));
     s.segment(q, s.end(1000000, 2 + rise));
@@ -107,7 +107,7 @@ TEST(OnePoint, TheEndsOfTwoNearlyParallelSegmentsAreTwoVertices) {
 // the top corner up a grid step breaks the symmetry, and the incircle.
 TEST(OnePoint, AKitesIrrationalIncentreIsOnePoint) {
   for (std::int64_t dx : {0, 1}) {
-    Scene s;
+    Key s;
     const auto l = s.end(-9, 0), b = s.end(0, -9), r = s.end(10, 0), t = s.end(0, 9 + dx);
     s.segment(l, b);
     s.segment(b, r);
@@ -123,7 +123,7 @@ TEST(OnePoint, AKitesIrrationalIncentreIsOnePoint) {
 // 5 away from (0, 0) and (10, 0) only, and the slanted wall (length squared
 // 68, incommensurable with the walls') is not 5 away from either.
 TEST(OnePoint, NoCommonRootAlongTheOneLineIsNone) {
-  Scene s;
+  Key s;
   s.segment(s.end(-10, -5), s.end(10, -5));
   s.segment(s.end(10, 5), s.end(-10, 5));
   s.point(5, 0);
@@ -135,7 +135,7 @@ TEST(OnePoint, NoCommonRootAlongTheOneLineIsNone) {
 // two commensurable) and no end among the sites give no condition linear in
 // the point: not decided here.
 TEST(OnePoint, FourSegmentsAtGeneralAnglesAreUndecided) {
-  Scene s;
+  Key s;
   s.segment(s.end(-10, -3), s.end(10, -4));
   s.segment(s.end(7, -10), s.end(5, 10));
   s.segment(s.end(10, 5), s.end(-10, 2));
@@ -149,7 +149,7 @@ TEST(OnePoint, FourSegmentsAtGeneralAnglesAreUndecided) {
 // the tangent at (0, 0) (direction (1000001, -1000000)), from (0, 0) and
 // through it, and the tangent moved out and in by (1, 1).
 TEST(OnePoint, AnotherSiteIsComparedWithTheCircleExactly) {
-  Scene s;
+  Key s;
   s.point(0, 0);
   s.point(1000000, 0);
   s.point(0, 1000001);

@@ -33,6 +33,18 @@ Diagram diagram(const char* backend, const TileInput& in) {
   return d;
 }
 
+/// Boost's diagram of the whole scene at `path` fails validation with a
+/// message holding `words`; CGAL's passes.
+void expect_boost_fails_and_cgal_passes(const char* path, const char* words) {
+  SCOPED_TRACE(path);
+  Scene scene;
+  ASSERT_TRUE(read_pri_file(path, scene).ok());
+  const Sites s = sites_of(scene);
+  const TileInput in = TileInput::whole(s);
+  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find(words), std::string::npos);
+  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+}
+
 /// A backend that forgets one segment of its input (a planted fault).
 class DropsASite final : public Backend {
  public:
@@ -70,12 +82,7 @@ TEST(Validate, ADiagramMissingOneSiteFails) {
 }
 
 TEST(Validate, BoostsWrongStarFailsAndCgalsPasses) {
-  Scene scene;
-  ASSERT_TRUE(read_pri_file("tests/data/exactness/star6.pri", scene).ok());
-  const Sites s = sites_of(scene);
-  const TileInput in = TileInput::whole(s);
-  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("holds another site"), std::string::npos);
-  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+  expect_boost_fails_and_cgal_passes("tests/data/exactness/star6.pri", "holds another site");
 }
 
 // Found by the fuzzer (tests/data/exactness/points_near_wall_swapped_cells.pri):
@@ -109,12 +116,7 @@ TEST(Validate, BoostsSwappedFarCellsFailAndCgalsPass) {
 // sites.  Such a key is impossible away from P, which validation decides on
 // the integer ends.
 TEST(Validate, BoostsMergedVerticesAtTheEndOfTwoTurningSegmentsFailAndCgalsPass) {
-  Scene scene;
-  ASSERT_TRUE(read_pri_file("tests/data/exactness/micro_event_piece.pri", scene).ok());
-  const Sites s = sites_of(scene);
-  const TileInput in = TileInput::whole(s);
-  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("two vertices merged"), std::string::npos);
-  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+  expect_boost_fails_and_cgal_passes("tests/data/exactness/micro_event_piece.pri", "two vertices merged");
 }
 
 // Found by the fuzzer (tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri):
@@ -122,12 +124,7 @@ TEST(Validate, BoostsMergedVerticesAtTheEndOfTwoTurningSegmentsFailAndCgalsPass)
 // fourth lies inside a vertex's circle by less than long double resolves,
 // and the exact test of that near tie fails it.
 TEST(Validate, BoostsFlippedEdgeOfNearlyCocircularSitesFailsExactlyAndCgalsPasses) {
-  Scene scene;
-  ASSERT_TRUE(read_pri_file("tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri", scene).ok());
-  const Sites s = sites_of(scene);
-  const TileInput in = TileInput::whole(s);
-  EXPECT_NE(validate_diagram(in, diagram("boost", in)).find("decided exactly"), std::string::npos);
-  EXPECT_EQ(validate_diagram(in, diagram("cgal", in)), "");
+  expect_boost_fails_and_cgal_passes("tests/data/exactness/fuzz_seed5_scene192_flipped_edge.pri", "decided exactly");
 }
 
 // The same key is possible where the two segments continue each other

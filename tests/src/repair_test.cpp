@@ -24,11 +24,16 @@ struct Normalized {
   NormalizeReport report;
 };
 
-Normalized norm(const std::string& text) {
-  Normalized n;
+/// Normalizes a scene on the grid of 1 world unit.
+Status normalize_on_grid_1(const std::string& text, Sites& sites, NormalizeReport& report) {
   NormalizeOptions o;
   o.grid = 1;
-  const Status st = normalize(test::parsed(text), o, n.sites, n.report);
+  return normalize(test::parsed(text), o, sites, report);
+}
+
+Normalized norm(const std::string& text) {
+  Normalized n;
+  const Status st = normalize_on_grid_1(text, n.sites, n.report);
   EXPECT_TRUE(st.ok()) << st.to_string();
   EXPECT_EQ(n.sites.validate(), "");
   return n;
@@ -235,9 +240,7 @@ TEST(Repair, ManySmallSelfCrossingRingsKeepTheNonzeroWindingRegion) {
     }
     Sites s;
     NormalizeReport report;
-    NormalizeOptions o;
-    o.grid = 1;
-    const Status st = normalize(test::parsed(text), o, s, report);
+    const Status st = normalize_on_grid_1(text, s, report);
     if (!st.ok()) {
       ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
       continue;
@@ -298,9 +301,7 @@ TEST(Repair, RectilinearWalksKeepTheExactFreeArea) {
     }
     Sites s;
     NormalizeReport report;
-    NormalizeOptions o;
-    o.grid = 1;
-    const Status st = normalize(test::parsed(text), o, s, report);
+    const Status st = normalize_on_grid_1(text, s, report);
     if (!st.ok()) {
       ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
       continue;
