@@ -66,6 +66,9 @@ class BuildContext {
   /// with `done` counting up.
   std::function<void(std::string_view stage, double seconds)> on_stage;
   std::function<void(std::uint64_t done, std::uint64_t total)> on_progress;
+  /// A warning about the build's settings, told before the work it is about
+  /// (also kept in BuildResult::warnings).  May be empty.
+  std::function<void(std::string_view warning)> on_warning;
 
   /// Times a stage from construction to destruction: adds its seconds under
   /// its name and tells on_stage.

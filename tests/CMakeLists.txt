@@ -43,6 +43,7 @@ tecm_test(backends_test backends/backends_test.cpp unit tecm::check tecm::pipeli
 tecm_test(tiled_build_test tiler/tiled_build_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::gen)
 tecm_test(tile_cases_test tiler/tile_cases_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(tile_fuzz_test tiler/tile_fuzz_test.cpp unit tecm::pipeline tecm::io tecm::gen)
+tecm_test(sparse_tiles_test tiler/sparse_tiles_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(merge_test merge/merge_test.cpp unit tecm::merge tecm::tiler tecm::backends tecm::core)
 tecm_test(render_test render/render_test.cpp unit tecm::render tecm::h5 tecm::pipeline PkgConfig::CAIRO)
 # The GPU backend, on Mesa's llvmpipe here and in CI (a real GPU where there is one).

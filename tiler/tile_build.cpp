@@ -183,6 +183,28 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   return {};
 }
 
+std::int64_t proven_halo(const SiteIndex& index, const IBox& core) {
+  const LPoint centre{(static_cast<LD>(core.x0) + static_cast<LD>(core.x1)) / 2,
+                      (static_cast<LD>(core.y0) + static_cast<LD>(core.y1)) / 2};
+  const LD half_diagonal = std::hypot(static_cast<LD>(core.width()), static_cast<LD>(core.height())) / 2;
+  const LD reach = index.nearest_distance(centre) + half_diagonal;
+  // Beyond the scene's span the whole scene is the window anyway.
+  const LD cap = 4 * static_cast<LD>(std::max(index.bounds().width(), index.bounds().height())) + 4;
+  return ceil_ld(std::min(reach, cap)) + 4;
+}
+
+namespace {
+
+/// The window never reaches more than a step past the whole scene on a side
+/// where it did not already.
+IBox capped(const IBox& next, const IBox& window, const IBox& all) {
+  const IBox cap = all.grown(1);
+  return {std::max(next.x0, std::min(cap.x0, window.x0)), std::max(next.y0, std::min(cap.y0, window.y0)),
+          std::min(next.x1, std::max(cap.x1, window.x1)), std::min(next.y1, std::max(cap.y1, window.y1))};
+}
+
+}  // namespace
+
 Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   const auto start = std::chrono::steady_clock::now();
   const FreeSides& fs = *ctx.free_sides;
@@ -201,9 +223,31 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     out.phase_seconds[phase] += std::chrono::duration<double>(now - lap_start).count();
     lap_start = now;
   };
+  // A core that no site meets lies in one face of the sites; when that face
+  // is not free space, no part of MA(F) is in the core (nor beyond its outer
+  // sides, which lie outside every site).
+  if (ctx.skip_outside_free_space && !ctx.index->meets(core) &&
+      !ctx.index->free_at(core.x0 + core.width() / 2, core.y0 + core.height() / 2)) {
+    out.skipped = true;
+    out.window = core;
+    lap(0);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return {};
+  }
+  bool proven = false;  // the window holds every clearance disk of the core
   for (std::uint32_t it = 1;; ++it) {
     const bool complete = window.contains(all);
-    const TileInput input = ctx.index->gather(window);
+    TileInput input = ctx.index->gather(window);
+    if (!complete && !proven && input.points.size() + input.segments.size() < ctx.sparse_sites) {
+      // Few sites: growing by halves would take many windows; the nearest
+      // site bounds every clearance disk of the core at once.
+      proven = true;
+      const std::int64_t halo = proven_halo(*ctx.index, core);
+      if (halo > first_halo) {
+        window = capped(core.grown(halo), window, all);
+        input = ctx.index->gather(window);
+      }
+    }
     lap(0);
     Diagram diagram;
     if (Status s = ctx.backend->build(input, diagram); !s.ok())
@@ -246,10 +290,7 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     }
     if (f.unbounded || next == window)
       next = window.grown(std::max<std::int64_t>(window.width(), window.height()) / 2 + 1);
-    // Never past the whole scene (plus a step).
-    const IBox cap = all.grown(1);
-    window = {std::max(next.x0, std::min(cap.x0, window.x0)), std::max(next.y0, std::min(cap.y0, window.y0)),
-              std::min(next.x1, std::max(cap.x1, window.x1)), std::min(next.y1, std::max(cap.y1, window.y1))};
+    window = capped(next, window, all);
   }
   const std::uint32_t ix = id % ctx.grid.nx, iy = id / ctx.grid.nx;
   const bool seam[4] = {ix > 0, ix + 1 < ctx.grid.nx, iy > 0, iy + 1 < ctx.grid.ny};

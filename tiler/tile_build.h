@@ -1,7 +1,11 @@
 // One tile of the tiled build (DESIGN.md §3): gather the window's sites,
 // compute their diagram and MA(F), apply the finality rule, grow the window
 // over the disks that failed until it holds (adaptive halo), then clip MA(F)
-// to the core.  The clipped output is what merge/ joins:
+// to the core.  Sparse tiles cost next to nothing (docs/TILING.md "Sparse
+// tiles"): a core that no site meets and that is not free space (inside an
+// obstacle, outside the boundary) holds no part of MA(F) and is skipped; a
+// first window with few sites is replaced at once by one that the nearest
+// site proves large enough.  The clipped output is what merge/ joins:
 //
 //  - the nodes the core owns (half-open: x0 <= x < x1, y0 <= y < y1);
 //  - fragments: the stretches of each piece that lie in the core, between
@@ -61,7 +65,9 @@ struct TileOutput {
   std::uint32_t id = 0;
   IBox core, window;            ///< the final window
   std::uint64_t sites = 0;      ///< sites in the final window
-  std::uint32_t iterations = 0; ///< windows tried
+  std::uint32_t iterations = 0;  ///< windows tried (0: skipped)
+  /// No site meets the core and it is not free space: no diagram was built.
+  bool skipped = false;
   /// The final window's diagram came from the backend's fallback (gpu:
   /// Boost), and why.
   bool fallback = false;
@@ -109,7 +115,17 @@ struct TileContext {
   std::int64_t halo = 1;  ///< grid units: the first window's halo, and the margin when growing
   HaloHint* learn = nullptr;  ///< if set, the first halo comes from here (at most `halo`)
   std::uint32_t max_iterations = 64;
+  /// A first window with fewer sites than this is sparse: the tile's window
+  /// comes from the nearest site's distance instead (0: never).
+  std::uint64_t sparse_sites = 16;
+  bool skip_outside_free_space = true;  ///< skip cores that no site meets and that are not free
 };
+
+/// The halo around `core` that holds the clearance disk of every point of
+/// the core: the nearest site's distance from the core's centre plus the
+/// core's half diagonal, plus four steps (the rule checks nodes a step past
+/// the core and wants their disks strictly inside).
+std::int64_t proven_halo(const SiteIndex& index, const IBox& core);
 
 /// Runs tile `id` of ctx.grid.  A backend failure is reported with the tile's
 /// name and the backend's message.

@@ -30,7 +30,7 @@ struct BuildCommand {
   std::string scene;
   std::string output;
   double grid = 0;
-  double tile = 4096;
+  std::string tile = "auto";  ///< "auto" or a size in world units (0: one tile)
   double overlap = -1;
   int threads = 0;
   std::string backend = "boost";
@@ -150,7 +150,9 @@ Json normalization_json(const NormalizeReport& n) {
 Json build_json(const BuildCommand& o, const std::string& output, const BuildResult& r, const EcmFile& file) {
   Json j = {{"backend", o.backend},
             {"threads", r.threads},
-            {"tile", number(o.tile)},
+            {"tile", number(file.info.tile)},
+            {"tile_auto", r.tile_auto},
+            {"tile_reason", r.tile_reason},
             {"fallback_tiles", r.fallback_tiles},
             {"diagrams_validated", r.diagrams_validated},
             {"diagrams_recomputed", r.diagrams_recomputed},
@@ -185,9 +187,11 @@ Json tiles_json(const BuildResult& r, const EcmFile& file) {
   }
   Json phases = Json::object();
   for (const char* name : kTilePhaseNames) phases[name] = number(r.measures.time(std::string("tile/") + name));
-  return {{"count", file.tiles.size()}, {"grown", grown},          {"seam_points", r.seam_points},
-          {"sites", spread(sites)},     {"nodes", spread(nodes)},  {"iterations", spread(iterations)},
-          {"seconds", spread(tile_seconds)}, {"phase_seconds", phases}};
+  return {{"count", file.tiles.size()},       {"grown", grown},
+          {"skipped", r.skipped_tiles},       {"seam_points", r.seam_points},
+          {"sites", spread(sites)},           {"nodes", spread(nodes)},
+          {"iterations", spread(iterations)}, {"seconds", spread(tile_seconds)},
+          {"phase_seconds", phases}};
 }
 
 /// Everything the summary lines say, as JSON with stable keys (docs/FORMAT.md
@@ -252,7 +256,8 @@ BuildOptions build_options(const BuildCommand& o, BuildContext& context) {
   options.gpu_resolution = o.gpu_resolution;
   options.source = o.scene;
   options.threads = o.threads;
-  options.tile = o.tile;
+  options.tile_auto = o.tile == "auto";
+  options.tile = options.tile_auto ? 0 : std::stod(o.tile);  // checked by the option's validator
   options.overlap = o.overlap;
   options.context = &context;
   return options;
@@ -263,6 +268,7 @@ BuildOptions build_options(const BuildCommand& o, BuildContext& context) {
 void report_progress(BuildContext& context) {
   auto progress = std::make_shared<TileProgress>();
   context.on_progress = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
+  context.on_warning = [](std::string_view warning) { fmt::print(stderr, "tiled_ecm: warning: {}\n", warning); };
   context.on_stage = [](std::string_view stage, double seconds) {
     fmt::print(stderr, "tiled_ecm: {} done in {:.3f} s (memory {:.0f} MiB, peak so far {:.0f} MiB)\n", stage, seconds,
                current_rss_mib(), peak_rss_mib());
@@ -292,8 +298,9 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
     fmt::print("  validation: {} exact (cgal) diagram(s) kept that the long double test could not confirm\n",
                result.diagrams_undecided);
   const Measures& m = result.measures;
+  if (result.tile_auto) fmt::print("  --tile auto: {}\n", result.tile_reason);
   if (result.tiles.empty()) {
-    fmt::print("  one tile (--tile 0)\n");
+    fmt::print("  one tile{}\n", result.tile_auto ? "" : " (--tile 0)");
     fmt::print("  seconds: read {:.3f}, normalize {:.3f}, voronoi {:.3f}, medial axis {:.3f}, write {:.3f}\n",
                run.read_seconds, m.time("normalize"), m.time("voronoi"), m.time("medial axis"), run.write_seconds);
   } else {
@@ -304,10 +311,10 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
       max_iterations = std::max(max_iterations, t.iterations);
     }
     fmt::print(
-        "  {} x {} tiles of {} world units, halo {}; {} grew their window (at most {} windows); {} seam points "
-        "joined\n",
-        result.tiles_x, result.tiles_y, format_double(file.info.tile), format_double(file.info.overlap), grown,
-        max_iterations, result.seam_points);
+        "  {} x {} tiles of {} world units, halo {}; {} skipped (no site, not free space); {} grew their window "
+        "(at most {} windows); {} seam points joined\n",
+        result.tiles_x, result.tiles_y, format_double(file.info.tile), format_double(file.info.overlap),
+        result.skipped_tiles, grown, max_iterations, result.seam_points);
     fmt::print("  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
                run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
                run.write_seconds);
@@ -356,7 +363,10 @@ Status run_build(const BuildCommand& o) {
   TECM_RETURN_IF_ERROR(build(std::move(scene), build_options(o, context), result));  // frees the scene once normalized
 
   const auto write_start = std::chrono::steady_clock::now();
-  const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, o.tile});
+  // --tile as given, or the size --tile auto chose (0: one tile).
+  const double tile =
+      result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : std::stod(o.tile);
+  const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, tile});
   H5WriteOptions h5;
   h5.deflate = o.deflate;
   TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
@@ -398,10 +408,26 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
       ->type_name("OUT.ecm.h5");
   cmd->add_option("--tile", o->tile,
                   "Tile side in world units: the scene is cut into square cores of this side, built in parallel "
-                  "and merged; the result equals the single-tile build.  Aim for 2k-50k sites per tile.  0 builds "
-                  "the whole scene as one tile (the single-tile reference)")
-      ->check(CLI::NonNegativeNumber)
-      ->type_name("UNITS")
+                  "and merged; the result equals the single-tile build.  auto (the default) chooses a power of two "
+                  "in grid steps from the scene and the threads: about 12000 sites per occupied tile, enough tiles "
+                  "for every thread, one tile for small scenes (docs/TILING.md); the summary says what it chose.  "
+                  "0 builds the whole scene as one tile (the single-tile reference)")
+      ->check(CLI::Validator(
+          [](const std::string& v) -> std::string {
+            if (v == "auto") return {};
+            std::size_t used = 0;
+            double d = 0;
+            try {
+              d = std::stod(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used != v.size() || !std::isfinite(d) || d < 0)
+              return fmt::format("--tile {}: expected auto, 0 (one tile) or a size in world units greater than 0", v);
+            return {};
+          },
+          "auto|UNITS>=0", "tile"))
+      ->type_name("auto|UNITS")
       ->capture_default_str();
   cmd->add_option("--overlap", o->overlap,
                   "Halo of every tile's first window around its core, world units.  Default: learned from the "

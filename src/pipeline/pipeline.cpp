@@ -16,6 +16,7 @@
 #include "src/kernel/kernel.h"
 #include "src/memory.h"
 #include "src/text.h"
+#include "tiler/auto_tile.h"
 #include "tiler/site_index.h"
 #include "tiler/tile_build.h"
 
@@ -51,10 +52,14 @@ Status single_tile(const Backend& backend, BuildContext& bc, BuildResult& out) {
   return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis);
 }
 
-/// The tile grid and halo of a tiled build (grid units), or a usage error;
-/// warns when far more tiles than sites make empty tiles the work.
-Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResult& out, TileGrid& grid,
-                     std::int64_t& halo) {
+/// Tells a warning now (before the work it is about) and keeps it.
+void warn(BuildContext& bc, BuildResult& out, std::string text) {
+  if (bc.on_warning) bc.on_warning(text);
+  out.warnings.push_back(std::move(text));
+}
+
+/// The tile side in grid steps that --tile asks for, or a usage error.
+Status fixed_tile_steps(const Sites& sites, const BuildOptions& options, std::int64_t& steps) {
   const double step = sites.grid.step;
   const IBox bounds = site_bounds(sites);
   // A tile larger than the scene is the whole scene (one tile, its window all sites).
@@ -64,26 +69,38 @@ Status choose_tiling(const Sites& sites, const BuildOptions& options, BuildResul
     return Status::usage(
         fmt::format("--tile {} is less than one grid step ({} world units); expected a tile of at least one step",
                     format_double(options.tile), format_double(step)));
-  const double overlap = options.overlap < 0 ? options.tile / 8 : options.overlap;
+  steps = static_cast<std::int64_t>(tile_steps);
+  return {};
+}
+
+/// The tile grid and halo of a tiled build with cores of `steps` grid steps,
+/// or a usage error; warns, before the build, when far more tiles than sites
+/// make empty tiles the work, naming the size --tile auto chooses.
+Status choose_tiling(const Sites& sites, const BuildOptions& options, std::int64_t steps, BuildContext& bc,
+                     BuildResult& out, TileGrid& grid, std::int64_t& halo) {
+  const double step = sites.grid.step;
+  const IBox bounds = site_bounds(sites);
+  const double span = static_cast<double>(std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0)) + 1;
+  const double tile = static_cast<double>(steps) * step;
+  const double overlap = options.overlap < 0 ? tile / 8 : options.overlap;
   halo = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(std::ceil(overlap / step), 4.0 * span)));
-  grid = TileGrid::covering(bounds, static_cast<std::int64_t>(tile_steps));
+  grid = TileGrid::covering(bounds, steps);
   if (grid.count() > kMaxTiles)
     return Status::usage(
-        fmt::format("--tile {} cuts the scene into {} x {} tiles; at most {} are allowed: choose a larger tile",
-                    format_double(options.tile), grid.nx, grid.ny, kMaxTiles));
-  // Far more tiles than sites: most of the work is empty tiles growing their
-  // windows (a sparse scene spanning millions of units).  Say which tile would
-  // give about 25000 sites each.
+        fmt::format("--tile {} cuts the scene into {} x {} tiles; at most {} are allowed: choose a larger tile or "
+                    "--tile auto",
+                    format_double(tile), grid.nx, grid.ny, kMaxTiles));
   const double site_count = static_cast<double>(sites.points.size() + sites.segments.size());
-  if (grid.count() >= 256 && site_count < 64.0 * static_cast<double>(grid.count())) {
-    const double area =
-        static_cast<double>(bounds.x1 - bounds.x0 + 1) * static_cast<double>(bounds.y1 - bounds.y0 + 1);
-    const double suggested =
-        std::exp2(std::ceil(std::log2(std::sqrt(area * 25000.0 / std::max(1.0, site_count)) * step)));
-    out.warnings.push_back(fmt::format(
-        "{} tiles for {:.0f} sites ({:.2f} per tile): empty tiles dominate the work; "
-        "--tile {} would give about 25000 sites per tile, --tile 0 builds one tile",
-        grid.count(), site_count, site_count / static_cast<double>(grid.count()), format_double(suggested)));
+  if (!options.tile_auto && grid.count() >= 256 && site_count < 64.0 * static_cast<double>(grid.count())) {
+    const AutoTile a = choose_auto_tile(sites, out.threads);
+    const std::string chosen =
+        a.steps == 0 ? std::string("one tile")
+                     : fmt::format("--tile {} ({} tiles)", format_double(static_cast<double>(a.steps) * step),
+                                   TileGrid::covering(bounds, a.steps).count());
+    warn(bc, out,
+         fmt::format("{} tiles for {:.0f} sites ({:.2f} per tile): empty tiles dominate the work; --tile auto (the "
+                     "default) would choose {}",
+                     grid.count(), site_count, site_count / static_cast<double>(grid.count()), chosen));
   }
   out.tile_size = grid.size;
   out.halo = halo;
@@ -124,6 +141,7 @@ void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& output
     s.nodes = o.owned.nodes.size();
     s.fragments = o.fragments.size();
     s.iterations = o.iterations;
+    out.skipped_tiles += o.skipped;
     s.fallback = o.fallback;
     s.seconds = o.seconds;
     if (o.fallback && out.fallback_tiles++ == 0)
@@ -136,11 +154,12 @@ void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& output
   }
 }
 
-Status tiled(const Backend& backend, const BuildOptions& options, BuildContext& bc, BuildResult& out) {
+Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t steps, BuildContext& bc,
+             BuildResult& out) {
   const Sites& sites = out.sites;
   TileGrid grid;
   std::int64_t halo = 0;
-  TECM_RETURN_IF_ERROR(choose_tiling(sites, options, out, grid, halo));
+  TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
   MaGraph graph;
   std::optional<BuildContext::Stage> merge_stage;  // ends once the tiles' memory is given back
   {  // what only the tiles need is freed before the ECM stage
@@ -172,6 +191,23 @@ Status tiled(const Backend& backend, const BuildOptions& options, BuildContext& 
   return form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis);
 }
 
+/// The single tile, or the tiles of --tile or of --tile auto.
+Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool force_single, BuildContext& bc,
+                    BuildResult& out) {
+  if (force_single || (!options.tile_auto && options.tile == 0)) return single_tile(backend, bc, out);
+  std::int64_t steps = 0;
+  if (options.tile_auto) {
+    const AutoTile a = choose_auto_tile(out.sites, out.threads);
+    out.tile_auto = true;
+    out.tile_reason = a.reason;
+    if (a.steps == 0) return single_tile(backend, bc, out);
+    steps = a.steps;
+  } else {
+    TECM_RETURN_IF_ERROR(fixed_tile_steps(out.sites, options, steps));
+  }
+  return tiled(backend, options, steps, bc, out);
+}
+
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
            const std::function<void()>& release = {}) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
@@ -197,7 +233,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
     result = normalize_stage(scene, options, bc, out);
     if (!result.ok()) return;
     if (release) release();
-    result = force_single || options.tile == 0 ? single_tile(validated, bc, out) : tiled(validated, options, bc, out);
+    result = tiles_or_one(validated, options, force_single, bc, out);
   });
   for (std::size_t k = 0; k < MedialAxisStats::kPhases; ++k)
     bc.add_time(std::string("ecm/") + MedialAxisStats::kPhaseNames[k], out.medial_axis.phase_seconds[k]);

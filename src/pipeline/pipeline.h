@@ -30,6 +30,9 @@ struct BuildOptions {
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
   double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
+  /// Choose the tile from the scene and the threads (tiler/auto_tile.h):
+  /// `tile` is then not read.  One tile is the single-tile reference.
+  bool tile_auto = false;
   /// Halo of every tile's first window, world units.  < 0 (the default): each
   /// tile's first halo is learned from the tiles done before it (a quarter
   /// more than the farthest their clearance disks reached past their cores),
@@ -45,7 +48,7 @@ struct BuildOptions {
 struct TileSummary {
   IBox core, window;  ///< the core and the final window
   std::uint64_t sites = 0, nodes = 0, fragments = 0;
-  std::uint32_t iterations = 0;
+  std::uint32_t iterations = 0;  ///< windows tried; 0: skipped (no site meets the core, which is not free)
   bool fallback = false;  ///< the final window's diagram came from the backend's fallback
   double seconds = 0;
 };
@@ -76,6 +79,10 @@ struct BuildResult {
   Measures measures;
   // The tiled build: tiles in id order (row-major from the lower left).
   std::int64_t tile_size = 0, halo = 0;  ///< grid units; 0 for a single tile
+  /// BuildOptions::tile_auto: what was chosen and why, in words.
+  bool tile_auto = false;
+  std::string tile_reason;
+  std::uint64_t skipped_tiles = 0;  ///< tiles whose core is not free space and meets no site
   std::uint32_t tiles_x = 1, tiles_y = 1;
   std::vector<TileSummary> tiles;
   std::uint64_t seam_points = 0;

@@ -383,17 +383,41 @@ namespace {
 
 TEST(CliBuild, FarMoreTilesThanSitesIsWarnedAbout) {
   test::TempDir dir;
-  // Four small rooms 300000 units apart: about 5000 tiles of 4096 for 20 sites.
+  // Four small rooms 300000 units apart: about 5000 tiles of 4096 for 40 sites.
   const std::string sparse = dir.write("sparse.pri", "rect 0 0 10 10\nrect 300000 0 300010 10\n"
                                                      "rect 0 300000 10 300010\nrect 300000 300000 300010 300010\n");
   Outcome r = run(sparse + " --tile 4096 --stats " + dir.file("s.json"), dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "warning: ")) << r.out;
-  EXPECT_TRUE(contains(r.out, "empty tiles dominate the work; --tile ")) << r.out;
+  const std::string said = "empty tiles dominate the work; --tile auto (the default) would choose one tile";
+  EXPECT_TRUE(contains(r.out, said)) << r.out;
+  // On stderr before the build, not only in the summary after it.
+  const std::size_t warned = r.err.find(said), built = r.err.find("tiles done in");
+  EXPECT_NE(warned, std::string::npos) << r.err;
+  EXPECT_LT(warned, built) << r.err;
   EXPECT_TRUE(contains(test::slurp(dir.file("s.json")), "empty tiles dominate")) << "in the statistics too";
-  r = run(sparse + " --tile 0", dir);
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_FALSE(contains(r.out, "empty tiles")) << r.out;
+  for (const std::string& tile : {std::string(" --tile 0"), std::string()}) {
+    r = run(sparse + tile + " --stats " + dir.file("t.json"), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(contains(r.out, "empty tiles")) << r.out;
+  }
+  // The default is auto: one tile for 40 sites, said in the summary and the statistics.
+  EXPECT_TRUE(contains(r.out, "--tile auto: one tile: 40 sites")) << r.out;
+  const std::string stats = test::slurp(dir.file("t.json"));
+  EXPECT_TRUE(contains(stats, "\"tile_auto\": true")) << stats;
+  EXPECT_TRUE(contains(stats, "\"tile\": 0")) << stats;
+}
+
+TEST(CliBuild, TileIsAutoZeroOrAPositiveSize) {
+  test::TempDir dir;
+  const std::string scene = dir.write("room.pri", "rect 0 0 10 10\n");
+  for (const char* bad : {"-5", "abc", "nan", "4096x", "inf"}) {
+    const Outcome r = run(scene + " --tile " + bad, dir);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_TRUE(contains(r.err, std::string("--tile ") + bad + ": expected auto, 0 (one tile) or a size")) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("room.ecm.h5")));
+  }
+  for (const char* good : {"auto", "0", "2.5"}) EXPECT_EQ(run(scene + " --tile " + good, dir).code, 0) << good;
 }
 
 TEST(CliRender, DrawsABuildAndRefusesBadArguments) {

@@ -42,7 +42,7 @@ BuildResult expect_tiled_equals_single(const Scene& scene, double tile, double o
   return r;
 }
 
-TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
+TEST(TileCases, PlazaProvesTheCentralWindowsAndStillEqualsOneTile) {
   const Scene scene = test::generated(test::config(gen::Family::plaza, 1536, 2));
   BuildOptions single, tiled;
   BuildResult ref, r;
@@ -52,7 +52,9 @@ TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
   tiled.tile = extent / 6;  // central tiles lie in the open plaza; halo tile/8
   ASSERT_TRUE(build(scene, tiled, r).ok());
   EXPECT_TRUE(ref.ecm == r.ecm);
-  // The tile holding the scene's centre failed its first window.
+  // The tile holding the scene's centre has no site in its first window: it
+  // takes the window the nearest site proves at once (one window, grown far
+  // past the halo); tiles nearer the buildings still grow theirs.
   const std::int64_t cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;
   bool found = false;
   std::uint32_t most = 0;
@@ -60,8 +62,8 @@ TEST(TileCases, PlazaGrowsTheCentralWindowsAndStillEqualsOneTile) {
     most = std::max(most, t.iterations);
     if (t.core.x0 <= cx && cx < t.core.x1 && t.core.y0 <= cy && cy < t.core.y1) {
       found = true;
-      EXPECT_GT(t.iterations, 1u) << "the central tile's first window should fail the finality rule";
-      EXPECT_LT(t.window.x0, t.core.x0 - r.halo) << "and its window should have grown";
+      EXPECT_EQ(t.iterations, 1u) << "the central tile's proven window should pass the finality rule at once";
+      EXPECT_LT(t.window.x0, t.core.x0 - r.halo) << "and reach past the halo";
     }
   }
   EXPECT_TRUE(found);

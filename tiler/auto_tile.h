@@ -1,0 +1,48 @@
+// --tile auto (docs/TILING.md "Choosing the tile size"): the tile side, a
+// power of two in grid steps, from the scene's sites and the thread count.
+//
+//  - Below a scene size where tiling does not pay (measured: the curve of
+//    time per site against sites per tile in docs/TILING.md), one tile.
+//  - Otherwise about kTargetSites sites per occupied tile, the flat bottom of
+//    that curve; a smaller scene gets just enough tiles to keep every thread
+//    busy (kTilesPerThread each), never fewer than kLeastSites sites a tile;
+//    and never so small that the bounding box has more than
+//    kBoxTilesPerOccupied tiles per occupied one.
+//
+// Occupied tiles are counted, not assumed: a star spanning millions of units
+// with a few hundred vertices, or a city beside a sea, puts its sites in few
+// of its bounding box's tiles.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "src/sites.h"
+
+namespace tecm {
+
+struct AutoTile {
+  static constexpr std::uint64_t kTargetSites = 12000;
+  static constexpr std::uint64_t kLeastSites = 2000;
+  static constexpr std::uint64_t kTilesPerThread = 4;
+  /// At most this many tiles of the bounding box per occupied tile.
+  static constexpr std::uint64_t kBoxTilesPerOccupied = 64;
+  /// One tile below this many sites with one thread, and with more.
+  static constexpr std::uint64_t kSingleBelowOneThread = 100000;
+  static constexpr std::uint64_t kSingleBelow = 8000;
+
+  std::int64_t steps = 0;      ///< the tile side in grid steps; 0: one tile
+  std::uint64_t sites = 0;     ///< the scene's sites
+  std::uint64_t occupied = 1;  ///< tiles holding a site end or point
+  std::uint64_t wanted = 1;    ///< sites per occupied tile aimed at
+  std::string reason;          ///< why, in words (the summary's line)
+};
+
+/// The automatic tile size of `sites` built with `threads` worker threads.
+AutoTile choose_auto_tile(const Sites& sites, int threads);
+
+/// Tiles of side `steps` (grid steps) that hold a site's point, over the
+/// sites' bounding box.
+std::uint64_t occupied_tiles(const Sites& sites, std::int64_t steps);
+
+}  // namespace tecm
