@@ -29,7 +29,7 @@ struct AutoTile {
   static constexpr std::uint64_t kBoxTilesPerOccupied = 64;
   /// One tile below this many sites with one thread, and with more.
   static constexpr std::uint64_t kSingleBelowOneThread = 100000;
-  static constexpr std::uint64_t kSingleBelow = 8000;
+  static constexpr std::uint64_t kSingleBelow = 10000;
 
   std::int64_t steps = 0;      ///< the tile side in grid steps; 0: one tile
   std::uint64_t sites = 0;     ///< the scene's sites

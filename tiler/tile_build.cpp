@@ -183,17 +183,28 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   return {};
 }
 
-std::int64_t proven_halo(const SiteIndex& index, const IBox& core) {
-  const LPoint centre{(static_cast<LD>(core.x0) + static_cast<LD>(core.x1)) / 2,
-                      (static_cast<LD>(core.y0) + static_cast<LD>(core.y1)) / 2};
+ProvenWindow proven_window(const SiteIndex& index, const IBox& core) {
+  ProvenWindow p;
+  p.centre = {(static_cast<LD>(core.x0) + static_cast<LD>(core.x1)) / 2,
+              (static_cast<LD>(core.y0) + static_cast<LD>(core.y1)) / 2};
   const LD half_diagonal = std::hypot(static_cast<LD>(core.width()), static_cast<LD>(core.height())) / 2;
-  const LD reach = index.nearest_distance(centre) + half_diagonal;
+  const LD d = index.nearest_distance(p.centre);
   // Beyond the scene's span the whole scene is the window anyway.
   const LD cap = 4 * static_cast<LD>(std::max(index.bounds().width(), index.bounds().height())) + 4;
-  return ceil_ld(std::min(reach, cap)) + 4;
+  p.halo = ceil_ld(std::min(d + half_diagonal, cap)) + 4;
+  p.keep = d + 2 * half_diagonal + 8;
+  return p;
 }
 
 namespace {
+
+/// Drops the sites of `input` farther than `keep` from `centre`.
+void keep_near(const Sites& sites, const LPoint& centre, long double keep, TileInput& input) {
+  std::erase_if(input.segments,
+                [&](std::uint32_t j) { return site_distance(site_shape(sites, segment_site(j)), centre) > keep; });
+  std::erase_if(input.points,
+                [&](std::uint32_t i) { return site_distance(site_shape(sites, point_site(i)), centre) > keep; });
+}
 
 /// The window never reaches more than a step past the whole scene on a side
 /// where it did not already.
@@ -236,16 +247,18 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   }
   bool proven = false;  // the window holds every clearance disk of the core
   for (std::uint32_t it = 1;; ++it) {
-    const bool complete = window.contains(all);
+    bool complete = window.contains(all);
     TileInput input = ctx.index->gather(window);
     if (!complete && !proven && input.points.size() + input.segments.size() < ctx.sparse_sites) {
       // Few sites: growing by halves would take many windows; the nearest
       // site bounds every clearance disk of the core at once.
       proven = true;
-      const std::int64_t halo = proven_halo(*ctx.index, core);
-      if (halo > first_halo) {
-        window = capped(core.grown(halo), window, all);
+      const ProvenWindow p = proven_window(*ctx.index, core);
+      if (p.halo > first_halo) {
+        window = capped(core.grown(p.halo), window, all);
         input = ctx.index->gather(window);
+        complete = window.contains(all);
+        if (!complete) keep_near(sites, p.centre, p.keep, input);
       }
     }
     lap(0);

@@ -121,11 +121,21 @@ struct TileContext {
   bool skip_outside_free_space = true;  ///< skip cores that no site meets and that are not free
 };
 
-/// The halo around `core` that holds the clearance disk of every point of
-/// the core: the nearest site's distance from the core's centre plus the
-/// core's half diagonal, plus four steps (the rule checks nodes a step past
-/// the core and wants their disks strictly inside).
-std::int64_t proven_halo(const SiteIndex& index, const IBox& core);
+/// What the nearest site proves about a core (d: the distance from the
+/// core's centre c to its nearest site, h: the core's half diagonal).  Every
+/// point q of the core has clearance at most |q - c| + d <= h + d, so:
+///  - `halo`: the core grown by h + d + 4 steps holds every clearance disk of
+///    the core (the rule checks nodes a step past the core and wants their
+///    disks strictly inside);
+///  - `keep`: a site farther than d + 2h + 8 steps from c is strictly farther
+///    from every point within a step of the core than that point's nearest
+///    site, so the diagram there is the same without it.
+struct ProvenWindow {
+  std::int64_t halo = 0;
+  long double keep = 0;
+  LPoint centre;
+};
+ProvenWindow proven_window(const SiteIndex& index, const IBox& core);
 
 /// Runs tile `id` of ctx.grid.  A backend failure is reported with the tile's
 /// name and the backend's message.
