@@ -9,7 +9,9 @@
 # quick: the stars of the issue (256 and 4096 vertices) and a city of ~11k
 #        segments (gen city 1000).
 # full:  quick, then a city of ~1M segments (gen city 90000).
-# huge:  gen huge 10000000 (about 20M sites; an hour on 2 cores).
+# huge:  gen huge 10000000 (about 20M sites) on 2 threads, without --tile 0
+#        (380 s and 5.5 GiB on this machine: benchmarks/scaling.sh has it);
+#        about 15 minutes.
 set -euo pipefail
 build=${1:-build}
 mode=${2:-full}
@@ -21,10 +23,11 @@ trap 'rm -rf "$work"' EXIT
 # family size threads fixed tiles (world units; the default and 0 always run)
 quick=("random 256 1 4096 65536" "random 256 2 4096 65536" "random 4096 1 4096 65536" "random 4096 2 4096 65536"
        "city 1000 1 256 1024" "city 1000 2 256 1024")
+zero=0  # the single tile runs unless the mode says not
 case $mode in
   quick) scenes=("${quick[@]}") ;;
   full) scenes=("${quick[@]}" "city 90000 1 512 1024 2048 4096" "city 90000 2 512 1024 2048 4096") ;;
-  huge) scenes=("huge 10000000 2 1024 2048 4096" "huge 10000000 1 2048") ;;
+  huge) scenes=("huge 10000000 2 2048 4096"); zero= ;;
   *) echo "auto_tile.sh: SCENES is quick, full or huge" >&2; exit 2 ;;
 esac
 
@@ -47,7 +50,7 @@ for scene in "${scenes[@]}"; do
   default=$wall
   printf '| %s %s | %s | auto | %s | %s | %s | %s |\n' "$family" "$size" "$threads" "$tiles" "$wall" "$cpu" "$rss"
   best=
-  for tile in 0 $fixed; do
+  for tile in $zero $fixed; do
     run "$pri" --threads "$threads" --tile "$tile"
     printf '| %s %s | %s | %s | %s | %s | %s | %s |\n' "$family" "$size" "$threads" "$tile" "$tiles" "$wall" "$cpu" "$rss"
     best=$(awk -v a="${best:-$wall}" -v b="$wall" 'BEGIN { print (b < a ? b : a) }')

@@ -3,7 +3,10 @@
 // value is exact.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
 #include <string>
 
 namespace tecm {
@@ -18,6 +21,23 @@ inline std::string format_double(double v) {
   std::string s;
   append_double(s, v);
   return s;
+}
+
+/// "1 tile", "2 tiles": a count and its noun, plural unless the count is 1
+/// (`plural` defaults to the noun with an s).
+inline std::string counted(std::uint64_t n, const std::string& noun, const std::string& plural = {}) {
+  return std::to_string(n) + " " + (n == 1 ? noun : (plural.empty() ? noun + "s" : plural));
+}
+
+/// A length in world units with the digits that matter on a grid of `step`
+/// world units: to the step, or to a millionth of the value where that is
+/// coarser, then the shortest form (a halo of 400.00000047683716 prints 400).
+inline std::string format_length(double v, double step) {
+  if (!(step > 0) || !std::isfinite(v)) return format_double(v);
+  const double resolution = std::max(step, std::abs(v) * 1e-6);
+  const int digits = std::clamp(static_cast<int>(std::ceil(-std::log10(resolution))), 0, 17);
+  const double scale = std::pow(10.0, digits);
+  return format_double(std::round(v * scale) / scale);
 }
 
 }  // namespace tecm

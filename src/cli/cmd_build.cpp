@@ -290,13 +290,13 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
                result.fallback_tiles ? "; first: " : "", result.fallback_reason);
   }
   if (result.diagrams_recomputed == 0)
-    fmt::print("  validated {} diagram(s): all passed\n", result.diagrams_validated);
+    fmt::print("  validated {}: all passed\n", counted(result.diagrams_validated, "diagram"));
   else
-    fmt::print("  validated {} diagram(s): {} failed and were recomputed by cgal; first: {}\n",
-               result.diagrams_validated, result.diagrams_recomputed, result.fallback_reason);
+    fmt::print("  validated {}: {} failed and were recomputed by cgal; first: {}\n",
+               counted(result.diagrams_validated, "diagram"), result.diagrams_recomputed, result.fallback_reason);
   if (result.diagrams_undecided > 0)
-    fmt::print("  validation: {} exact (cgal) diagram(s) kept that the long double test could not confirm\n",
-               result.diagrams_undecided);
+    fmt::print("  validation: {} kept that the long double test could not confirm\n",
+               counted(result.diagrams_undecided, "exact (cgal) diagram"));
   const Measures& m = result.measures;
   if (result.tile_auto) fmt::print("  --tile auto: {}\n", result.tile_reason);
   if (result.tiles.empty()) {
@@ -310,11 +310,12 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
       grown += t.iterations > 1;
       max_iterations = std::max(max_iterations, t.iterations);
     }
+    const double step = result.sites.grid.step;
     fmt::print(
         "  {} x {} tiles of {} world units, halo {}; {} skipped (no site, not free space); {} grew their window "
-        "(at most {} windows); {} seam points joined\n",
-        result.tiles_x, result.tiles_y, format_double(file.info.tile), format_double(file.info.overlap),
-        result.skipped_tiles, grown, max_iterations, result.seam_points);
+        "(at most {}); {} joined\n",
+        result.tiles_x, result.tiles_y, format_length(file.info.tile, step), format_length(file.info.overlap, step),
+        result.skipped_tiles, grown, counted(max_iterations, "window"), counted(result.seam_points, "seam point"));
     fmt::print("  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
                run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
                run.write_seconds);
@@ -329,12 +330,11 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
                m.time("ecm/chains"), m.time("ecm/output"));
   }
   const Ecm& e = file.ecm;
-  fmt::print(
-      "{}: {} sites ({} points, {} segments), {} ECM vertices, {} edges, {} event points, {} components, {:.3f} s, "
-      "peak memory {:.1f} MiB\n",
-      output, result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
-      result.sites.segments.size(), e.vertices.size(), e.edges.size(), e.event_points, e.components.size(),
-      run.total_seconds, run.peak_rss_mib);
+  fmt::print("{}: {} sites ({} points, {} segments), {}, {}, {}, {}, {:.3f} s, peak memory {:.1f} MiB\n", output,
+             result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
+             result.sites.segments.size(), counted(e.vertices.size(), "ECM vertex", "ECM vertices"),
+             counted(e.edges.size(), "edge"), counted(e.event_points, "event point"),
+             counted(e.components.size(), "component"), run.total_seconds, run.peak_rss_mib);
 }
 
 Status run_build(const BuildCommand& o) {

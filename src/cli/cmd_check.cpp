@@ -18,6 +18,7 @@ namespace {
 struct CheckCommand {
   std::string scene, file;
   double tolerance = 1e-9;
+  bool quiet = false;
 };
 
 Status run_check(const CheckCommand& o) {
@@ -29,6 +30,10 @@ Status run_check(const CheckCommand& o) {
   options.tolerance = o.tolerance;
   CheckReport r;
   TECM_RETURN_IF_ERROR(check_ecm(scene, file, options, r));
+  if (o.quiet) {
+    if (!r.ok()) return Status::internal(fmt::format("{} failed for {}", counted(r.failure_count, "check"), o.file));
+    return {};
+  }
   fmt::print("check {} against {} (tolerance {} world units):\n", o.file, o.scene, format_double(r.tolerance_world));
   fmt::print("  {} nodes and {} samples along edges, {} vertices checked\n", r.nodes, r.samples, r.vertices);
   fmt::print("  components: {} in the ECM, {} in free space\n", r.ecm_components, r.free_components);
@@ -40,7 +45,7 @@ Status run_check(const CheckCommand& o) {
   for (const std::string& f : r.failures) fmt::print("  FAIL {}\n", f);
   if (r.failure_count > r.failures.size())
     fmt::print("  ... and {} more failures\n", r.failure_count - r.failures.size());
-  if (!r.ok()) return Status::internal(fmt::format("{} check(s) failed for {}", r.failure_count, o.file));
+  if (!r.ok()) return Status::internal(fmt::format("{} failed for {}", counted(r.failure_count, "check"), o.file));
   fmt::print("OK\n");
   return {};
 }
@@ -48,6 +53,7 @@ Status run_check(const CheckCommand& o) {
 struct DiffCommand {
   std::string a, b;
   double tolerance = 1e-9;
+  bool quiet = false;
 };
 
 Status run_diff(const DiffCommand& o) {
@@ -56,13 +62,17 @@ Status run_diff(const DiffCommand& o) {
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.b, b));
   const DiffReport r = diff_ecms(a, b, o.tolerance, o.a, o.b);
   if (r.same()) {
-    fmt::print("same ECM: {} vertices, {} edges, {} event points (tolerance {} world units)\n", a.ecm.vertices.size(),
-               a.ecm.edges.size(), a.ecm.event_points, format_double(r.tolerance_world));
+    if (!o.quiet)
+      fmt::print("same ECM: {}, {}, {} (tolerance {} world units)\n",
+                 counted(a.ecm.vertices.size(), "vertex", "vertices"), counted(a.ecm.edges.size(), "edge"),
+                 counted(a.ecm.event_points, "event point"), format_double(r.tolerance_world));
     return {};
   }
-  for (const std::string& d : r.first) fmt::print("{}\n", d);
-  if (r.count > r.first.size()) fmt::print("... and {} more differences\n", r.count - r.first.size());
-  return Status::internal(fmt::format("{} difference(s) between {} and {}", r.count, o.a, o.b));
+  if (!o.quiet) {
+    for (const std::string& d : r.first) fmt::print("{}\n", d);
+    if (r.count > r.first.size()) fmt::print("... and {} more differences\n", r.count - r.first.size());
+  }
+  return Status::internal(fmt::format("{} between {} and {}", counted(r.count, "difference"), o.a, o.b));
 }
 
 }  // namespace
@@ -82,6 +92,7 @@ void add_check_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--tolerance", o->tolerance, "Distances must agree to this fraction of the scene's extent")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors: the exit code says whether the ECM passed");
   cmd->callback([o, &run] { run = [o] { return run_check(*o); }; });
 }
 
@@ -91,9 +102,11 @@ void add_diff_command(CLI::App& app, std::function<Status()>& run) {
                                              "topology and positions within the tolerance");
   cmd->add_option("a", o->a, "The first ECM")->required()->type_name("A.ecm.h5");
   cmd->add_option("b", o->b, "The second ECM")->required()->type_name("B.ecm.h5");
-  cmd->add_option("--tol", o->tolerance, "Positions must agree to this fraction of the scene's extent")
+  cmd->add_option("--tolerance,--tol", o->tolerance,
+                  "Positions must agree to this fraction of the scene's extent (--tol: the old spelling)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors: the exit code says whether the ECMs are the same");
   cmd->callback([o, &run] { run = [o] { return run_diff(*o); }; });
 }
 

@@ -22,6 +22,7 @@ struct GenOptions {
   bool smooth = false;
   double scale = 1;
   std::vector<double> offset{0, 0};
+  bool quiet = false;
 };
 
 std::string family_help() {
@@ -73,7 +74,7 @@ Status run_gen(const GenOptions& o) {
       },
       comment);
   if (!s.ok()) return s;
-  fmt::print(o.output == "-" ? stderr : stdout, "wrote {}: {}\n", o.output, describe_counts(counts));
+  if (!o.quiet) fmt::print(o.output == "-" ? stderr : stdout, "wrote {}: {}\n", o.output, describe_counts(counts));
   return {};
 }
 
@@ -107,6 +108,7 @@ void add_gen_command(CLI::App& app, std::function<Status()>& run) {
       ->expected(2)
       ->type_name("DX DY")
       ->capture_default_str();
+  cmd->add_flag("-q,--quiet", options->quiet, "Print nothing but errors");
   cmd->callback([options, &run] { run = [options] { return run_gen(*options); }; });
 }
 

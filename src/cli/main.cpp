@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <new>
 #include <string>
@@ -17,6 +18,8 @@
 
 namespace {
 
+constexpr const char* kVersion = "tiled_ecm 0.1.0";
+
 constexpr const char* kDescription =
     "tiled_ecm builds the Explicit Corridor Map (ECM) of a 2D scene, the medial axis of free space\n"
     "annotated with nearest-obstacle points, in parallel tiles, and stores it in HDF5.\n\n"
@@ -27,9 +30,18 @@ constexpr const char* kDescription =
     "  tiled_ecm render FILE.ecm.h5 -o OUT.png  draw an ECM (PNG or SVG)\n\n"
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
+constexpr const char* kCommands[] = {"build", "gen", "check", "diff", "render"};
+
 bool names_a_command(const std::string& arg) {
-  return arg == "build" || arg == "gen" || arg == "check" || arg == "diff" || arg == "render" || arg == "-h" ||
-         arg == "--help" || arg == "--version";
+  for (const char* c : kCommands)
+    if (arg == c) return true;
+  return arg == "-h" || arg == "--help" || arg == "--version" || arg == "-V";
+}
+
+/// A first word that is no command, no option and no file, and does not look
+/// like a path: a mistyped command ("frob"), not a scene.
+bool looks_like_a_command(const std::string& arg) {
+  return !arg.empty() && arg[0] != '-' && arg.find_first_of("./") == std::string::npos && !std::filesystem::exists(arg);
 }
 
 }  // namespace
@@ -38,12 +50,27 @@ int main(int argc, char** argv) {
   tecm::cli::tune_allocator();
   tecm::set_release_hook(&tecm::cli::trim_heap);
   std::vector<std::string> args(argv, argv + argc);
-  if (args.size() > 1 && !names_a_command(args[1])) args.insert(args.begin() + 1, "build");
+  // `tiled_ecm help [COMMAND]` is `tiled_ecm [COMMAND] --help`.
+  if (args.size() > 1 && args[1] == "help") {
+    args.erase(args.begin() + 1);
+    if (args.size() > 2) args.resize(2);
+    args.push_back("--help");
+  }
+  if (args.size() > 1 && !names_a_command(args[1])) {
+    if (looks_like_a_command(args[1])) {
+      std::cerr << fmt::format(
+          "tiled_ecm: error: '{}' is not a command, and no scene file of that name exists; the commands are "
+          "build, gen, check, diff and render, and 'tiled_ecm SCENE.pri' builds a scene (tiled_ecm --help)\n",
+          args[1]);
+      return 2;
+    }
+    args.insert(args.begin() + 1, "build");
+  }
   std::vector<char*> argv2;
   for (std::string& a : args) argv2.push_back(a.data());
 
   CLI::App app(kDescription, "tiled_ecm");
-  app.set_version_flag("--version", "tiled_ecm 0.1.0");
+  app.set_version_flag("-V,--version", kVersion);
   app.require_subcommand(0, 1);
   std::function<tecm::Status()> run;
   tecm::cli::add_build_command(app, run);
@@ -51,6 +78,7 @@ int main(int argc, char** argv) {
   tecm::cli::add_check_command(app, run);
   tecm::cli::add_diff_command(app, run);
   tecm::cli::add_render_command(app, run);
+  for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("-V,--version", kVersion);
 
   try {
     app.parse(static_cast<int>(argv2.size()), argv2.data());

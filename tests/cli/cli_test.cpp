@@ -175,10 +175,11 @@ TEST(CliBuild, DefaultSceneBuildsAndWritesTheEcm) {
   EcmFile file;
   ASSERT_TRUE(read_ecm_h5(out, file).ok());
   // The summary line reports what the file holds.
-  const std::string summary = std::to_string(file.ecm.vertices.size()) + " ECM vertices, " +
-                              std::to_string(file.ecm.edges.size()) + " edges, " +
-                              std::to_string(file.ecm.event_points) + " event points, " +
-                              std::to_string(file.ecm.components.size()) + " components";
+  auto n = [](std::uint64_t k, const char* one, const char* many) { return std::to_string(k) + (k == 1 ? one : many); };
+  const std::string summary = n(file.ecm.vertices.size(), " ECM vertex, ", " ECM vertices, ") +
+                              n(file.ecm.edges.size(), " edge, ", " edges, ") +
+                              n(file.ecm.event_points, " event point, ", " event points, ") +
+                              n(file.ecm.components.size(), " component", " components");
   EXPECT_TRUE(contains(r.out, summary)) << summary << "\n" << r.out;
   EXPECT_TRUE(contains(r.out, "peak memory")) << r.out;
 
@@ -418,6 +419,53 @@ TEST(CliBuild, TileIsAutoZeroOrAPositiveSize) {
     EXPECT_FALSE(std::filesystem::exists(dir.file("room.ecm.h5")));
   }
   for (const char* good : {"auto", "0", "2.5"}) EXPECT_EQ(run(scene + " --tile " + good, dir).code, 0) << good;
+}
+
+TEST(CliConsistency, HelpVersionQuietAndUnknownCommands) {
+  test::TempDir dir;
+  // `help` and `help COMMAND` are --help; an unknown word lists the commands.
+  Outcome r = run("help", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "tiled_ecm gen FAMILY")) << r.out;
+  r = run("help build", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(contains(r.out, "--tile")) << r.out;
+  r = run("frob", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "'frob' is not a command")) << r.err;
+  EXPECT_TRUE(contains(r.err, "build, gen, check, diff and render")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("frob.ecm.h5")));
+  // -V and --version, at the top and after any command.
+  for (const char* v : {"-V", "--version", "build --version", "gen -V", "check -V", "render --version"}) {
+    r = run(v, dir);
+    EXPECT_EQ(r.code, 0) << v << ": " << r.err;
+    EXPECT_TRUE(contains(r.out, "tiled_ecm 0.1.0")) << v << ": " << r.out << r.err;
+  }
+  // -q everywhere: nothing on stdout or stderr, the exit code says.
+  const std::string pri = dir.file("c.pri"), h5 = dir.file("c.ecm.h5"), h5b = dir.file("d.ecm.h5");
+  for (const std::string& cmd : {"gen city 3 -q -o " + pri, pri + " -q -o " + h5, pri + " -q --tile 0 -o " + h5b,
+                                 "check -q " + pri + " " + h5, "diff -q " + h5 + " " + h5b}) {
+    r = run(cmd, dir);
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+    EXPECT_EQ(r.out + r.err, "") << cmd;
+  }
+  // One spelling for the tolerance (diff keeps the old --tol).
+  EXPECT_EQ(run("diff --tolerance 1e-6 " + h5 + " " + h5b, dir).code, 0);
+  EXPECT_EQ(run("diff --tol 1e-6 " + h5 + " " + h5b, dir).code, 0);
+  EXPECT_EQ(run("check --tolerance 1e-6 " + pri + " " + h5, dir).code, 0);
+}
+
+TEST(CliConsistency, SummariesCountInWordsAndPrintTheDigitsThatMatter) {
+  test::TempDir dir;
+  // One room with a pillar: one component, one window per tile at most.
+  const std::string scene = dir.write("room.pri", "boundary 0 0 100 0 100 100 0 100\nrect 40 40 60 60\n");
+  Outcome r = run(scene + " --tile 50 --threads 1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, " 1 component, ")) << r.out;
+  EXPECT_FALSE(contains(r.out, "1 components")) << r.out;
+  EXPECT_TRUE(contains(r.out, "(at most 1 window)")) << r.out;
+  // The halo, 50 / 8 on a grid of 2^-23, prints as 6.25, not as its steps' long tail.
+  EXPECT_TRUE(contains(r.out, "tiles of 50 world units, halo 6.25;")) << r.out;
 }
 
 TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
