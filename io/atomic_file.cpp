@@ -81,6 +81,11 @@ bool same_file(const std::string& a, const std::string& b) {
 Status check_outputs(std::span<const std::string> inputs, std::span<const std::string> outputs) {
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     const std::string& out = outputs[k];
+    if (out == "-") continue;  // standard output
+    std::error_code is_dir;
+    if (std::filesystem::is_directory(out, is_dir) || (!out.empty() && out.back() == '/'))
+      return Status::usage(fmt::format("the output {} is a directory: expected a file name (such as {}{}out.ecm.h5)",
+                                       out, out, out.back() == '/' ? "" : "/"));
     for (const std::string& in : inputs)
       if (same_file(out, in))
         return Status::usage(fmt::format("the output {} is the input {}: refusing to overwrite an input", out, in));

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <cstddef>
 #include <cstring>
 
@@ -328,6 +329,12 @@ Status EcmReader::open(const std::string& path) {
   silence_hdf5();
   path_ = path;
   impl_.reset();
+  std::error_code e;
+  if (!std::filesystem::exists(path, e))
+    return Status::bad_input("cannot open: no such file (expected a .ecm.h5 written by tiled_ecm)",
+                             SourceLocation{path});
+  if (std::filesystem::is_directory(path, e))
+    return Status::bad_input("is a directory (expected a .ecm.h5 written by tiled_ecm)", SourceLocation{path});
   if (H5Fis_hdf5(path.c_str()) <= 0)
     return Status::bad_input("not an HDF5 file (expected a .ecm.h5 written by tiled_ecm)", SourceLocation{path});
   auto impl = std::make_unique<Impl>();

@@ -677,8 +677,15 @@ Status check_ecm(const Scene& scene, const EcmFile& file, const CheckOptions& op
     return {};
   }
   Status error;
-  if (const std::string diff = obstacles_difference(scene, file, error); !diff.empty())
-    fail("the file's /obstacles are not this scene's sites (normalized here with the file's grid): " + diff);
+  if (const std::string diff = obstacles_difference(scene, file, error); !diff.empty()) {
+    // Another scene's ECM: every later check would fail for that one reason.
+    TECM_RETURN_IF_ERROR(error);
+    fail(
+        fmt::format("the scene does not match the file (built from '{}'): the file's /obstacles are not this "
+                    "scene's sites (normalized here with the file's grid): {}; nothing else was checked",
+                    file.info.source, diff));
+    return {};
+  }
   TECM_RETURN_IF_ERROR(error);
   return Checker(scene, file, options, report).run();
 }

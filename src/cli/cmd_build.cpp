@@ -277,31 +277,31 @@ void report_progress(BuildContext& context) {
 
 /// The summary on stdout: the scene, normalization, validation, the tiles
 /// and the seconds of each stage, then one line about the file.
-void print_summary(const BuildCommand& o, const std::string& output, const std::string& counts,
+void print_summary(std::FILE* out, const BuildCommand& o, const std::string& output, const std::string& counts,
                    const BuildResult& result, const EcmFile& file, const RunTotals& run) {
-  fmt::print("{}: {}\n", o.scene, counts);
-  fmt::print("  grid {}\n", grid_text(result.sites.grid));
-  fmt::print("  normalized: {}\n", describe(result.normalize));
-  for (const std::string& w : result.normalize.warnings) fmt::print("  warning: {}\n", w);
-  for (const std::string& w : result.warnings) fmt::print("  warning: {}\n", w);
+  fmt::print(out, "{}: {}\n", o.scene, counts);
+  fmt::print(out, "  grid {}\n", grid_text(result.sites.grid));
+  fmt::print(out, "  normalized: {}\n", describe(result.normalize));
+  for (const std::string& w : result.normalize.warnings) fmt::print(out, "  warning: {}\n", w);
+  for (const std::string& w : result.warnings) fmt::print(out, "  warning: {}\n", w);
   if (const BackendReport& b = result.backend_report; !b.headline.empty() && !b.fallback.empty()) {
     const std::size_t tiles = std::max<std::size_t>(1, result.tiles.size());
-    fmt::print("  {}: {} of {} tiles fell back to {}{}{}\n", b.headline, result.fallback_tiles, tiles, b.fallback,
+    fmt::print(out, "  {}: {} of {} tiles fell back to {}{}{}\n", b.headline, result.fallback_tiles, tiles, b.fallback,
                result.fallback_tiles ? "; first: " : "", result.fallback_reason);
   }
   if (result.diagrams_recomputed == 0)
-    fmt::print("  validated {}: all passed\n", counted(result.diagrams_validated, "diagram"));
+    fmt::print(out, "  validated {}: all passed\n", counted(result.diagrams_validated, "diagram"));
   else
-    fmt::print("  validated {}: {} failed and were recomputed by cgal; first: {}\n",
+    fmt::print(out, "  validated {}: {} failed and were recomputed by cgal; first: {}\n",
                counted(result.diagrams_validated, "diagram"), result.diagrams_recomputed, result.fallback_reason);
   if (result.diagrams_undecided > 0)
-    fmt::print("  validation: {} kept that the long double test could not confirm\n",
+    fmt::print(out, "  validation: {} kept that the long double test could not confirm\n",
                counted(result.diagrams_undecided, "exact (cgal) diagram"));
   const Measures& m = result.measures;
-  if (result.tile_auto) fmt::print("  --tile auto: {}\n", result.tile_reason);
+  if (result.tile_auto) fmt::print(out, "  --tile auto: {}\n", result.tile_reason);
   if (result.tiles.empty()) {
-    fmt::print("  one tile{}\n", result.tile_auto ? "" : " (--tile 0)");
-    fmt::print("  seconds: read {:.3f}, normalize {:.3f}, voronoi {:.3f}, medial axis {:.3f}, write {:.3f}\n",
+    fmt::print(out, "  one tile{}\n", result.tile_auto ? "" : " (--tile 0)");
+    fmt::print(out, "  seconds: read {:.3f}, normalize {:.3f}, voronoi {:.3f}, medial axis {:.3f}, write {:.3f}\n",
                run.read_seconds, m.time("normalize"), m.time("voronoi"), m.time("medial axis"), run.write_seconds);
   } else {
     std::uint64_t grown = 0;
@@ -316,7 +316,7 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
         "(at most {}); {} joined\n",
         result.tiles_x, result.tiles_y, format_length(file.info.tile, step), format_length(file.info.overlap, step),
         result.skipped_tiles, grown, counted(max_iterations, "window"), counted(result.seam_points, "seam point"));
-    fmt::print("  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
+    fmt::print(out, "  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
                run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
                run.write_seconds);
     std::string phases;
@@ -325,12 +325,12 @@ void print_summary(const BuildCommand& o, const std::string& output, const std::
       std::replace(shown.begin(), shown.end(), '_', ' ');
       phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", shown, m.time(std::string("tile/") + name));
     }
-    fmt::print("  tile seconds, summed over tiles: {}\n", phases);
-    fmt::print("  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n", m.time("ecm/order and pieces"),
-               m.time("ecm/chains"), m.time("ecm/output"));
+    fmt::print(out, "  tile seconds, summed over tiles: {}\n", phases);
+    fmt::print(out, "  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n",
+               m.time("ecm/order and pieces"), m.time("ecm/chains"), m.time("ecm/output"));
   }
   const Ecm& e = file.ecm;
-  fmt::print("{}: {} sites ({} points, {} segments), {}, {}, {}, {}, {:.3f} s, peak memory {:.1f} MiB\n", output,
+  fmt::print(out, "{}: {} sites ({} points, {} segments), {}, {}, {}, {}, {:.3f} s, peak memory {:.1f} MiB\n", output,
              result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
              result.sites.segments.size(), counted(e.vertices.size(), "ECM vertex", "ECM vertices"),
              counted(e.edges.size(), "edge"), counted(e.event_points, "event point"),
@@ -343,6 +343,8 @@ Status run_build(const BuildCommand& o) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   };
   const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
+  if (output == "-")
+    return Status::usage("-o -: an .ecm.h5 file cannot go to standard output (HDF5 needs a file); name a file");
   {
     std::vector<std::string> outputs{output};
     if (!o.stats.empty()) outputs.push_back(o.stats);
@@ -373,9 +375,15 @@ Status run_build(const BuildCommand& o) {
   run.write_seconds = since(write_start);
   run.total_seconds = since(start);
   run.peak_rss_mib = peak_rss_mib();
-  if (!o.stats.empty())
+  if (o.stats == "-") {
+    const std::string text = stats_json(o, output, scene_counts, result, file, run);
+    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+      return Status::io_error("cannot write the statistics to standard output");
+  } else if (!o.stats.empty()) {
     TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, run)));
-  if (!o.quiet) print_summary(o, output, counts, result, file, run);
+  }
+  // With --stats -, standard output is the JSON and the summary goes to stderr.
+  if (!o.quiet) print_summary(o.stats == "-" ? stderr : stdout, o, output, counts, result, file, run);
   return {};
 }
 
@@ -426,7 +434,7 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
               return fmt::format("--tile {}: expected auto, 0 (one tile) or a size in world units greater than 0", v);
             return {};
           },
-          "auto|UNITS>=0", "tile"))
+          "", "tile"))
       ->type_name("auto|UNITS")
       ->capture_default_str();
   cmd->add_option("--overlap", o->overlap,
@@ -473,7 +481,8 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--stats", o->stats,
                   "Also write the build's statistics as JSON: scene counts, normalization changes, seconds per "
                   "stage, peak memory, per-tile spread (min/median/max sites, nodes, iterations), threads, "
-                  "backend and ECM counts.  Keys are stable (docs/FORMAT.md \"Build statistics\")")
+                  "backend and ECM counts.  Keys are stable (docs/FORMAT.md \"Build statistics\").  '-' writes "
+                  "standard output (the summary then goes to standard error)")
       ->type_name("FILE.json");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
   cmd->callback([o, &run] { run = [o] { return run_build(*o); }; });

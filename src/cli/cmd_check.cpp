@@ -3,6 +3,7 @@
 // against each other by their defining-site keys.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fmt/format.h>
 
 #include "io/ecm_h5.h"
@@ -21,7 +22,22 @@ struct CheckCommand {
   bool quiet = false;
 };
 
+/// Whether the file at `path` begins with HDF5's signature.
+bool looks_like_hdf5(const std::string& path) {
+  char head[4] = {};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  const std::size_t n = std::fread(head, 1, sizeof head, f);
+  std::fclose(f);
+  return n == sizeof head && std::memcmp(head, "\x89HDF", 4) == 0;
+}
+
 Status run_check(const CheckCommand& o) {
+  if (looks_like_hdf5(o.scene) && !looks_like_hdf5(o.file))
+    return Status::usage(
+        fmt::format("{} is an HDF5 file and {} is not: the arguments are swapped? expected "
+                    "'tiled_ecm check SCENE.pri FILE.ecm.h5'",
+                    o.scene, o.file));
   Scene scene;
   TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene));
   EcmFile file;

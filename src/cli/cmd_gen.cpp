@@ -15,7 +15,7 @@ namespace {
 
 struct GenOptions {
   std::string family;
-  std::uint64_t size = 0;
+  std::string size;  ///< empty: the family's default
   std::string output;
   std::uint64_t seed = 1;
   std::string kind = "star";
@@ -28,8 +28,22 @@ struct GenOptions {
 std::string family_help() {
   std::string s = "Families (SIZE: meaning, range, default):\n";
   for (const gen::FamilyInfo& f : gen::families()) {
-    s += fmt::format("  {} {}  [{}..{}, default {}]\n      {}\n", f.name, f.parameter, f.min, f.max, f.fallback,
-                     f.summary);
+    s += fmt::format("  {} {}  [{}..{}, default {}]\n", f.name, f.parameter, f.min, f.max, f.fallback);
+    // The summary in lines of at most 80 columns, indented by 6.
+    std::string line;
+    std::size_t start = 0;
+    const std::string_view text = f.summary;
+    while (start < text.size()) {
+      const std::size_t end = std::min(text.find(' ', start), text.size());
+      const std::string_view word = text.substr(start, end - start);
+      start = end + 1;
+      if (!line.empty() && 6 + line.size() + 1 + word.size() > 80) {
+        s += "      " + line + "\n";
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + std::string(word);
+    }
+    s += "      " + line + "\n";
   }
   s += "Coordinates are integers in world units (before --scale and --offset).";
   return s;
@@ -40,7 +54,22 @@ Status run_gen(const GenOptions& o) {
   if (!info) return Status::usage("unknown family '" + o.family + "'; see 'tiled_ecm gen --help'");
   gen::GenConfig config;
   config.family = info->family;
-  config.size = o.size;
+  if (!o.size.empty()) {
+    // A whole number in the family's range; 0 is not "the default" here.
+    std::size_t used = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(o.size, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != o.size.size() || v < static_cast<long long>(info->min) || static_cast<std::uint64_t>(v) > info->max)
+      return Status::usage(
+          fmt::format("{} {} must be from {} to {}; found {} (a whole number; omit it for the "
+                      "default, {})",
+                      o.family, info->parameter, info->min, info->max, o.size, info->fallback));
+    config.size = static_cast<std::uint64_t>(v);
+  }
   config.seed = o.seed;
   config.smooth = o.smooth;
   config.random_kind = o.kind == "2opt" ? gen::RandomKind::two_opt : gen::RandomKind::star;
@@ -88,7 +117,7 @@ void add_gen_command(CLI::App& app, std::function<Status()>& run) {
   for (const gen::FamilyInfo& f : gen::families()) names.emplace_back(f.name);
   cmd->add_option("family", options->family, "The scene family (listed below)")
       ->required()
-      ->check(CLI::IsMember(names))
+      ->check(CLI::Validator(CLI::IsMember(names)).description(""))
       ->type_name("FAMILY");
   cmd->add_option("size", options->size, "The family's size parameter (listed below); omitted: its default")
       ->type_name("SIZE");

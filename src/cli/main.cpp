@@ -5,7 +5,11 @@
 // bad input.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
+#include <sys/ioctl.h>
+#include <unistd.h>
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -44,6 +48,84 @@ bool looks_like_a_command(const std::string& arg) {
   return !arg.empty() && arg[0] != '-' && arg.find_first_of("./") == std::string::npos && !std::filesystem::exists(arg);
 }
 
+/// Help with option descriptions wrapped to the terminal (COLUMNS, else the
+/// terminal's width, else 100 columns), continued under their column.
+class WrappingFormatter : public CLI::Formatter {
+ public:
+  WrappingFormatter() {
+    width_ = 100;
+    if (const char* c = std::getenv("COLUMNS"); c && std::atoi(c) >= 40) {
+      width_ = static_cast<std::size_t>(std::atoi(c));
+    } else if (winsize w{}; ::isatty(STDOUT_FILENO) && ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &w) == 0 && w.ws_col >= 40) {
+      width_ = w.ws_col;
+    }
+    column_width(std::min<std::size_t>(30, width_ / 3));
+  }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    const std::string text = CLI::Formatter::make_option_desc(opt);
+    const std::size_t room = std::max<std::size_t>(20, width_ - get_column_width() - 1);
+    std::string out, line;
+    std::size_t start = 0;
+    while (start < text.size()) {  // words, greedily; a word longer than the room stands alone
+      const std::size_t end = std::min(text.find(' ', start), text.size());
+      const std::string word = text.substr(start, end - start);
+      start = end + 1;
+      if (word.empty()) continue;  // a double space
+      if (!line.empty() && line.size() + 1 + word.size() > room) {
+        out += line + "\n";
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + word;
+    }
+    return out + line;
+  }
+
+ private:
+  std::size_t width_;
+};
+
+/// Edit distance between two short words.
+std::size_t distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// "did you mean --tile?" for each option on the command line that the
+/// command does not know, where one of its options is a close spelling.
+void suggest_options(CLI::App& app, const std::vector<std::string>& args) {
+  CLI::App* command = &app;
+  for (CLI::App* sub : app.get_subcommands({}))
+    if (sub->parsed()) command = sub;
+  std::vector<std::string> known;
+  for (const CLI::Option* opt : command->get_options({})) {
+    for (const std::string& l : opt->get_lnames()) known.push_back("--" + l);
+    for (const std::string& sn : opt->get_snames()) known.push_back("-" + sn);
+  }
+  for (const std::string& arg : args) {
+    if (arg.size() < 3 || arg.rfind("--", 0) != 0) continue;
+    const std::string word = arg.substr(0, arg.find('='));
+    if (std::find(known.begin(), known.end(), word) != known.end()) continue;
+    std::string best;
+    std::size_t best_d = 3;  // at most two edits
+    for (const std::string& k : known)
+      if (const std::size_t d = distance(word, k); d < best_d) {
+        best_d = d;
+        best = k;
+      }
+    if (!best.empty()) std::cerr << fmt::format("tiled_ecm: {}: did you mean {}?\n", word, best);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,6 +152,7 @@ int main(int argc, char** argv) {
   for (std::string& a : args) argv2.push_back(a.data());
 
   CLI::App app(kDescription, "tiled_ecm");
+  app.formatter(std::make_shared<WrappingFormatter>());  // before the commands, which copy it
   app.set_version_flag("-V,--version", kVersion);
   app.require_subcommand(0, 1);
   std::function<tecm::Status()> run;
@@ -90,6 +173,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    suggest_options(app, args);
     return 2;
   }
   if (!run) {

@@ -128,6 +128,30 @@ Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutpu
   return {};
 }
 
+/// Warns when most tiles that built a diagram had to grow their first
+/// window: the halo is small against the scene's open areas.  Names the
+/// halo the grown tiles ended with and the tile twice as large.
+void warn_if_most_grew(const TileGrid& grid, const std::vector<TileOutput>& outputs, double step, BuildContext& bc,
+                       BuildResult& out) {
+  std::uint64_t built = 0, grown = 0;
+  std::int64_t reach = 0;
+  for (const TileOutput& o : outputs) {
+    if (o.skipped) continue;
+    ++built;
+    if (o.iterations <= 1) continue;
+    ++grown;
+    reach = std::max(
+        {reach, o.core.x0 - o.window.x0, o.window.x1 - o.core.x1, o.core.y0 - o.window.y0, o.window.y1 - o.core.y1});
+  }
+  if (built < 4 || 2 * grown <= built) return;
+  warn(bc, out,
+       fmt::format("{} of {} tiles grew their first window (halo {} world units): the open areas are wide against "
+                   "the tiles; --overlap {} or --tile {} would let most first windows hold",
+                   grown, built, format_length(static_cast<double>(out.halo) * step, step),
+                   format_length(static_cast<double>(reach) * step, step),
+                   format_length(static_cast<double>(2 * grid.size) * step, step)));
+}
+
 /// The build result's tile rows and totals from the tiles' outputs.
 void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildContext& bc,
                      BuildResult& out) {
@@ -178,6 +202,7 @@ Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t s
       const BuildContext::Stage stage(bc, "tiles");
       TECM_RETURN_IF_ERROR(run_tiles(ctx, bc, outputs));
       summarize_tiles(grid, outputs, bc, out);
+      warn_if_most_grew(grid, outputs, sites.grid.step, bc, out);
       release_free_memory();
     }
     merge_stage.emplace(bc, "merge");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <sstream>
 #include <sys/wait.h>
 
 #include "io/ecm_h5.h"
@@ -455,6 +456,26 @@ TEST(CliConsistency, HelpVersionQuietAndUnknownCommands) {
   EXPECT_EQ(run("check --tolerance 1e-6 " + pri + " " + h5, dir).code, 0);
 }
 
+TEST(CliConsistency, HelpIsWrappedToTheTerminal) {
+  test::TempDir dir;
+  ::setenv("COLUMNS", "80", 1);
+  for (const char* cmd : {"build --help", "gen --help", "check --help", "render --help"}) {
+    const Outcome r = run(cmd, dir);
+    EXPECT_EQ(r.code, 0) << cmd;
+    std::istringstream lines(r.out);
+    std::string line;
+    std::getline(lines, line);  // the command's one-line description
+    int long_lines = 0, continued = 0;
+    while (std::getline(lines, line)) {
+      long_lines += line.size() > 80 && line.rfind("  ", 0) == 0 && line.find("  ", 2) != std::string::npos;
+      continued += line.rfind(std::string(24, ' '), 0) == 0;
+    }
+    EXPECT_EQ(long_lines, 0) << cmd << "\n" << r.out;
+    EXPECT_GT(continued, 2) << cmd << ": descriptions continue under their column\n" << r.out;
+  }
+  ::unsetenv("COLUMNS");
+}
+
 TEST(CliConsistency, SummariesCountInWordsAndPrintTheDigitsThatMatter) {
   test::TempDir dir;
   // One room with a pillar: one component, one window per tile at most.
@@ -466,6 +487,69 @@ TEST(CliConsistency, SummariesCountInWordsAndPrintTheDigitsThatMatter) {
   EXPECT_TRUE(contains(r.out, "(at most 1 window)")) << r.out;
   // The halo, 50 / 8 on a grid of 2^-23, prints as 6.25, not as its steps' long tail.
   EXPECT_TRUE(contains(r.out, "tiles of 50 world units, halo 6.25;")) << r.out;
+}
+
+TEST(CliConsistency, MistakesAreNamedForWhatTheyAre) {
+  test::TempDir dir;
+  const std::string pri = dir.file("c.pri"), h5 = dir.file("c.ecm.h5");
+  ASSERT_EQ(run("gen city 3 -q -o " + pri, dir).code, 0);
+  ASSERT_EQ(run(pri + " -q -o " + h5, dir).code, 0);
+  // A misspelt option: CLI11's message, then the near spelling.
+  Outcome r = run(pri + " --tiles 64", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--tiles: did you mean --tile?")) << r.err;
+  // A missing .ecm.h5 is missing, not "not an HDF5 file".
+  r = run("diff " + h5 + " " + dir.file("none.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "none.ecm.h5: error: cannot open: no such file")) << r.err;
+  // A directory as the output.
+  r = run(pri + " -o " + dir.file(""), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "is a directory: expected a file name")) << r.err;
+  EXPECT_EQ(run(pri + " -o -", dir).code, 2);
+  // check's arguments swapped.
+  r = run("check " + h5 + " " + pri, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "the arguments are swapped?")) << r.err;
+  // check against another scene: one failure that says so, not hundreds.
+  const std::string other = dir.file("o.pri");
+  ASSERT_EQ(run("gen city 3 --seed 2 -q -o " + other, dir).code, 0);
+  r = run("check " + other + " " + h5, dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.out, "the scene does not match the file (built from '" + pri + "')")) << r.out;
+  EXPECT_TRUE(contains(r.err, "1 check failed")) << r.err;
+  // gen's size: a whole number in the family's range, 0 and negatives refused.
+  for (const char* size : {"0", "-5", "3x", "20000001"}) {
+    r = run(std::string("gen city ") + size + " -o " + dir.file("g.pri"), dir);
+    EXPECT_EQ(r.code, 2) << size;
+    EXPECT_TRUE(contains(r.err, std::string("city M must be from 1 to 20000000; found ") + size)) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("g.pri")));
+  }
+  // --stats - is standard output (JSON only); the summary goes to stderr.
+  r = run(pri + " -o " + dir.file("s.ecm.h5") + " --stats -", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{", 0), 0u) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"tiled_ecm build stats\"")) << r.out;
+  EXPECT_TRUE(contains(r.err, "ECM vert")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists("-")) << "no file named -";
+}
+
+TEST(CliBuild, MostTilesGrowingIsWarnedAboutWithWhatWouldAvoidIt) {
+  test::TempDir dir;
+  // A city whose first halo (0.01) is far below its streets' clearance.
+  const std::string pri = dir.file("c.pri");
+  ASSERT_EQ(run("gen city 60 -q -o " + pri, dir).code, 0);
+  Outcome r = run(pri + " --tile 64 --overlap 0.01", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "tiles grew their first window (halo 0.01")) << r.out;
+  EXPECT_TRUE(contains(r.out, "--tile 128 would let most first windows hold")) << r.out;
+  // Half or fewer grown: no warning (aa's streets are narrow against its tiles).
+  const std::string aa = dir.file("aa.pri");
+  ASSERT_EQ(run("gen aa 16 -q -o " + aa, dir).code, 0);
+  r = run(aa + " --tile 64", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "; 0 grew their window")) << r.out;
+  EXPECT_FALSE(contains(r.out, "grew their first window")) << r.out;
 }
 
 TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
