@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace tecm {
 
@@ -21,6 +22,27 @@ inline std::string format_double(double v) {
   std::string s;
   append_double(s, v);
   return s;
+}
+
+/// `text` broken at spaces into lines of at most `width` characters, joined
+/// by newlines (a word longer than the width stands alone on its line; runs
+/// of spaces count as one).
+inline std::string wrap_words(std::string_view text, std::size_t width) {
+  std::string out, line;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = std::min(text.find(' ', start), text.size());
+    const std::string_view word = text.substr(start, end - start);
+    start = end + 1;
+    if (word.empty()) continue;
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    if (!line.empty()) line += ' ';
+    line += word;
+  }
+  return out + line;
 }
 
 /// "1 tile", "2 tiles": a count and its noun, plural unless the count is 1

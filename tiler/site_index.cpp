@@ -27,6 +27,12 @@ bool segment_meets_box(const IPoint& a, const IPoint& b, const IBox& box) {
   return !(pos == 4 || neg == 4);
 }
 
+namespace {
+
+bool point_in(const IPoint& p, const IBox& w) { return p.x >= w.x0 && p.x <= w.x1 && p.y >= w.y0 && p.y <= w.y1; }
+
+}  // namespace
+
 std::int64_t SiteIndex::cell_x(std::int64_t x) const {
   return std::clamp<std::int64_t>((x - bounds_.x0) / cell_, 0, nx_ - 1);
 }
@@ -104,13 +110,13 @@ void SiteIndex::build_pyramid() {
 }
 
 template <typename Visit>
-void SiteIndex::for_cells_in(const IBox& w, Visit&& visit) const {
+bool SiteIndex::for_cells_in(const IBox& w, Visit&& visit) const {
   const std::int64_t cx0 = cell_x(w.x0), cx1 = cell_x(w.x1), cy0 = cell_y(w.y0), cy1 = cell_y(w.y1);
   if ((cx1 - cx0 + 1) * (cy1 - cy0 + 1) <= 64) {
     for (std::int64_t cy = cy0; cy <= cy1; ++cy)
       for (std::int64_t cx = cx0; cx <= cx1; ++cx)
-        if (const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx); !cell_empty(c)) visit(c);
-    return;
+        if (const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx); !cell_empty(c) && visit(c)) return true;
+    return false;
   }
   // A large window: only the occupied blocks of the pyramid that meet it.
   struct Block {
@@ -126,7 +132,7 @@ void SiteIndex::for_cells_in(const IBox& w, Visit&& visit) const {
     const std::int64_t shift = b.level;
     if ((cx0 >> shift) > b.x || (cx1 >> shift) < b.x || (cy0 >> shift) > b.y || (cy1 >> shift) < b.y) continue;
     if (b.level == 0) {
-      visit(static_cast<std::size_t>(b.y * nx_ + b.x));
+      if (visit(static_cast<std::size_t>(b.y * nx_ + b.x))) return true;
       continue;
     }
     const Level& below = pyramid_[b.level - 1];
@@ -134,24 +140,20 @@ void SiteIndex::for_cells_in(const IBox& w, Visit&& visit) const {
       for (std::int64_t x = std::min(2 * b.x + 1, below.nx - 1); x >= 2 * b.x; --x)
         stack.push_back({b.level - 1, x, y});
   }
+  return false;
 }
 
 bool SiteIndex::meets(const IBox& w) const {
   if (w.x1 < bounds_.x0 || w.x0 > bounds_.x1 || w.y1 < bounds_.y0 || w.y0 > bounds_.y1) return false;
-  const std::int64_t cx0 = cell_x(w.x0), cx1 = cell_x(w.x1), cy0 = cell_y(w.y0), cy1 = cell_y(w.y1);
-  for (std::int64_t cy = cy0; cy <= cy1; ++cy)
-    for (std::int64_t cx = cx0; cx <= cx1; ++cx) {
-      const std::size_t c = static_cast<std::size_t>(cy * nx_ + cx);
-      for (std::uint64_t k = seg_offset_[c]; k < seg_offset_[c + 1]; ++k) {
-        const SiteSegment& s = sites_.segments[seg_cells_[k]];
-        if (segment_meets_box(sites_.points[s.a], sites_.points[s.b], w)) return true;
-      }
-      for (std::uint64_t k = pt_offset_[c]; k < pt_offset_[c + 1]; ++k) {
-        const IPoint p = sites_.points[pt_cells_[k]];
-        if (p.x >= w.x0 && p.x <= w.x1 && p.y >= w.y0 && p.y <= w.y1) return true;
-      }
+  return for_cells_in(w, [&](std::size_t c) {
+    for (std::uint64_t k = seg_offset_[c]; k < seg_offset_[c + 1]; ++k) {
+      const SiteSegment& s = sites_.segments[seg_cells_[k]];
+      if (segment_meets_box(sites_.points[s.a], sites_.points[s.b], w)) return true;
     }
-  return false;
+    for (std::uint64_t k = pt_offset_[c]; k < pt_offset_[c + 1]; ++k)
+      if (point_in(sites_.points[pt_cells_[k]], w)) return true;
+    return false;
+  });
 }
 
 long double SiteIndex::nearest_distance(const LPoint& q) const {
@@ -247,10 +249,9 @@ TileInput SiteIndex::gather(const IBox& w) const {
   if (w.contains(bounds_)) return TileInput::whole(sites_);
   for_cells_in(w, [&](std::size_t c) {
     for (std::uint64_t k = seg_offset_[c]; k < seg_offset_[c + 1]; ++k) in.segments.push_back(seg_cells_[k]);
-    for (std::uint64_t k = pt_offset_[c]; k < pt_offset_[c + 1]; ++k) {
-      const IPoint p = sites_.points[pt_cells_[k]];
-      if (p.x >= w.x0 && p.x <= w.x1 && p.y >= w.y0 && p.y <= w.y1) in.points.push_back(pt_cells_[k]);
-    }
+    for (std::uint64_t k = pt_offset_[c]; k < pt_offset_[c + 1]; ++k)
+      if (point_in(sites_.points[pt_cells_[k]], w)) in.points.push_back(pt_cells_[k]);
+    return false;  // every cell
   });
   std::sort(in.segments.begin(), in.segments.end());
   in.segments.erase(std::unique(in.segments.begin(), in.segments.end()), in.segments.end());

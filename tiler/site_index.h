@@ -51,9 +51,10 @@ class SiteIndex {
     return seg_offset_[c] == seg_offset_[c + 1] && pt_offset_[c] == pt_offset_[c + 1];
   }
   void build_pyramid();
-  /// Calls visit(cell) for every cell meeting w's cell range that lists a site.
+  /// Calls visit(cell) for the cells meeting w's cell range that list a
+  /// site, until one returns true; whether one did.
   template <typename Visit>
-  void for_cells_in(const IBox& w, Visit&& visit) const;
+  bool for_cells_in(const IBox& w, Visit&& visit) const;
 
   const Sites& sites_;
   IBox bounds_;

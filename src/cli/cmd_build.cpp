@@ -362,12 +362,12 @@ Status run_build(const BuildCommand& o) {
   const std::string counts = describe_counts(scene_counts);
   BuildContext context;
   if (!o.quiet) report_progress(context);
-  TECM_RETURN_IF_ERROR(build(std::move(scene), build_options(o, context), result));  // frees the scene once normalized
+  const BuildOptions options = build_options(o, context);
+  TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
 
   const auto write_start = std::chrono::steady_clock::now();
   // --tile as given, or the size --tile auto chose (0: one tile).
-  const double tile =
-      result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : std::stod(o.tile);
+  const double tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
   const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, tile});
   H5WriteOptions h5;
   h5.deflate = o.deflate;

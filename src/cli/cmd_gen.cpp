@@ -30,20 +30,10 @@ std::string family_help() {
   for (const gen::FamilyInfo& f : gen::families()) {
     s += fmt::format("  {} {}  [{}..{}, default {}]\n", f.name, f.parameter, f.min, f.max, f.fallback);
     // The summary in lines of at most 80 columns, indented by 6.
-    std::string line;
-    std::size_t start = 0;
-    const std::string_view text = f.summary;
-    while (start < text.size()) {
-      const std::size_t end = std::min(text.find(' ', start), text.size());
-      const std::string_view word = text.substr(start, end - start);
-      start = end + 1;
-      if (!line.empty() && 6 + line.size() + 1 + word.size() > 80) {
-        s += "      " + line + "\n";
-        line.clear();
-      }
-      line += (line.empty() ? "" : " ") + std::string(word);
-    }
-    s += "      " + line + "\n";
+    std::string summary = wrap_words(f.summary, 74);
+    for (std::size_t n = summary.find('\n'); n != std::string::npos; n = summary.find('\n', n + 7))
+      summary.insert(n + 1, "      ");
+    s += "      " + summary + "\n";
   }
   s += "Coordinates are integers in world units (before --scale and --offset).";
   return s;

@@ -19,6 +19,7 @@
 #include "src/cli/commands.h"
 #include "src/cli/memory.h"
 #include "src/memory.h"
+#include "src/text.h"
 
 namespace {
 
@@ -62,22 +63,8 @@ class WrappingFormatter : public CLI::Formatter {
     column_width(std::min<std::size_t>(30, width_ / 3));
   }
   std::string make_option_desc(const CLI::Option* opt) const override {
-    const std::string text = CLI::Formatter::make_option_desc(opt);
     const std::size_t room = std::max<std::size_t>(20, width_ - get_column_width() - 1);
-    std::string out, line;
-    std::size_t start = 0;
-    while (start < text.size()) {  // words, greedily; a word longer than the room stands alone
-      const std::size_t end = std::min(text.find(' ', start), text.size());
-      const std::string word = text.substr(start, end - start);
-      start = end + 1;
-      if (word.empty()) continue;  // a double space
-      if (!line.empty() && line.size() + 1 + word.size() > room) {
-        out += line + "\n";
-        line.clear();
-      }
-      line += (line.empty() ? "" : " ") + word;
-    }
-    return out + line;
+    return tecm::wrap_words(CLI::Formatter::make_option_desc(opt), room);
   }
 
  private:

@@ -31,6 +31,19 @@ Status normalize_on_grid_1(const std::string& text, Sites& sites, NormalizeRepor
   return normalize(test::parsed(text), o, sites, report);
 }
 
+/// A fuzzed scene normalized on the grid of 1: false where it is refused,
+/// which must be as bad input; otherwise its sites must be valid (a failure
+/// is recorded against the scene's text either way).
+bool normalized_or_refused(const std::string& text, Sites& s, NormalizeReport& report) {
+  const Status st = normalize_on_grid_1(text, s, report);
+  if (!st.ok()) {
+    EXPECT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
+    return false;
+  }
+  EXPECT_EQ(s.validate(), "") << text;
+  return true;
+}
+
 Normalized norm(const std::string& text) {
   Normalized n;
   const Status st = normalize_on_grid_1(text, n.sites, n.report);
@@ -240,12 +253,9 @@ TEST(Repair, ManySmallSelfCrossingRingsKeepTheNonzeroWindingRegion) {
     }
     Sites s;
     NormalizeReport report;
-    const Status st = normalize_on_grid_1(text, s, report);
-    if (!st.ok()) {
-      ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
-      continue;
-    }
-    ASSERT_EQ(s.validate(), "") << text;
+    const bool built = normalized_or_refused(text, s, report);
+    ASSERT_FALSE(::testing::Test::HasFailure());  // stop at the first bad scene
+    if (!built) continue;
     repaired += report.rings_repaired > 0;
     for (std::int64_t cx = 0; cx < 64; cx += 3)
       for (std::int64_t cy = 1; cy < 64; cy += 3) {
@@ -301,12 +311,9 @@ TEST(Repair, RectilinearWalksKeepTheExactFreeArea) {
     }
     Sites s;
     NormalizeReport report;
-    const Status st = normalize_on_grid_1(text, s, report);
-    if (!st.ok()) {
-      ASSERT_EQ(st.code(), StatusCode::bad_input) << st.to_string() << "\n" << text;
-      continue;
-    }
-    ASSERT_EQ(s.validate(), "") << text;
+    const bool built = normalized_or_refused(text, s, report);
+    ASSERT_FALSE(::testing::Test::HasFailure());  // stop at the first bad scene
+    if (!built) continue;
     repaired += report.rings_repaired > 0;
     Int128 twice_free = 0;
     for (const SiteSegment& g : s.segments) {

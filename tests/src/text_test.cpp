@@ -18,6 +18,13 @@ TEST(Text, LengthsPrintTheDigitsThatMatter) {
   EXPECT_EQ(format_length(0.1, 0), "0.1");
 }
 
+TEST(Text, WordsWrapAtSpacesWithinTheWidth) {
+  EXPECT_EQ(wrap_words("the quick brown fox jumps", 10), "the quick\nbrown fox\njumps");
+  EXPECT_EQ(wrap_words("a  double  space", 40), "a double space");
+  EXPECT_EQ(wrap_words("unbreakable-word x", 5), "unbreakable-word\nx");
+  EXPECT_EQ(wrap_words("", 10), "");
+}
+
 TEST(Text, CountsTakeThePluralUnlessOne) {
   EXPECT_EQ(counted(0, "tile"), "0 tiles");
   EXPECT_EQ(counted(1, "tile"), "1 tile");

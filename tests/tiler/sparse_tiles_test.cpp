@@ -276,11 +276,12 @@ TEST(AutoTile, AimsAtTheSitesPerOccupiedTileAndCountsThemRight) {
   const Sites sites = sites_of(test::parsed(text));
   const AutoTile a = choose_auto_tile(sites, 2);
   const IBox b = site_bounds(sites);
-  if (a.steps > 0) {
-    const double box =
-        static_cast<double>((b.x1 - b.x0) / a.steps + 1) * static_cast<double>((b.y1 - b.y0) / a.steps + 1);
-    EXPECT_LE(box, static_cast<double>(AutoTile::kBoxTilesPerOccupied * a.occupied)) << a.reason;
-  }
+  ASSERT_GT(a.steps, 0) << "24,000 sites are tiled: " << a.reason;
+  const double box =
+      static_cast<double>((b.x1 - b.x0) / a.steps + 1) * static_cast<double>((b.y1 - b.y0) / a.steps + 1);
+  EXPECT_LE(box, static_cast<double>(AutoTile::kBoxTilesPerOccupied * a.occupied)) << a.reason;
+  // The cap, not the aim, set that size: each cluster is then one or two tiles.
+  EXPECT_LE(a.occupied, 8u) << a.reason;
 }
 
 }  // namespace
