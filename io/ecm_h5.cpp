@@ -10,48 +10,21 @@
 #include <cstring>
 
 #include "io/atomic_file.h"
+#include "io/ecm_tiles.h"
+#include "io/h5_common.h"
 #include "src/text.h"
 
 namespace tecm {
 namespace {
 
+using h5::failed;
+using h5::Handle;
+using h5::read_attribute;
+using h5::read_string;
+using h5::silence_hdf5;
+using h5::Writer;
+
 constexpr int kFormatVersion = 1;
-constexpr hsize_t kChunkRows = 65536;
-
-/// Owns one HDF5 identifier; closes it with the right function.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
-  Handle& operator=(Handle&& o) noexcept {
-    if (this != &o) {
-      if (id_ >= 0) close_(id_);
-      id_ = o.id_;
-      close_ = o.close_;
-      o.id_ = -1;
-    }
-    return *this;
-  }
-  ~Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  Closer close_;
-};
-
-/// HDF5 prints its error stack by default; we report errors as Status.
-void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
-
-Status failed(const std::string& what, const std::string& path) {
-  return Status::io_error("HDF5: cannot " + what, SourceLocation{path});
-}
 
 // The compound row types, native layout in memory.
 Handle vertex_type() {
@@ -112,66 +85,13 @@ Handle tile_type() {
   return t;
 }
 
-class Writer {
- public:
-  Writer(hid_t file, const std::string& path, int deflate) : file_(file), path_(path), deflate_(deflate) {}
+}  // namespace
 
-  /// A chunked dataset of `rows` x `cols` elements of `type`.
-  Status dataset(const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols = 1) {
-    const int rank = cols > 1 ? 2 : 1;
-    const hsize_t dims[2] = {rows, cols}, maxdims[2] = {H5S_UNLIMITED, cols};
-    const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min(rows, kChunkRows)), cols};
-    Handle space(H5Screate_simple(rank, dims, maxdims), H5Sclose);
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    H5Pset_chunk(dcpl.get(), rank, chunk);
-    H5Pset_obj_track_times(dcpl.get(), 0);  // same content, same bytes
-    if (deflate_ > 0) H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_));
-    // A compound is stored packed: its padding bytes (whatever memory held)
-    // would make the same content give different files.
-    Handle file_type(H5Tcopy(type), H5Tclose);
-    if (H5Tget_class(type) == H5T_COMPOUND) H5Tpack(file_type.get());
-    Handle set(H5Dcreate2(file_, name, file_type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
-    if (!set.ok()) return failed(std::string("create ") + name, path_);
-    if (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      return failed(std::string("write ") + name, path_);
-    return {};
-  }
-
-  Status group(const char* name) {
-    Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
-    H5Pset_obj_track_times(gcpl.get(), 0);
-    Handle g(H5Gcreate2(file_, name, H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
-    return g.ok() ? Status{} : failed(std::string("create group ") + name, path_);
-  }
-
-  Status attribute(hid_t on, const char* name, const std::string& value) {
-    Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
-    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle a(H5Acreate2(on, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!a.ok() || H5Awrite(a.get(), type.get(), value.empty() ? " " : value.c_str()) < 0)
-      return failed(std::string("write attribute ") + name, path_);
-    return {};
-  }
-
-  Status attribute(hid_t on, const char* name, hid_t type, const void* value, hsize_t count = 1) {
-    Handle space(count == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), H5Sclose);
-    Handle a(H5Acreate2(on, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!a.ok() || H5Awrite(a.get(), type, value) < 0) return failed(std::string("write attribute ") + name, path_);
-    return {};
-  }
-
- private:
-  hid_t file_;
-  const std::string& path_;
-  int deflate_;
-};
-
-Status write_all(hid_t f, const std::string& path, const EcmFile& file, int deflate) {
+Status h5::write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate) {
   Writer w(f, path, deflate);
   const EcmFileInfo& info = file.info;
   TECM_RETURN_IF_ERROR(w.attribute(f, "format", "tiled_ecm"));
-  TECM_RETURN_IF_ERROR(w.attribute(f, "format_version", H5T_NATIVE_INT, &kFormatVersion));
+  TECM_RETURN_IF_ERROR(w.attribute(f, "format_version", H5T_NATIVE_INT, &version));
   TECM_RETURN_IF_ERROR(w.attribute(f, "generator", "tiled_ecm 0.1.0"));
   TECM_RETURN_IF_ERROR(w.attribute(f, "source", info.source));
   TECM_RETURN_IF_ERROR(w.attribute(f, "backend", info.backend));
@@ -189,7 +109,14 @@ Status write_all(hid_t f, const std::string& path, const EcmFile& file, int defl
   TECM_RETURN_IF_ERROR(
       w.dataset("/obstacles/segment_sides", H5T_NATIVE_UINT8, file.segment_sides.data(), file.segment_sides.size()));
   TECM_RETURN_IF_ERROR(w.dataset("/obstacles/points", H5T_NATIVE_UINT32, file.isolated.data(), file.isolated.size()));
+  return {};
+}
 
+namespace {
+
+Status write_all(hid_t f, const std::string& path, const EcmFile& file, int deflate) {
+  TECM_RETURN_IF_ERROR(h5::write_header(f, path, file, kFormatVersion, deflate));
+  Writer w(f, path, deflate);
   const Ecm& e = file.ecm;
   TECM_RETURN_IF_ERROR(w.group("/ecm"));
   TECM_RETURN_IF_ERROR(w.dataset("/ecm/vertices", vertex_type().get(), e.vertices.data(), e.vertices.size()));
@@ -200,27 +127,6 @@ Status write_all(hid_t f, const std::string& path, const EcmFile& file, int defl
   Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
   TECM_RETURN_IF_ERROR(w.attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &e.event_points));
   return w.dataset("/tiles", tile_type().get(), file.tiles.data(), file.tiles.size());
-}
-
-Status read_attribute(hid_t on, const char* name, hid_t type, void* value, const std::string& path) {
-  Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
-  if (!a.ok() || H5Aread(a.get(), type, value) < 0)
-    return Status::bad_input(std::string("missing attribute ") + name, SourceLocation{path});
-  return {};
-}
-
-Status read_string(hid_t on, const char* name, std::string& value, const std::string& path) {
-  Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
-  if (!a.ok()) return Status::bad_input(std::string("missing attribute ") + name, SourceLocation{path});
-  Handle type(H5Aget_type(a.get()), H5Tclose);
-  const std::size_t size = H5Tget_size(type.get());
-  std::string buf(size, '\0');
-  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(mem.get(), size);
-  if (H5Aread(a.get(), mem.get(), buf.data()) < 0) return failed(std::string("read attribute ") + name, path);
-  value = buf.substr(0, std::strlen(buf.c_str()));
-  if (value == " ") value.clear();
-  return {};
 }
 
 }  // namespace
@@ -252,14 +158,7 @@ Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteO
   AtomicFile out(path);
   out.reserve();
   {
-    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST);
-    // The root group is created with the file: no times in its header either
-    // (with them, two writes of the same ECM differed whenever a second
-    // ticked between them).
-    Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-    H5Pset_obj_track_times(fcpl.get(), 0);
-    Handle f(H5Fcreate(out.temp_path().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
+    Handle f = h5::create_file(out.temp_path());
     if (!f.ok()) return Status::io_error("cannot create the output file", SourceLocation{path});
     TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);
@@ -320,6 +219,45 @@ struct EcmReader::Impl {
   };
   Handle file{-1, H5Fclose};
   Set sets[kDatasetCount];
+  /// A tile-major file's ECM, joined and in canonical order (io/ecm_tiles.h):
+  /// the rows of every dataset after /obstacles come from here.
+  std::unique_ptr<EcmFile> assembled;
+
+  /// The assembled rows of dataset `index` (>= 4): where, and the row size.
+  std::pair<const void*, std::size_t> assembled_rows(int index) const {
+    const EcmFile& a = *assembled;
+    switch (index) {
+      case 4:
+        return {a.ecm.vertices.data(), sizeof(EcmVertex)};
+      case 5:
+        return {a.ecm.vertex_sites.data(), sizeof(SiteId)};
+      case 6:
+        return {a.ecm.edges.data(), sizeof(EcmEdge)};
+      case 7:
+        return {a.ecm.nodes.data(), sizeof(EcmNode)};
+      case 8:
+        return {a.ecm.components.data(), sizeof(EcmComponent)};
+      default:
+        return {a.tiles.data(), sizeof(TileStats)};
+    }
+  }
+  std::uint64_t assembled_count(int index) const {
+    const EcmFile& a = *assembled;
+    switch (index) {
+      case 4:
+        return a.ecm.vertices.size();
+      case 5:
+        return a.ecm.vertex_sites.size();
+      case 6:
+        return a.ecm.edges.size();
+      case 7:
+        return a.ecm.nodes.size();
+      case 8:
+        return a.ecm.components.size();
+      default:
+        return a.tiles.size();
+    }
+  }
 };
 
 EcmReader::EcmReader() = default;
@@ -346,9 +284,10 @@ Status EcmReader::open(const std::string& path) {
   TECM_RETURN_IF_ERROR(read_string(f, "format", format, path));
   int version = 0;
   TECM_RETURN_IF_ERROR(read_attribute(f, "format_version", H5T_NATIVE_INT, &version, path));
-  if (format != "tiled_ecm" || version != kFormatVersion)
-    return Status::bad_input(fmt::format("format '{}' version {}; expected tiled_ecm version 1", format, version),
+  if (format != "tiled_ecm" || (version != kFormatVersion && version != kTileMajorVersion))
+    return Status::bad_input(fmt::format("format '{}' version {}; expected tiled_ecm version 1 or 2", format, version),
                              SourceLocation{path});
+  const bool tile_major = version == kTileMajorVersion;
   TECM_RETURN_IF_ERROR(read_string(f, "source", info.source, path));
   TECM_RETURN_IF_ERROR(read_string(f, "backend", info.backend, path));
   TECM_RETURN_IF_ERROR(read_attribute(f, "grid", H5T_NATIVE_DOUBLE, &info.grid, path));
@@ -356,7 +295,7 @@ Status EcmReader::open(const std::string& path) {
   TECM_RETURN_IF_ERROR(read_attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, path));
   TECM_RETURN_IF_ERROR(read_attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile, path));
   TECM_RETURN_IF_ERROR(read_attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap, path));
-  for (std::size_t i = 0; i < kDatasetCount; ++i) {
+  for (std::size_t i = 0; i < (tile_major ? 4 : kDatasetCount); ++i) {
     const DatasetSpec& spec = kDatasets[i];
     Impl::Set& s = impl->sets[i];
     s.set = Handle(H5Dopen2(f, spec.name, H5P_DEFAULT), H5Dclose);
@@ -376,6 +315,11 @@ Status EcmReader::open(const std::string& path) {
     return Status::bad_input(fmt::format("/obstacles/segment_sides has {} rows; expected one per segment ({})",
                                          impl->sets[kSides].rows, impl->sets[1].rows),
                              SourceLocation{path});
+  if (tile_major) {
+    info_ = std::move(info);
+    impl_ = std::move(impl);
+    return assemble(path);
+  }
   Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
   TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &event_points_, path));
   info_ = std::move(info);
@@ -383,7 +327,32 @@ Status EcmReader::open(const std::string& path) {
   return {};
 }
 
-std::uint64_t EcmReader::rows(Dataset d) const { return impl_ ? impl_->sets[dataset_index(d)].rows : 0; }
+Status EcmReader::assemble(const std::string& path) {
+  auto file = std::make_unique<EcmFile>();
+  file->info = info_;
+  Status s = read_site_points(0, rows(Dataset::vertices), file->site_points);
+  if (s.ok()) s = read_segments(0, rows(Dataset::segments), file->segment_ends, file->segment_sides);
+  if (s.ok()) s = read_isolated(0, rows(Dataset::points), file->isolated);
+  Sites sites;
+  if (s.ok()) s = sites_from_file(*file, sites);
+  TileMajorReader tiles;
+  if (s.ok()) s = tiles.open(path);
+  if (s.ok()) s = assemble_ecm(tiles, sites, file->ecm, file->tiles);
+  if (!s.ok()) {
+    impl_.reset();
+    return s;
+  }
+  file->ecm.event_points = file->ecm.nodes.size() - 2 * file->ecm.edges.size();
+  event_points_ = file->ecm.event_points;
+  impl_->assembled = std::move(file);
+  return {};
+}
+
+std::uint64_t EcmReader::rows(Dataset d) const {
+  if (!impl_) return 0;
+  const int index = dataset_index(d);
+  return impl_->assembled && index >= 4 ? impl_->assembled_count(index) : impl_->sets[index].rows;
+}
 
 Status EcmReader::read(Dataset d, std::uint64_t first, std::uint64_t count, void* out) const {
   return read_index(dataset_index(d), first, count, out);
@@ -391,6 +360,11 @@ Status EcmReader::read(Dataset d, std::uint64_t first, std::uint64_t count, void
 
 Status EcmReader::read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const {
   TECM_RETURN_IF_ERROR(check_range(index, first, count));
+  if (impl_->assembled && index >= 4) {
+    const auto [rows, size] = impl_->assembled_rows(index);
+    if (count > 0) std::memcpy(out, static_cast<const char*>(rows) + first * size, count * size);
+    return {};
+  }
   const Impl::Set& s = impl_->sets[index];
   const DatasetSpec& spec = kDatasets[index];
   if (count == 0) return {};
@@ -407,7 +381,7 @@ Status EcmReader::read_index(int index, std::uint64_t first, std::uint64_t count
 
 Status EcmReader::check_range(int index, std::uint64_t first, std::uint64_t count) const {
   if (!impl_) return Status::internal("EcmReader: read before a successful open");
-  const std::uint64_t rows = impl_->sets[index].rows;
+  const std::uint64_t rows = impl_->assembled && index >= 4 ? impl_->assembled_count(index) : impl_->sets[index].rows;
   if (first > rows || count > rows - first)
     return Status::bad_input(
         fmt::format("rows {}..{} of {} requested; it has {}", first, first + count, kDatasets[index].name, rows),

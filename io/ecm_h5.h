@@ -69,7 +69,10 @@ Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);
 /// Reads a .ecm.h5 file a range of rows at a time, for files too big to hold
 /// in memory (render streams the ECM of a 10M-segment world this way).  open()
 /// checks the format and reads the root attributes; each read_* call fills
-/// `out` with rows [first, first + count) of one dataset.
+/// `out` with rows [first, first + count) of one dataset.  A tile-major file
+/// (format_version 2, io/ecm_tiles.h) is joined into the canonical ECM of
+/// format_version 1 in memory at open(), and read from there; its /tiles rows
+/// are its cores (window = core).  TileMajorReader reads its tiles alone.
 class EcmReader {
  public:
   /// The datasets, for rows().
@@ -121,6 +124,9 @@ class EcmReader {
   Status read(Dataset d, std::uint64_t first, std::uint64_t count, void* out) const;
   Status read_index(int index, std::uint64_t first, std::uint64_t count, void* out) const;
   Status check_range(int index, std::uint64_t first, std::uint64_t count) const;
+  /// A tile-major file (format_version 2): joins its tiles into the
+  /// canonical ECM held in memory, which the read_* calls then serve.
+  Status assemble(const std::string& path);
   static int index_of(Dataset d);
   /// Range checked before the vector grows, so a wild count is an error, not an allocation.
   template <typename T>

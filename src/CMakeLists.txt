@@ -16,7 +16,8 @@ add_library(tecm_core STATIC
   sites.cpp
   region.cpp
   snap_round.cpp
-  status.cpp)
+  status.cpp
+  tile_part.cpp)
 add_library(tecm::core ALIAS tecm_core)
 target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tecm_core PUBLIC tecm::options fmt::fmt PRIVATE Boost::headers TBB::tbb)

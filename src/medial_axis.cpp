@@ -42,10 +42,6 @@ struct UnionFind {
   }
 };
 
-double to_world(LD v, double origin, double step) {
-  return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v);
-}
-
 std::string undecided_message(const Sites& sites, const Diagram::Edge& e, const LPoint& m) {
   const GridSpec& g = sites.grid;
   return fmt::format(
@@ -678,6 +674,10 @@ void number_components(UnionFind& comp, Ecm& ecm) {
 }
 
 }  // namespace
+
+double to_world(long double v, double origin, double step) {
+  return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v);
+}
 
 Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
   MedialAxisStats st;

@@ -105,6 +105,9 @@ struct DiagramPlacement {
 Status extract_ma(const FreeSides& free_sides, const Diagram& diagram, MaGraph& out, MedialAxisStats* stats = nullptr,
                   std::vector<EdgeSample>* samples = nullptr, DiagramPlacement* placement = nullptr);
 
+/// A grid coordinate in world units, as every output writes it.
+double to_world(long double v, double origin, double step);
+
 /// Steps 4-5 on the whole scene's MA graph (consumed).
 Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats = nullptr);
 

@@ -24,6 +24,8 @@ tecm_test(one_point_test backends/one_point_test.cpp unit tecm::backends)
 tecm_test(validate_test backends/validate_test.cpp unit tecm::pipeline tecm::backends tecm::io tecm::gen)
 tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::tiler tecm::io tecm::gen)
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
+tecm_test(tile_major_test io/tile_major_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::h5 tecm::gen
+          HDF5::HDF5)
 tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <tuple>
 
 #include "src/kernel/kernel.h"
 #include "tiler/finality.h"
@@ -33,13 +34,37 @@ class CoreClipper {
   CoreClipper(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out)
       : sites_(sites), g_(g), core_(core), sides_{{seam[0], seam[1], seam[2], seam[3]}}, out_(out),
         end_of_(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u}), radius_(g.nodes.size(), -1) {
+    const std::vector<std::uint32_t> degree = degrees(g);
     // Each node once: owned by this tile, referred to, or not needed.
     for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
       const MaNode& n = g.nodes[i];
       if (n.key_count == 0) continue;  // virtual far nodes (no sites) are nobody's
       radius_[i] = site_distance(site_shape(sites, g.key(n)[0]), n.q);
-      if (owns(n.q)) end_of_[i] = {FragmentEnd::owned, out.owned.add_node(g.key(n), n.q)};
+      if (owns(n.q)) {
+        end_of_[i] = {FragmentEnd::owned, out.owned.add_node(g.key(n), n.q)};
+        out.degree.push_back(degree[i]);
+      }
     }
+  }
+
+  /// Each node's pieces in the graph, counted as form_ecm counts them (a
+  /// piece repeated with the same nodes and sites once).
+  static std::vector<std::uint32_t> degrees(const MaGraph& g) {
+    std::vector<MaPiece> pieces;
+    pieces.reserve(g.pieces.size());
+    for (const MaPiece& p : g.pieces)
+      if (p.n0 != p.n1) pieces.push_back({std::min(p.n0, p.n1), std::max(p.n0, p.n1), p.a, p.b});
+    auto tie = [](const MaPiece& x) { return std::tie(x.n0, x.n1, x.a, x.b); };
+    std::sort(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return tie(x) < tie(y); });
+    pieces.erase(
+        std::unique(pieces.begin(), pieces.end(), [&](const MaPiece& x, const MaPiece& y) { return tie(x) == tie(y); }),
+        pieces.end());
+    std::vector<std::uint32_t> degree(g.nodes.size(), 0);
+    for (const MaPiece& p : pieces) {
+      ++degree[p.n0];
+      ++degree[p.n1];
+    }
+    return degree;
   }
 
   Status clip(const MaPiece& p) {
@@ -180,6 +205,7 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   CoreClipper clipper(sites, g, core, seam, out);
   for (const MaPiece& p : g.pieces) TECM_RETURN_IF_ERROR(clipper.clip(p));
   if (!clipper.problem().empty()) return Status::internal(clipper.problem());
+  canonicalize(out);
   return {};
 }
 

@@ -26,42 +26,13 @@
 #include "src/kernel/kernel.h"
 #include "src/medial_axis.h"
 #include "src/status.h"
+#include "src/tile_part.h"
 #include "tiler/site_index.h"
 #include "tiler/tile_grid.h"
 
 namespace tecm {
 
-/// A seam point's identity: the crossing number `ordinal` (by the curve's
-/// parameter) of the bisector of sites a < b (`sides` for two segments) with
-/// the line {axis coordinate == coord}.
-struct SeamKey {
-  SiteId a = 0, b = 0;
-  std::uint8_t sides = 0, axis = 0, ordinal = 0;
-  std::int64_t coord = 0;
-  friend auto operator<=>(const SeamKey&, const SeamKey&) = default;
-  friend bool operator==(const SeamKey&, const SeamKey&) = default;
-};
-
-struct SeamPoint {
-  SeamKey key;
-  LPoint q;  ///< grid units; the data both tiles must agree on
-};
-
-/// A fragment's end: a node the tile owns (index into TileOutput::owned), a
-/// node another tile owns (index into TileOutput::refs) or a seam point
-/// (index into TileOutput::seams).
-struct FragmentEnd {
-  enum Kind : std::uint8_t { owned, ref, seam };
-  Kind kind = owned;
-  std::uint32_t index = 0;
-};
-
-struct Fragment {
-  FragmentEnd end[2];
-  SiteId a = 0, b = 0;
-};
-
-struct TileOutput {
+struct TileOutput : TilePart {
   std::uint32_t id = 0;
   IBox core, window;            ///< the final window
   std::uint64_t sites = 0;      ///< sites in the final window
@@ -76,10 +47,6 @@ struct TileOutput {
   /// Seconds of: gathering sites, the backend, MA(F), the finality rule, clipping.
   static constexpr int kPhases = 5;  ///< named by kTilePhaseNames (src/build_context.h)
   double phase_seconds[kPhases] = {};
-  MaGraph owned;                ///< nodes owned by the core (no pieces)
-  MaGraph refs;                 ///< nodes that fragments end at (no pieces)
-  std::vector<SeamPoint> seams;
-  std::vector<Fragment> fragments;
 };
 
 /// The first halo of tiles not yet started, learned from the tiles that are

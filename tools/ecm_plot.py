@@ -25,47 +25,126 @@ import numpy as np
 
 
 def read(path):
-    """Every dataset the plot needs, as numpy arrays, and the counts."""
+    """Every dataset the plot needs, as numpy arrays, and the counts.  A
+    tile-major file (format_version 2) is read as its tiles' nodes and
+    fragments: each fragment is drawn as the piece it is, between its two
+    ends (nodes, or portals where it leaves its tile)."""
     with h5py.File(path, "r") as f:
         fmt = f.attrs.get("format")
         if isinstance(fmt, bytes):
             fmt = fmt.decode()
         if fmt != "tiled_ecm":
             raise ValueError(f"{path}: not a tiled_ecm file (format attribute {fmt!r})")
+        version = int(f.attrs.get("format_version", 0))
+        if version not in (1, 2):
+            raise ValueError(f"{path}: format_version {version}; expected 1 or 2")
         d = {
+            "version": version,
             "vertices_xy": f["/obstacles/vertices"][...].reshape(-1, 2),
             "segments": f["/obstacles/segments"][...].reshape(-1, 2),
             "sides": f["/obstacles/segment_sides"][...],
             "points": f["/obstacles/points"][...],
-            "ecm_vertices": f["/ecm/vertices"][...],
-            "edges": f["/ecm/edges"][...],
-            "nodes": f["/ecm/edge_nodes"][...],
-            "components": f["/ecm/components"][...],
             "tiles": f["/tiles"][...],
-            "event_points": int(f["/ecm"].attrs["event_points"]),
             "bbox": np.array(f.attrs["bbox"], dtype=float),
         }
+        if version == 1:
+            d.update({
+                "ecm_vertices": f["/ecm/vertices"][...],
+                "edges": f["/ecm/edges"][...],
+                "nodes": f["/ecm/edge_nodes"][...],
+                "components": f["/ecm/components"][...],
+                "event_points": int(f["/ecm"].attrs["event_points"]),
+            })
+        else:
+            d.update({
+                "tile_nodes": f["/ecm/nodes"][...],
+                "fragments": f["/ecm/fragments"][...],
+                "portals": f["/ecm/portals"][...],
+            })
     return d
 
 
 def counts(d):
-    return {
+    c = {
         "obstacle_vertices": len(d["vertices_xy"]),
         "segments": len(d["segments"]),
         "thin_wall_segments": int(np.count_nonzero(d["sides"] == 2)),
         "point_obstacles": len(d["points"]),
-        "vertices": len(d["ecm_vertices"]),
-        "edges": len(d["edges"]),
-        "nodes": len(d["nodes"]),
-        "event_points": d["event_points"],
-        "components": len(d["components"]),
         "tiles": len(d["tiles"]),
     }
+    if d["version"] == 1:
+        c.update({
+            "vertices": len(d["ecm_vertices"]),
+            "edges": len(d["edges"]),
+            "nodes": len(d["nodes"]),
+            "event_points": d["event_points"],
+            "components": len(d["components"]),
+        })
+    else:
+        n = d["tile_nodes"]
+        c.update({
+            "nodes": len(n),
+            "vertices": int(np.count_nonzero(n["degree"] != 2)),
+            "event_points": int(np.count_nonzero(n["degree"] == 2)),
+            "fragments": len(d["fragments"]),
+            "portals": len(d["portals"]),
+        })
+    return c
+
+
+def closest(d, site, x, y):
+    """The closest points on sites `site` (ids) to the points (x, y)."""
+    xy = d["vertices_xy"]
+    seg = (site & 1) == 1
+    k = site >> 1
+    cx, cy = xy[np.where(seg, 0, k), 0], xy[np.where(seg, 0, k), 1]
+    if len(d["segments"]):
+        ends = d["segments"][np.where(seg, k, 0)]
+        p0, p1 = xy[ends[:, 0]], xy[ends[:, 1]]
+        dx, dy = p1[:, 0] - p0[:, 0], p1[:, 1] - p0[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip(((x - p0[:, 0]) * dx + (y - p0[:, 1]) * dy) / (dx * dx + dy * dy), 0.0, 1.0)
+        cx = np.where(seg, p0[:, 0] + t * dx, cx)
+        cy = np.where(seg, p0[:, 1] + t * dy, cy)
+    return cx, cy
+
+
+def fragment_ends(d):
+    """Both ends of every fragment of a tile-major file, as node-like rows:
+    position, clearance, and the closest points on its two sites (a as left,
+    b as right)."""
+    fr, nodes, portals, tiles = d["fragments"], d["tile_nodes"], d["portals"], d["tiles"]
+    # Each fragment's tile, for its tile-relative indices.
+    tile = np.repeat(np.arange(len(tiles)), tiles["fragment_count"].astype(np.int64))
+    node0, portal0 = tiles["node_first"].astype(np.int64)[tile], tiles["portal_first"].astype(np.int64)[tile]
+    dtype = [("x", "f8"), ("y", "f8"), ("clearance", "f8"), ("left_x", "f8"), ("left_y", "f8"), ("right_x", "f8"),
+             ("right_y", "f8"), ("left_site", "u4"), ("right_site", "u4")]
+    out = []
+    for end, kind in (("end0", "kind0"), ("end1", "kind1")):
+        at_node = fr[kind] == 0
+        idx = fr[end].astype(np.int64)
+        x = np.where(at_node, nodes["x"][np.where(at_node, node0 + idx, 0)] if len(nodes) else 0.0,
+                     portals["x"][np.where(at_node, 0, portal0 + idx)] if len(portals) else 0.0)
+        y = np.where(at_node, nodes["y"][np.where(at_node, node0 + idx, 0)] if len(nodes) else 0.0,
+                     portals["y"][np.where(at_node, 0, portal0 + idx)] if len(portals) else 0.0)
+        e = np.zeros(len(fr), dtype=dtype)
+        e["x"], e["y"] = x, y
+        e["left_site"], e["right_site"] = fr["a"], fr["b"]
+        e["left_x"], e["left_y"] = closest(d, fr["a"].astype(np.int64), x, y)
+        e["right_x"], e["right_y"] = closest(d, fr["b"].astype(np.int64), x, y)
+        e["clearance"] = np.hypot(e["left_x"] - x, e["left_y"] - y)
+        out.append(e)
+    return out[0], out[1]
 
 
 def pieces(d, samples=24):
-    """Polylines of every piece between consecutive nodes: (P, samples+1, 2)
-    points and (P, samples+1) clearances."""
+    """Polylines of every piece between consecutive nodes (format 2: every
+    fragment): (P, samples+1, 2) points and (P, samples+1) clearances."""
+    if d["version"] == 2:
+        if len(d["fragments"]) == 0:
+            return np.zeros((0, samples + 1, 2)), np.zeros((0, samples + 1))
+        a, b = fragment_ends(d)
+        return curves(a, b, samples)
     edges, nodes = d["edges"], d["nodes"]
     if len(edges) == 0:
         return np.zeros((0, samples + 1, 2)), np.zeros((0, samples + 1))
@@ -74,7 +153,11 @@ def pieces(d, samples=24):
     for off, cnt in zip(edges["node_offset"].astype(np.int64), edges["node_count"].astype(np.int64)):
         starts.append(np.arange(off, off + cnt - 1))
     i = np.concatenate(starts)
-    a, b = nodes[i], nodes[i + 1]
+    return curves(nodes[i], nodes[i + 1], samples)
+
+
+def curves(a, b, samples):
+    """The bisector piece from a to b (rows with the fields of edge_nodes)."""
     s = np.linspace(0.0, 1.0, samples + 1)[None, :]
     ax, ay, bx, by = a["x"][:, None], a["y"][:, None], b["x"][:, None], b["y"][:, None]
     xy = np.stack([ax + s * (bx - ax), ay + s * (by - ay)], axis=-1)
@@ -154,6 +237,14 @@ def plot(d, out, width, view, clearance, dpi=100):
         fig.colorbar(lc, cax=cax, orientation="horizontal", label="clearance")
     else:
         ax.add_collection(LineCollection(lines, colors="#0054db", linewidths=1.2))
+    if d["version"] == 2:
+        n = d["tile_nodes"]
+        vertex = n["degree"] != 2
+        ax.plot(n["x"][vertex], n["y"][vertex], "o", color="#db1414", markersize=3)
+        ax.plot(n["x"][~vertex], n["y"][~vertex], "o", color="#ff9400", markersize=2)
+        fig.savefig(out, dpi=dpi)
+        plt.close(fig)
+        return width, height
     v = d["ecm_vertices"]
     ax.plot(v["x"], v["y"], "o", color="#db1414", markersize=3)
     nodes, edges = d["nodes"], d["edges"]

@@ -36,6 +36,7 @@ struct BuildCommand {
   std::string backend = "boost";
   int gpu_resolution = 4096;
   int deflate = 0;
+  int format = 1;  ///< 1: the ECM in canonical order; 2: tile-major, streamed
   std::string stats;
   bool quiet = false;
   bool strict = false;
@@ -204,7 +205,7 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   const bool single = r.tiles.empty();
   const Measures& m = r.measures;
   const Ecm& e = file.ecm;
-  const Json j = {
+  Json j = {
       {"format", "tiled_ecm build stats"},
       {"version", 1},
       {"scene", scene_json(o, counts)},
@@ -235,6 +236,14 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
         {"event_points", e.event_points},
         {"components", e.components.size()},
         {"vertex_sites", e.vertex_sites.size()}}}};
+  if (r.tile_major) {  // the ECM is in the file, by tiles: what was written instead
+    j.erase("ecm");
+    j["tile_major"] = {{"nodes", r.streamed.nodes},
+                       {"vertices", r.streamed.vertices},
+                       {"fragments", r.streamed.fragments},
+                       {"portals", r.streamed.portals}};
+  }
+  j["build"]["format"] = r.tile_major ? 2 : 1;
   // A file name need not be UTF-8: invalid bytes become U+FFFD, never an exception.
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -329,6 +338,17 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
     fmt::print(out, "  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n",
                m.time("ecm/order and pieces"), m.time("ecm/chains"), m.time("ecm/output"));
   }
+  if (result.tile_major) {
+    const BuildResult::Streamed& t = result.streamed;
+    fmt::print(out,
+               "{}: {} sites ({} points, {} segments), tile-major (format 2): {} of which {}, {}, {}, {:.3f} s, "
+               "peak memory {:.1f} MiB\n",
+               output, result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
+               result.sites.segments.size(), counted(t.nodes, "node"),
+               counted(t.vertices, "ECM vertex", "ECM vertices"), counted(t.fragments, "fragment"),
+               counted(t.portals, "portal"), run.total_seconds, run.peak_rss_mib);
+    return;
+  }
   const Ecm& e = file.ecm;
   fmt::print(out, "{}: {} sites ({} points, {} segments), {}, {}, {}, {}, {:.3f} s, peak memory {:.1f} MiB\n", output,
              result.sites.points.size() + result.sites.segments.size(), result.sites.points.size(),
@@ -363,16 +383,25 @@ Status run_build(const BuildCommand& o) {
   BuildContext context;
   if (!o.quiet) report_progress(context);
   const BuildOptions options = build_options(o, context);
-  TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
-
-  const auto write_start = std::chrono::steady_clock::now();
-  // --tile as given, or the size --tile auto chose (0: one tile).
-  const double tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
-  const EcmFile file = ecm_file(std::move(result), {o.scene, o.backend, tile});
   H5WriteOptions h5;
   h5.deflate = o.deflate;
-  TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
-  run.write_seconds = since(write_start);
+  EcmFile file;
+  if (o.format == 2) {  // the file is written tile by tile during the build
+    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, {output, h5, o.scene, o.backend, options.tile},
+                                          result));  // frees the scene once normalized
+    file = ecm_file(result,
+                    {o.scene, o.backend,
+                     result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile});
+  } else {
+    TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
+    const auto write_start = std::chrono::steady_clock::now();
+    // --tile as given, or the size --tile auto chose (0: one tile).
+    const double tile =
+        result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
+    file = ecm_file(std::move(result), {o.scene, o.backend, tile});
+    TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
+    run.write_seconds = since(write_start);
+  }
   run.total_seconds = since(start);
   run.peak_rss_mib = peak_rss_mib();
   if (o.stats == "-") {
@@ -477,6 +506,13 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
                "the lines repaired");
   cmd->add_option("--deflate", o->deflate, "zlib compression level of the HDF5 datasets, 0 (none) to 9")
       ->check(CLI::Range(0, 9))
+      ->capture_default_str();
+  cmd->add_option("--format", o->format,
+                  "File layout.  1 (the default): the ECM in canonical order, built in memory.  2: tile-major "
+                  "(docs/FORMAT.md \"format_version 2\"): each tile's part of the ECM is written as soon as the "
+                  "tile is final and freed, so memory holds the sites, the tiles in flight (two per thread) and the "
+                  "portals, never the whole ECM; the same ECM as 1 when joined (check, diff and render read both)")
+      ->check(CLI::Range(1, 2))
       ->capture_default_str();
   cmd->add_option("--stats", o->stats,
                   "Also write the build's statistics as JSON: scene counts, normalization changes, seconds per "

@@ -4,15 +4,20 @@
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <atomic>
+#include <memory>
 #include <optional>
 
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
 #include "backends/backend.h"
 #include "backends/validate.h"
+#include "io/ecm_tiles.h"
 #include "merge/merge.h"
+#include "merge/portals.h"
 #include "src/kernel/kernel.h"
 #include "src/memory.h"
 #include "src/text.h"
@@ -131,12 +136,11 @@ Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutpu
 /// Warns when most tiles that built a diagram had to grow their first
 /// window: the halo is small against the scene's open areas.  Names the
 /// halo the grown tiles ended with and the tile twice as large.
-void warn_if_most_grew(const TileGrid& grid, const std::vector<TileOutput>& outputs, double step, BuildContext& bc,
-                       BuildResult& out) {
+void warn_if_most_grew(const TileGrid& grid, double step, BuildContext& bc, BuildResult& out) {
   std::uint64_t built = 0, grown = 0;
   std::int64_t reach = 0;
-  for (const TileOutput& o : outputs) {
-    if (o.skipped) continue;
+  for (const TileSummary& o : out.tiles) {
+    if (o.iterations == 0) continue;  // skipped
     ++built;
     if (o.iterations <= 1) continue;
     ++grown;
@@ -152,31 +156,54 @@ void warn_if_most_grew(const TileGrid& grid, const std::vector<TileOutput>& outp
                    format_length(static_cast<double>(2 * grid.size) * step, step)));
 }
 
-/// The build result's tile rows and totals from the tiles' outputs.
-void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildContext& bc,
-                     BuildResult& out) {
-  out.tiles.resize(outputs.size());
-  for (std::size_t i = 0; i < outputs.size(); ++i) {
-    const TileOutput& o = outputs[i];
-    TileSummary& s = out.tiles[i];
-    s.core = o.core;
-    s.window = o.window;
-    s.sites = o.sites;
-    s.nodes = o.owned.nodes.size();
-    s.fragments = o.fragments.size();
-    s.iterations = o.iterations;
-    out.skipped_tiles += o.skipped;
-    s.fallback = o.fallback;
-    s.seconds = o.seconds;
-    if (o.fallback && out.fallback_tiles++ == 0)
-      out.fallback_reason = tile_name(grid, static_cast<std::uint32_t>(i)) + ": " + o.fallback_reason;
-  }
-  for (int k = 0; k < TileOutput::kPhases; ++k) {  // CPU seconds summed over tiles
-    double sum = 0;
-    for (const TileOutput& o : outputs) sum += o.phase_seconds[k];
-    bc.add_time(std::string("tile/") + kTilePhaseNames[k], sum);
-  }
+/// A tile's row of the build result, and its share of the totals.
+void summarize_tile(const TileGrid& grid, const TileOutput& o, BuildResult& out, double phase_seconds[]) {
+  TileSummary s;
+  s.core = o.core;
+  s.window = o.window;
+  s.sites = o.sites;
+  s.nodes = o.owned.nodes.size();
+  s.fragments = o.fragments.size();
+  s.iterations = o.iterations;
+  out.skipped_tiles += o.skipped;
+  s.fallback = o.fallback;
+  s.seconds = o.seconds;
+  if (o.fallback && out.fallback_tiles++ == 0) out.fallback_reason = tile_name(grid, o.id) + ": " + o.fallback_reason;
+  out.tiles.push_back(s);
+  for (int k = 0; k < TileOutput::kPhases; ++k) phase_seconds[k] += o.phase_seconds[k];
 }
+
+/// CPU seconds of each tile phase, summed over tiles.
+void add_phase_times(const double phase_seconds[], BuildContext& bc) {
+  for (int k = 0; k < TileOutput::kPhases; ++k)
+    bc.add_time(std::string("tile/") + kTilePhaseNames[k], phase_seconds[k]);
+}
+
+/// The build result's tile rows and totals from the tiles' outputs.
+void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildContext& bc, BuildResult& out) {
+  double phase_seconds[TileOutput::kPhases] = {};
+  for (const TileOutput& o : outputs) summarize_tile(grid, o, out, phase_seconds);
+  add_phase_times(phase_seconds, bc);
+}
+
+/// What every tile of a tiled build reads (held for the tiles' stage).
+struct TileStage {
+  FreeSides free_sides;
+  SiteIndex index;
+  HaloHint learn;
+  TileContext ctx;
+
+  TileStage(const Sites& sites, const Backend& backend, const BuildOptions& options, const TileGrid& grid,
+            std::int64_t halo)
+      : free_sides(sites), index(sites, grid.size), learn(halo) {
+    ctx.free_sides = &free_sides;
+    ctx.index = &index;
+    ctx.backend = &backend;
+    ctx.grid = grid;
+    ctx.halo = halo;
+    if (options.overlap < 0) ctx.learn = &learn;  // --overlap given: every first window uses it
+  }
+};
 
 Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t steps, BuildContext& bc,
              BuildResult& out) {
@@ -186,23 +213,14 @@ Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t s
   TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
   MaGraph graph;
   std::optional<BuildContext::Stage> merge_stage;  // ends once the tiles' memory is given back
-  {  // what only the tiles need is freed before the ECM stage
-    const FreeSides free_sides(sites);
-    const SiteIndex index(sites, grid.size);
-    TileContext ctx;
-    ctx.free_sides = &free_sides;
-    ctx.index = &index;
-    ctx.backend = &backend;
-    ctx.grid = grid;
-    ctx.halo = halo;
-    HaloHint learn(halo);  // --overlap given: every first window uses it
-    if (options.overlap < 0) ctx.learn = &learn;
+  {                                                // what only the tiles need is freed before the ECM stage
+    const TileStage ts(sites, backend, options, grid, halo);
     std::vector<TileOutput> outputs;
     {
       const BuildContext::Stage stage(bc, "tiles");
-      TECM_RETURN_IF_ERROR(run_tiles(ctx, bc, outputs));
+      TECM_RETURN_IF_ERROR(run_tiles(ts.ctx, bc, outputs));
       summarize_tiles(grid, outputs, bc, out);
-      warn_if_most_grew(grid, outputs, sites.grid.step, bc, out);
+      warn_if_most_grew(grid, sites.grid.step, bc, out);
       release_free_memory();
     }
     merge_stage.emplace(bc, "merge");
@@ -216,25 +234,110 @@ Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t s
   return form_ecm(sites, std::move(graph), out.ecm, &out.medial_axis);
 }
 
+/// The tile-major build (DESIGN.md §10): tiles run in id order, at most two
+/// per thread in flight; each one, once final, is written to the file and
+/// freed but for its portals, which the merge links at the end.  The file's
+/// bytes do not depend on the threads: tiles are written in id order and
+/// each tile's part is in canonical order.
+Status tiled_stream(const Backend& backend, const BuildOptions& options, std::int64_t steps, bool one_tile,
+                    BuildContext& bc, BuildResult& out, const TileMajorOutput& output) {
+  const Sites& sites = out.sites;
+  TileGrid grid;
+  std::int64_t halo = 0;
+  TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
+  TileMajorWriter writer(output.path, output.h5);
+  EcmFileInfo info;
+  info.source = output.scene;
+  info.backend = output.backend;
+  // --tile as given, the size --tile auto chose, or 0 for one tile.
+  info.tile = one_tile ? 0 : options.tile_auto ? static_cast<double>(grid.size) * sites.grid.step : output.tile;
+  info.overlap = static_cast<double>(halo) * sites.grid.step;
+  TECM_RETURN_IF_ERROR(writer.open(sites, info, {grid.ox, grid.oy, grid.size, grid.nx, grid.ny}));
+  PortalMerge merge(grid);
+  {
+    const BuildContext::Stage stage(bc, "tiles");
+    const TileStage ts(sites, backend, options, grid, halo);
+    double phase_seconds[TileOutput::kPhases] = {};
+    struct Done {  // a tile run, passed to the writer in id order
+      TileOutput tile;
+      Status status;
+    };
+    Status failure;
+    std::atomic<bool> failed{false};
+    std::uint32_t next = 0;
+    const auto count = static_cast<std::uint32_t>(grid.count());
+    const std::size_t in_flight = 2 * static_cast<std::size_t>(std::max(1, out.threads));
+    auto next_id = [&](tbb::flow_control& fc) -> std::uint32_t {
+      if (next == count || failed.load()) {
+        fc.stop();
+        return 0;
+      }
+      return next++;
+    };
+    auto build_tile = [&](std::uint32_t id) {
+      auto d = std::make_shared<Done>();
+      d->status = run_tile(ts.ctx, id, d->tile);
+      bc.advance(count);
+      return d;
+    };
+    auto write_tile = [&](const std::shared_ptr<Done>& d) {
+      if (failed.load()) return;
+      const TileOutput& o = d->tile;
+      Status s = std::move(d->status);
+      if (s.ok()) s = writer.add_tile(o.id, o.core, o.skipped, o);
+      if (!s.ok()) {
+        failure = std::move(s);
+        failed = true;
+        return;
+      }
+      merge.add(o.id, o.core, o);
+      summarize_tile(grid, o, out, phase_seconds);
+    };
+    using tbb::filter_mode;
+    tbb::parallel_pipeline(
+        in_flight, tbb::make_filter<void, std::uint32_t>(filter_mode::serial_in_order, next_id) &
+                       tbb::make_filter<std::uint32_t, std::shared_ptr<Done>>(filter_mode::parallel, build_tile) &
+                       tbb::make_filter<std::shared_ptr<Done>, void>(filter_mode::serial_in_order, write_tile));
+    TECM_RETURN_IF_ERROR(failure);
+    add_phase_times(phase_seconds, bc);
+    warn_if_most_grew(grid, sites.grid.step, bc, out);
+  }
+  release_free_memory();
+  const BuildContext::Stage stage(bc, "merge");
+  TECM_RETURN_IF_ERROR(merge.finish());
+  out.seam_points = merge.seam_points();
+  TECM_RETURN_IF_ERROR(
+      writer.finish([&](std::uint32_t id) -> const std::vector<Portal>& { return merge.portals(id); }));
+  out.tile_major = true;
+  out.streamed = {writer.nodes(), writer.vertices(), writer.fragments(), writer.portals()};
+  return {};
+}
+
 /// The single tile, or the tiles of --tile or of --tile auto.
 Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool force_single, BuildContext& bc,
-                    BuildResult& out) {
-  if (force_single || (!options.tile_auto && options.tile == 0)) return single_tile(backend, bc, out);
+                    BuildResult& out, const TileMajorOutput* stream) {
+  // A tile-major file of one tile: a core as large as the scene.
+  const IBox bounds = site_bounds(out.sites);
+  const std::int64_t one_tile = std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0) + 1;
+  if (force_single || (!options.tile_auto && options.tile == 0))
+    return stream ? tiled_stream(backend, options, one_tile, true, bc, out, *stream) : single_tile(backend, bc, out);
   std::int64_t steps = 0;
   if (options.tile_auto) {
     const AutoTile a = choose_auto_tile(out.sites, out.threads);
     out.tile_auto = true;
     out.tile_reason = a.reason;
-    if (a.steps == 0) return single_tile(backend, bc, out);
+    if (a.steps == 0)
+      return stream ? tiled_stream(backend, options, one_tile, true, bc, out, *stream) : single_tile(backend, bc, out);
     steps = a.steps;
   } else {
     TECM_RETURN_IF_ERROR(fixed_tile_steps(out.sites, options, steps));
   }
-  return tiled(backend, options, steps, bc, out);
+  return stream ? tiled_stream(backend, options, steps, false, bc, out, *stream)
+                : tiled(backend, options, steps, bc, out);
 }
 
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
-           const std::function<void()>& release = {}) {
+           const std::function<void()>& release = {}, const TileMajorOutput* stream = nullptr) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
     return Status::usage(
@@ -258,7 +361,7 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
     result = normalize_stage(scene, options, bc, out);
     if (!result.ok()) return;
     if (release) release();
-    result = tiles_or_one(validated, options, force_single, bc, out);
+    result = tiles_or_one(validated, options, force_single, bc, out, stream);
   });
   for (std::size_t k = 0; k < MedialAxisStats::kPhases; ++k)
     bc.add_time(std::string("ecm/") + MedialAxisStats::kPhaseNames[k], out.medial_axis.phase_seconds[k]);
@@ -282,6 +385,16 @@ Status build(Scene&& scene, const BuildOptions& options, BuildResult& out) {
 
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
   return run(scene, options, out, true);
+}
+
+Status build_tile_major(Scene&& scene, const BuildOptions& options, const TileMajorOutput& output, BuildResult& out) {
+  return run(
+      scene, options, out, false, [&scene] { scene = Scene{}; }, &output);
+}
+
+Status build_tile_major(const Scene& scene, const BuildOptions& options, const TileMajorOutput& output,
+                        BuildResult& out) {
+  return run(scene, options, out, false, {}, &output);
 }
 
 }  // namespace tecm

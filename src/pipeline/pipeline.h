@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "backends/backend.h"
+#include "io/ecm_h5.h"
 #include "src/build_context.h"
 #include "src/ecm.h"
 #include "src/medial_axis.h"
@@ -86,11 +87,34 @@ struct BuildResult {
   std::uint32_t tiles_x = 1, tiles_y = 1;
   std::vector<TileSummary> tiles;
   std::uint64_t seam_points = 0;
+  /// build_tile_major: the file holds the ECM (`ecm` stays empty); what it wrote.
+  bool tile_major = false;
+  struct Streamed {
+    std::uint64_t nodes = 0, vertices = 0, fragments = 0, portals = 0;
+  } streamed;
+};
+
+/// Where build_tile_major writes, and what the file records.
+struct TileMajorOutput {
+  std::string path;
+  H5WriteOptions h5;
+  std::string scene;  ///< the scene file's name
+  std::string backend = "boost";
+  double tile = 0;  ///< --tile as given, world units (0: one tile)
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);
 /// The same, releasing the scene's memory once it is normalized.
 Status build(Scene&& scene, const BuildOptions& options, BuildResult& out);
+
+/// The tile-major build (DESIGN.md §10): a format_version 2 file written
+/// tile by tile as tiles become final (io/ecm_tiles.h), holding at most two
+/// tiles per thread and the portals; no stage holds the whole ECM or MA(F).
+/// --tile 0 (and an automatic single tile) is one tile without portals.  The
+/// file is written under a temporary name and appears only when complete.
+Status build_tile_major(Scene&& scene, const BuildOptions& options, const TileMajorOutput& output, BuildResult& out);
+Status build_tile_major(const Scene& scene, const BuildOptions& options, const TileMajorOutput& output,
+                        BuildResult& out);
 
 /// The single-tile reference whatever options.tile says.
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out);

@@ -156,6 +156,52 @@ class Tools(unittest.TestCase):
         self.assertGreater(np.count_nonzero(blue), 500, "ECM edges drawn")
         self.assertGreater(np.count_nonzero(red), 20, "vertices marked")
 
+    def test_a_tile_major_file_read_with_h5py_has_the_same_ecm(self):
+        # The tile-major file's rows, read here with h5py alone: the nodes of
+        # degree 2 are the format 1 file's event points, the others its
+        # vertices; every index is in its tile's range; every seam portal's
+        # partner links back at the same position.
+        d = self.tmp.name
+        tm = os.path.join(d, "level2.ecm.h5")
+        stats = os.path.join(d, "level2.json")
+        run(BINARY, self.scene, "-q", "--tile", "60", "--format", "2", "-o", tm, "--stats", stats)
+        with open(stats) as f:
+            s = json.load(f)
+        self.assertEqual(s["build"]["format"], 2)
+        self.assertNotIn("ecm", s)
+        with h5py.File(tm, "r") as f:
+            self.assertEqual(int(f.attrs["format_version"]), 2)
+            nodes, frags, portals, tiles = (f["/ecm/nodes"][...], f["/ecm/fragments"][...], f["/ecm/portals"][...],
+                                            f["/tiles"][...])
+        self.assertEqual(len(tiles), s["tiles"]["count"])
+        self.assertGreater(len(tiles), 4)
+        self.assertEqual(np.count_nonzero(nodes["degree"] != 2), len(self.h5["/ecm/vertices"]))
+        self.assertEqual(np.count_nonzero(nodes["degree"] == 2), self.h5["/ecm"].attrs["event_points"])
+        self.assertEqual(s["tile_major"]["nodes"], len(nodes))
+        self.assertEqual(s["tile_major"]["portals"], len(portals))
+        self.assertEqual(int(tiles["node_count"].sum()), len(nodes))
+        self.assertEqual(int(tiles["fragment_count"].sum()), len(frags))
+        first = tiles["portal_first"].astype(np.int64)
+        seams = 0
+        for t, row in enumerate(tiles):
+            for k in range(int(row["portal_count"])):
+                p = portals[first[t] + k]
+                self.assertLess(p["fragment"], row["fragment_count"])
+                if p["kind"] == 1:
+                    seams += 1
+                    q = portals[first[p["link_tile"]] + p["link_index"]]
+                    self.assertEqual((q["link_tile"], q["link_index"]), (t, k))
+                    self.assertEqual((q["x"], q["y"]), (p["x"], p["y"]))
+        self.assertEqual(seams, 2 * s["tiles"]["seam_points"])
+        out = os.path.join(d, "plot2.png")
+        c = json.loads(run(PLOT, tm, "-o", out, "--width", "300", "--counts").stdout)
+        self.assertEqual(c["vertices"], len(self.h5["/ecm/vertices"]))
+        self.assertEqual(c["fragments"], len(frags))
+        self.assertEqual(png_size(out)[0], 300)
+        # The C++ reader joins it into the format 1 ECM: diff says so.
+        r = run(BINARY, "diff", self.ecm, tm)
+        self.assertIn("same ECM", r.stdout)
+
     def test_ecm_plot_refuses_what_is_not_an_ecm(self):
         r = run(PLOT, self.scene, "--counts", check=False)
         self.assertEqual(r.returncode, 2)

@@ -1,0 +1,89 @@
+// What one tile contributes to the ECM (DESIGN.md §3, docs/FORMAT.md
+// "format_version 2"): MA(F) clipped to the tile's core.  The tiler makes it,
+// the merge joins the parts, and a tile-major .ecm.h5 file stores one part
+// per tile, so the vocabulary lives here, below all three.
+//
+//  - owned: the nodes the core owns (half-open: x0 <= x < x1, y0 <= y < y1),
+//    each with its degree in MA(F) (2: an event point; otherwise an ECM
+//    vertex);
+//  - fragments: the stretches of MA(F)'s pieces that lie in the core, between
+//    breakpoints that are nodes or seam points.  A fragment names its ends: a
+//    node the tile owns, a node another tile owns (refs: on the core's closed
+//    boundary) or a seam point (the piece's crossing with a seam line, from
+//    src/kernel/bisector.h), which two tiles compute bitwise equal.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "src/medial_axis.h"
+
+namespace tecm {
+
+/// A seam point's identity: the crossing number `ordinal` (by the curve's
+/// parameter) of the bisector of sites a < b (`sides` for two segments) with
+/// the line {axis coordinate == coord}.
+struct SeamKey {
+  SiteId a = 0, b = 0;
+  std::uint8_t sides = 0, axis = 0, ordinal = 0;
+  std::int64_t coord = 0;
+  friend auto operator<=>(const SeamKey&, const SeamKey&) = default;
+  friend bool operator==(const SeamKey&, const SeamKey&) = default;
+};
+
+struct SeamPoint {
+  SeamKey key;
+  LPoint q;  ///< grid units; the data both tiles must agree on
+};
+
+/// A fragment's end: a node the tile owns (index into TilePart::owned), a
+/// node another tile owns (index into TilePart::refs) or a seam point (index
+/// into TilePart::seams, one entry per fragment end).
+struct FragmentEnd {
+  enum Kind : std::uint8_t { owned, ref, seam };
+  Kind kind = owned;
+  std::uint32_t index = 0;
+  friend auto operator<=>(const FragmentEnd&, const FragmentEnd&) = default;
+};
+
+struct Fragment {
+  FragmentEnd end[2];
+  SiteId a = 0, b = 0;
+};
+
+struct TilePart {
+  MaGraph owned;                      ///< nodes owned by the core (no pieces)
+  std::vector<std::uint32_t> degree;  ///< per owned node: its pieces in MA(F)
+  MaGraph refs;                       ///< nodes of other tiles that fragments end at (no pieces)
+  std::vector<SeamPoint> seams;
+  std::vector<Fragment> fragments;
+};
+
+/// A fragment end that is not a node the tile owns: where the chain of
+/// fragments leaves the tile's part.  A tile's portals are its fragments'
+/// ends of kind seam or ref, in fragment order (end 0 before end 1).  The
+/// link, filled by the merge, is the matching portal (tile, portal index) of
+/// a seam point, or the node (tile, owned node index) of a ref.
+struct Portal {
+  enum Kind : std::uint8_t { seam = 1, node = 2 };
+  LPoint q;
+  std::uint32_t fragment = 0;
+  std::uint8_t side = 0;
+  Kind kind = seam;
+  std::uint32_t link_tile = 0, link_index = 0;
+};
+
+/// The portals of a part, in order, links not yet set.
+std::vector<Portal> portals_of(const TilePart& part);
+
+/// Orders a part canonically, so that the same part of MA(F) gives the same
+/// arrays whichever window computed it: owned nodes and refs by (key,
+/// position), fragments turned to start at their smaller end and sorted by
+/// (ends, sites), exact duplicates dropped, seams renumbered in fragment
+/// order.
+void canonicalize(TilePart& part);
+
+/// Orders MA nodes by (key, position): the canonical node order of form_ecm.
+bool node_less(const MaGraph& gx, const MaNode& x, const MaGraph& gy, const MaNode& y);
+
+}  // namespace tecm
