@@ -5,8 +5,13 @@
 # wall seconds, CPU seconds (user + system), peak RSS (MiB), and ratios
 # against the single-tile build of the same run.
 #
-#   benchmarks/scaling.sh [BUILD_DIR] [SCENES]    SCENES: quick | full (default full)
+#   benchmarks/scaling.sh [BUILD_DIR] [SCENES]    SCENES: quick | full | stream | stream-full (default full)
 #
+# stream: the tile-major build (--format 2, issue 16) next to the in-memory
+# one on gen huge (1M segments; stream-full adds 10M, and 100M with
+# TECM_HUGE_100M=1: about 40 minutes and 14 GB of scene and file), 2 threads,
+# at --tile 4096 and --tile auto: wall, CPU, peak RSS, cost per segment, and
+# the file's bytes per segment (format 2 also with --deflate 4).
 # quick: city of ~200k segments, tiles 1024 and 4096, for a smoke check.
 # full:  city ~1M and ~4M segments and huge 10M, tiles 1024 / 4096 / 16384.
 # Scenes are scaled (--scale 3) so that a 4096 tile holds about 25k sites.
@@ -21,6 +26,40 @@ bare="$build/benchmarks/bare_voronoi"
 command -v bc >/dev/null || { echo "scaling.sh: needs bc (Debian package bc)" >&2; exit 2; }
 work=$(mktemp -d "${TMPDIR:-/tmp}/tecm_scaling.XXXXXX")
 trap 'rm -rf "$work"' EXIT
+
+if [[ $mode == stream || $mode == stream-full ]]; then
+  sizes=(1000000)
+  [[ $mode == stream-full ]] && sizes+=(10000000)
+  [[ ${TECM_HUGE_100M:-0} == 1 ]] && sizes+=(100000000)
+  printf '| segments | format | tile | wall s | CPU s | peak MiB | CPU us / segment | file bytes / segment | deflate 4 bytes / segment |\n'
+  printf '|---|---|---|---|---|---|---|---|---|\n'
+  for size in "${sizes[@]}"; do
+    pri="$work/huge$size.pri"
+    "$bin" gen huge "$size" -o "$pri" >/dev/null
+    for tile in 4096 auto; do
+      for format in 1 2; do
+        rm -f "$work/out.h5"
+        # The in-memory build of 100M segments does not fit this machine.
+        if [[ $format == 1 && $size -ge 100000000 ]]; then
+          printf '| %s | 1 | %s | | | (does not fit) | | | |\n' "$size" "$tile"; continue
+        fi
+        read -r w c r <<<"$(/usr/bin/time -f "%e %U %S %M" -o "$work/time" "$bin" "$pri" -q --threads 2 \
+          --tile "$tile" --format "$format" -o "$work/out.h5" 2>"$work/err" && read -r a b s k <"$work/time" &&
+          echo "$a $(echo "$b + $s" | bc) $((k / 1024))")"
+        bytes=$(stat -c %s "$work/out.h5")
+        deflated=
+        if [[ $format == 2 ]]; then
+          "$bin" "$pri" -q --threads 2 --tile "$tile" --format 2 --deflate 4 -o "$work/out.h5"
+          deflated=$(echo "scale=1; $(stat -c %s "$work/out.h5") / $size" | bc)
+        fi
+        printf '| %s | %s | %s | %s | %s | %s | %.2f | %.1f | %s |\n' "$size" "$format" "$tile" "$w" "$c" "$r" \
+          "$(echo "$c * 1000000 / $size" | bc -l)" "$(echo "$bytes / $size" | bc -l)" "$deflated"
+      done
+    done
+    rm -f "$pri" "$work/out.h5"
+  done
+  exit 0
+fi
 
 if [[ $mode == quick ]]; then
   scenes=("city 35000"); tiles=(1024 4096)

@@ -1,6 +1,9 @@
 #include "io/atomic_file.h"
 
 #include <atomic>
+#include <csignal>
+#include <mutex>
+#include <signal.h>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +15,59 @@ namespace {
 std::atomic<unsigned> g_counter{0};
 
 std::string why() { return std::strerror(errno); }
+
+// Temporary files in progress, for the signal handler: SIGINT, SIGTERM and
+// SIGHUP remove them before the process ends.  SIGKILL cannot be caught: the
+// temporary then stays under its .tmp name, and the target is untouched.
+constexpr int kSlots = 32;
+constexpr std::size_t kPathBytes = 4096;
+enum : int { kFree = 0, kWriting = 1, kPublished = 2 };
+struct Slot {
+  std::atomic<int> state{kFree};
+  char path[kPathBytes];
+};
+Slot g_slots[kSlots];
+
+extern "C" void remove_temporaries(int sig) {
+  for (Slot& s : g_slots)
+    if (s.state.load(std::memory_order_acquire) == kPublished) ::unlink(s.path);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      struct sigaction before {};
+      if (::sigaction(sig, nullptr, &before) != 0 || before.sa_handler == SIG_IGN) continue;  // nohup: stays ignored
+      struct sigaction now {};
+      now.sa_handler = remove_temporaries;
+      sigemptyset(&now.sa_mask);
+      ::sigaction(sig, &now, nullptr);
+    }
+  });
+}
+
+/// A slot holding `path` for the handler, or -1 (all in use, or too long).
+int register_temporary(const std::string& path) {
+  if (path.size() + 1 > kPathBytes) return -1;
+  install_handlers();
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (!g_slots[i].state.compare_exchange_strong(expected, kWriting)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].state.store(kPublished, std::memory_order_release);
+    return i;
+  }
+  return -1;
+}
+
+void unregister_temporary(int& slot) {
+  if (slot >= 0) g_slots[slot].state.store(kFree, std::memory_order_release);
+  slot = -1;
+}
+
 }  // namespace
 
 AtomicFile::~AtomicFile() {
@@ -22,16 +78,19 @@ void AtomicFile::discard() {
   if (file_) std::fclose(file_);
   file_ = nullptr;
   if (!temp_.empty()) std::remove(temp_.c_str());
+  unregister_temporary(slot_);
   temp_.clear();
 }
 
 Status AtomicFile::open() {
   discard();
   temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
+  slot_ = register_temporary(temp_);
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) {
     const std::string reason = why();
     temp_.clear();
+    unregister_temporary(slot_);
     return Status::io_error("cannot create the output file: " + reason, SourceLocation{path_});
   }
   return {};
@@ -40,6 +99,7 @@ Status AtomicFile::open() {
 void AtomicFile::reserve() {
   discard();
   temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
+  slot_ = register_temporary(temp_);
 }
 
 Status AtomicFile::commit() {
@@ -51,6 +111,7 @@ Status AtomicFile::commit() {
     return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
   }
   committed_ = true;
+  unregister_temporary(slot_);
   return {};
 }
 

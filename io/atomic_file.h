@@ -1,7 +1,9 @@
 // A file that appears under its name only when complete (DESIGN.md §9: "a
 // crash never leaves half a file").  Output goes to a temporary file beside
 // the target, which commit() renames over it; without commit() (an error, an
-// exception) the temporary file is removed.
+// exception) the temporary file is removed, and so it is when the process
+// is ended by SIGINT, SIGTERM or SIGHUP (a handler removes every temporary
+// in progress, then ends the process as the signal would have).
 #pragma once
 
 #include <cstdio>
@@ -39,6 +41,7 @@ class AtomicFile {
   std::string temp_;
   std::FILE* file_ = nullptr;
   bool committed_ = false;
+  int slot_ = -1;  ///< the temporary's slot for the signal handler (SIGINT, SIGTERM, SIGHUP remove it)
 };
 
 /// A run's outputs, checked before any work: none is one of its inputs or

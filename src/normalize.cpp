@@ -1,5 +1,7 @@
 #include "src/normalize.h"
 
+#include "src/memory.h"
+
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -511,11 +513,11 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
       if (it->second == i1) it->second = i0;
     ++report.collinear_vertices;
   }
-  std::vector<Piece> out;
-  out.reserve(pieces.size());
-  for (std::uint32_t i = 0; i < pieces.size(); ++i)
-    if (!dead[i]) out.push_back(pieces[i]);
-  pieces = std::move(out);
+  at = {};
+  std::size_t live = 0;  // compacted in place: no second copy of the pieces
+  for (std::size_t i = 0; i < pieces.size(); ++i)
+    if (!dead[i]) pieces[live++] = pieces[i];
+  pieces.resize(live);
 }
 
 /// Free space = boundary minus the union of the areal obstacles, exactly
@@ -602,21 +604,21 @@ bool disjoint_inside(const Snapped& sn) {
   return true;
 }
 
-/// The boundary of F (F on the left) and the pieces that become segment
-/// sites (boundary edges, and walls with F on both sides).
+/// The pieces that become segment sites: the boundary of F (F on the left,
+/// side left, first) and the walls with F on both sides.
 Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, NormalizeReport& report,
-                         std::vector<DirectedEdge>& free_edges, std::vector<Piece>& kept) {
+                         std::vector<Piece>& kept) {
   // Without walls, obstacles strictly inside a rectangle and apart from each
   // other are free space's holes as they are: nothing to round or unite.
   if (!options.force_boolean && sn.walls.empty() && disjoint_inside(sn)) {
-    free_edges = sn.boundary_edges;
-    std::size_t total = free_edges.size();
+    std::size_t total = sn.boundary_edges.size();
     for (const auto& obstacle : sn.areal) total += obstacle.size();
-    free_edges.reserve(total);
-    for (const auto& obstacle : sn.areal)
-      for (const DirectedEdge& e : obstacle) free_edges.push_back({e.b, e.a});
-    kept.reserve(free_edges.size());
-    for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+    kept.reserve(total);
+    for (const DirectedEdge& e : sn.boundary_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+    for (auto& obstacle : sn.areal) {
+      for (const DirectedEdge& e : obstacle) kept.push_back({e.b, e.a, SegmentSide::left});
+      obstacle = {};  // freed as it goes: a large scene's obstacles are much of the peak
+    }
     return {};
   }
   // Otherwise one arrangement of every edge and wall, snap rounded together,
@@ -624,9 +626,9 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
   // wall, never two edges that disagree about which side is free.
   RegionResult region;
   TECM_RETURN_IF_ERROR(free_space(sn, options, report, region));
-  free_edges = std::move(region.boundary);
-  kept.reserve(free_edges.size() + region.inside.size());
-  for (const DirectedEdge& e : free_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+  kept.reserve(region.boundary.size() + region.inside.size());
+  for (const DirectedEdge& e : region.boundary) kept.push_back({e.a, e.b, SegmentSide::left});
+  region.boundary = {};
   for (const DirectedEdge& e : region.inside) kept.push_back({e.a, e.b, SegmentSide::both});
   report.hidden_walls += region.outside.size();
   report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
@@ -640,6 +642,8 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
 /// Point obstacles: only where they are in F and on no other site.
 std::vector<IPoint> point_obstacles(std::vector<IPoint>& points, const std::vector<Piece>& kept,
                                     const std::vector<DirectedEdge>& free_edges, NormalizeReport& report) {
+  std::vector<IPoint> isolated;
+  if (points.empty()) return isolated;
   std::vector<IPoint> ends(2 * kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) {
     ends[2 * i] = kept[i].a;
@@ -647,8 +651,6 @@ std::vector<IPoint> point_obstacles(std::vector<IPoint>& points, const std::vect
   }
   tbb::parallel_sort(ends.begin(), ends.end());
   ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
-  std::vector<IPoint> isolated;
-  if (points.empty()) return isolated;
   std::vector<DirectedEdge> segments(kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) segments[i] = {kept[i].a, kept[i].b};
   const SegmentGrid on_site(segments);
@@ -718,12 +720,23 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const Snapper snap(grid);
   Snapped sn;
   TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options, sn, report));
+  if (options.release_scene) options.release_scene();  // `scene` is not read below
   TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
-  std::vector<DirectedEdge> free_edges;
   std::vector<Piece> kept;
-  TECM_RETURN_IF_ERROR(free_space_pieces(sn, options, report, free_edges, kept));
+  TECM_RETURN_IF_ERROR(free_space_pieces(sn, options, report, kept));
+  std::vector<IPoint> points = std::move(sn.points);
+  sn = {};  // only the pieces and the points are needed from here
+  release_free_memory();
+  // Free space's boundary (the pieces with F on their left only, as they
+  // came), to place the point obstacles: only where there are any.
+  std::vector<DirectedEdge> free_edges;
+  if (!points.empty())
+    for (const Piece& p : kept)
+      if (p.side == SegmentSide::left) free_edges.push_back({p.a, p.b});
   dedupe(kept);
-  std::vector<IPoint> isolated = point_obstacles(sn.points, kept, free_edges, report);
+  std::vector<IPoint> isolated = point_obstacles(points, kept, free_edges, report);
+  free_edges = {};
+  points = {};
   merge_collinear(kept, isolated, report);
   Sites sites;
   TECM_RETURN_IF_ERROR(canonical_sites(grid, kept, isolated, sites));

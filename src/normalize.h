@@ -23,6 +23,8 @@
 // the snapping of a user grid).
 #pragma once
 
+#include <functional>
+
 #include "src/scene.h"
 #include "src/sites.h"
 #include "src/status.h"
@@ -40,6 +42,10 @@ struct NormalizeOptions {
   /// Refuse every ring that needs a repair (crosses or touches itself)
   /// instead of taking the region it winds around (--strict).
   bool strict = false;
+  /// Called once the scene has been snapped to the grid, when normalization
+  /// no longer reads it: a caller that owns the scene frees it here (a large
+  /// scene's coordinates are a fair part of normalization's peak memory).
+  std::function<void()> release_scene;
 };
 
 Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report);

@@ -325,9 +325,14 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
         "(at most {}); {} joined\n",
         result.tiles_x, result.tiles_y, format_length(file.info.tile, step), format_length(file.info.overlap, step),
         result.skipped_tiles, grown, counted(max_iterations, "window"), counted(result.seam_points, "seam point"));
-    fmt::print(out, "  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
-               run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"),
-               run.write_seconds);
+    if (result.tile_major)
+      fmt::print(out,
+                 "  seconds: read {:.3f}, normalize {:.3f}, tiles (each written once final) {:.3f}, links {:.3f}\n",
+                 run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"));
+    else
+      fmt::print(
+          out, "  seconds: read {:.3f}, normalize {:.3f}, tiles {:.3f}, merge {:.3f}, ECM {:.3f}, write {:.3f}\n",
+          run.read_seconds, m.time("normalize"), m.time("tiles"), m.time("merge"), m.time("ECM"), run.write_seconds);
     std::string phases;
     for (const char* name : kTilePhaseNames) {
       std::string shown(name);
@@ -335,8 +340,9 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
       phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", shown, m.time(std::string("tile/") + name));
     }
     fmt::print(out, "  tile seconds, summed over tiles: {}\n", phases);
-    fmt::print(out, "  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n",
-               m.time("ecm/order and pieces"), m.time("ecm/chains"), m.time("ecm/output"));
+    if (!result.tile_major)
+      fmt::print(out, "  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n",
+                 m.time("ecm/order and pieces"), m.time("ecm/chains"), m.time("ecm/output"));
   }
   if (result.tile_major) {
     const BuildResult::Streamed& t = result.streamed;

@@ -31,9 +31,11 @@ namespace {
 /// Most tiles one build may have.
 constexpr std::uint64_t kMaxTiles = 1u << 22;
 
-Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out) {
+Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out,
+                       const std::function<void()>& release) {
   const BuildContext::Stage stage(bc, "normalize");
   NormalizeOptions n;
+  n.release_scene = release;  // the scene goes once it is snapped
   n.grid = options.grid;
   n.strict = options.strict;
   n.source = options.source;
@@ -358,9 +360,8 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   Status result;
   arena.execute([&] {
     out.threads = tbb::this_task_arena::max_concurrency();
-    result = normalize_stage(scene, options, bc, out);
+    result = normalize_stage(scene, options, bc, out, release);
     if (!result.ok()) return;
-    if (release) release();
     result = tiles_or_one(validated, options, force_single, bc, out, stream);
   });
   for (std::size_t k = 0; k < MedialAxisStats::kPhases; ++k)

@@ -585,5 +585,63 @@ TEST(CliRender, DrawsABuildAndRefusesBadArguments) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("d.png")));
 }
 
+TEST(CliTileMajor, BuildCheckDiffAndRenderReadIt) {
+  test::TempDir dir;
+  ASSERT_EQ(run("gen city 120 -o " + dir.file("c.pri"), dir).code, 0);
+  Outcome r = run(dir.file("c.pri") + " --tile 40 --format 2 -o " + dir.file("t.ecm.h5"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "tile-major (format 2): ")) << r.out;
+  EXPECT_TRUE(contains(r.out, " portals")) << r.out;
+  ASSERT_EQ(run(dir.file("c.pri") + " -q --tile 0 -o " + dir.file("one.ecm.h5"), dir).code, 0);
+  r = run("check " + dir.file("c.pri") + " " + dir.file("t.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  r = run("diff " + dir.file("one.ecm.h5") + " " + dir.file("t.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "same ECM")) << r.out;
+  r = run("render " + dir.file("t.ecm.h5") + " -o " + dir.file("t.png") + " --width 300 --tiles", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(test::slurp(dir.file("t.png")).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  r = run(dir.file("c.pri") + " --format 3 -o " + dir.file("x.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.ecm.h5")));
+}
+
+/// Starts a tile-major build of `scene` into `out`, sends `signal` after
+/// `seconds`, and returns the exit status the shell saw.
+int interrupted_build(const std::string& scene, const std::string& out, const char* signal, double seconds,
+                      const test::TempDir& dir) {
+  const std::string cmd = "sh -c '" + std::string(TECM_BINARY) + " " + scene +
+                          " -q --threads 2 --tile 4096 --format 2 -o " + out + " & pid=$!; sleep " +
+                          std::to_string(seconds) + "; kill -" + signal + " $pid; wait $pid; echo $? > " +
+                          dir.file("status") + "' >/dev/null 2>&1";
+  (void)std::system(cmd.c_str());
+  return std::stoi(test::slurp(dir.file("status")));
+}
+
+TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
+  test::TempDir dir;
+  // About 10 s of work on two threads: the signals come long before the end.
+  ASSERT_EQ(run("gen huge 600000 -o " + dir.file("w.pri"), dir).code, 0);
+  const std::string out = dir.file("w.ecm.h5");
+  auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.file("")))
+      n += e.path().filename().string().find(".tmp.") != std::string::npos;
+    return n;
+  };
+  // (SIGINT too, but a shell's background job ignores it, and so does the build.)
+  for (const char* signal : {"TERM", "HUP"}) {
+    EXPECT_NE(interrupted_build(dir.file("w.pri"), out, signal, 3, dir), 0) << signal;
+    EXPECT_FALSE(std::filesystem::exists(out)) << signal << ": no file at the output path";
+    EXPECT_EQ(temporaries(), 0) << signal << ": the temporary is removed";
+  }
+  // SIGKILL cannot be caught: the temporary stays, under its .tmp name; a
+  // file already at the output path is not touched.
+  const std::string old = "an older file at the output path";
+  dir.write("w.ecm.h5", old);
+  EXPECT_NE(interrupted_build(dir.file("w.pri"), out, "KILL", 3, dir), 0);
+  EXPECT_EQ(test::slurp(out), old);
+}
+
 }  // namespace
 }  // namespace tecm

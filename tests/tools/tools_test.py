@@ -198,6 +198,17 @@ class Tools(unittest.TestCase):
         self.assertEqual(c["vertices"], len(self.h5["/ecm/vertices"]))
         self.assertEqual(c["fragments"], len(frags))
         self.assertEqual(png_size(out)[0], 300)
+        # The guide's example reads one tile alone: the one holding (210, 70).
+        out = run(os.path.join(SOURCE, "docs", "examples", "read_tile.py"), tm, "210", "70").stdout.splitlines()
+        nx = int(tiles.shape[0] and h5py.File(tm, "r").attrs["tiles"][0])
+        holder = [i for i, row in enumerate(tiles) if row["core"][0] <= 210 < row["core"][2] and
+                  row["core"][1] <= 70 < row["core"][3]]
+        self.assertEqual(len(holder), 1)
+        row = tiles[holder[0]]
+        lo, hi = int(row["node_first"]), int(row["node_first"] + row["node_count"])
+        self.assertEqual(out[0], f"tile ({holder[0] % nx}, {holder[0] // nx}) of {nx} x {len(tiles) // nx}: "
+                                 f"{hi - lo} nodes, {np.count_nonzero(nodes['degree'][lo:hi] != 2)} ECM vertices, "
+                                 f"{int(row['fragment_count'])} fragments, {int(row['portal_count'])} portals")
         # The C++ reader joins it into the format 1 ECM: diff says so.
         r = run(BINARY, "diff", self.ecm, tm)
         self.assertIn("same ECM", r.stdout)
