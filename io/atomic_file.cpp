@@ -5,6 +5,7 @@
 #include <mutex>
 #include <signal.h>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
@@ -68,6 +69,30 @@ void unregister_temporary(int& slot) {
   slot = -1;
 }
 
+/// Removes "<path>.tmp.PID.N" files that a process no longer running left
+/// (a build killed by SIGKILL, or a crash): only this target's, only when
+/// PID is certainly gone.
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp.";
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // PID.N
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || dot + 1 == rest.size() ||
+        rest.find_first_not_of("0123456789.") != std::string::npos || rest.find('.', dot + 1) != std::string::npos)
+      continue;
+    const long pid = std::strtol(rest.substr(0, dot).c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid() || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code ignored;
+    fs::remove(it->path(), ignored);
+  }
+}
+
 }  // namespace
 
 AtomicFile::~AtomicFile() {
@@ -84,6 +109,7 @@ void AtomicFile::discard() {
 
 Status AtomicFile::open() {
   discard();
+  remove_stale_temporaries(path_);
   temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
   slot_ = register_temporary(temp_);
   file_ = std::fopen(temp_.c_str(), "wb");
@@ -98,6 +124,7 @@ Status AtomicFile::open() {
 
 void AtomicFile::reserve() {
   discard();
+  remove_stale_temporaries(path_);
   temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
   slot_ = register_temporary(temp_);
 }

@@ -3,7 +3,9 @@
 // the target, which commit() renames over it; without commit() (an error, an
 // exception) the temporary file is removed, and so it is when the process
 // is ended by SIGINT, SIGTERM or SIGHUP (a handler removes every temporary
-// in progress, then ends the process as the signal would have).
+// in progress, then ends the process as the signal would have).  A
+// temporary of the same target that a process no longer running left (one
+// killed by SIGKILL) is removed when the next one is made.
 #pragma once
 
 #include <cstdio>

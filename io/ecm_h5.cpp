@@ -263,10 +263,11 @@ struct EcmReader::Impl {
 EcmReader::EcmReader() = default;
 EcmReader::~EcmReader() = default;
 
-Status EcmReader::open(const std::string& path) {
+Status EcmReader::open(const std::string& path, bool join_tiles) {
   silence_hdf5();
   path_ = path;
   impl_.reset();
+  tile_major_ = false;
   std::error_code e;
   if (!std::filesystem::exists(path, e))
     return Status::bad_input("cannot open: no such file (expected a .ecm.h5 written by tiled_ecm)",
@@ -318,7 +319,8 @@ Status EcmReader::open(const std::string& path) {
   if (tile_major) {
     info_ = std::move(info);
     impl_ = std::move(impl);
-    return assemble(path);
+    tile_major_ = true;
+    return join_tiles ? assemble(path) : Status{};
   }
   Handle ecm_group(H5Gopen2(f, "/ecm", H5P_DEFAULT), H5Gclose);
   TECM_RETURN_IF_ERROR(read_attribute(ecm_group.get(), "event_points", H5T_NATIVE_UINT64, &event_points_, path));

@@ -83,7 +83,11 @@ class EcmReader {
   EcmReader(const EcmReader&) = delete;
   EcmReader& operator=(const EcmReader&) = delete;
 
-  Status open(const std::string& path);
+  /// `join_tiles` false: a tile-major file's ECM is not joined (its ECM
+  /// datasets then have no rows here; read its tiles with TileMajorReader).
+  Status open(const std::string& path, bool join_tiles = true);
+  /// The file is tile-major (format_version 2).
+  bool tile_major() const { return tile_major_; }
   const std::string& path() const { return path_; }
   const EcmFileInfo& info() const { return info_; }
   std::uint64_t event_points() const { return event_points_; }
@@ -138,6 +142,7 @@ class EcmReader {
   std::string path_;
   EcmFileInfo info_;
   std::uint64_t event_points_ = 0;
+  bool tile_major_ = false;
   std::unique_ptr<Impl> impl_;
 };
 

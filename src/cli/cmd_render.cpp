@@ -50,10 +50,12 @@ Status run_render(RenderCommand& o) {
     fmt::print("{}: {} x {} pixels of the view {} {} {} {} ({} pixels per unit)\n", o.options.output, r.width, r.height,
                format_double(r.view[0]), format_double(r.view[1]), format_double(r.view[2]), format_double(r.view[3]),
                format_double(r.scale));
-    fmt::print(
-        "  drawn: {} obstacle loops, {} thin walls, {} point obstacles, {} ECM edges, {} vertices, {} event points{}\n",
-        r.obstacle_loops, r.walls, r.points, r.edges, r.vertices, r.event_points,
-        r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
+    fmt::print("  drawn: {} obstacle loops, {} thin walls, {} point obstacles, {}, {} vertices, {} event points{}\n",
+               r.obstacle_loops, r.walls, r.points,
+               r.tiles > 0 ? fmt::format("{} fragments from {} of {} tiles", r.edges, r.tiles_read, r.tiles)
+                           : fmt::format("{} ECM edges", r.edges),
+               r.vertices, r.event_points,
+               r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
     if (o.options.clearance)
       fmt::print("  clearance colours from {:.6g} to {:.6g}{}\n", r.clearance_min, r.clearance_max,
                  r.clearance_clamped ? " (wider clearances clamped to the top colour)" : "");

@@ -17,6 +17,7 @@
 
 #include "io/atomic_file.h"
 #include "io/ecm_h5.h"
+#include "io/ecm_tiles.h"
 #include "src/text.h"
 
 namespace tecm {
@@ -142,8 +143,11 @@ Loops chain_loops(std::span<const Vec2> pts, std::span<const std::uint32_t> ends
 
 class Renderer {
  public:
-  Renderer(const EcmReader& reader, const RenderOptions& options, cairo_t* cr, const Transform& t, RenderReport& r)
-      : reader_(reader), options_(options), cr_(cr), t_(t), report_(r) {}
+  /// `tiles`: a tile-major file's tiles (format_version 2); the ECM is then
+  /// read from the tiles whose cores meet the view, one tile at a time.
+  Renderer(const EcmReader& reader, const TileMajorReader* tiles, const RenderOptions& options, cairo_t* cr,
+           const Transform& t, RenderReport& r)
+      : reader_(reader), tiles_(tiles), options_(options), cr_(cr), t_(t), report_(r) {}
 
   /// The obstacles: areas filled (the outermost loop first), then thin
   /// walls and point obstacles.
@@ -152,7 +156,12 @@ class Renderer {
     TECM_RETURN_IF_ERROR(read_obstacles(o));
     fill_loops(o);
     draw_walls(o);
-    return draw_points(o);
+    TECM_RETURN_IF_ERROR(draw_points(o));
+    if (tiles_) {  // kept: a fragment's end at a portal needs the closest points on its sites
+      site_points_ = std::move(o.pts);
+      site_ends_ = std::move(o.ends);
+    }
+    return {};
   }
 
   /// Counts the vertices in view and decides whether markers are drawn.
@@ -223,6 +232,13 @@ class Renderer {
         if (report_.markers) events_.push_back(p);
       }
     }));
+    if (tiles_)  // the tiles' nodes of degree 2
+      TECM_RETURN_IF_ERROR(for_each_tile_node([&](const TileNodeRow& n) {
+        const Vec2 p{n.x, n.y};
+        if (n.degree != 2 || !t_.shows(p)) return;
+        ++report_.event_points;
+        if (report_.markers) events_.push_back(p);
+      }));
     report_.edges = edges;
     if (options_.clearance) {
       for (int b = 0; b < kClearanceBins; ++b) flush_bin(b);
@@ -256,7 +272,12 @@ class Renderer {
 
   Status tiles() {
     std::vector<TileStats> tiles;
-    TECM_RETURN_IF_ERROR(reader_.read_tiles(0, reader_.rows(EcmReader::Dataset::tiles), tiles));
+    if (tiles_) {
+      tiles.resize(tiles_->tile_count());
+      for (std::uint32_t k = 0; k < tiles.size(); ++k) std::copy_n(tiles_->index(k).core, 4, tiles[k].core);
+    } else {
+      TECM_RETURN_IF_ERROR(reader_.read_tiles(0, reader_.rows(EcmReader::Dataset::tiles), tiles));
+    }
     set_colour(cr_, kTile);
     cairo_set_line_width(cr_, 1.0);
     const double dash[2] = {6, 4};
@@ -431,8 +452,69 @@ class Renderer {
 
   Status bad(const std::string& message) const { return Status::bad_input(message, SourceLocation{reader_.path()}); }
 
+  /// Calls f(node) for every node of the tiles whose cores meet the view.
+  template <typename F>
+  Status for_each_tile_node(F&& f) {
+    for (std::uint32_t id : tiles_in_view()) {
+      TECM_RETURN_IF_ERROR(tiles_->read_tile(id, tile_));
+      for (const TileNodeRow& n : tile_.nodes) f(n);
+    }
+    return {};
+  }
+
+  std::vector<std::uint32_t> tiles_in_view() {
+    const Bbox& w = t_.world;
+    std::vector<std::uint32_t> ids = tiles_->tiles_in(w.xmin, w.ymin, w.xmax, w.ymax);
+    report_.tiles = tiles_->tile_count();
+    report_.tiles_read = ids.size();
+    return ids;
+  }
+
+  /// The closest point on site `site` to p (world units), from the obstacles.
+  Vec2 closest_on_site(SiteId site, const Vec2& p) const {
+    const std::size_t k = site_index(site);
+    if (!is_segment_site(site)) return k < site_points_.size() ? site_points_[k] : p;
+    if (2 * k + 1 >= site_ends_.size()) return p;
+    const Vec2 a = site_points_[site_ends_[2 * k]], b = site_points_[site_ends_[2 * k + 1]];
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
+    return {a.x + t * dx, a.y + t * dy};
+  }
+
+  /// A fragment's end as a node of a piece from site a (left) to b (right).
+  EcmNode fragment_end(const TileMajorReader::Tile& tile, std::uint8_t kind, std::uint32_t end, SiteId a,
+                       SiteId b) const {
+    EcmNode n;
+    n.left_site = a;
+    n.right_site = b;
+    bool have[2] = {false, false};
+    if (kind == 0) {
+      const TileNodeRow& row = tile.nodes[end];
+      n.x = row.x;
+      n.y = row.y;
+      n.clearance = row.clearance;
+      for (std::uint32_t k = 0; k < row.site_count; ++k) {
+        const TileNodeSiteRow& s = tile.node_sites[row.site_offset + k];
+        if (s.site == a) n.left_x = s.x, n.left_y = s.y, have[0] = true;
+        if (s.site == b) n.right_x = s.x, n.right_y = s.y, have[1] = true;
+      }
+    } else {
+      n.x = tile.portals[end].x;
+      n.y = tile.portals[end].y;
+    }
+    const Vec2 p{n.x, n.y};
+    if (!have[0]) std::tie(n.left_x, n.left_y) = std::pair{closest_on_site(a, p).x, closest_on_site(a, p).y};
+    if (!have[1]) std::tie(n.right_x, n.right_y) = std::pair{closest_on_site(b, p).x, closest_on_site(b, p).y};
+    if (kind != 0) n.clearance = std::hypot(n.left_x - n.x, n.left_y - n.y);
+    return n;
+  }
+
   template <typename F>
   Status for_each_vertex(F&& f) {
+    if (tiles_)
+      return for_each_tile_node([&](const TileNodeRow& n) {
+        if (n.degree != 2) f(EcmVertex{n.x, n.y, n.clearance, n.degree, 0, 0, 0});
+      });
     const std::uint64_t total = reader_.rows(EcmReader::Dataset::ecm_vertices);
     for (std::uint64_t first = 0; first < total; first += kChunkRows) {
       TECM_RETURN_IF_ERROR(reader_.read_vertices(first, std::min(kChunkRows, total - first), vertices_));
@@ -441,9 +523,29 @@ class Renderer {
     return {};
   }
 
-  /// Calls f(edge, its nodes) for every edge that may show in the view.
+  /// Calls f(edge, its nodes) for every edge that may show in the view; for
+  /// a tile-major file, f(an empty edge, the fragment's two ends) for every
+  /// fragment of the tiles in view.
   template <typename F>
   Status for_each_edge(F&& f) {
+    if (tiles_) {
+      for (std::uint32_t id : tiles_in_view()) {
+        TECM_RETURN_IF_ERROR(tiles_->read_tile(id, tile_));
+        for (const TileFragmentRow& fr : tile_.fragments) {
+          const EcmNode ends[2] = {fragment_end(tile_, fr.kind0, fr.end0, fr.a, fr.b),
+                                   fragment_end(tile_, fr.kind1, fr.end1, fr.a, fr.b)};
+          Bbox b;
+          for (const EcmNode& n : ends) {
+            b.add(Vec2{n.x, n.y});
+            b.add(Vec2{n.left_x, n.left_y});
+            b.add(Vec2{n.right_x, n.right_y});
+          }
+          b.grow(std::max(ends[0].clearance, ends[1].clearance));
+          if (t_.shows(b)) f(EcmEdge{}, std::span<const EcmNode>(ends, 2));
+        }
+      }
+      return {};
+    }
     const std::uint64_t total = reader_.rows(EcmReader::Dataset::edges);
     const std::uint64_t node_rows = reader_.rows(EcmReader::Dataset::nodes);
     for (std::uint64_t first = 0; first < total; first += kChunkRows) {
@@ -585,6 +687,10 @@ class Renderer {
   }
 
   const EcmReader& reader_;
+  const TileMajorReader* tiles_;
+  TileMajorReader::Tile tile_;
+  std::vector<Vec2> site_points_;
+  std::vector<std::uint32_t> site_ends_;
   const RenderOptions& options_;
   cairo_t* cr_;
   const Transform& t_;
@@ -699,7 +805,13 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   TECM_RETURN_IF_ERROR(check_options(options));
   const bool svg = ends_with(options.output, ".svg");
   EcmReader reader;
-  TECM_RETURN_IF_ERROR(reader.open(input));
+  TECM_RETURN_IF_ERROR(reader.open(input, /*join_tiles=*/false));
+  // A tile-major file is drawn from its tiles in view, never joined whole.
+  std::unique_ptr<TileMajorReader> tiles;
+  if (reader.tile_major()) {
+    tiles = std::make_unique<TileMajorReader>();
+    TECM_RETURN_IF_ERROR(tiles->open(input));
+  }
   RenderReport report;
   Transform t;
   TECM_RETURN_IF_ERROR(choose_view(options, reader.info(), svg, report, t));
@@ -714,7 +826,7 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   ContextPtr cr(cairo_create(surface.get()));
   set_colour(cr.get(), kFree);
   cairo_paint(cr.get());
-  Renderer r(reader, options, cr.get(), t, report);
+  Renderer r(reader, tiles.get(), options, cr.get(), t, report);
   TECM_RETURN_IF_ERROR(draw(r, options));
   const auto written = std::chrono::steady_clock::now();
   if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)

@@ -7,7 +7,9 @@
 // parabola from the segment's closest points, never a chord.  Vertices and
 // event points are marked, the tile cores (the seams) and a clearance colour
 // scale are optional.  The ECM is streamed from the file in chunks and culled
-// to the view, so a 10M-segment world renders in bounded memory.
+// to the view, so a 10M-segment world renders in bounded memory; a
+// tile-major file (format_version 2) is read tile by tile, only the tiles
+// whose cores meet the view, and each fragment drawn as the piece it is.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +52,9 @@ struct RenderReport {
   bool markers = false;
   double clearance_min = 0, clearance_max = 0;  ///< the legend's range (with clearance)
   bool clearance_clamped = false;               ///< some clearance in view exceeds clearance_max
+  /// A tile-major file (format_version 2): its tiles, and those read (the
+  /// ones whose cores meet the view).  Its `edges` are fragments.
+  std::uint64_t tiles = 0, tiles_read = 0;
 };
 
 Status render_ecm(const std::string& input, const RenderOptions& options, RenderReport* report = nullptr);

@@ -600,6 +600,7 @@ TEST(CliTileMajor, BuildCheckDiffAndRenderReadIt) {
   EXPECT_TRUE(contains(r.out, "same ECM")) << r.out;
   r = run("render " + dir.file("t.ecm.h5") + " -o " + dir.file("t.png") + " --width 300 --tiles", dir);
   EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, " fragments from ")) << r.out;
   EXPECT_EQ(test::slurp(dir.file("t.png")).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   r = run(dir.file("c.pri") + " --format 3 -o " + dir.file("x.ecm.h5"), dir);
   EXPECT_EQ(r.code, 2);
@@ -641,6 +642,13 @@ TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
   dir.write("w.ecm.h5", old);
   EXPECT_NE(interrupted_build(dir.file("w.pri"), out, "KILL", 3, dir), 0);
   EXPECT_EQ(test::slurp(out), old);
+  EXPECT_EQ(temporaries(), 1) << "SIGKILL leaves the temporary";
+  // The next output to that path removes what the killed process left.
+  const std::string other = dir.write("w.ecm.h5.tmp.notapid.0", "not ours: kept");
+  ASSERT_EQ(run("gen city 20 -o " + dir.file("c.pri"), dir).code, 0);
+  ASSERT_EQ(run(dir.file("c.pri") + " -q --format 2 -o " + out, dir).code, 0);
+  EXPECT_EQ(temporaries(), 1) << "only the stale temporary goes";
+  EXPECT_TRUE(std::filesystem::exists(other));
 }
 
 }  // namespace

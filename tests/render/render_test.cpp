@@ -206,5 +206,54 @@ TEST(Render, SvgAndErrors) {
   EXPECT_EQ(entries, (std::vector<std::string>{"a.svg", "scene.ecm.h5", "x.ecm.h5"})) << "no partial image";
 }
 
+// A tile-major file (--format 2) is drawn from its tiles in view: the same
+// picture as the format 1 file of the scene, reading only the tiles the view
+// meets.
+TEST(Render, ATileMajorFileDrawsFromTheTilesInView) {
+  test::TempDir dir;
+  const std::string one = built(dir, kParabolaScene, 0);
+  const std::string tm = dir.file("tm.ecm.h5");
+  BuildOptions bo;
+  bo.tile = 20;  // seams cross the parabola
+  BuildResult br;
+  ASSERT_TRUE(build_tile_major(test::parsed(kParabolaScene), bo, {tm, {}, "scene.pri", "boost", 20}, br).ok());
+  RenderOptions o;
+  o.width = 600;
+  o.markers = RenderOptions::Markers::on;
+  const RenderReport r1 = rendered(one, dir.file("one.png"), o);
+  const RenderReport r2 = rendered(tm, dir.file("tm.png"), o);
+  EXPECT_EQ(r2.vertices, r1.vertices);
+  EXPECT_EQ(r2.event_points, r1.event_points);
+  EXPECT_GE(r2.tiles, 16u);
+  EXPECT_EQ(r2.tiles_read, r2.tiles) << "the whole scene in view";
+  const Image a(dir.file("one.png")), b(dir.file("tm.png"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::uint64_t edge_a = 0, differ = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      edge_a += edge(a.at(x, y));
+      differ += edge(a.at(x, y)) != edge(b.at(x, y));
+    }
+  EXPECT_GT(edge_a, 2000u);
+  EXPECT_LT(differ * 50, edge_a) << "the same edges, up to antialiasing where the pieces are cut at seams";
+  // The parabola across the seams: apex drawn, chord not.
+  EXPECT_TRUE(edge(b.world(r2, 50, 40)));
+  EXPECT_TRUE(white(b.world(r2, 50, 43.4)));
+  // A view inside a few tiles reads those tiles only, and shows what the
+  // format 1 file shows there.
+  o.has_view = true;
+  const double view[4] = {42, 30, 58, 50};
+  std::copy(view, view + 4, o.view);
+  const RenderReport v1 = rendered(one, dir.file("v1.png"), o);
+  const RenderReport v2 = rendered(tm, dir.file("v2.png"), o);
+  EXPECT_LE(v2.tiles_read, 9u);
+  EXPECT_LT(v2.tiles_read * 2, v2.tiles);
+  EXPECT_EQ(v2.vertices, v1.vertices);
+  EXPECT_EQ(v2.event_points, v1.event_points);
+  const Image c(dir.file("v2.png"));
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(edge(c.world(v2, 50, 40)));
+}
+
 }  // namespace
 }  // namespace tecm
