@@ -109,8 +109,8 @@ void AtomicFile::discard() {
 
 Status AtomicFile::open() {
   discard();
-  remove_stale_temporaries(path_);
-  temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
+  remove_stale_temporaries(target_);
+  temp_ = fmt::format("{}.tmp.{}.{}", target_, ::getpid(), g_counter++);
   slot_ = register_temporary(temp_);
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) {
@@ -124,15 +124,15 @@ Status AtomicFile::open() {
 
 void AtomicFile::reserve() {
   discard();
-  remove_stale_temporaries(path_);
-  temp_ = fmt::format("{}.tmp.{}.{}", path_, ::getpid(), g_counter++);
+  remove_stale_temporaries(target_);
+  temp_ = fmt::format("{}.tmp.{}.{}", target_, ::getpid(), g_counter++);
   slot_ = register_temporary(temp_);
 }
 
 Status AtomicFile::commit() {
   if (temp_.empty()) return Status::internal("AtomicFile::commit without open: " + path_);
   if (file_) TECM_RETURN_IF_ERROR(close_file());
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+  if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
     const std::string r = why();
     discard();
     return Status::io_error("cannot rename the finished output into place: " + r, SourceLocation{path_});
@@ -166,6 +166,38 @@ bool same_file(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+namespace {
+
+std::string special_kind(const std::filesystem::file_status& s) {
+  switch (s.type()) {
+    case std::filesystem::file_type::fifo:
+      return "a FIFO";
+    case std::filesystem::file_type::character:
+      return "a character device";
+    case std::filesystem::file_type::block:
+      return "a block device";
+    case std::filesystem::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
+  }
+}
+
+}  // namespace
+
+std::string resolve_symlinks(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path cur = path;
+  for (int hops = 0; hops < 40; ++hops) {  // as the kernel's limit on nested links
+    std::error_code ec;
+    if (!fs::is_symlink(fs::symlink_status(cur, ec)) || ec) return cur.string();
+    const fs::path target = fs::read_symlink(cur, ec);
+    if (ec) return cur.string();
+    cur = target.is_absolute() ? target : cur.parent_path() / target;
+  }
+  return cur.string();
+}
+
 Status check_outputs(std::span<const std::string> inputs, std::span<const std::string> outputs) {
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     const std::string& out = outputs[k];
@@ -174,13 +206,23 @@ Status check_outputs(std::span<const std::string> inputs, std::span<const std::s
     if (std::filesystem::is_directory(out, is_dir) || (!out.empty() && out.back() == '/'))
       return Status::usage(fmt::format("the output {} is a directory: expected a file name (such as {}{}out.ecm.h5)",
                                        out, out, out.back() == '/' ? "" : "/"));
+    // Only regular files are written: a FIFO, a device or a socket at the
+    // path would be replaced by the final rename (as root, -o /dev/null would
+    // replace the system's /dev/null).  A symlink is followed (to its target).
+    std::error_code st;
+    const std::filesystem::file_status status = std::filesystem::status(out, st);
+    if (!st && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+      return Status::usage(
+          fmt::format("the output {} is {}: expected a regular file or a new name (tiled_ecm never "
+                      "replaces a special file)",
+                      out, special_kind(status)));
     for (const std::string& in : inputs)
       if (same_file(out, in))
         return Status::usage(fmt::format("the output {} is the input {}: refusing to overwrite an input", out, in));
     for (std::size_t j = 0; j < k; ++j)
       if (same_file(out, outputs[j]))
         return Status::usage(fmt::format("two outputs are one file: {} and {}", outputs[j], out));
-    std::filesystem::path dir = std::filesystem::path(out).parent_path();
+    std::filesystem::path dir = std::filesystem::path(resolve_symlinks(out)).parent_path();
     if (dir.empty()) dir = ".";
     std::error_code e;
     if (!std::filesystem::is_directory(dir, e))

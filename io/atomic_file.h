@@ -16,9 +16,15 @@
 
 namespace tecm {
 
+/// Where writing `path` lands: a symlink (and a chain of them) is followed
+/// to its target, which need not exist yet; any other path is itself.
+std::string resolve_symlinks(const std::string& path);
+
 class AtomicFile {
  public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)) {}
+  /// A symlink at `path` is followed: its target is written (and replaced by
+  /// the rename), the link stays.
+  explicit AtomicFile(std::string path) : path_(std::move(path)), target_(resolve_symlinks(path_)) {}
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile();
@@ -40,6 +46,7 @@ class AtomicFile {
   Status close_file();
 
   std::string path_;
+  std::string target_;  ///< path_ with symlinks followed: the temporary goes beside it, the rename onto it
   std::string temp_;
   std::FILE* file_ = nullptr;
   bool committed_ = false;

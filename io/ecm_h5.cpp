@@ -282,11 +282,16 @@ Status EcmReader::open(const std::string& path, bool join_tiles) {
   if (!impl->file.ok()) return Status::bad_input("cannot open the HDF5 file", SourceLocation{path});
   EcmFileInfo info;
   std::string format;
-  TECM_RETURN_IF_ERROR(read_string(f, "format", format, path));
+  // Another program's HDF5 file: one message, whatever its attributes are.
+  if (Status s = read_string(f, "format", format, path); !s.ok() || format != "tiled_ecm")
+    return Status::bad_input(
+        fmt::format("not a tiled_ecm file: {} (expected a .ecm.h5 written by tiled_ecm)",
+                    s.ok() ? fmt::format("its format attribute is '{}'", format) : std::string(s.message())),
+        SourceLocation{path});
   int version = 0;
   TECM_RETURN_IF_ERROR(read_attribute(f, "format_version", H5T_NATIVE_INT, &version, path));
-  if (format != "tiled_ecm" || (version != kFormatVersion && version != kTileMajorVersion))
-    return Status::bad_input(fmt::format("format '{}' version {}; expected tiled_ecm version 1 or 2", format, version),
+  if (version != kFormatVersion && version != kTileMajorVersion)
+    return Status::bad_input(fmt::format("tiled_ecm format_version {}; this build reads versions 1 and 2", version),
                              SourceLocation{path});
   const bool tile_major = version == kTileMajorVersion;
   TECM_RETURN_IF_ERROR(read_string(f, "source", info.source, path));

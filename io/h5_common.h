@@ -3,6 +3,7 @@
 // attributes that stores no times, so the same content gives the same bytes.
 #pragma once
 
+#include <fmt/format.h>
 #include <hdf5.h>
 
 #include <algorithm>
@@ -128,12 +129,32 @@ inline Status read_string(hid_t on, const char* name, std::string& value, const 
   Handle a(H5Aopen(on, name, H5P_DEFAULT), H5Aclose);
   if (!a.ok()) return Status::bad_input(std::string("missing attribute ") + name, SourceLocation{path});
   Handle type(H5Aget_type(a.get()), H5Tclose);
-  const std::size_t size = H5Tget_size(type.get());
-  std::string buf(size, '\0');
-  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(mem.get(), size);
-  if (H5Aread(a.get(), mem.get(), buf.data()) < 0) return failed(std::string("read attribute ") + name, path);
-  value = buf.substr(0, std::strlen(buf.c_str()));
+  auto unreadable = [&] {
+    return Status::bad_input(
+        fmt::format("attribute {} is not a string (expected a .ecm.h5 written by tiled_ecm)", name),
+        SourceLocation{path});
+  };
+  if (H5Tget_class(type.get()) != H5T_STRING) return unreadable();
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return unreadable();
+  if (H5Tis_variable_str(type.get()) > 0) {  // h5py's default for str attributes
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // UTF-8 from h5py
+    char* text = nullptr;
+    if (H5Aread(a.get(), mem.get(), &text) < 0 || !text) return unreadable();
+    value = text;
+    H5free_memory(text);
+  } else {
+    const std::size_t size = H5Tget_size(type.get());
+    if (size == 0 || size > (1u << 20)) return unreadable();
+    std::string buf(size, '\0');
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), size);
+    H5Tset_cset(mem.get(), H5Tget_cset(type.get()));
+    if (H5Aread(a.get(), mem.get(), buf.data()) < 0) return unreadable();
+    value = buf.substr(0, std::strlen(buf.c_str()));
+  }
   if (value == " ") value.clear();
   return {};
 }

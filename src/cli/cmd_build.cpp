@@ -483,7 +483,14 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
          "--threads", o->threads,
          "Worker threads (one TBB arena); 0 = all cores, at most 4096.  Tiles run in parallel; the output does not "
          "depend on this")
-      ->check(CLI::Range(0, 4096))
+      ->check(CLI::Validator(
+          [](const std::string& v) -> std::string {
+            const bool digits = !v.empty() && v.size() <= 6 && v.find_first_not_of("0123456789") == std::string::npos;
+            if (!digits || std::stoi(v) > 4096)
+              return fmt::format("--threads {}: expected a whole number from 0 (all cores) to 4096", v);
+            return {};
+          },
+          "", "threads"))
       ->capture_default_str();
   cmd->add_option("--backend", o->backend,
                   "Voronoi backend: boost (Boost.Polygon, the default), cgal (CGAL Segment_Delaunay_graph_2, the "

@@ -141,6 +141,15 @@ int main(int argc, char** argv) {
   CLI::App app(kDescription, "tiled_ecm");
   app.formatter(std::make_shared<WrappingFormatter>());  // before the commands, which copy it
   app.set_version_flag("-V,--version", kVersion);
+  // A validator's message that names its option already ("--tile -5:
+  // expected ...") is printed once, not after "--tile: " again.
+  app.failure_message([](const CLI::App* a, const CLI::Error& e) {
+    std::string text = CLI::FailureMessage::simple(a, e);
+    const std::size_t colon = text.find(": ");
+    if (colon != std::string::npos && colon > 0 && text.compare(colon + 2, colon, text, 0, colon) == 0)
+      text.erase(0, colon + 2);
+    return text;
+  });
   app.require_subcommand(0, 1);
   std::function<tecm::Status()> run;
   tecm::cli::add_build_command(app, run);

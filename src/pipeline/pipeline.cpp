@@ -344,8 +344,10 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
     return Status::usage(
         fmt::format("--tile {}: expected 0 (one tile) or a positive size", format_double(options.tile)));
-  if (options.tile > 0 && options.overlap >= 0 && !(options.overlap > 0))
-    return Status::usage("--overlap must be positive");
+  // Negative is the default (learned); anything else must be a size.
+  if (!(options.overlap < 0) && !(options.overlap > 0 && std::isfinite(options.overlap)))
+    return Status::usage(
+        fmt::format("--overlap {}: expected a positive finite size in world units", format_double(options.overlap)));
   Status error;
   const auto backend = make_backend(options.backend, BackendOptions{options.gpu_resolution}, error);
   if (!backend) return error;

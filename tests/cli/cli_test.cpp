@@ -3,6 +3,8 @@
 // output file after an error.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cstdlib>
 #include <sstream>
 #include <sys/wait.h>
@@ -649,6 +651,36 @@ TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
   ASSERT_EQ(run(dir.file("c.pri") + " -q --format 2 -o " + out, dir).code, 0);
   EXPECT_EQ(temporaries(), 1) << "only the stale temporary goes";
   EXPECT_TRUE(std::filesystem::exists(other));
+}
+
+TEST(CliHardening, SpecialFilesAreNeverReplacedAndSymlinksAreFollowed) {
+  test::TempDir dir;
+  ASSERT_EQ(run("gen city 8 -o " + dir.file("c.pri"), dir).code, 0);
+  ASSERT_EQ(::mkfifo(dir.file("fifo.h5").c_str(), 0644), 0);
+  Outcome r = run(dir.file("c.pri") + " -o " + dir.file("fifo.h5"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "is a FIFO: expected a regular file or a new name")) << r.err;
+  EXPECT_TRUE(std::filesystem::is_fifo(dir.file("fifo.h5")));
+  r = run(dir.file("c.pri") + " -q --stats /dev/null", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "/dev/null is a character device")) << r.err;
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+  // A symlink is followed: its target is written, the link stays.
+  std::filesystem::create_directory(dir.file("sub"));
+  std::filesystem::create_symlink("sub/target.ecm.h5", dir.file("link.ecm.h5"));
+  r = run(dir.file("c.pri") + " -q -o " + dir.file("link.ecm.h5"), dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.file("link.ecm.h5")));
+  EXPECT_TRUE(std::filesystem::is_regular_file(dir.file("sub/target.ecm.h5")));
+  EXPECT_EQ(run("check " + dir.file("c.pri") + " " + dir.file("link.ecm.h5") + " -q", dir).code, 0);
+  // Hostile option values are usage errors naming the value.
+  r = run(dir.file("c.pri") + " -q --overlap nan", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--overlap")) << r.err;
+  r = run(dir.file("c.pri") + " -q --threads abc", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--threads abc: expected a whole number from 0 (all cores) to 4096")) << r.err;
+  EXPECT_FALSE(contains(r.err, "--threads: --threads")) << r.err;
 }
 
 }  // namespace

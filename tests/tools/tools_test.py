@@ -213,6 +213,24 @@ class Tools(unittest.TestCase):
         r = run(BINARY, "diff", self.ecm, tm)
         self.assertIn("same ECM", r.stdout)
 
+    def test_another_programs_hdf5_file_is_one_clear_error(self):
+        # h5py writes str attributes as variable-length strings.
+        d = self.tmp.name
+        for name, attrs in (("vlen", {"format": "tiled_ecm", "format_version": 1}),
+                            ("other", {"format": "netcdf"}), ("bare", {"x": 1})):
+            path = os.path.join(d, name + ".h5")
+            with h5py.File(path, "w") as f:
+                for k, v in attrs.items():
+                    f.attrs[k] = v
+            for cmd in (["check", self.scene, path], ["diff", path, self.ecm], ["render", path, "-o",
+                                                                               os.path.join(d, "x.png")]):
+                r = run(BINARY, *cmd, check=False)
+                self.assertEqual(r.returncode, 2, (name, cmd, r.stderr))
+                self.assertNotIn("cannot read attribute", r.stderr)
+                if name != "vlen":
+                    self.assertIn("not a tiled_ecm file", r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(d, "x.png")))
+
     def test_ecm_plot_refuses_what_is_not_an_ecm(self):
         r = run(PLOT, self.scene, "--counts", check=False)
         self.assertEqual(r.returncode, 2)
