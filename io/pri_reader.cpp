@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fmt/format.h>
 #include <sys/stat.h>
@@ -113,9 +114,17 @@ class LineParser {
                        "': NaN and infinity are not allowed; expected a finite decimal number",
                    col);
     }
-    if (r.ec == std::errc::result_out_of_range && r.ptr == digits.data() + digits.size())
+    if (r.ec == std::errc::result_out_of_range && r.ptr == digits.data() + digits.size()) {
+      // Too small is not an error: like every parser, the nearest double
+      // (0 or a subnormal; the grid snaps it to 0 in any case).
+      const double v = std::strtod(std::string(digits).c_str(), nullptr);
+      if (std::isfinite(v) && std::fabs(v) < 1) {
+        out = v;
+        return {};
+      }
       return error("found '" + shown(token) + "', a number too large for a double; expected a finite decimal number",
                    col);
+    }
     return error("found '" + shown(token) + "' where a number was expected (a decimal such as 12, -3.5 or 1e6)",
                  col);
   }

@@ -753,6 +753,11 @@ Status choose_view(const RenderOptions& options, const EcmFileInfo& info, bool s
   }
   const double scale = options.width / (v[2] - v[0]);
   const double height_exact = (v[3] - v[1]) * scale;
+  if (!std::isfinite(v[2] - v[0]) || !std::isfinite(v[3] - v[1]) || !(scale > 0) || !std::isfinite(height_exact))
+    return Status::usage(
+        fmt::format("the view {} {} {} {} is too large to draw: its width or height is beyond a "
+                    "double; expected a view of finite size",
+                    format_double(v[0]), format_double(v[1]), format_double(v[2]), format_double(v[3])));
   if (!(height_exact <= static_cast<double>(kMaxSide)))
     return Status::usage(
         fmt::format("the view's aspect makes the image {} pixels high at --width {}; expected at most {} (lower "

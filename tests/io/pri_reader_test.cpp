@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -107,6 +109,13 @@ TEST(PriReaderErrors, NanInfAndUnparsableNumbers) {
   expect_at(fails("point nan 0\n"), 1, 7, "found 'nan': NaN and infinity are not allowed");
   expect_at(fails("point 0 -inf\n"), 1, 9, "found '-inf': NaN and infinity are not allowed");
   expect_at(fails("point 0 1e999\n"), 1, 9, "too large for a double");
+  expect_at(fails("point 0 -1e400\n"), 1, 9, "too large for a double");
+  // Too small is a number: the nearest double (0 here), as every parser reads it.
+  Scene tiny;
+  ASSERT_TRUE(read("point 1e-400 -1e-330\n", tiny).ok());
+  ASSERT_EQ(tiny.primitives().size(), 1u);
+  EXPECT_EQ(tiny.values(tiny.primitives()[0])[0], 0.0);
+  EXPECT_LE(std::abs(tiny.values(tiny.primitives()[0])[1]), 1e-320);
   expect_at(fails("rect 0 0 1.2.3 4\n"), 1, 10, "found '1.2.3' where a number was expected");
   expect_at(fails("segment 0 0 0x10 1\n"), 1, 13, "found '0x10' where a number was expected");
   expect_at(fails("point 3,4 5\n"), 1, 7, "found '3,4'");

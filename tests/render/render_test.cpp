@@ -196,6 +196,16 @@ TEST(Render, SvgAndErrors) {
   const Status s = render_ecm(file, bad);
   EXPECT_EQ(s.code(), StatusCode::usage);
   EXPECT_NE(s.message().find("x0 < x1"), std::string::npos) << s.message();
+  {  // a view whose width overflows a double
+    RenderOptions huge;
+    huge.output = dir.file("h.png");
+    huge.has_view = true;
+    const double v[4] = {-1e308, -1e308, 1e308, 1e308};
+    std::copy(v, v + 4, huge.view);
+    const Status hs = render_ecm(file, huge);
+    EXPECT_EQ(hs.code(), StatusCode::usage) << hs.to_string();
+    EXPECT_NE(hs.message().find("too large to draw"), std::string::npos) << hs.message();
+  }
   const double thin[4] = {0, 0, 1, 1000};
   std::copy(thin, thin + 4, bad.view);
   EXPECT_EQ(render_ecm(file, bad).code(), StatusCode::usage) << "an image 320000 pixels high";
