@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <cstddef>
@@ -158,8 +159,9 @@ Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteO
   AtomicFile out(path);
   out.reserve();
   {
+    errno = 0;
     Handle f = h5::create_file(out.temp_path());
-    if (!f.ok()) return Status::io_error("cannot create the output file", SourceLocation{path});
+    if (!f.ok()) return h5::cannot_create(path, errno);
     TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
     if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);
   }

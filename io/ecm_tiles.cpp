@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 
@@ -174,8 +175,9 @@ Status TileMajorWriter::open(const Sites& sites, const EcmFileInfo& info, const 
   Impl& m = *impl_;
   h5::silence_hdf5();
   m.out.reserve();
+  errno = 0;
   m.file = h5::create_file(m.out.temp_path());
-  if (!m.file.ok()) return Status::io_error("cannot create the output file", SourceLocation{m.path});
+  if (!m.file.ok()) return h5::cannot_create(m.path, errno);
   EcmFile header;
   header.info = info;
   set_obstacles(sites, header);

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <string>
 
@@ -106,6 +107,13 @@ class Writer {
   const std::string& path_;
   int deflate_;
 };
+
+/// The error for a file HDF5 could not create, with the system's reason.
+inline Status cannot_create(const std::string& path, int err) {
+  return Status::io_error(err != 0 ? fmt::format("cannot create the output file: {}", std::strerror(err))
+                                   : std::string("cannot create the output file"),
+                          SourceLocation{path});
+}
 
 /// A file created for writing with no times in the root group's header
 /// (with them, two writes of the same ECM differed whenever a second ticked

@@ -85,6 +85,10 @@ struct Bbox {
   double width() const { return empty() ? 0.0 : xmax - xmin; }
   double height() const { return empty() ? 0.0 : ymax - ymin; }
   double extent() const { return std::max(width(), height()); }
+  /// Whether b lies inside (closed); an empty b does.
+  bool contains(const Bbox& b) const {
+    return b.empty() || (!empty() && xmin <= b.xmin && ymin <= b.ymin && b.xmax <= xmax && b.ymax <= ymax);
+  }
   /// Closed boxes: touching counts as intersecting.
   bool intersects(const Bbox& b) const {
     return !empty() && !b.empty() && xmin <= b.xmax && b.xmin <= xmax && ymin <= b.ymax &&

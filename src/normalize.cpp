@@ -325,12 +325,19 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
   std::vector<RingKey> keys;
   constexpr std::size_t kNoPolygon = ~std::size_t{0};
   std::size_t open_polygon = kNoPolygon;  // index in out.areal of the polygon that takes holes
+  // Obstacles entirely outside the boundary's box cannot touch F: dropped
+  // before snapping (the grid is chosen without them, so they need not fit it).
+  const Bbox walk = boundary_box(scene);
   for (const Primitive& p : scene.primitives()) {
     const auto v = scene.values(p);
     const SourceLocation where{source, p.line, 0};
     const std::string what = std::string(kind_name(p.kind)) + (p.line ? fmt::format(" at line {}", p.line) : "");
     if (p.kind != Kind::hole) open_polygon = kNoPolygon;
     if (p.kind != Kind::boundary && p.kind != Kind::hole) ++report.obstacles_in;
+    if (p.kind != Kind::boundary && !walk.empty() && !primitive_bbox(p.kind, v).intersects(walk)) {
+      if (p.kind != Kind::hole) ++report.outside_boundary;  // its holes go with it (open_polygon is unset)
+      continue;
+    }
     switch (p.kind) {
       case Kind::boundary:
       case Kind::polygon:
@@ -554,10 +561,6 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
       crosses = classify_doubled({2 * it->a.x, 2 * it->a.y}, sn.boundary_edges) < 0;
     if (crosses) ++report.clipped;
   }
-  if (report.outside_boundary > 0)
-    report.warnings.push_back(fmt::format("{} obstacle(s) lie outside the boundary: dropped", report.outside_boundary));
-  if (report.obstacles_in > 0 && report.outside_boundary == sn.areal.size() && sn.walls.empty() && sn.points.empty())
-    report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
   return {};
 }
 
@@ -724,6 +727,11 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
   std::vector<Piece> kept;
   TECM_RETURN_IF_ERROR(free_space_pieces(sn, options, report, kept));
+  if (report.outside_boundary > 0)
+    report.warnings.push_back(fmt::format("{} outside the boundary: dropped",
+                                          counted(report.outside_boundary, "obstacle lies", "obstacles lie")));
+  if (report.obstacles_in > 0 && report.outside_boundary == report.obstacles_in)
+    report.warnings.push_back("every obstacle lies outside the boundary: the ECM is that of the empty boundary");
   std::vector<IPoint> points = std::move(sn.points);
   sn = {};  // only the pieces and the points are needed from here
   release_free_memory();
@@ -746,10 +754,11 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
 
 std::string describe(const NormalizeReport& r) {
   std::string s;
-  auto item = [&](std::uint64_t n, const char* what) {
+  // "1 duplicate point removed", "2 duplicate points removed".
+  auto item = [&](std::uint64_t n, const char* one, const char* many) {
     if (n == 0) return;
     if (!s.empty()) s += ", ";
-    s += fmt::format("{} {}", n, what);
+    s += fmt::format("{} {}", n, n == 1 ? one : many);
   };
   auto lines = [&](const std::vector<std::uint64_t>& l, std::uint64_t count) {
     if (l.empty()) return;
@@ -759,28 +768,33 @@ std::string describe(const NormalizeReport& r) {
     if (count > l.size()) s += ", ...";
     s += ")";
   };
-  item(r.duplicate_points, "duplicate points removed");
-  item(r.zero_length_segments, "zero-length segments removed");
-  item(r.collinear_vertices, "collinear vertices removed");
-  item(r.split_pieces, "pieces added by splitting crossings");
-  item(r.snap_rounds, "snap-rounding passes");
-  item(r.degenerate_polygons, "zero-area polygons kept as walls");
+  item(r.duplicate_points, "duplicate point removed", "duplicate points removed");
+  item(r.zero_length_segments, "zero-length segment removed", "zero-length segments removed");
+  item(r.collinear_vertices, "collinear vertex removed", "collinear vertices removed");
+  item(r.split_pieces, "piece added by splitting crossings", "pieces added by splitting crossings");
+  item(r.snap_rounds, "snap-rounding pass", "snap-rounding passes");
+  item(r.degenerate_polygons, "zero-area polygon kept as a wall", "zero-area polygons kept as walls");
   lines(r.degenerate_lines, r.degenerate_polygons);
-  item(r.outside_boundary, "obstacles outside the boundary dropped");
-  item(r.clipped, "obstacles clipped at the boundary");
-  item(r.holes_merged, "polygons whose overlapping or nested holes were merged");
-  item(r.holes_clipped, "polygons whose holes were clipped to them");
-  item(r.hidden_walls, "wall pieces inside obstacles dropped");
-  item(r.hidden_points, "points on other sites or inside obstacles dropped");
-  item(r.self_crossing_rings, "self-crossing rings repaired (their nonzero-winding region)");
+  item(r.outside_boundary, "obstacle outside the boundary dropped", "obstacles outside the boundary dropped");
+  item(r.clipped, "obstacle clipped at the boundary", "obstacles clipped at the boundary");
+  item(r.holes_merged, "polygon whose overlapping or nested holes were merged",
+       "polygons whose overlapping or nested holes were merged");
+  item(r.holes_clipped, "polygon whose holes were clipped to it", "polygons whose holes were clipped to them");
+  item(r.hidden_walls, "wall piece inside obstacles dropped", "wall pieces inside obstacles dropped");
+  item(r.hidden_points, "point on other sites or inside obstacles dropped",
+       "points on other sites or inside obstacles dropped");
+  item(r.self_crossing_rings, "self-crossing ring repaired (its nonzero-winding region)",
+       "self-crossing rings repaired (their nonzero-winding region)");
   lines(r.crossing_lines, r.self_crossing_rings);
-  item(r.self_touching_rings, "self-touching rings repaired");
+  item(r.self_touching_rings, "self-touching ring repaired", "self-touching rings repaired");
   lines(r.touching_lines, r.self_touching_rings);
-  item(r.repeated_rings, "rings going round more than once taken once");
+  item(r.repeated_rings, "ring going round more than once taken once", "rings going round more than once taken once");
   lines(r.repeated_lines, r.repeated_rings);
-  item(r.duplicate_rings, "obstacles given again (the same ring) taken once");
+  item(r.duplicate_rings, "obstacle given again (the same ring) taken once",
+       "obstacles given again (the same ring) taken once");
   lines(r.duplicate_lines, r.duplicate_rings);
-  item(r.zero_width_parts, "zero-width parts of repaired rings kept as walls");
+  item(r.zero_width_parts, "zero-width part of a repaired ring kept as a wall",
+       "zero-width parts of repaired rings kept as walls");
   lines(r.zero_width_lines, r.zero_width_parts);
   return s.empty() ? "nothing to change" : s;
 }

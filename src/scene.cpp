@@ -206,16 +206,32 @@ std::string describe_counts(const SceneCounts& c) {
   return out;
 }
 
+Bbox boundary_box(const Scene& scene) {
+  Bbox box;
+  if (scene.has_boundary())
+    for (const Primitive& p : scene.primitives())
+      if (p.kind == Kind::boundary) box = primitive_bbox(p.kind, scene.values(p));
+  return box;
+}
+
 Status walkable_box(const Scene& scene, Bbox& out) {
   Bbox box;
   if (scene.has_boundary()) {
-    for (const Primitive& p : scene.primitives())
-      if (p.kind == Kind::boundary) box = primitive_bbox(p.kind, scene.values(p));
+    const Bbox walk = boundary_box(scene);
+    box = walk;
+    // Every snapped coordinate fits the grid: the obstacles (and holes) that
+    // meet the boundary's box; the others are dropped before snapping.
+    if (!walk.contains(scene.obstacle_bbox()) || !walk.contains(scene.hole_bbox()))
+      for (const Primitive& p : scene.primitives())
+        if (p.kind != Kind::boundary) {
+          const Bbox b = primitive_bbox(p.kind, scene.values(p));
+          if (b.intersects(walk)) box.add(b);
+        }
   } else {
     box = default_boundary(scene.obstacle_bbox());
+    box.add(scene.obstacle_bbox());
+    box.add(scene.hole_bbox());
   }
-  box.add(scene.obstacle_bbox());
-  box.add(scene.hole_bbox());  // every snapped coordinate fits the grid
   if (box.empty()) return Status::bad_input("the scene is empty: it has no boundary and no obstacles");
   if (!(box.width() > 0) || !(box.height() > 0))
     return Status::bad_input("the scene has no area: its obstacles span zero width or height and there is no "

@@ -169,9 +169,14 @@ class ValidatingSink final : public SceneSink {
 std::string describe_counts(const SceneCounts& counts);
 
 /// The box that bounds the walkable area: the boundary's box, or the default
-/// boundary (DESIGN.md §1) when the scene has none, joined with every obstacle.
-/// Fails when that box is empty or has zero width or height.
+/// boundary (DESIGN.md §1) when the scene has none, joined with every obstacle
+/// that meets it (those entirely outside the boundary's box are dropped before
+/// snapping, so they neither choose the grid nor need to fit it).  Fails when
+/// that box is empty or has zero width or height.
 Status walkable_box(const Scene& scene, Bbox& out);
+
+/// The boundary's box, or an empty box when the scene has no boundary.
+Bbox boundary_box(const Scene& scene);
 
 /// The scene as written, as rings in world units: the boundary (the default
 /// boundary when there is none) and each areal obstacle (a polygon with its

@@ -206,7 +206,7 @@ TEST(CliBuild, BadGeometryIsRefusedAndWritesNothing) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("bow.ecm.h5")));
   r = run(bow + " --stats " + dir.file("bow.json"), dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "1 self-crossing rings repaired (their nonzero-winding region) (line 2)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "1 self-crossing ring repaired (its nonzero-winding region) (line 2)")) << r.out;
   EXPECT_TRUE(contains(test::slurp(dir.file("bow.json")), "\"rings_repaired\": 1")) << test::slurp(dir.file("bow.json"));
   EXPECT_TRUE(std::filesystem::exists(dir.file("bow.ecm.h5")));
 

@@ -150,7 +150,7 @@ TEST(Normalize, SelfIntersectingPolygonIsRepairedByNonzeroWinding) {
   EXPECT_EQ(r.repaired_lines, std::vector<std::uint64_t>{3});
   EXPECT_EQ(segments_with(s, SegmentSide::left), 4 + 6);
   EXPECT_TRUE(std::binary_search(s.points.begin(), s.points.end(), IPoint{5, 5}));
-  EXPECT_NE(describe(r).find("1 self-crossing rings repaired"), std::string::npos) << describe(r);
+  EXPECT_NE(describe(r).find("1 self-crossing ring repaired"), std::string::npos) << describe(r);
   EXPECT_EQ(r.self_crossing_rings, 1u);
   EXPECT_NE(describe(r).find("(line 3)"), std::string::npos) << describe(r);
   expect_contract(s);
@@ -478,6 +478,30 @@ TEST(Normalize, PointObstaclesAreKeptExactlyWhereBruteForceKeepsThem) {
     for (int x : {0, 1, 949, 950, 951, 952, 953, 999, 1000}) near.push_back({x, y});
   for (int i = 0; i < 3000; ++i) near.push_back({u(rng), u(rng)});
   expect_points_kept_as_brute_force(grid, near, "disjoint rects");
+}
+
+// Issue 22: the automatic grid comes from the walkable box, not from
+// obstacles far outside it, which are dropped before snapping.
+TEST(Normalize, ObstaclesFarOutsideTheBoundaryNeitherChooseNorBreakTheGrid) {
+  const std::string room = "boundary 0 0 100 0 100 100 0 100\npoint 50 50\n";
+  NormalizeReport r0, r1, r2;
+  const Sites plain = norm(room, &r0, 0);
+  const Sites far_point = norm(room + "point 1e15 1e15\n", &r1, 0);
+  const Sites far_rect =
+      norm(room + "rect 1e9 1e9 2e9 2e9\npolygon 1e9 0 2e9 0 2e9 5\nhole 1.2e9 1 1.8e9 1 1.8e9 2\n", &r2, 0);
+  EXPECT_EQ(far_point.grid.step, plain.grid.step);
+  EXPECT_EQ(far_rect.grid.step, plain.grid.step);
+  EXPECT_EQ(far_point.points, plain.points);
+  EXPECT_EQ(far_rect.points, plain.points);
+  EXPECT_EQ(far_rect.segments, plain.segments);
+  EXPECT_EQ(r1.outside_boundary, 1u);
+  EXPECT_EQ(r2.outside_boundary, 2u) << "a hole goes with its polygon";
+  EXPECT_NE(describe(r1).find("1 obstacle outside the boundary dropped"), std::string::npos) << describe(r1);
+  // One that meets the boundary's box still counts for the grid, and is clipped.
+  NormalizeReport r3;
+  const Sites crossing = norm(room + "rect 90 90 400 400\n", &r3, 0);
+  EXPECT_EQ(r3.clipped, 1u);
+  EXPECT_GT(crossing.grid.step, plain.grid.step);
 }
 
 }  // namespace

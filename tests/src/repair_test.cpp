@@ -77,7 +77,7 @@ TEST(Repair, AFigureEightTouchingItselfAtAVertexIsTwoSquares) {
   EXPECT_EQ(n.report.rings_repaired, 1u);
   EXPECT_EQ(n.report.self_touching_rings, 1u);
   EXPECT_EQ(n.report.touching_lines, std::vector<std::uint64_t>{2});
-  EXPECT_NE(describe(n.report).find("1 self-touching rings repaired (line 2)"), std::string::npos) << describe(n.report);
+  EXPECT_NE(describe(n.report).find("1 self-touching ring repaired (line 2)"), std::string::npos) << describe(n.report);
   EXPECT_EQ(count_side(n.sites, SegmentSide::left), 4 + 8);
   EXPECT_EQ(count_side(n.sites, SegmentSide::both), 0);
 }
@@ -96,7 +96,7 @@ TEST(Repair, ASpikeOutOfAnObstacleIsAWall) {
   const Normalized n = norm(std::string(kBox) + "polygon 0 0 10 0 10 10 5 10 5 20 5 10 0 10\n");
   EXPECT_EQ(n.report.rings_repaired, 1u);
   EXPECT_EQ(n.report.zero_width_parts, 1u);
-  EXPECT_NE(describe(n.report).find("1 zero-width parts of repaired rings kept as walls (line 2)"), std::string::npos)
+  EXPECT_NE(describe(n.report).find("1 zero-width part of a repaired ring kept as a wall (line 2)"), std::string::npos)
       << describe(n.report);
   const std::vector<Seg> segs = segments(n.sites);
   EXPECT_NE(std::find(segs.begin(), segs.end(), Seg{{5, 10}, {5, 20}, static_cast<int>(SegmentSide::both)}), segs.end())
