@@ -64,7 +64,8 @@ set_tests_properties(tools_test PROPERTIES LABELS cli
 # directories and hostile options against the binary (no signal, the
 # documented exit code, nothing written).
 add_test(NAME hostile_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/hostile_test.py)
-set_tests_properties(hostile_test PROPERTIES LABELS cli ENVIRONMENT "TECM_BINARY=$<TARGET_FILE:tiled_ecm>")
+set_tests_properties(hostile_test PROPERTIES LABELS cli ENVIRONMENT
+                     "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 # Includes run one way (cli -> pipeline -> {tiler, merge} -> backends -> core;
 # io and core include neither) and lines fit in 120 columns; the script that

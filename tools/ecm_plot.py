@@ -61,7 +61,74 @@ def read(path):
                 "fragments": f["/ecm/fragments"][...],
                 "portals": f["/ecm/portals"][...],
             })
+    validate(d)
     return d
+
+
+def bad(what):
+    raise ValueError(what)
+
+
+def first_bad(mask):
+    """The first row where mask is true, or None."""
+    rows = np.flatnonzero(mask)
+    return int(rows[0]) if len(rows) else None
+
+
+def check_rows(name, mask, what):
+    row = first_bad(mask)
+    if row is not None:
+        bad(f"{name} row {row}: {what}")
+
+
+def validate(d):
+    """The file is untrusted: every index the plot follows is in range and
+    every value it draws finite, else ValueError naming the dataset and row."""
+    xy, seg, sides, pts = d["vertices_xy"], d["segments"], d["sides"], d["points"]
+    nv, ns = len(xy), len(seg)
+    if not np.all(np.isfinite(d["bbox"])) or len(d["bbox"]) != 4:
+        bad("the bbox attribute is not four finite numbers")
+    check_rows("/obstacles/vertices", ~np.all(np.isfinite(xy), axis=1), "not finite")
+    check_rows("/obstacles/segments", np.any(seg >= nv, axis=1), f"names a vertex beyond the {nv} there are")
+    if len(sides) != ns:
+        bad(f"/obstacles/segment_sides has {len(sides)} rows; expected one per segment ({ns})")
+    check_rows("/obstacles/segment_sides", (sides != 1) & (sides != 2), "expected 1 or 2")
+    check_rows("/obstacles/points", pts >= nv, f"names a vertex beyond the {nv} there are")
+
+    def site_bad(ids):
+        ids = ids.astype(np.int64)
+        return np.where((ids & 1) == 1, (ids >> 1) >= ns, (ids >> 1) >= nv)
+
+    if d["version"] == 1:
+        nodes, edges = d["nodes"], d["edges"]
+        off, cnt = edges["node_offset"].astype(np.int64), edges["node_count"].astype(np.int64)
+        check_rows("/ecm/edges", (cnt < 2) | (off + cnt > len(nodes)),
+                   f"its nodes are not at least 2 of the {len(nodes)} rows of /ecm/edge_nodes")
+        fields = ("x", "y", "clearance", "left_x", "left_y", "right_x", "right_y")
+        check_rows("/ecm/edge_nodes", ~np.all([np.isfinite(nodes[f]) for f in fields], axis=0), "not finite")
+        check_rows("/ecm/edge_nodes", site_bad(nodes["left_site"]) | site_bad(nodes["right_site"]),
+                   "names a site /obstacles does not have")
+        v = d["ecm_vertices"]
+        check_rows("/ecm/vertices", ~(np.isfinite(v["x"]) & np.isfinite(v["y"])), "not finite")
+        return
+    tiles, nodes, frags, portals = d["tiles"], d["tile_nodes"], d["fragments"], d["portals"]
+    for name, first, count, total in (("/ecm/nodes", "node_first", "node_count", len(nodes)),
+                                      ("/ecm/fragments", "fragment_first", "fragment_count", len(frags)),
+                                      ("/ecm/portals", "portal_first", "portal_count", len(portals))):
+        f, c = tiles[first].astype(np.int64), tiles[count].astype(np.int64)
+        expect = np.concatenate([[0], np.cumsum(c)[:-1]]) if len(c) else c
+        check_rows("/tiles", (f != expect) | (f + c > total), f"its rows of {name} are not the next ones")
+        if len(c) and int(c.sum()) != total:
+            bad(f"{name} has {total} rows; the tiles name {int(c.sum())}")
+    check_rows("/ecm/nodes", ~(np.isfinite(nodes["x"]) & np.isfinite(nodes["y"]) & np.isfinite(nodes["clearance"])),
+               "not finite")
+    check_rows("/ecm/portals", ~(np.isfinite(portals["x"]) & np.isfinite(portals["y"])), "not finite")
+    tile = np.repeat(np.arange(len(tiles)), tiles["fragment_count"].astype(np.int64))
+    for end, kind in (("end0", "kind0"), ("end1", "kind1")):
+        k, e = frags[kind], frags[end].astype(np.int64)
+        limit = np.where(k == 0, tiles["node_count"].astype(np.int64)[tile], tiles["portal_count"].astype(np.int64)[tile])
+        check_rows("/ecm/fragments", (k > 1) | (e >= limit), f"{end} is not a node or portal of its tile")
+    check_rows("/ecm/fragments", site_bad(frags["a"]) | site_bad(frags["b"]), "names a site /obstacles does not have")
 
 
 def counts(d):
@@ -274,7 +341,7 @@ def main(argv):
         ap.error(f"--width {a.width}: expected 16 to 32767 pixels")
     try:
         d = read(a.file)
-    except (OSError, KeyError, ValueError) as e:
+    except (OSError, KeyError, ValueError, IndexError, TypeError) as e:
         print(f"ecm_plot: {a.file}: error: {e}", file=sys.stderr)
         return 2
     if a.counts:

@@ -17,6 +17,8 @@ import h5py
 import numpy as np
 
 BINARY = os.environ["TECM_BINARY"]
+PLOT = os.path.join(os.environ.get("TECM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", "..")), "tools",
+                    "ecm_plot.py")
 
 SCENE = """pri 1
 boundary 0 0 400 0 400 300 0 300
@@ -102,6 +104,63 @@ class Hostile(unittest.TestCase):
                     self.assertFalse(os.path.exists(png), out)
                 elif os.path.exists(png):
                     os.remove(png)
+
+    def plot_refuses_or_draws(self, path):
+        """ecm_plot.py on an untrusted file: a message (exit 2) or a picture, never a traceback."""
+        png = os.path.join(self.dir, "plot.png")
+        p = subprocess.run(["/usr/bin/python3", PLOT, path, "-o", png, "--width", "200"], capture_output=True,
+                           text=True)
+        self.assertIn(p.returncode, (0, 2), p.stderr)
+        self.assertNotIn("Traceback", p.stderr)
+        if p.returncode == 2:
+            self.assertIn("error:", p.stderr)
+        if os.path.exists(png):
+            os.remove(png)
+        return p
+
+    def test_ecm_plot_names_what_is_wrong_instead_of_a_traceback(self):
+        refused = 0
+        for name, change, words in CORRUPTIONS:
+            with self.subTest(name):
+                p = self.plot_refuses_or_draws(self.corrupt(name, change))
+                refused += p.returncode == 2
+        self.assertGreaterEqual(refused, 7, "index, NaN and enum corruptions are refused")
+
+    def test_corrupted_tile_major_files_are_refused(self):
+        tm = os.path.join(self.dir, "tm.ecm.h5")
+        rc, out = run(self.scene, "-o", tm, "-q", "--tile", "60", "--format", "2")
+        self.assertEqual(rc, 0, out)
+        cases = [
+            ("portal linked far away", lambda f: set_field(f["ecm/portals"], 0, "link_index", 4000000000), "portals row"),
+            ("portal to a missing tile", lambda f: set_field(f["ecm/portals"], 0, "link_tile", 4000000000), "tile"),
+            ("fragment end beyond its tile", lambda f: set_field(f["ecm/fragments"], 0, "end0", 4000000000),
+             "fragments row"),
+            ("fragment of a missing site", lambda f: set_field(f["ecm/fragments"], 0, "b", 4000000000), "site"),
+            ("node x NaN", lambda f: set_field(f["ecm/nodes"], 0, "x", np.nan), "nodes row"),
+            ("tile rows overlapping", lambda f: set_field(f["tiles"], 1, "node_first", 0), "/tiles row 1"),
+            ("node sites beyond the tile", lambda f: set_field(f["ecm/nodes"], 0, "site_count", 4000000000),
+             "nodes row"),
+        ]
+        for name, change, words in cases:
+            with self.subTest(name):
+                path = os.path.join(self.dir, "tm_" + name.replace(" ", "_") + ".ecm.h5")
+                shutil.copy(tm, path)
+                with h5py.File(path, "r+") as f:
+                    change(f)
+                rc, out = run("check", self.scene, path)
+                self.assertIn(rc, (1, 2), out)
+                self.assertIn(words, out)
+                rc, out = run("diff", tm, path)
+                self.assertEqual(rc, 2, out)
+                self.assertIn(words, out)
+                png = os.path.join(self.dir, "r.png")
+                rc, out = run("render", path, "-o", png, "-q")
+                self.assertIn(rc, (0, 1, 2), out)
+                if rc != 0:
+                    self.assertFalse(os.path.exists(png), out)
+                elif os.path.exists(png):
+                    os.remove(png)
+                self.plot_refuses_or_draws(path)
 
     def test_an_output_that_is_an_input_or_another_output_is_refused(self):
         before = os.path.join(self.dir, "copy.pri")
