@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <cctype>
 #include <vector>
 
 #include "io/pri_reader.h"
@@ -43,6 +44,50 @@ inline gen::GenConfig config(gen::Family family, std::uint64_t size, std::uint64
   c.seed = seed;
   return c;
 }
+
+/// Every generator family at a size the tiling tests use (tests/tiler/,
+/// tests/io/tile_major_test.cpp): one of each, the random kinds and smooth.
+inline std::vector<gen::GenConfig> tiling_families() {
+  std::vector<gen::GenConfig> cases;
+  for (auto [f, n] : std::vector<std::pair<gen::Family, std::uint64_t>>{{gen::Family::aa, 16},
+                                                                        {gen::Family::degpoints, 100},
+                                                                        {gen::Family::degsegments, 64},
+                                                                        {gen::Family::mccmp, 3},
+                                                                        {gen::Family::city, 400},
+                                                                        {gen::Family::overlap, 120},
+                                                                        {gen::Family::plaza, 1536},
+                                                                        {gen::Family::huge, 3000}})
+    cases.push_back(config(f, n, 5));
+  for (auto kind : {gen::RandomKind::star, gen::RandomKind::two_opt}) {
+    gen::GenConfig c = config(gen::Family::random, 400, 9);
+    c.random_kind = kind;
+    cases.push_back(c);
+  }
+  gen::GenConfig smooth = config(gen::Family::random, 400, 11);
+  smooth.smooth = true;
+  cases.push_back(smooth);
+  return cases;
+}
+
+/// A gtest parameter name for a generated scene: its description with every
+/// character that is not a letter or digit as '_', then the index.
+inline std::string family_test_name(const gen::GenConfig& c, std::size_t index) {
+  std::string name = gen::describe(c);
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name + "_" + std::to_string(index);
+}
+
+/// Tiles of 16 from x = 0 put seams at x, y = 16, 32, 48: the squares' edges
+/// lie on seams, a square's corner sits on a seam crossing, and the two
+/// symmetric squares put their bisector (and its vertices) on x = 32.
+inline constexpr const char* kSeamsThroughVerticesScene =
+    "boundary 0 0 64 0 64 64 0 64\n"
+    "rect 20 16 28 32\n"
+    "rect 36 16 44 32\n"
+    "rect 48 40 56 48\n"
+    "polyline 8 48 24 48 24 56\n"
+    "point 32 8\n";
 
 /// A primitive's x y pairs as integer points (they must be integers).
 inline std::vector<IPoint> ipoints(const Scene& scene, const Primitive& p) {

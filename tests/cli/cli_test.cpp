@@ -609,21 +609,23 @@ TEST(CliTileMajor, BuildCheckDiffAndRenderReadIt) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("x.ecm.h5")));
 }
 
-/// Starts a tile-major build of `scene` into `out`, sends `signal` after
-/// `seconds`, and returns the exit status the shell saw.
-int interrupted_build(const std::string& scene, const std::string& out, const char* signal, double seconds,
-                      const test::TempDir& dir) {
+/// Starts a tile-major build of `scene` into `out`, sends `signal` once its
+/// temporary file exists (the file is being written), and returns the exit
+/// status the shell saw.
+int interrupted_build(const std::string& scene, const std::string& out, const char* signal, const test::TempDir& dir) {
   const std::string cmd = "sh -c '" + std::string(TECM_BINARY) + " " + scene +
-                          " -q --threads 2 --tile 4096 --format 2 -o " + out + " & pid=$!; sleep " +
-                          std::to_string(seconds) + "; kill -" + signal + " $pid; wait $pid; echo $? > " +
-                          dir.file("status") + "' >/dev/null 2>&1";
+                          " -q --threads 2 --tile 4096 --format 2 -o " + out +
+                          " & pid=$!; n=0; while [ $n -lt 1200 ] && kill -0 $pid 2>/dev/null && ! ls " + out +
+                          ".tmp.* >/dev/null 2>&1; do sleep 0.05; n=$((n+1)); done; sleep 0.2; kill -" + signal +
+                          " $pid; wait $pid; echo $? > " + dir.file("status") + "' >/dev/null 2>&1";
   (void)std::system(cmd.c_str());
   return std::stoi(test::slurp(dir.file("status")));
 }
 
 TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
   test::TempDir dir;
-  // About 10 s of work on two threads: the signals come long before the end.
+  // About 10 s of work on two threads: the signals come once the file is being
+  // written, long before the end.
   ASSERT_EQ(run("gen huge 600000 -o " + dir.file("w.pri"), dir).code, 0);
   const std::string out = dir.file("w.ecm.h5");
   auto temporaries = [&] {
@@ -634,7 +636,7 @@ TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
   };
   // (SIGINT too, but a shell's background job ignores it, and so does the build.)
   for (const char* signal : {"TERM", "HUP"}) {
-    EXPECT_NE(interrupted_build(dir.file("w.pri"), out, signal, 3, dir), 0) << signal;
+    EXPECT_NE(interrupted_build(dir.file("w.pri"), out, signal, dir), 0) << signal;
     EXPECT_FALSE(std::filesystem::exists(out)) << signal << ": no file at the output path";
     EXPECT_EQ(temporaries(), 0) << signal << ": the temporary is removed";
   }
@@ -642,7 +644,7 @@ TEST(CliTileMajor, AnInterruptedBuildLeavesNoFileAndKeepsTheOldOne) {
   // file already at the output path is not touched.
   const std::string old = "an older file at the output path";
   dir.write("w.ecm.h5", old);
-  EXPECT_NE(interrupted_build(dir.file("w.pri"), out, "KILL", 3, dir), 0);
+  EXPECT_NE(interrupted_build(dir.file("w.pri"), out, "KILL", dir), 0);
   EXPECT_EQ(test::slurp(out), old);
   EXPECT_EQ(temporaries(), 1) << "SIGKILL leaves the temporary";
   // The next output to that path removes what the killed process left.

@@ -92,34 +92,8 @@ TEST_P(TileMajorFamily, JoinsToTheSingleTileEcmAtEveryTileSize) {
   EXPECT_GE(most, 16u) << "the finest tiling must really cut the scene";
 }
 
-std::vector<gen::GenConfig> families() {
-  std::vector<gen::GenConfig> cases;
-  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16},
-                                                                   {Family::degpoints, 100},
-                                                                   {Family::degsegments, 64},
-                                                                   {Family::mccmp, 3},
-                                                                   {Family::city, 400},
-                                                                   {Family::overlap, 120},
-                                                                   {Family::plaza, 1536},
-                                                                   {Family::huge, 3000}})
-    cases.push_back(test::config(f, n, 5));
-  for (auto kind : {gen::RandomKind::star, gen::RandomKind::two_opt}) {
-    gen::GenConfig c = test::config(Family::random, 400, 9);
-    c.random_kind = kind;
-    cases.push_back(c);
-  }
-  gen::GenConfig smooth = test::config(Family::random, 400, 11);
-  smooth.smooth = true;
-  cases.push_back(smooth);
-  return cases;
-}
-
-INSTANTIATE_TEST_SUITE_P(Families, TileMajorFamily, ::testing::ValuesIn(families()), [](const auto& param_info) {
-  std::string name = gen::describe(param_info.param);
-  for (char& ch : name)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return name + "_" + std::to_string(param_info.index);
-});
+INSTANTIATE_TEST_SUITE_P(Families, TileMajorFamily, ::testing::ValuesIn(test::tiling_families()),
+                         [](const auto& p) { return test::family_test_name(p.param, p.index); });
 
 // The hard cases of tiler/ (tests/tiler/tile_cases_test.cpp), tile-major.
 TEST(TileMajorCases, CorridorAcross39SeamsIsOneEdge) {
@@ -136,13 +110,7 @@ TEST(TileMajorCases, CorridorAcross39SeamsIsOneEdge) {
 }
 
 TEST(TileMajorCases, SitesAndVerticesExactlyOnSeams) {
-  const Scene scene = test::parsed(
-      "boundary 0 0 64 0 64 64 0 64\n"
-      "rect 20 16 28 32\n"
-      "rect 36 16 44 32\n"
-      "rect 48 40 56 48\n"
-      "polyline 8 48 24 48 24 56\n"
-      "point 32 8\n");
+  const Scene scene = test::parsed(test::kSeamsThroughVerticesScene);
   expect_joins_to_single_tile(scene, {16.0, 8.0, 32.0, 5.0}, "seams through vertices");
 }
 

@@ -84,16 +84,7 @@ TEST(TileCases, CorridorEdgeCrossesWholeTilesWithoutANode) {
 }
 
 TEST(TileCases, SitesAndVerticesExactlyOnSeams) {
-  // Tiles of 16 from x = 0: seams at x, y = 16, 32, 48.  The squares' edges
-  // lie on seams, a square's corner sits on a seam crossing, and the two
-  // symmetric squares put their bisector (and its vertices) on x = 32.
-  const Scene scene = test::parsed(
-      "boundary 0 0 64 0 64 64 0 64\n"
-      "rect 20 16 28 32\n"
-      "rect 36 16 44 32\n"
-      "rect 48 40 56 48\n"
-      "polyline 8 48 24 48 24 56\n"
-      "point 32 8\n");
+  const Scene scene = test::parsed(test::kSeamsThroughVerticesScene);  // seams through vertices, edges, corners
   for (double tile : {16.0, 8.0, 32.0}) {
     const BuildResult r = expect_tiled_equals_single(scene, tile, 2, "tile " + std::to_string(tile));
     std::size_t on_seam = 0;

@@ -23,28 +23,6 @@ double extent_of(const Sites& s) {
   return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
 }
 
-std::vector<gen::GenConfig> families() {
-  std::vector<gen::GenConfig> cases;
-  for (auto [f, n] : std::vector<std::pair<Family, std::uint64_t>>{{Family::aa, 16},
-                                                                   {Family::degpoints, 100},
-                                                                   {Family::degsegments, 64},
-                                                                   {Family::mccmp, 3},
-                                                                   {Family::city, 400},
-                                                                   {Family::overlap, 120},
-                                                                   {Family::plaza, 1536},
-                                                                   {Family::huge, 3000}})
-    cases.push_back(test::config(f, n, 5));
-  for (auto kind : {gen::RandomKind::star, gen::RandomKind::two_opt}) {
-    gen::GenConfig c = test::config(Family::random, 400, 9);
-    c.random_kind = kind;
-    cases.push_back(c);
-  }
-  gen::GenConfig smooth = test::config(Family::random, 400, 11);
-  smooth.smooth = true;
-  cases.push_back(smooth);
-  return cases;
-}
-
 class TiledFamily : public ::testing::TestWithParam<gen::GenConfig> {};
 
 TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
@@ -72,13 +50,8 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
   EXPECT_GE(most_tiles, 16u) << "the finest tiling must really cut the scene";
 }
 
-INSTANTIATE_TEST_SUITE_P(Families, TiledFamily, ::testing::ValuesIn(families()),
-                         [](const auto& param_info) {
-                           std::string name = gen::describe(param_info.param);
-                           for (char& ch : name)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return name + "_" + std::to_string(param_info.index);
-                         });
+INSTANTIATE_TEST_SUITE_P(Families, TiledFamily, ::testing::ValuesIn(test::tiling_families()),
+                         [](const auto& p) { return test::family_test_name(p.param, p.index); });
 
 // Issue 5: tiles computed by CGAL merge into the ECM of one Boost tile.
 TEST(TiledBackends, TiledCgalEqualsSingleTileBoost) {
