@@ -639,48 +639,19 @@ Status assemble_ecm(const TileMajorReader& reader, const Sites& sites, Ecm& out,
     }
   }
   // 3. Pieces: a fragment between two nodes, or a chain through seam points.
-  auto frag_of_portal = [&](std::uint64_t k) { return frag_base[tile_of[k]] + portals[k].fragment; };
-  // The node at an end, following a node portal; kPortal | portal for a seam end.
-  auto node_at = [&](std::uint64_t end) -> std::uint64_t {
-    if (!(end & kPortal)) return end;
-    const std::uint64_t k = end & ~kPortal;
-    return portals[k].kind == Portal::node ? far[k] : end;
+  auto node_of = [&](std::uint64_t end) -> std::uint64_t {
+    const std::uint64_t e = frags[end / 2].end[end % 2];
+    if (!(e & kPortal)) return e;
+    const std::uint64_t k = e & ~kPortal;
+    return portals[k].kind == Portal::node ? far[k] : kNoEnd;
   };
-  std::vector<char> used(frags.size(), 0);
-  for (std::uint64_t f = 0; f < frags.size(); ++f) {
-    if (used[f]) continue;
-    const std::uint64_t e0 = node_at(frags[f].end[0]), e1 = node_at(frags[f].end[1]);
-    if (!(e0 & kPortal) && !(e1 & kPortal)) {
-      used[f] = 1;
-      if (e0 != e1)
-        g.pieces.push_back({static_cast<std::uint32_t>(e0), static_cast<std::uint32_t>(e1), frags[f].a, frags[f].b});
-      continue;
-    }
-    int side = !(e0 & kPortal) ? 0 : (!(e1 & kPortal) ? 1 : -1);
-    if (side < 0) continue;  // inside a chain: reached from its end
-    const std::uint64_t n0 = side == 0 ? e0 : e1;
-    std::uint64_t cur = f;
-    int enter = side;
-    for (;;) {
-      used[cur] = 1;
-      if (frags[cur].a != frags[f].a || frags[cur].b != frags[f].b)
-        return bad(fmt::format("a chain of fragments changes sites at a seam (sites {}, {} then {}, {})", frags[f].a,
-                               frags[f].b, frags[cur].a, frags[cur].b));
-      const std::uint64_t exit = node_at(frags[cur].end[1 - enter]);
-      if (!(exit & kPortal)) {
-        if (exit != n0)
-          g.pieces.push_back(
-              {static_cast<std::uint32_t>(n0), static_cast<std::uint32_t>(exit), frags[f].a, frags[f].b});
-        break;
-      }
-      const std::uint64_t partner = far[exit & ~kPortal] & ~kPortal;
-      cur = frag_of_portal(partner);
-      enter = portals[partner].side;
-      if (used[cur]) return bad(describe(partner) + ": a chain of fragments runs into itself");
-    }
-  }
-  for (std::uint64_t f = 0; f < frags.size(); ++f)
-    if (!used[f]) return bad(fmt::format("fragment {}: a closed loop of seam points without a node", f));
+  auto partner = [&](std::uint64_t end) -> std::uint64_t {
+    const std::uint64_t p = far[frags[end / 2].end[end % 2] & ~kPortal] & ~kPortal;
+    return 2 * (frag_base[tile_of[p]] + portals[p].fragment) + portals[p].side;
+  };
+  auto sites_of = [&](std::uint64_t f) { return std::pair<SiteId, SiteId>{frags[f].a, frags[f].b}; };
+  if (Status s = join_fragments(frags.size(), node_of, partner, sites_of, /*direct=*/true, g.pieces); !s.ok())
+    return bad("the tiles' fragments do not join: " + s.message());
   frags = {};
   portals = {};
   Ecm ecm;

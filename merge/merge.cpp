@@ -278,49 +278,20 @@ void direct_pieces(const Fragments& fr, MaGraph& g) {
 }
 
 /// 4b. Chains of fragments through seam points, from a node to a node, are
-/// the other pieces.  Every fragment must be used once.
+/// the other pieces (src/tile_part.h join_fragments).
 Status chained_pieces(const Fragments& fr, const std::vector<std::pair<std::uint64_t, std::uint64_t>>& partner,
                       MaGraph& g) {
   auto partner_of = [&](std::uint64_t end) {
     auto it = std::lower_bound(partner.begin(), partner.end(), std::make_pair(end, std::uint64_t{0}));
-    return it != partner.end() && it->first == end ? it->second : ~std::uint64_t{0};
+    return it != partner.end() && it->first == end ? it->second : kNoEnd;
   };
-  const std::uint64_t nfrag = fr.count();
-  std::vector<char> used(nfrag, 0);
-  for (std::uint64_t f = 0; f < nfrag; ++f) {
-    if (used[f]) continue;
-    if (fr.node_at[2 * f] != kSeam && fr.node_at[2 * f + 1] != kSeam) {  // direct (or a loop at one node)
-      used[f] = 1;
-      continue;
-    }
-    int side = -1;
-    if (fr.node_at[2 * f] != kSeam) side = 0;
-    else if (fr.node_at[2 * f + 1] != kSeam) side = 1;
-    if (side < 0) continue;  // an inner fragment: reached from a chain's end
-    const std::uint32_t n0 = fr.node_at[2 * f + side];
-    std::uint64_t cur = f;
-    int enter = side;
-    for (;;) {
-      used[cur] = 1;
-      const auto sites = fr.sites_of(cur);
-      if (sites != fr.sites_of(f))
-        return Status::internal(fmt::format("merge: a chain of fragments changes sites at a seam (sites {}, {})",
-                                            sites.first, sites.second));
-      const std::uint64_t exit = 2 * cur + (1 - enter);
-      if (fr.node_at[exit] != kSeam) {
-        const std::uint32_t n1 = fr.node_at[exit];
-        if (n0 != n1) g.pieces.push_back({n0, n1, sites.first, sites.second});
-        break;
-      }
-      const std::uint64_t next = partner_of(exit);
-      if (next == ~std::uint64_t{0}) return Status::internal("merge: an unmatched seam end");
-      cur = next / 2;
-      enter = static_cast<int>(next % 2);
-      if (used[cur]) return Status::internal("merge: a chain of fragments runs into itself");
-    }
-  }
-  for (std::uint64_t f = 0; f < nfrag; ++f)
-    if (!used[f]) return Status::internal("merge: a closed loop of seam points without a node");
+  auto node_of = [&](std::uint64_t end) -> std::uint64_t {
+    return fr.node_at[end] == kSeam ? kNoEnd : fr.node_at[end];
+  };
+  Status s = join_fragments(
+      fr.count(), node_of, partner_of, [&](std::uint64_t f) { return fr.sites_of(f); },
+      /*direct=*/false, g.pieces);
+  if (!s.ok()) return Status::internal("merge: " + s.message());
   return {};
 }
 

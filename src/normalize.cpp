@@ -328,13 +328,16 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
   // Obstacles entirely outside the boundary's box cannot touch F: dropped
   // before snapping (the grid is chosen without them, so they need not fit it).
   const Bbox walk = boundary_box(scene);
+  // Each primitive's box is looked at only when some obstacle reaches past the boundary's.
+  const bool some_outside =
+      !walk.empty() && (!walk.contains(scene.obstacle_bbox()) || !walk.contains(scene.hole_bbox()));
   for (const Primitive& p : scene.primitives()) {
     const auto v = scene.values(p);
     const SourceLocation where{source, p.line, 0};
     const std::string what = std::string(kind_name(p.kind)) + (p.line ? fmt::format(" at line {}", p.line) : "");
     if (p.kind != Kind::hole) open_polygon = kNoPolygon;
     if (p.kind != Kind::boundary && p.kind != Kind::hole) ++report.obstacles_in;
-    if (p.kind != Kind::boundary && !walk.empty() && !primitive_bbox(p.kind, v).intersects(walk)) {
+    if (some_outside && p.kind != Kind::boundary && !primitive_bbox(p.kind, v).intersects(walk)) {
       if (p.kind != Kind::hole) ++report.outside_boundary;  // its holes go with it (open_polygon is unset)
       continue;
     }

@@ -16,7 +16,10 @@
 #include <cstdint>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "src/medial_axis.h"
+#include "src/status.h"
 
 namespace tecm {
 
@@ -85,5 +88,61 @@ void canonicalize(TilePart& part);
 
 /// Orders MA nodes by (key, position): the canonical node order of form_ecm.
 bool node_less(const MaGraph& gx, const MaNode& x, const MaGraph& gy, const MaNode& y);
+
+/// No node at a fragment end (a seam point), or no partner across it.
+inline constexpr std::uint64_t kNoEnd = ~std::uint64_t{0};
+
+/// Joins fragments into the pieces of MA(F): a fragment between two different
+/// nodes is one piece; a chain of fragments through seam points, from a node
+/// to a node, is one piece.  Fragment f has ends 2f and 2f + 1; node_of(end)
+/// is the node there (kNoEnd at a seam point), partner(end) the fragment end
+/// across that seam point (kNoEnd: unmatched), sites_of(f) its (a, b).  With
+/// `direct` false the caller has added the direct pieces already.  Every
+/// fragment is used once; what is wrong is returned as an internal error
+/// without a prefix (the merge's is a bug, a file's is bad input).
+template <typename NodeOf, typename Partner, typename SitesOf>
+Status join_fragments(std::uint64_t count, NodeOf&& node_of, Partner&& partner, SitesOf&& sites_of, bool direct,
+                      std::vector<MaPiece>& pieces) {
+  std::vector<char> used(count, 0);
+  for (std::uint64_t f = 0; f < count; ++f) {
+    if (used[f]) continue;
+    const std::uint64_t e0 = node_of(2 * f), e1 = node_of(2 * f + 1);
+    if (e0 != kNoEnd && e1 != kNoEnd) {  // direct (or a loop at one node)
+      used[f] = 1;
+      if (direct && e0 != e1) {
+        const auto [a, b] = sites_of(f);
+        pieces.push_back({static_cast<std::uint32_t>(e0), static_cast<std::uint32_t>(e1), a, b});
+      }
+      continue;
+    }
+    if (e0 == kNoEnd && e1 == kNoEnd) continue;  // inside a chain: reached from its end
+    const int side = e0 != kNoEnd ? 0 : 1;
+    const std::uint64_t n0 = side == 0 ? e0 : e1;
+    const auto sites = sites_of(f);
+    std::uint64_t cur = f;
+    int enter = side;
+    for (;;) {
+      used[cur] = 1;
+      if (sites_of(cur) != sites)
+        return Status::internal(fmt::format("a chain of fragments changes sites at a seam (sites {}, {} then {}, {})",
+                                            sites.first, sites.second, sites_of(cur).first, sites_of(cur).second));
+      const std::uint64_t exit = 2 * cur + static_cast<std::uint64_t>(1 - enter);
+      if (const std::uint64_t n1 = node_of(exit); n1 != kNoEnd) {
+        if (n0 != n1)
+          pieces.push_back({static_cast<std::uint32_t>(n0), static_cast<std::uint32_t>(n1), sites.first, sites.second});
+        break;
+      }
+      const std::uint64_t next = partner(exit);
+      if (next == kNoEnd) return Status::internal("an unmatched seam end");
+      cur = next / 2;
+      enter = static_cast<int>(next % 2);
+      if (cur >= count || used[cur])
+        return Status::internal(fmt::format("a chain of fragments runs into itself at fragment {}", cur));
+    }
+  }
+  for (std::uint64_t f = 0; f < count; ++f)
+    if (!used[f]) return Status::internal(fmt::format("fragment {}: a closed loop of seam points without a node", f));
+  return {};
+}
 
 }  // namespace tecm

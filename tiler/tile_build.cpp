@@ -205,7 +205,6 @@ Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, cons
   CoreClipper clipper(sites, g, core, seam, out);
   for (const MaPiece& p : g.pieces) TECM_RETURN_IF_ERROR(clipper.clip(p));
   if (!clipper.problem().empty()) return Status::internal(clipper.problem());
-  canonicalize(out);
   return {};
 }
 

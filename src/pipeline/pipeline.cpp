@@ -216,7 +216,7 @@ Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t s
   MaGraph graph;
   std::optional<BuildContext::Stage> merge_stage;  // ends once the tiles' memory is given back
   {                                                // what only the tiles need is freed before the ECM stage
-    const TileStage ts(sites, backend, options, grid, halo);
+    TileStage ts(sites, backend, options, grid, halo);  // not const: the tiles teach its halo hint
     std::vector<TileOutput> outputs;
     {
       const BuildContext::Stage stage(bc, "tiles");
@@ -258,7 +258,7 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
   PortalMerge merge(grid);
   {
     const BuildContext::Stage stage(bc, "tiles");
-    const TileStage ts(sites, backend, options, grid, halo);
+    TileStage ts(sites, backend, options, grid, halo);  // not const: the tiles teach its halo hint
     double phase_seconds[TileOutput::kPhases] = {};
     struct Done {  // a tile run, passed to the writer in id order
       TileOutput tile;
@@ -279,6 +279,8 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
     auto build_tile = [&](std::uint32_t id) {
       auto d = std::make_shared<Done>();
       d->status = run_tile(ts.ctx, id, d->tile);
+      // The file's rows must not depend on which window computed the part.
+      if (d->status.ok()) canonicalize(d->tile);
       bc.advance(count);
       return d;
     };

@@ -503,8 +503,14 @@ class Renderer {
       n.y = tile.portals[end].y;
     }
     const Vec2 p{n.x, n.y};
-    if (!have[0]) std::tie(n.left_x, n.left_y) = std::pair{closest_on_site(a, p).x, closest_on_site(a, p).y};
-    if (!have[1]) std::tie(n.right_x, n.right_y) = std::pair{closest_on_site(b, p).x, closest_on_site(b, p).y};
+    if (!have[0]) {
+      const Vec2 c = closest_on_site(a, p);
+      n.left_x = c.x, n.left_y = c.y;
+    }
+    if (!have[1]) {
+      const Vec2 c = closest_on_site(b, p);
+      n.right_x = c.x, n.right_y = c.y;
+    }
     if (kind != 0) n.clearance = std::hypot(n.left_x - n.x, n.left_y - n.y);
     return n;
   }
