@@ -20,6 +20,13 @@ option(TECM_BUILD_TESTS "Build the GoogleTest suite" ${tecm_top_level})
 option(TECM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${tecm_top_level})
 option(TECM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TECM_LIBFUZZER "Instrument for libFuzzer (clang) and build tests/fuzz as libFuzzer binaries" OFF)
+# A project that only reads and writes .ecm.h5 files (add_subdirectory) sets
+# this: only tiled_ecm::io is built, and only HDF5, fmt and oneTBB are needed.
+option(TECM_IO_ONLY "Build only tiled_ecm::io, the .ecm.h5 reader and writer library" OFF)
+if(TECM_IO_ONLY)
+  set(TECM_BUILD_TESTS OFF)
+  set(TECM_BUILD_BENCHMARKS OFF)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -31,8 +38,29 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(TecmDependencies)
 include(TecmWarnings)
 
-# The binary lands at build/tiled_ecm, as the README promises.
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+include(GNUInstallDirs)
+
+# Every header is included as "tiled_ecm/<dir>/<file>.h", in this tree as in an
+# install (include/tiled_ecm/...): build/include/tiled_ecm/<dir> links to the
+# source directory, and build/include is the only include path a target using
+# ours is given.
+set(TECM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${TECM_INCLUDE_DIR}/tiled_ecm)
+foreach(dir src io backends tiler merge)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${TECM_INCLUDE_DIR}/tiled_ecm/${dir} SYMBOLIC)
+endforeach()
+
+# The binary lands at build/tiled_ecm, as the README promises (only when this
+# is the top-level project: a consumer's own layout is its own).
+if(tecm_top_level)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()
+
+if(TECM_IO_ONLY)
+  add_subdirectory(io)
+  include(TecmInstall)
+  return()
+endif()
 
 add_subdirectory(src)
 add_subdirectory(io)
@@ -45,6 +73,7 @@ add_subdirectory(src/check)
 add_subdirectory(src/render)
 add_subdirectory(src/cli)
 add_subdirectory(docs/examples)
+include(TecmInstall)
 
 if(TECM_BUILD_TESTS)
   enable_testing()

@@ -1,8 +1,8 @@
-#include "backends/backend.h"
+#include "tiled_ecm/backends/backend.h"
 
-#include "backends/boost/boost_backend.h"
-#include "backends/cgal/cgal_backend.h"
-#include "backends/gpu/gpu_backend.h"
+#include "tiled_ecm/backends/boost/boost_backend.h"
+#include "tiled_ecm/backends/cgal/cgal_backend.h"
+#include "tiled_ecm/backends/gpu/gpu_backend.h"
 
 namespace tecm {
 

@@ -15,8 +15,8 @@
 #include <variant>
 #include <vector>
 
-#include "src/diagram.h"
-#include "src/status.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

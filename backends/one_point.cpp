@@ -1,4 +1,4 @@
-#include "backends/one_point.h"
+#include "tiled_ecm/backends/one_point.h"
 
 #include <gmpxx.h>
 

@@ -32,7 +32,7 @@
 #include <optional>
 #include <span>
 
-#include "src/diagram.h"
+#include "tiled_ecm/src/diagram.h"
 
 namespace tecm {
 

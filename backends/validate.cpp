@@ -1,4 +1,4 @@
-#include "backends/validate.h"
+#include "tiled_ecm/backends/validate.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "backends/one_point.h"
-#include "src/kernel/kernel.h"
-#include "src/text.h"
+#include "tiled_ecm/backends/one_point.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

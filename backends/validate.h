@@ -25,7 +25,7 @@
 #include <memory>
 #include <string>
 
-#include "backends/backend.h"
+#include "tiled_ecm/backends/backend.h"
 
 namespace tecm {
 

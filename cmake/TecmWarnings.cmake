@@ -1,21 +1,19 @@
-# Warnings and sanitizers, applied to our own targets only (never to third-party code).
-add_library(tecm_options INTERFACE)
-add_library(tecm::options ALIAS tecm_options)
-target_compile_features(tecm_options INTERFACE cxx_std_20)
-target_compile_options(tecm_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion)
+# Warnings and sanitizers for this project's own targets.  They are directory
+# options of this source tree, so they reach every target defined here and no
+# target of a project that uses ours (add_subdirectory or the installed package).
+set(tecm_cxx_warnings -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 # GCC 12 warns -Wrestrict inside libstdc++'s std::string concatenation, a
 # known false positive (GCC bug 105651).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(tecm_options INTERFACE -Wno-restrict)
+  list(APPEND tecm_cxx_warnings -Wno-restrict)
 endif()
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${tecm_cxx_warnings}>")
 if(TECM_SANITIZE)
-  target_compile_options(tecm_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(tecm_options INTERFACE -fsanitize=address,undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(TECM_LIBFUZZER)
-  target_compile_options(tecm_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(tecm_options INTERFACE -fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
 endif()

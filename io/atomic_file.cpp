@@ -1,4 +1,4 @@
-#include "io/atomic_file.h"
+#include "tiled_ecm/io/atomic_file.h"
 
 #include <atomic>
 #include <csignal>

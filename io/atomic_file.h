@@ -12,7 +12,7 @@
 #include <span>
 #include <string>
 
-#include "src/status.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "io/ecm_h5.h"
+#include "tiled_ecm/io/ecm_h5.h"
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -10,10 +10,10 @@
 #include <cstddef>
 #include <cstring>
 
-#include "io/atomic_file.h"
-#include "io/ecm_tiles.h"
-#include "io/h5_common.h"
-#include "src/text.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/io/h5_common.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "src/ecm.h"
-#include "src/sites.h"
-#include "src/status.h"
+#include "tiled_ecm/src/ecm.h"
+#include "tiled_ecm/src/sites.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "io/ecm_tiles.h"
+#include "tiled_ecm/io/ecm_tiles.h"
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstring>
 
-#include "io/atomic_file.h"
-#include "io/h5_common.h"
-#include "src/kernel/kernel.h"
-#include "src/medial_axis.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/io/h5_common.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/medial_axis.h"
 
 namespace tecm {
 namespace {

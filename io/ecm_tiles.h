@@ -26,11 +26,11 @@
 #include <string>
 #include <vector>
 
-#include "io/ecm_h5.h"
-#include "src/ecm.h"
-#include "src/sites.h"
-#include "src/status.h"
-#include "src/tile_part.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/ecm.h"
+#include "tiled_ecm/src/sites.h"
+#include "tiled_ecm/src/status.h"
+#include "tiled_ecm/src/tile_part.h"
 
 namespace tecm {
 

@@ -11,8 +11,8 @@
 #include <cstring>
 #include <string>
 
-#include "io/ecm_h5.h"
-#include "src/status.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm::h5 {
 

@@ -1,4 +1,4 @@
-#include "io/pri_reader.h"
+#include "tiled_ecm/io/pri_reader.h"
 
 #include <cerrno>
 #include <charconv>
@@ -10,7 +10,7 @@
 #include <optional>
 #include <vector>
 
-#include "src/text.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

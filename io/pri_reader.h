@@ -12,8 +12,8 @@
 #include <string>
 #include <string_view>
 
-#include "src/scene.h"
-#include "src/status.h"
+#include "tiled_ecm/src/scene.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,10 +1,10 @@
-#include "io/pri_writer.h"
+#include "tiled_ecm/io/pri_writer.h"
 
 #include <cerrno>
 #include <cstring>
 
-#include "io/atomic_file.h"
-#include "src/text.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

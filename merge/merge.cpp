@@ -1,6 +1,6 @@
-#include "merge/merge.h"
+#include "tiled_ecm/merge/merge.h"
 
-#include "src/memory.h"
+#include "tiled_ecm/src/memory.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>

@@ -12,9 +12,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "src/medial_axis.h"
-#include "src/status.h"
-#include "tiler/tile_build.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/status.h"
+#include "tiled_ecm/tiler/tile_build.h"
 
 namespace tecm {
 

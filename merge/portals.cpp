@@ -1,4 +1,4 @@
-#include "merge/portals.h"
+#include "tiled_ecm/merge/portals.h"
 
 #include <fmt/format.h>
 

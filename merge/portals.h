@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "src/status.h"
-#include "src/tile_part.h"
-#include "tiler/tile_grid.h"
+#include "tiled_ecm/src/status.h"
+#include "tiled_ecm/src/tile_part.h"
+#include "tiled_ecm/tiler/tile_grid.h"
 
 namespace tecm {
 

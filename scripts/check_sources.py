@@ -55,7 +55,7 @@ def layer(path: str) -> str | None:
 
 def main() -> int:
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".").resolve()
-    include = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
+    include = re.compile(r'^\s*#\s*include\s+[<"](?:tiled_ecm/)?([^">]+)[">]')
     bad, notes = [], []
     checked = 0
     for f in sorted(root.rglob("*")):

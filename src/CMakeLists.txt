@@ -19,5 +19,7 @@ add_library(tecm_core STATIC
   status.cpp
   tile_part.cpp)
 add_library(tecm::core ALIAS tecm_core)
-target_include_directories(tecm_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(tecm_core PUBLIC tecm::options fmt::fmt PRIVATE Boost::headers TBB::tbb)
+target_include_directories(tecm_core PUBLIC $<BUILD_INTERFACE:${TECM_INCLUDE_DIR}>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(tecm_core PUBLIC cxx_std_20)
+target_link_libraries(tecm_core PUBLIC fmt::fmt PRIVATE Boost::headers TBB::tbb)

@@ -1,4 +1,4 @@
-#include "src/diagram.h"
+#include "tiled_ecm/src/diagram.h"
 
 namespace tecm {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "src/sites.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "src/diagram.h"
-#include "src/sites.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/geometry.h"
+#include "tiled_ecm/src/geometry.h"
 
 #include <numbers>
 

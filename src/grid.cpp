@@ -1,9 +1,9 @@
-#include "src/grid.h"
+#include "tiled_ecm/src/grid.h"
 
 #include <cmath>
 #include <fmt/format.h>
 
-#include "src/text.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 

@@ -11,8 +11,8 @@
 
 #include <cstdint>
 
-#include "src/geometry.h"
-#include "src/status.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/medial_axis.h"
+#include "tiled_ecm/src/medial_axis.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
@@ -13,8 +13,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "src/kernel/kernel.h"
-#include "src/memory.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/memory.h"
 
 namespace tecm {
 namespace {

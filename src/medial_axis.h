@@ -27,11 +27,11 @@
 
 #include <span>
 
-#include "src/diagram.h"
-#include "src/ecm.h"
-#include "src/kernel/kernel.h"
-#include "src/sites.h"
-#include "src/status.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/ecm.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/sites.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

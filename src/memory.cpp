@@ -1,4 +1,4 @@
-#include "src/memory.h"
+#include "tiled_ecm/src/memory.h"
 
 #include <atomic>
 

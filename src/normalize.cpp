@@ -1,6 +1,6 @@
-#include "src/normalize.h"
+#include "tiled_ecm/src/normalize.h"
 
-#include "src/memory.h"
+#include "tiled_ecm/src/memory.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
@@ -16,10 +16,10 @@
 #include <tuple>
 #include <unordered_map>
 
-#include "src/point_location.h"
-#include "src/region.h"
-#include "src/snap_round.h"
-#include "src/text.h"
+#include "tiled_ecm/src/point_location.h"
+#include "tiled_ecm/src/region.h"
+#include "tiled_ecm/src/snap_round.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

@@ -25,9 +25,9 @@
 
 #include <functional>
 
-#include "src/scene.h"
-#include "src/sites.h"
-#include "src/status.h"
+#include "tiled_ecm/src/scene.h"
+#include "tiled_ecm/src/sites.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

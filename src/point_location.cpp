@@ -1,4 +1,4 @@
-#include "src/point_location.h"
+#include "tiled_ecm/src/point_location.h"
 
 #include <algorithm>
 

@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/region.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/region.h"
 
 namespace tecm {
 

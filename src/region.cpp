@@ -1,11 +1,11 @@
-#include "src/region.h"
+#include "tiled_ecm/src/region.h"
 
 #include <algorithm>
 #include <array>
 #include <iterator>
 #include <set>
 
-#include "src/snap_round.h"
+#include "tiled_ecm/src/snap_round.h"
 
 namespace tecm {
 namespace {

@@ -24,8 +24,8 @@
 #include <span>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/status.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,10 +1,10 @@
-#include "src/scene.h"
+#include "tiled_ecm/src/scene.h"
 
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
 
-#include "src/text.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

@@ -18,8 +18,8 @@
 #include <string_view>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/status.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

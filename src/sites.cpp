@@ -1,4 +1,4 @@
-#include "src/sites.h"
+#include "tiled_ecm/src/sites.h"
 
 #include <algorithm>
 #include <fmt/format.h>

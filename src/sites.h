@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/grid.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/grid.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/snap_round.h"
+#include "tiled_ecm/src/snap_round.h"
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>

@@ -23,8 +23,8 @@
 #include <utility>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/status.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/status.h"
+#include "tiled_ecm/src/status.h"
 
 #include <fmt/format.h>
 

@@ -1,10 +1,25 @@
-#include "src/tile_part.h"
+#include "tiled_ecm/src/tile_part.h"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <numeric>
 #include <tuple>
 
 namespace tecm {
+
+namespace detail {
+Status sites_change_at_seam(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {
+  return Status::internal(
+      fmt::format("a chain of fragments changes sites at a seam (sites {}, {} then {}, {})", a, b, c, d));
+}
+Status chain_runs_into_itself(std::uint64_t fragment) {
+  return Status::internal(fmt::format("a chain of fragments runs into itself at fragment {}", fragment));
+}
+Status closed_seam_loop(std::uint64_t fragment) {
+  return Status::internal(fmt::format("fragment {}: a closed loop of seam points without a node", fragment));
+}
+}  // namespace detail
 
 bool node_less(const MaGraph& gx, const MaNode& x, const MaGraph& gy, const MaNode& y) {
   const auto kx = gx.key(x), ky = gy.key(y);

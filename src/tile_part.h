@@ -16,10 +16,8 @@
 #include <cstdint>
 #include <vector>
 
-#include <fmt/format.h>
-
-#include "src/medial_axis.h"
-#include "src/status.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 
@@ -92,6 +90,13 @@ bool node_less(const MaGraph& gx, const MaNode& x, const MaGraph& gy, const MaNo
 /// No node at a fragment end (a seam point), or no partner across it.
 inline constexpr std::uint64_t kNoEnd = ~std::uint64_t{0};
 
+namespace detail {
+// join_fragments' errors, out of line (the header stays free of fmt).
+Status sites_change_at_seam(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d);
+Status chain_runs_into_itself(std::uint64_t fragment);
+Status closed_seam_loop(std::uint64_t fragment);
+}  // namespace detail
+
 /// Joins fragments into the pieces of MA(F): a fragment between two different
 /// nodes is one piece; a chain of fragments through seam points, from a node
 /// to a node, is one piece.  Fragment f has ends 2f and 2f + 1; node_of(end)
@@ -124,8 +129,7 @@ Status join_fragments(std::uint64_t count, NodeOf&& node_of, Partner&& partner, 
     for (;;) {
       used[cur] = 1;
       if (sites_of(cur) != sites)
-        return Status::internal(fmt::format("a chain of fragments changes sites at a seam (sites {}, {} then {}, {})",
-                                            sites.first, sites.second, sites_of(cur).first, sites_of(cur).second));
+        return detail::sites_change_at_seam(sites.first, sites.second, sites_of(cur).first, sites_of(cur).second);
       const std::uint64_t exit = 2 * cur + static_cast<std::uint64_t>(1 - enter);
       if (const std::uint64_t n1 = node_of(exit); n1 != kNoEnd) {
         if (n0 != n1)
@@ -136,12 +140,11 @@ Status join_fragments(std::uint64_t count, NodeOf&& node_of, Partner&& partner, 
       if (next == kNoEnd) return Status::internal("an unmatched seam end");
       cur = next / 2;
       enter = static_cast<int>(next % 2);
-      if (cur >= count || used[cur])
-        return Status::internal(fmt::format("a chain of fragments runs into itself at fragment {}", cur));
+      if (cur >= count || used[cur]) return detail::chain_runs_into_itself(cur);
     }
   }
   for (std::uint64_t f = 0; f < count; ++f)
-    if (!used[f]) return Status::internal(fmt::format("fragment {}: a closed loop of seam points without a node", f));
+    if (!used[f]) return detail::closed_seam_loop(f);
   return {};
 }
 

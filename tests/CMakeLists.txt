@@ -95,3 +95,9 @@ endif()
 target_link_libraries(pri_normalize_fuzz PRIVATE tecm::io tecm::core)
 target_include_directories(pri_normalize_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(pri_normalize_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
+# tiled_ecm used by another project: installed (find_package, pkg-config) and
+# through add_subdirectory with TECM_IO_ONLY (tests/consumer/).
+add_test(NAME consumer_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer_test.py)
+set_tests_properties(consumer_test PROPERTIES LABELS cli TIMEOUT 900 ENVIRONMENT
+                     "TECM_BINARY_DIR=${PROJECT_BINARY_DIR};TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -6,9 +6,9 @@
 
 #include <string>
 
-#include "io/ecm_h5.h"
-#include "src/check/checker.h"
-#include "src/pipeline/ecm_file.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
 
 namespace tecm::test {
 

@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/sites.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm::test {
 

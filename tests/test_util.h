@@ -14,9 +14,9 @@
 #include <cctype>
 #include <vector>
 
-#include "io/pri_reader.h"
-#include "src/gen/generator.h"
-#include "src/scene.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/scene.h"
 
 namespace tecm::test {
 

@@ -1,4 +1,4 @@
-#include "tiler/auto_tile.h"
+#include "tiled_ecm/tiler/auto_tile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <map>
 #include <unordered_set>
 
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 

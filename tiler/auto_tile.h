@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <string>
 
-#include "src/sites.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm {
 

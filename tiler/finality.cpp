@@ -1,10 +1,10 @@
-#include "tiler/finality.h"
+#include "tiled_ecm/tiler/finality.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "src/kernel/kernel.h"
+#include "tiled_ecm/src/kernel/kernel.h"
 
 namespace tecm {
 namespace {

@@ -11,10 +11,10 @@
 
 #include <cstdint>
 
-#include "src/diagram.h"
-#include "src/kernel/kernel.h"
-#include "src/medial_axis.h"
-#include "tiler/tile_grid.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/tiler/tile_grid.h"
 
 namespace tecm {
 

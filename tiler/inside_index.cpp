@@ -1,4 +1,4 @@
-#include "tiler/inside_index.h"
+#include "tiled_ecm/tiler/inside_index.h"
 
 #include <embree3/rtcore.h>
 

@@ -19,8 +19,8 @@
 #include <memory>
 #include <vector>
 
-#include "src/geometry.h"
-#include "src/status.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

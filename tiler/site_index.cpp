@@ -1,4 +1,4 @@
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 #include <algorithm>
 #include <cmath>

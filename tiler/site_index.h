@@ -11,10 +11,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "src/diagram.h"
-#include "src/kernel/node_geometry.h"
-#include "src/sites.h"
-#include "tiler/tile_grid.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/kernel/node_geometry.h"
+#include "tiled_ecm/src/sites.h"
+#include "tiled_ecm/tiler/tile_grid.h"
 
 namespace tecm {
 

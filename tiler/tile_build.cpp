@@ -1,4 +1,4 @@
-#include "tiler/tile_build.h"
+#include "tiled_ecm/tiler/tile_build.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 #include <tuple>
 
-#include "src/kernel/kernel.h"
-#include "tiler/finality.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/tiler/finality.h"
 
 namespace tecm {
 namespace {

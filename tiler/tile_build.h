@@ -21,14 +21,14 @@
 #include <cstdint>
 #include <vector>
 
-#include "backends/backend.h"
-#include "src/build_context.h"
-#include "src/kernel/kernel.h"
-#include "src/medial_axis.h"
-#include "src/status.h"
-#include "src/tile_part.h"
-#include "tiler/site_index.h"
-#include "tiler/tile_grid.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/src/build_context.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/status.h"
+#include "tiled_ecm/src/tile_part.h"
+#include "tiled_ecm/tiler/site_index.h"
+#include "tiled_ecm/tiler/tile_grid.h"
 
 namespace tecm {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "src/geometry.h"
+#include "tiled_ecm/src/geometry.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "backends/boost/boost_backend.h"
+#include "tiled_ecm/backends/boost/boost_backend.h"
 
 #include <boost/polygon/polygon.hpp>
 #include <boost/polygon/voronoi.hpp>

@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include "backends/backend.h"
+#include "tiled_ecm/backends/backend.h"
 
 namespace tecm {
 std::unique_ptr<Backend> make_boost_backend();

@@ -1,4 +1,4 @@
-#include "backends/cgal/cgal_backend.h"
+#include "tiled_ecm/backends/cgal/cgal_backend.h"
 
 #include <CGAL/Segment_Delaunay_graph_2.h>
 #include <CGAL/Segment_Delaunay_graph_filtered_traits_2.h>

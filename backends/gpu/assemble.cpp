@@ -1,4 +1,4 @@
-#include "backends/gpu/assemble.h"
+#include "tiled_ecm/backends/gpu/assemble.h"
 
 #include <fmt/format.h>
 #include <limits>

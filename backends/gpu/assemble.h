@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "backends/gpu/gpu_parts.h"
+#include "tiled_ecm/backends/gpu/gpu_parts.h"
 
 namespace tecm::gpu_parts {
 

@@ -1,4 +1,4 @@
-#include "backends/gpu/gl_context.h"
+#include "tiled_ecm/backends/gpu/gl_context.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>

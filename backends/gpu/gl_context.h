@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "src/status.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm::gpu {
 

@@ -1,4 +1,4 @@
-#include "backends/gpu/gpu_backend.h"
+#include "tiled_ecm/backends/gpu/gpu_backend.h"
 
 #include <algorithm>
 #include <atomic>
@@ -13,11 +13,11 @@
 #include <unordered_map>
 #include <vector>
 
-#include "backends/boost/boost_backend.h"
-#include "backends/gpu/assemble.h"
-#include "backends/gpu/gl_context.h"
-#include "backends/gpu/gpu_parts.h"
-#include "src/kernel/kernel.h"
+#include "tiled_ecm/backends/boost/boost_backend.h"
+#include "tiled_ecm/backends/gpu/assemble.h"
+#include "tiled_ecm/backends/gpu/gl_context.h"
+#include "tiled_ecm/backends/gpu/gpu_parts.h"
+#include "tiled_ecm/src/kernel/kernel.h"
 
 namespace tecm {
 namespace {

@@ -19,9 +19,9 @@
 #include <unordered_map>
 #include <vector>
 
-#include "backends/backend.h"
-#include "backends/gpu/gl_context.h"
-#include "src/kernel/kernel.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/backends/gpu/gl_context.h"
+#include "tiled_ecm/src/kernel/kernel.h"
 
 namespace tecm::gpu_parts {
 

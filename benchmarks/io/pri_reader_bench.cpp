@@ -15,9 +15,9 @@
 #include <string>
 #include <unistd.h>
 
-#include "io/pri_reader.h"
-#include "io/pri_writer.h"
-#include "src/gen/generator.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/io/pri_writer.h"
+#include "tiled_ecm/src/gen/generator.h"
 
 namespace {
 

@@ -13,9 +13,9 @@
 #include <cstdio>
 #include <sys/resource.h>
 
-#include "io/pri_reader.h"
-#include "src/cli/memory.h"
-#include "src/normalize.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/normalize.h"
 
 int main(int argc, char** argv) {
   namespace bp = boost::polygon;

@@ -21,12 +21,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "backends/backend.h"
-#include "io/ecm_h5.h"
-#include "src/gen/generator.h"
-#include "src/medial_axis.h"
-#include "src/cli/memory.h"
-#include "src/normalize.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/normalize.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "src/gen/generator.h"
-#include "src/normalize.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/normalize.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "io/ecm_h5.h"
+#include <tiled_ecm/io/ecm_h5.h>
 
 int main(int argc, char** argv) {
   if (argc < 2) {

@@ -1,5 +1,5 @@
-#include "src/check/checker.h"
-#include "src/check/floor.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/check/floor.h"
 
 #include <fmt/format.h>
 #include <gmpxx.h>
@@ -9,11 +9,11 @@
 #include <limits>
 #include <map>
 
-#include "src/diagram.h"
-#include "src/grid.h"
-#include "src/normalize.h"
-#include "src/text.h"
-#include "tiler/inside_index.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/grid.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/text.h"
+#include "tiled_ecm/tiler/inside_index.h"
 
 namespace tecm {
 namespace {

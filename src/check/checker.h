@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "io/ecm_h5.h"
-#include "src/scene.h"
-#include "src/status.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/scene.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

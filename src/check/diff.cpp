@@ -1,4 +1,4 @@
-#include "src/check/diff.h"
+#include "tiled_ecm/src/check/diff.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <map>
 #include <tuple>
 
-#include "src/text.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

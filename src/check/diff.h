@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "io/ecm_h5.h"
+#include "tiled_ecm/io/ecm_h5.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/check/floor.h"
+#include "tiled_ecm/src/check/floor.h"
 
 #include <mpfr.h>
 

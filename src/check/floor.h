@@ -8,8 +8,8 @@
 #include <optional>
 #include <vector>
 
-#include "src/diagram.h"
-#include "io/ecm_h5.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/io/ecm_h5.h"
 
 namespace tecm {
 

@@ -14,14 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/ecm_h5.h"
-#include "io/pri_reader.h"
-#include "io/atomic_file.h"
-#include "src/cli/commands.h"
-#include "src/cli/memory.h"
-#include "src/pipeline/ecm_file.h"
-#include "src/pipeline/pipeline.h"
-#include "src/text.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
 namespace {

@@ -6,12 +6,12 @@
 #include <cstring>
 #include <fmt/format.h>
 
-#include "io/ecm_h5.h"
-#include "io/pri_reader.h"
-#include "src/check/checker.h"
-#include "src/check/diff.h"
-#include "src/cli/commands.h"
-#include "src/text.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/check/diff.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
 namespace {

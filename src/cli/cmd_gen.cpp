@@ -4,11 +4,11 @@
 #include <cstdio>
 #include <fmt/format.h>
 
-#include "io/atomic_file.h"
-#include "io/pri_writer.h"
-#include "src/cli/commands.h"
-#include "src/gen/generator.h"
-#include "src/text.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/io/pri_writer.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
 namespace {

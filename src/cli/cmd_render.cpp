@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <fmt/format.h>
 
-#include "io/atomic_file.h"
-#include "src/cli/commands.h"
-#include "src/render/render.h"
-#include "src/text.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/render/render.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
 namespace {

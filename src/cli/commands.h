@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "src/status.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm::cli {
 

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "src/cli/commands.h"
-#include "src/cli/memory.h"
-#include "src/memory.h"
-#include "src/text.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/memory.h"
+#include "tiled_ecm/src/text.h"
 
 namespace {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "src/gen/generator.h"
+#include "tiled_ecm/src/gen/generator.h"
 
 namespace tecm::gen {
 namespace {

@@ -1,4 +1,4 @@
-#include "src/gen/generator.h"
+#include "tiled_ecm/src/gen/generator.h"
 
 #include <array>
 #include <fmt/format.h>

@@ -13,8 +13,8 @@
 #include <string_view>
 #include <vector>
 
-#include "src/scene.h"
-#include "src/status.h"
+#include "tiled_ecm/src/scene.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm::gen {
 

@@ -5,8 +5,8 @@
 // to 3 units and turned by a random multiple of 90 degrees.
 #include <cmath>
 
-#include "src/gen/generator.h"
-#include "src/gen/rng.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/gen/rng.h"
 
 namespace tecm::gen {
 namespace {

@@ -17,8 +17,8 @@
 #include <numeric>
 #include <unordered_set>
 
-#include "src/gen/generator.h"
-#include "src/gen/rng.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/gen/rng.h"
 
 namespace tecm::gen {
 namespace {

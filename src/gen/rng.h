@@ -9,7 +9,7 @@
 
 #include <cstdint>
 
-#include "src/geometry.h"
+#include "tiled_ecm/src/geometry.h"
 
 namespace tecm::gen {
 

@@ -1,4 +1,4 @@
-#include "src/kernel/bisector.h"
+#include "tiled_ecm/src/kernel/bisector.h"
 
 #include <cmath>
 

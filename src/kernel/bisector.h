@@ -15,9 +15,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "src/diagram.h"
-#include "src/kernel/node_geometry.h"
-#include "src/sites.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/kernel/node_geometry.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm {
 

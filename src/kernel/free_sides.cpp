@@ -1,4 +1,4 @@
-#include "src/kernel/free_sides.h"
+#include "tiled_ecm/src/kernel/free_sides.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,6 +12,6 @@
 //   free_sides.h     which side of each site free space lies on.
 #pragma once
 
-#include "src/kernel/bisector.h"
-#include "src/kernel/free_sides.h"
-#include "src/kernel/node_geometry.h"
+#include "tiled_ecm/src/kernel/bisector.h"
+#include "tiled_ecm/src/kernel/free_sides.h"
+#include "tiled_ecm/src/kernel/node_geometry.h"

@@ -1,4 +1,4 @@
-#include "src/kernel/node_geometry.h"
+#include "tiled_ecm/src/kernel/node_geometry.h"
 
 #include <algorithm>
 #include <array>

@@ -20,8 +20,8 @@
 
 #include <span>
 
-#include "src/diagram.h"
-#include "src/sites.h"
+#include "tiled_ecm/src/diagram.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm {
 

@@ -1,4 +1,4 @@
-#include "src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
 
 namespace tecm {
 namespace {

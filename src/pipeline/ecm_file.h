@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "io/ecm_h5.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 
 namespace tecm {
 

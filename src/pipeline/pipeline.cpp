@@ -1,4 +1,4 @@
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 
 #include <chrono>
 #include <cmath>
@@ -13,17 +13,17 @@
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
-#include "backends/backend.h"
-#include "backends/validate.h"
-#include "io/ecm_tiles.h"
-#include "merge/merge.h"
-#include "merge/portals.h"
-#include "src/kernel/kernel.h"
-#include "src/memory.h"
-#include "src/text.h"
-#include "tiler/auto_tile.h"
-#include "tiler/site_index.h"
-#include "tiler/tile_build.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/backends/validate.h"
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/merge/merge.h"
+#include "tiled_ecm/merge/portals.h"
+#include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/memory.h"
+#include "tiled_ecm/src/text.h"
+#include "tiled_ecm/tiler/auto_tile.h"
+#include "tiled_ecm/tiler/site_index.h"
+#include "tiled_ecm/tiler/tile_build.h"
 
 namespace tecm {
 namespace {

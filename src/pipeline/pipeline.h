@@ -14,12 +14,12 @@
 #include <string_view>
 #include <vector>
 
-#include "backends/backend.h"
-#include "io/ecm_h5.h"
-#include "src/build_context.h"
-#include "src/ecm.h"
-#include "src/medial_axis.h"
-#include "src/normalize.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/build_context.h"
+#include "tiled_ecm/src/ecm.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/normalize.h"
 
 namespace tecm {
 

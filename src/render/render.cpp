@@ -1,4 +1,4 @@
-#include "src/render/render.h"
+#include "tiled_ecm/src/render/render.h"
 
 #include <cairo-svg.h>
 #include <cairo.h>
@@ -15,10 +15,10 @@
 #include <span>
 #include <vector>
 
-#include "io/atomic_file.h"
-#include "io/ecm_h5.h"
-#include "io/ecm_tiles.h"
-#include "src/text.h"
+#include "tiled_ecm/io/atomic_file.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

@@ -17,7 +17,7 @@
 #include <string>
 #include <string_view>
 
-#include "src/status.h"
+#include "tiled_ecm/src/status.h"
 
 namespace tecm {
 

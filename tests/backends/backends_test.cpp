@@ -5,11 +5,11 @@
 
 #include <filesystem>
 
-#include "backends/backend.h"
-#include "io/pri_reader.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/io/pri_reader.h"
 
-#include "src/check/checker.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
 

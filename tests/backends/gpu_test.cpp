@@ -9,13 +9,13 @@
 #include <cmath>
 #include <limits>
 
-#include "backends/gpu/gl_context.h"
-#include "backends/gpu/gpu_backend.h"
-#include "src/check/checker.h"
-#include "src/pipeline/ecm_file.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/backends/gpu/gl_context.h"
+#include "tiled_ecm/backends/gpu/gpu_backend.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {

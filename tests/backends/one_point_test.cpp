@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "backends/one_point.h"
+#include "tiled_ecm/backends/one_point.h"
 
 namespace tecm {
 namespace {

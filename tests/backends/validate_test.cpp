@@ -4,12 +4,12 @@
 // CGAL.
 #include <gtest/gtest.h>
 
-#include "backends/one_point.h"
-#include "backends/validate.h"
-#include "io/pri_reader.h"
-#include "src/gen/generator.h"
-#include "src/normalize.h"
-#include "src/scene.h"
+#include "tiled_ecm/backends/one_point.h"
+#include "tiled_ecm/backends/validate.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/scene.h"
 #include "tests/test_util.h"
 
 namespace tecm {

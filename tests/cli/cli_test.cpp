@@ -9,8 +9,8 @@
 #include <sstream>
 #include <sys/wait.h>
 
-#include "io/ecm_h5.h"
-#include "io/pri_reader.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/io/pri_reader.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -16,9 +16,9 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "io/pri_reader.h"
-#include "src/normalize.h"
-#include "src/snap_round.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/snap_round.h"
 
 namespace {
 

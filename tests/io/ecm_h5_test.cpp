@@ -1,4 +1,4 @@
-#include "io/ecm_h5.h"
+#include "tiled_ecm/io/ecm_h5.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include <cstring>
 
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -1,4 +1,4 @@
-#include "io/pri_reader.h"
+#include "tiled_ecm/io/pri_reader.h"
 
 #include <gtest/gtest.h>
 

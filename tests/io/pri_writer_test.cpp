@@ -1,11 +1,11 @@
 // The writer round-trips every scene the reader accepts: read(write(s)) == s,
 // and writing what was read gives the same text.
-#include "io/pri_writer.h"
+#include "tiled_ecm/io/pri_writer.h"
 
 #include <gtest/gtest.h>
 
-#include "io/pri_reader.h"
-#include "src/gen/rng.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/gen/rng.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -12,14 +12,14 @@
 #include <fstream>
 #include <iterator>
 
-#include "io/ecm_tiles.h"
-#include "src/check/checker.h"
-#include "src/check/diff.h"
-#include "src/pipeline/ecm_file.h"
-#include "src/pipeline/pipeline.h"
-#include "src/text.h"
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/check/diff.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
+#include "tiled_ecm/src/text.h"
 #include "tests/test_util.h"
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {

@@ -4,12 +4,12 @@
 // whose backend fails is reported with its name and the backend's message.
 #include <gtest/gtest.h>
 
-#include "merge/merge.h"
-#include "backends/backend.h"
-#include "src/kernel/free_sides.h"
-#include "src/normalize.h"
-#include "tiler/site_index.h"
-#include "tiler/tile_build.h"
+#include "tiled_ecm/merge/merge.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/src/kernel/free_sides.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/tiler/site_index.h"
+#include "tiled_ecm/tiler/tile_build.h"
 
 namespace tecm {
 namespace {

@@ -2,7 +2,7 @@
 // the scene's geometry alone (an obstacle's inside, the outside of the
 // boundary, a parabola's apex computed by hand), plus what the ECM file says
 // (its vertices).
-#include "src/render/render.h"
+#include "tiled_ecm/src/render/render.h"
 
 #include <cairo.h>
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "io/ecm_h5.h"
-#include "src/pipeline/ecm_file.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -1,13 +1,13 @@
 // The checker passes every family and catches each planted fault.
-#include "src/check/checker.h"
+#include "tiled_ecm/src/check/checker.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "src/pipeline/ecm_file.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -12,12 +12,12 @@
 #include <random>
 #include <string>
 
-#include "io/ecm_h5.h"
-#include "io/pri_reader.h"
-#include "src/check/checker.h"
-#include "src/gen/generator.h"
-#include "src/pipeline/pipeline.h"
-#include "src/snap_round.h"
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
+#include "tiled_ecm/src/snap_round.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
 

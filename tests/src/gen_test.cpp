@@ -1,7 +1,7 @@
 // Each generator family keeps the promise docs/FORMAT.md makes for it, checked
 // with exact integer geometry (or, for free-space components, an independent
 // raster flood fill).
-#include "src/gen/generator.h"
+#include "tiled_ecm/src/gen/generator.h"
 
 #include <gtest/gtest.h>
 

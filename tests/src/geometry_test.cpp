@@ -1,6 +1,6 @@
-#include "src/geometry.h"
+#include "tiled_ecm/src/geometry.h"
 
-#include "src/kernel/bisector.h"
+#include "tiled_ecm/src/kernel/bisector.h"
 
 #include <gtest/gtest.h>
 

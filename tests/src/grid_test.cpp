@@ -1,4 +1,4 @@
-#include "src/grid.h"
+#include "tiled_ecm/src/grid.h"
 
 #include <gtest/gtest.h>
 

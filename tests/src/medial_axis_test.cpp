@@ -1,13 +1,13 @@
-#include "backends/backend.h"
-#include "src/medial_axis.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/src/medial_axis.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "io/pri_reader.h"
-#include "src/kernel/node_geometry.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/kernel/node_geometry.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {
@@ -270,7 +270,7 @@ TEST(MedialAxis, EveryFamilyBuildsAConsistentEcm) {
 }  // namespace
 }  // namespace tecm
 
-#include "tiler/inside_index.h"
+#include "tiled_ecm/tiler/inside_index.h"
 
 namespace tecm {
 namespace {

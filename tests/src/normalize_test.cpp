@@ -1,4 +1,4 @@
-#include "src/normalize.h"
+#include "tiled_ecm/src/normalize.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "io/pri_reader.h"
+#include "tiled_ecm/io/pri_reader.h"
 #include "tests/test_geometry.h"
 #include "tests/test_util.h"
 

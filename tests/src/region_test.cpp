@@ -10,8 +10,8 @@
 #include <map>
 #include <random>
 
-#include "src/region.h"
-#include "src/snap_round.h"
+#include "tiled_ecm/src/region.h"
+#include "tiled_ecm/src/snap_round.h"
 #include "tests/test_geometry.h"
 
 namespace tecm {

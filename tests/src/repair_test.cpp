@@ -10,8 +10,8 @@
 #include <cstdlib>
 #include <random>
 
-#include "src/normalize.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_geometry.h"
 #include "tests/test_util.h"

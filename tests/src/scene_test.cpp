@@ -1,4 +1,4 @@
-#include "src/scene.h"
+#include "tiled_ecm/src/scene.h"
 
 #include <gtest/gtest.h>
 

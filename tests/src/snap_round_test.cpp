@@ -10,7 +10,7 @@
 #include <cmath>
 #include <random>
 
-#include "src/snap_round.h"
+#include "tiled_ecm/src/snap_round.h"
 #include "tests/test_geometry.h"
 
 namespace tecm {

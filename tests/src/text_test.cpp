@@ -2,7 +2,7 @@
 // that matter on the grid, and plurals right.
 #include <gtest/gtest.h>
 
-#include "src/text.h"
+#include "tiled_ecm/src/text.h"
 
 namespace tecm {
 namespace {

@@ -1,13 +1,13 @@
 // Embree with exact arbitration gives exactly the brute-force answer, on
 // random points and on adversarial ones: vertices, points on edges, points
 // one ulp off vertices and edges, points level with vertices.
-#include "tiler/inside_index.h"
+#include "tiled_ecm/tiler/inside_index.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "src/gen/rng.h"
+#include "tiled_ecm/src/gen/rng.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -10,12 +10,12 @@
 #include <random>
 #include <set>
 
-#include "src/normalize.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
-#include "tiler/auto_tile.h"
-#include "tiler/inside_index.h"
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/auto_tile.h"
+#include "tiled_ecm/tiler/inside_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {

@@ -8,15 +8,15 @@
 #include <cmath>
 #include <memory>
 
-#include "backends/backend.h"
-#include "io/pri_reader.h"
-#include "src/kernel/free_sides.h"
-#include "src/medial_axis.h"
-#include "src/normalize.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/src/kernel/free_sides.h"
+#include "tiled_ecm/src/medial_axis.h"
+#include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
-#include "tiler/finality.h"
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/finality.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {

@@ -11,7 +11,7 @@
 #include <random>
 #include <string>
 
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
 namespace tecm {

@@ -6,12 +6,12 @@
 
 #include <cmath>
 
-#include "src/check/checker.h"
-#include "src/check/diff.h"
-#include "src/pipeline/pipeline.h"
+#include "tiled_ecm/src/check/checker.h"
+#include "tiled_ecm/src/check/diff.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
-#include "tiler/site_index.h"
+#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {
