@@ -24,8 +24,11 @@ target_include_directories(tiled_ecm_io PUBLIC $<BUILD_INTERFACE:${TECM_INCLUDE_
 target_compile_features(tiled_ecm_io PUBLIC cxx_std_20)
 target_link_libraries(tiled_ecm_io PRIVATE $<BUILD_INTERFACE:HDF5::HDF5> $<BUILD_INTERFACE:fmt::fmt>
                                            $<BUILD_INTERFACE:TBB::tbb>)
-# Every symbol it uses is defined in it or in a library it links.
-target_link_options(tiled_ecm_io PRIVATE -Wl,--no-undefined)
+# Every symbol it uses is defined in it or in a library it links (not under
+# the sanitizers: clang links their runtime into executables only).
+if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)
+  target_link_options(tiled_ecm_io PRIVATE -Wl,--no-undefined)
+endif()
 if(TECM_IO_ONLY)
   return()
 endif()

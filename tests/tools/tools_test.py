@@ -156,6 +156,68 @@ class Tools(unittest.TestCase):
         self.assertGreater(np.count_nonzero(blue), 500, "ECM edges drawn")
         self.assertGreater(np.count_nonzero(red), 20, "vertices marked")
 
+    def test_ecm_plot_fills_obstacles_and_leaves_holes_free(self):
+        # One pixel per world unit; the image's row r is y = 320 - r.
+        out = os.path.join(self.tmp.name, "filled.png")
+        run(PLOT, self.ecm, "-o", out, "--view", "-20", "-20", "420", "320", "--width", "440")
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image
+        img = matplotlib.image.imread(out)[..., :3]
+        self.assertEqual(img.shape[:2], (340, 440))
+
+        def at(x, y):
+            return img[320 - y, x + 20]
+
+        obstacle, free = np.array([0.36, 0.36, 0.40]), np.array([1.0, 1.0, 1.0])
+        for x, y, want, what in ((50, 50, obstacle, "the polygon around its hole"),
+                                 (78, 64, free, "the hole inside the polygon"),
+                                 (230, 70, obstacle, "the rect"),
+                                 (300, 150, obstacle, "the circle"),
+                                 (-10, -10, obstacle, "outside the boundary"),
+                                 (410, 310, obstacle, "outside the boundary's far corner")):
+            self.assertLess(np.abs(at(x, y) - want).max(), 0.03, f"({x}, {y}), {what}: {at(x, y)}")
+        self.assertGreater(np.abs(at(10, 150) - obstacle).max(), 0.3, "free space is not filled")
+
+    def test_ecm_plot_clearance_scale_is_renders(self):
+        sys.path.insert(0, os.path.join(SOURCE, "tools"))
+        import ecm_plot
+        pts = np.array([[x, 0.5] for x in range(100)] + [[500.0, 0.5]], dtype=float)
+        c = np.array(list(range(100)) + [1000], dtype=float)
+        # The point at x = 500 is out of view: the scale is the least to the 98th percentile of the rest.
+        self.assertEqual(ecm_plot.clearance_scale(pts, c, (0, 0, 100, 1)), (0.0, 98.0, True))
+        self.assertEqual(ecm_plot.clearance_scale(pts[:50], c[:50], (0, 0, 100, 1)), (0.0, 49.0, False))
+        out = os.path.join(self.tmp.name, "clear.png")
+        for bad_range in (["5", "1"], ["0", "nan"]):
+            r = run(PLOT, self.ecm, "-o", out, "--clearance", "--clearance-range", *bad_range, check=False)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn("--clearance-range", r.stderr)
+        run(PLOT, self.ecm, "-o", out, "--clearance", "--clearance-range", "0", "10", "--width", "200")
+        self.assertEqual(png_size(out)[0], 200)
+
+    def test_ecm_plot_reads_the_tiles_of_its_view_alone(self):
+        sys.path.insert(0, os.path.join(SOURCE, "tools"))
+        import ecm_plot
+        tm = os.path.join(self.tmp.name, "view2.ecm.h5")
+        run(BINARY, self.scene, "-q", "--tile", "60", "--format", "2", "-o", tm)
+        full = ecm_plot.read(tm)
+        view = (0, 0, 200, 150)
+        part = ecm_plot.read(tm, view)
+        self.assertLess(len(part["tiles"]), len(full["tiles"]) / 2)
+        self.assertLess(len(part["fragments"]), len(full["fragments"]))
+
+        def ends(d):
+            a, b = ecm_plot.fragment_ends(d)
+            return a, b, {(float(p["x"]), float(p["y"]), float(q["x"]), float(q["y"])) for p, q in zip(a, b)}
+
+        fa, fb, every = ends(full)
+        _, _, read = ends(part)
+        inside = [(float(p["x"]), float(p["y"]), float(q["x"]), float(q["y"])) for p, q in zip(fa, fb)
+                  if view[0] <= p["x"] <= view[2] and view[1] <= p["y"] <= view[3]]
+        self.assertGreater(len(inside), 10)
+        self.assertTrue(read <= every, "the view's fragments are the file's, their ends found the same")
+        self.assertEqual([f for f in inside if f not in read], [], "every fragment starting in view is read")
+
     def test_a_tile_major_file_read_with_h5py_has_the_same_ecm(self):
         # The tile-major file's rows, read here with h5py alone: the nodes of
         # degree 2 are the format 1 file's event points, the others its
