@@ -1,6 +1,8 @@
 // `tiled_ecm render FILE.ecm.h5 -o OUT.png|OUT.svg`: the ECM and its
 // obstacles drawn with Cairo (src/render/render.h).
 #include <chrono>
+#include <unistd.h>
+
 #include <cstdio>
 #include <fmt/format.h>
 
@@ -21,6 +23,8 @@ struct RenderCommand {
 };
 
 Status run_render(RenderCommand& o) {
+  if (o.options.output == "-" && ::isatty(STDOUT_FILENO))
+    return Status::usage("-o -: standard output is a terminal; send the PNG to a file or a pipe");
   {
     const std::string inputs[] = {o.input}, outputs[] = {o.options.output};
     TECM_RETURN_IF_ERROR(check_outputs(inputs, outputs));
@@ -46,20 +50,22 @@ Status run_render(RenderCommand& o) {
   RenderReport r;
   TECM_RETURN_IF_ERROR(render_ecm(o.input, o.options, &r));
   if (!o.quiet) {
+    std::FILE* say = o.options.output == "-" ? stderr : stdout;  // "-": the PNG is on stdout
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    fmt::print("{}: {} x {} pixels of the view {} {} {} {} ({} pixels per unit)\n", o.options.output, r.width, r.height,
-               format_double(r.view[0]), format_double(r.view[1]), format_double(r.view[2]), format_double(r.view[3]),
-               format_double(r.scale));
-    fmt::print("  drawn: {} obstacle loops, {} thin walls, {} point obstacles, {}, {} vertices, {} event points{}\n",
+    fmt::print(say, "{}: {} x {} pixels of the view {} {} {} {} ({} pixels per unit)\n", o.options.output, r.width,
+               r.height, format_double(r.view[0]), format_double(r.view[1]), format_double(r.view[2]),
+               format_double(r.view[3]), format_double(r.scale));
+    fmt::print(say,
+               "  drawn: {} obstacle loops, {} thin walls, {} point obstacles, {}, {} vertices, {} event points{}\n",
                r.obstacle_loops, r.walls, r.points,
                r.tiles > 0 ? fmt::format("{} fragments from {} of {} tiles", r.edges, r.tiles_read, r.tiles)
                            : fmt::format("{} ECM edges", r.edges),
                r.vertices, r.event_points,
                r.markers ? "" : " (vertices and event points not marked: too dense at this scale; --markers on)");
     if (o.options.clearance)
-      fmt::print("  clearance colours from {:.6g} to {:.6g}{}\n", r.clearance_min, r.clearance_max,
+      fmt::print(say, "  clearance colours from {:.6g} to {:.6g}{}\n", r.clearance_min, r.clearance_max,
                  r.clearance_clamped ? " (wider clearances clamped to the top colour)" : "");
-    fmt::print("  {:.3f} s\n", seconds);
+    fmt::print(say, "  {:.3f} s\n", seconds);
   }
   return {};
 }
@@ -76,7 +82,8 @@ void add_render_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build'")
       ->required()
       ->type_name("FILE.ecm.h5");
-  cmd->add_option("-o,--output", o->options.output, "The image to write: .png (raster) or .svg (vector)")
+  cmd->add_option("-o,--output", o->options.output,
+                  "The image to write: .png (raster) or .svg (vector); '-' writes a PNG to standard output")
       ->required()
       ->type_name("OUT.png|OUT.svg");
   cmd->add_option("--width", o->options.width, "Image width in pixels; the height follows the view's aspect")

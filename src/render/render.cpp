@@ -719,9 +719,15 @@ Status cairo_failed(cairo_status_t s, const std::string& what, const std::string
 
 namespace {
 
+cairo_status_t write_stdout(void*, const unsigned char* data, unsigned int length) {
+  return std::fwrite(data, 1, length, stdout) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
 Status check_options(const RenderOptions& options) {
-  if (!ends_with(options.output, ".svg") && !ends_with(options.output, ".png"))
-    return Status::usage("output '" + options.output + "': expected a name ending in .png or .svg");
+  if (options.output != "-" && !ends_with(options.output, ".svg") && !ends_with(options.output, ".png"))
+    return Status::usage("output '" + options.output +
+                         "': expected a name ending in .png or .svg, or - (a PNG on "
+                         "standard output)");
   if (options.width < 16 || options.width > kMaxSide)
     return Status::usage(fmt::format("--width {}: expected 16 to {} pixels", options.width, kMaxSide));
   if (options.has_clearance_range &&
@@ -827,8 +833,10 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
   Transform t;
   TECM_RETURN_IF_ERROR(choose_view(options, reader.info(), svg, report, t));
 
-  AtomicFile out(options.output);
-  out.reserve();
+  // "-": a PNG on standard output, written once the image is drawn.
+  const bool to_stdout = options.output == "-";
+  AtomicFile out(to_stdout ? std::string() : options.output);
+  if (!to_stdout) out.reserve();
   SurfacePtr surface(svg ? cairo_svg_surface_create(out.temp_path().c_str(), options.width, report.height)
                          : cairo_image_surface_create(CAIRO_FORMAT_RGB24, options.width, report.height));
   if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
@@ -847,12 +855,16 @@ Status render_ecm(const std::string& input, const RenderOptions& options, Render
     cairo_surface_finish(surface.get());
     if (cairo_surface_status(surface.get()) != CAIRO_STATUS_SUCCESS)
       return cairo_failed(cairo_surface_status(surface.get()), "write the SVG", options.output);
+  } else if (to_stdout) {
+    const cairo_status_t s = cairo_surface_write_to_png_stream(surface.get(), write_stdout, nullptr);
+    if (s != CAIRO_STATUS_SUCCESS || std::fflush(stdout) != 0)
+      return Status::io_error("cannot write the PNG to standard output", SourceLocation{"-"});
   } else {
     const cairo_status_t s = cairo_surface_write_to_png(surface.get(), out.temp_path().c_str());
     if (s != CAIRO_STATUS_SUCCESS) return cairo_failed(s, "write the PNG", options.output);
   }
   surface.reset();
-  TECM_RETURN_IF_ERROR(out.commit());
+  if (!to_stdout) TECM_RETURN_IF_ERROR(out.commit());
   if (options.on_stage)
     options.on_stage("write", std::chrono::duration<double>(std::chrono::steady_clock::now() - written).count());
   if (report_out) *report_out = report;
