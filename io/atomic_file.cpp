@@ -129,6 +129,11 @@ void AtomicFile::reserve() {
   slot_ = register_temporary(temp_);
 }
 
+Status AtomicFile::close() {
+  if (temp_.empty()) return Status::internal("AtomicFile::close without open: " + path_);
+  return file_ ? close_file() : Status{};
+}
+
 Status AtomicFile::commit() {
   if (temp_.empty()) return Status::internal("AtomicFile::commit without open: " + path_);
   if (file_) TECM_RETURN_IF_ERROR(close_file());

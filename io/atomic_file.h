@@ -38,6 +38,10 @@ class AtomicFile {
   const std::string& path() const { return path_; }
   const std::string& temp_path() const { return temp_; }
 
+  /// Flushes and closes the temporary file: its write errors surface here,
+  /// and commit() then only renames.  A run with several outputs closes them
+  /// all before it commits any.
+  Status close();
   /// Flushes, closes and renames the temporary file to the target path.
   Status commit();
 

@@ -154,17 +154,21 @@ void set_obstacles(const Sites& sites, EcmFile& file) {
   file.info.origin[1] = sites.grid.origin.y;
 }
 
-Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options) {
+Status write_ecm_h5(AtomicFile& out, const EcmFile& file, const H5WriteOptions& options) {
   silence_hdf5();
-  AtomicFile out(path);
+  const std::string& path = out.path();
   out.reserve();
-  {
-    errno = 0;
-    Handle f = h5::create_file(out.temp_path());
-    if (!f.ok()) return h5::cannot_create(path, errno);
-    TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
-    if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);
-  }
+  errno = 0;
+  Handle f = h5::create_file(out.temp_path());
+  if (!f.ok()) return h5::cannot_create(path, errno);
+  TECM_RETURN_IF_ERROR(write_all(f.get(), path, file, options.deflate));
+  if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) return failed("flush the file", path);
+  return {};
+}
+
+Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options) {
+  AtomicFile out(path);
+  TECM_RETURN_IF_ERROR(write_ecm_h5(out, file, options));
   return out.commit();
 }
 
@@ -270,6 +274,8 @@ Status EcmReader::open(const std::string& path, bool join_tiles) {
   path_ = path;
   impl_.reset();
   tile_major_ = false;
+  if (path == "-")
+    return Status::usage("-: a .ecm.h5 file cannot be read from standard input (HDF5 needs a file); name the file");
   std::error_code e;
   if (!std::filesystem::exists(path, e))
     return Status::bad_input("cannot open: no such file (expected a .ecm.h5 written by tiled_ecm)",

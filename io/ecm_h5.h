@@ -14,6 +14,8 @@
 
 namespace tecm {
 
+class AtomicFile;
+
 /// One row of /tiles.
 struct TileStats {
   double core[4] = {0, 0, 0, 0};    ///< xmin ymin xmax ymax, world units
@@ -62,6 +64,9 @@ struct H5WriteOptions {
 };
 
 Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteOptions& options = {});
+/// The same into `out`'s temporary file, left for the caller to commit (a
+/// run that commits all its outputs together).
+Status write_ecm_h5(AtomicFile& out, const EcmFile& file, const H5WriteOptions& options = {});
 /// Reads the whole file and, with `validate`, checks it (file_problem; `check`
 /// leaves that to the checker, whose failures are exit 1, not bad input).
 Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);

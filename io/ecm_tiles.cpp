@@ -149,7 +149,8 @@ class Appender {
 struct TileMajorWriter::Impl {
   std::string path;
   H5WriteOptions options;
-  AtomicFile out;
+  AtomicFile own;
+  AtomicFile* out;  ///< own, or the caller's (who then commits it)
   Handle file{-1, H5Fclose};
   Sites sites;  ///< grid and sites, for positions and closest points
   TileMajorLayout layout;
@@ -161,11 +162,12 @@ struct TileMajorWriter::Impl {
   std::uint32_t next = 0;
   bool open = false, failed = false;
 
-  Impl(std::string p, const H5WriteOptions& o) : path(std::move(p)), options(o), out(path) {}
+  Impl(std::string p, const H5WriteOptions& o, AtomicFile* into)
+      : path(std::move(p)), options(o), own(path), out(into ? into : &own) {}
 };
 
-TileMajorWriter::TileMajorWriter(std::string path, const H5WriteOptions& options)
-    : impl_(std::make_unique<Impl>(std::move(path), options)) {}
+TileMajorWriter::TileMajorWriter(std::string path, const H5WriteOptions& options, AtomicFile* into)
+    : impl_(std::make_unique<Impl>(std::move(path), options, into)) {}
 
 TileMajorWriter::~TileMajorWriter() {
   if (impl_) impl_->file = Handle(-1, H5Fclose);  // closed before the temporary is removed
@@ -174,9 +176,9 @@ TileMajorWriter::~TileMajorWriter() {
 Status TileMajorWriter::open(const Sites& sites, const EcmFileInfo& info, const TileMajorLayout& layout) {
   Impl& m = *impl_;
   h5::silence_hdf5();
-  m.out.reserve();
+  m.out->reserve();
   errno = 0;
-  m.file = h5::create_file(m.out.temp_path());
+  m.file = h5::create_file(m.out->temp_path());
   if (!m.file.ok()) return h5::cannot_create(m.path, errno);
   EcmFile header;
   header.info = info;
@@ -305,7 +307,7 @@ Status TileMajorWriter::finish(const std::function<const std::vector<Portal>&(st
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) return h5::failed("flush the file", m.path);
   m.file = Handle(-1, H5Fclose);
   m.open = false;
-  return m.out.commit();
+  return m.out == &m.own ? m.own.commit() : Status{};
 }
 
 std::uint64_t TileMajorWriter::nodes() const { return impl_->nodes.rows(); }

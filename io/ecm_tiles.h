@@ -87,7 +87,9 @@ struct TileMajorLayout {
 
 class TileMajorWriter {
  public:
-  TileMajorWriter(std::string path, const H5WriteOptions& options);
+  /// With `into` (whose path is `path`), the file is written into its
+  /// temporary and finish() leaves the rename to the caller.
+  TileMajorWriter(std::string path, const H5WriteOptions& options, AtomicFile* into = nullptr);
   ~TileMajorWriter();  ///< without finish(): the temporary file is removed
   TileMajorWriter(const TileMajorWriter&) = delete;
   TileMajorWriter& operator=(const TileMajorWriter&) = delete;
@@ -97,7 +99,7 @@ class TileMajorWriter {
   /// Tile `id` (ids in order, each once): `core` in grid units.
   Status add_tile(std::uint32_t id, const IBox& core, bool skipped, const TilePart& part);
   /// Every tile's portals, linked (portals(id)), then /tiles; renames the
-  /// file over its target.
+  /// file over its target (not with `into`).
   Status finish(const std::function<const std::vector<Portal>&(std::uint32_t)>& portals);
 
   std::uint64_t nodes() const;

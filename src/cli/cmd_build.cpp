@@ -10,6 +10,7 @@
 #include <variant>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
@@ -248,12 +249,14 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 
-Status write_text_file(const std::string& path, const std::string& text) {
-  AtomicFile out(path);
+/// Writes `text` into `out`'s temporary file and closes it, for the caller to
+/// commit.  TECM_TEST_FAIL_STATS set makes it fail as a full disk would (the
+/// tests' only way to fail the second output of a run after the first).
+Status write_text_file(AtomicFile& out, const std::string& text) {
   TECM_RETURN_IF_ERROR(out.open());
-  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size())
-    return Status::io_error("cannot write the statistics", SourceLocation{path});
-  return out.commit();
+  if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size() || std::getenv("TECM_TEST_FAIL_STATS"))
+    return Status::io_error("cannot write the statistics", SourceLocation{out.path()});
+  return out.close();
 }
 
 /// The pipeline's options from the command line.
@@ -392,8 +395,12 @@ Status run_build(const BuildCommand& o) {
   H5WriteOptions h5;
   h5.deflate = o.deflate;
   EcmFile file;
+  // The run's outputs are renamed into place together, once all are written:
+  // a failure leaves neither.
+  AtomicFile ecm_out(output);
   if (o.format == 2) {  // the file is written tile by tile during the build
-    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, {output, h5, o.scene, o.backend, options.tile},
+    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options,
+                                          {output, h5, o.scene, o.backend, options.tile, &ecm_out},
                                           result));  // frees the scene once normalized
     file = ecm_file(result,
                     {o.scene, o.backend,
@@ -405,17 +412,21 @@ Status run_build(const BuildCommand& o) {
     const double tile =
         result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
     file = ecm_file(std::move(result), {o.scene, o.backend, tile});
-    TECM_RETURN_IF_ERROR(write_ecm_h5(output, file, h5));
+    TECM_RETURN_IF_ERROR(write_ecm_h5(ecm_out, file, h5));
     run.write_seconds = since(write_start);
   }
   run.total_seconds = since(start);
   run.peak_rss_mib = peak_rss_mib();
+  AtomicFile stats_out(o.stats);
+  const bool stats_file = !o.stats.empty() && o.stats != "-";
+  if (stats_file)
+    TECM_RETURN_IF_ERROR(write_text_file(stats_out, stats_json(o, output, scene_counts, result, file, run)));
+  TECM_RETURN_IF_ERROR(ecm_out.commit());
+  if (stats_file) TECM_RETURN_IF_ERROR(stats_out.commit());
   if (o.stats == "-") {
     const std::string text = stats_json(o, output, scene_counts, result, file, run);
     if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
       return Status::io_error("cannot write the statistics to standard output");
-  } else if (!o.stats.empty()) {
-    TECM_RETURN_IF_ERROR(write_text_file(o.stats, stats_json(o, output, scene_counts, result, file, run)));
   }
   // With --stats -, standard output is the JSON and the summary goes to stderr.
   if (!o.quiet) print_summary(o.stats == "-" ? stderr : stdout, o, output, counts, result, file, run);

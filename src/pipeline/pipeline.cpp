@@ -247,7 +247,7 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
   TileGrid grid;
   std::int64_t halo = 0;
   TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
-  TileMajorWriter writer(output.path, output.h5);
+  TileMajorWriter writer(output.path, output.h5, output.file);
   EcmFileInfo info;
   info.source = output.scene;
   info.backend = output.backend;

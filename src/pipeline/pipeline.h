@@ -101,6 +101,9 @@ struct TileMajorOutput {
   std::string scene;  ///< the scene file's name
   std::string backend = "boost";
   double tile = 0;  ///< --tile as given, world units (0: one tile)
+  /// Given: the file is written into its temporary and left for the caller
+  /// to commit with the run's other outputs; else it is renamed into place.
+  AtomicFile* file = nullptr;
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);

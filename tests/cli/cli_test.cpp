@@ -36,6 +36,20 @@ Outcome run(const std::string& args, const test::TempDir& dir) {
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
+/// run() with standard input read from `input`.
+Outcome run_with_input(const std::string& args, const std::string& input, const test::TempDir& dir) {
+  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
+  const std::string cmd = std::string(TECM_BINARY) + " " + args + " >" + out + " 2>" + err + " <" + input;
+  const int status = std::system(cmd.c_str());
+  Outcome r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = test::slurp(out);
+  r.err = test::slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
 TEST(CliHelp, ExplainsCommandsAndOptionsWithUnitsAndDefaults) {
   test::TempDir dir;
   Outcome r = run("--help", dir);
@@ -534,6 +548,65 @@ TEST(CliConsistency, MistakesAreNamedForWhatTheyAre) {
   EXPECT_TRUE(contains(r.out, "\"tiled_ecm build stats\"")) << r.out;
   EXPECT_TRUE(contains(r.err, "ECM vert")) << r.err;
   EXPECT_FALSE(std::filesystem::exists("-")) << "no file named -";
+}
+
+TEST(CliBuild, ARunsOutputsAreCommittedTogether) {
+  // The statistics fail after the ECM is written (TECM_TEST_FAIL_STATS, as a
+  // full disk would): neither output appears, and no temporary is left.
+  test::TempDir dir;
+  const std::string pri = dir.file("c.pri"), h5 = dir.file("c.ecm.h5"), stats = dir.file("c.json");
+  ASSERT_EQ(run("gen city 3 -q -o " + pri, dir).code, 0);
+  for (const char* format : {"1", "2"}) {
+    const std::string err = dir.file(".err");
+    const std::string cmd = std::string("TECM_TEST_FAIL_STATS=1 ") + TECM_BINARY + " " + pri + " -q --format " +
+                            format + " -o " + h5 + " --stats " + stats + " 2>" + err;
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1) << format;
+    EXPECT_TRUE(contains(test::slurp(err), "c.json: error: cannot write the statistics")) << test::slurp(err);
+    std::filesystem::remove(err);
+    EXPECT_FALSE(std::filesystem::exists(h5)) << "format " << format << ": the ECM was committed alone";
+    EXPECT_FALSE(std::filesystem::exists(stats));
+    for (const auto& entry : std::filesystem::directory_iterator(dir.file("")))
+      EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+    Outcome r = run(pri + " -q --format " + format + " -o " + h5 + " --stats " + stats, dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(h5));
+    EXPECT_TRUE(std::filesystem::exists(stats));
+    std::filesystem::remove(h5);
+    std::filesystem::remove(stats);
+  }
+}
+
+TEST(CliStdio, DashIsStandardInputOrOutputWhereTheFormatAllowsIt) {
+  test::TempDir dir;
+  const std::string pri = dir.file("c.pri"), h5 = dir.file("c.ecm.h5"), from_stdin = dir.file("stdin.ecm.h5");
+  ASSERT_EQ(run("gen city 3 -q -o " + pri, dir).code, 0);
+  ASSERT_EQ(run(pri + " -q -o " + h5, dir).code, 0);
+  // The scene from standard input: the same ECM as from the file.
+  Outcome r = run_with_input("- -q -o " + from_stdin, pri, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run("diff " + h5 + " " + from_stdin, dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  r = run_with_input("check - " + h5 + " -q", pri, dir);
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  // render -o -: a PNG on standard output, the summary on stderr.
+  r = run("render " + h5 + " -o - --width 64", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("\x89PNG\r\n\x1a\n", 0), 0u);
+  EXPECT_TRUE(contains(r.err, "-: 64 x ")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists("-")) << "no file named -";
+  // A .ecm.h5 file cannot be standard input or output (HDF5 needs a file): said so.
+  for (const std::string& args : {"diff - " + h5, "check " + pri + " -", "render - -o " + dir.file("x.png")}) {
+    r = run_with_input(args, h5, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_TRUE(contains(r.err, "-: a .ecm.h5 file cannot be read from standard input (HDF5 needs a file)"))
+        << args << ": " << r.err;
+  }
+  r = run(pri + " -o -", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "cannot go to standard output")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("x.png")));
 }
 
 TEST(CliBuild, MostTilesGrowingIsWarnedAboutWithWhatWouldAvoidIt) {
