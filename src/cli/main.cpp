@@ -26,7 +26,7 @@ namespace {
 constexpr const char* kVersion = "tiled_ecm 0.1.0";
 
 constexpr const char* kDescription =
-    "tiled_ecm builds the Explicit Corridor Map (ECM) of a 2D scene, the medial axis of free space\n"
+    "tiled_ecm builds the Explicit Corridor Map (ECM) of a 2D scene, the medial axis of free space "
     "annotated with nearest-obstacle points, in parallel tiles, and stores it in HDF5.\n\n"
     "  tiled_ecm SCENE.pri [options]            build (the default command; see 'tiled_ecm build --help')\n"
     "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n"
@@ -61,6 +61,40 @@ class WrappingFormatter : public CLI::Formatter {
       width_ = w.ws_col;
     }
     column_width(std::min<std::size_t>(30, width_ / 3));
+  }
+  /// The command's description, each line longer than the width wrapped: a
+  /// table row ("  name   what it does") continues under its second column,
+  /// any other line under its own indent.
+  std::string make_description(const CLI::App* app) const override {
+    const std::string text = CLI::Formatter::make_description(app);
+    std::string out;
+    std::size_t start = 0;
+    while (start < text.size()) {
+      const std::size_t end = std::min(text.find('\n', start), text.size());
+      out += wrap_line(std::string_view(text).substr(start, end - start));
+      if (end < text.size()) out += '\n';
+      start = end + 1;
+    }
+    return out;
+  }
+  /// A row of the subcommand list, wrapped as a table row.
+  std::string make_subcommand(const CLI::App* sub) const override {
+    std::string row = CLI::Formatter::make_subcommand(sub);
+    const bool newline = !row.empty() && row.back() == '\n';
+    if (newline) row.pop_back();
+    return wrap_line(row) + (newline ? "\n" : "");
+  }
+  std::string wrap_line(std::string_view line) const {
+    if (line.size() <= width_) return std::string(line);
+    const std::size_t indent = std::min(line.find_first_not_of(' '), line.size());
+    std::size_t column = indent;
+    if (const std::size_t gap = line.find("  ", indent); gap != std::string_view::npos)
+      column = std::min(line.find_first_not_of(' ', gap), line.size());
+    if (column + 20 > width_) column = indent;  // too narrow for the table: wrap the row as text
+    const std::string body = tecm::wrap_words(line.substr(column), std::max<std::size_t>(20, width_ - column));
+    std::string out(line.substr(0, column));
+    for (const char c : body) out += c == '\n' ? "\n" + std::string(column, ' ') : std::string(1, c);
+    return out;
   }
   std::string make_option_desc(const CLI::Option* opt) const override {
     const std::size_t room = std::max<std::size_t>(20, width_ - get_column_width() - 1);

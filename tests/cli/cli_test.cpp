@@ -475,20 +475,28 @@ TEST(CliConsistency, HelpVersionQuietAndUnknownCommands) {
 TEST(CliConsistency, HelpIsWrappedToTheTerminal) {
   test::TempDir dir;
   ::setenv("COLUMNS", "80", 1);
-  for (const char* cmd : {"build --help", "gen --help", "check --help", "render --help"}) {
+  for (const char* cmd : {"build --help", "gen --help", "check --help", "render --help", "diff --help", "--help"}) {
     const Outcome r = run(cmd, dir);
     EXPECT_EQ(r.code, 0) << cmd;
     std::istringstream lines(r.out);
     std::string line;
-    std::getline(lines, line);  // the command's one-line description
     int long_lines = 0, continued = 0;
     while (std::getline(lines, line)) {
-      long_lines += line.size() > 80 && line.rfind("  ", 0) == 0 && line.find("  ", 2) != std::string::npos;
+      long_lines += line.size() > 80;  // descriptions, tables and options alike
       continued += line.rfind(std::string(24, ' '), 0) == 0;
     }
     EXPECT_EQ(long_lines, 0) << cmd << "\n" << r.out;
-    EXPECT_GT(continued, 2) << cmd << ": descriptions continue under their column\n" << r.out;
+    if (std::string(cmd) != "--help") {
+      EXPECT_GT(continued, 2) << cmd << ": descriptions continue under their column\n" << r.out;
+    }
   }
+  // The top-level table keeps its columns: a row too long continues under its second column.
+  ::setenv("COLUMNS", "72", 1);
+  const Outcome r = run("--help", dir);
+  EXPECT_TRUE(contains(r.out,
+                       "\n  tiled_ecm SCENE.pri [options]            build (the default command;\n"
+                       "                                           see 'tiled_ecm build --help')\n"))
+      << r.out;
   ::unsetenv("COLUMNS");
 }
 
