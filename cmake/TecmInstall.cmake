@@ -32,7 +32,7 @@ if(NOT TECM_IO_ONLY)
   add_library(tiled_ecm::core ALIAS tiled_ecm_core)
   set_target_properties(tiled_ecm_core PROPERTIES EXPORT_NAME core)
   set(tecm_core_layers tecm_core tecm_io tecm_h5 tecm_backends tecm_backend_cgal tecm_tiler tecm_merge
-      tecm_pipeline)
+      tecm_pipeline tecm_query)
   target_link_libraries(tiled_ecm_core INTERFACE ${tecm_core_layers})
   foreach(lib ${tecm_core_layers})
     string(REPLACE "tecm_" "tiled_ecm_layer_" out ${lib})
@@ -40,7 +40,7 @@ if(NOT TECM_IO_ONLY)
   endforeach()
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/pipeline/ DESTINATION ${tecm_headers}/src/pipeline
           FILES_MATCHING PATTERN "*.h")
-  foreach(dir backends tiler merge)
+  foreach(dir backends tiler merge query)
     install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${tecm_headers}/${dir} FILES_MATCHING PATTERN "*.h")
   endforeach()
   install(TARGETS tiled_ecm_core ${tecm_core_layers} EXPORT tiled_ecm_core_targets

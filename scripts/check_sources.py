@@ -4,7 +4,7 @@
 1. Includes run one way (docs/DESIGN.md §7):
 
        cli -> pipeline -> {tiler, merge} -> backends -> core
-       check, render -> {tiler, io} -> core;  io -> core
+       check, render -> {tiler, io} -> core;  io -> core;  query -> io -> core
 
    Each source file belongs to a layer by its path; a file may include its
    own layer's headers and those of the layers listed for it below, nothing
@@ -28,8 +28,9 @@ ALLOWED = {
     "tiler": {"core", "backends"},
     "merge": {"core", "tiler"},
     "pipeline": {"core", "io", "backends", "tiler", "merge"},
+    "query": {"core", "io"},
     "tools": {"core", "io", "tiler"},
-    "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools"},
+    "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools", "query"},
 }
 
 
@@ -37,7 +38,7 @@ def layer(path: str) -> str | None:
     """The layer of a repository-relative path, None outside the product."""
     parts = path.split("/")
     top = parts[0]
-    if top in ("io", "backends", "tiler", "merge"):
+    if top in ("io", "backends", "tiler", "merge", "query"):
         return top
     if top != "src":
         return None

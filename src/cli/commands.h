@@ -16,6 +16,7 @@ void add_gen_command(CLI::App& app, std::function<Status()>& run);
 void add_check_command(CLI::App& app, std::function<Status()>& run);
 void add_diff_command(CLI::App& app, std::function<Status()>& run);
 void add_render_command(CLI::App& app, std::function<Status()>& run);
+void add_path_command(CLI::App& app, std::function<Status()>& run);
 
 /// Peak resident memory of this process so far, in MiB.
 double peak_rss_mib();

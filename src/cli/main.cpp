@@ -32,10 +32,11 @@ constexpr const char* kDescription =
     "  tiled_ecm gen FAMILY [SIZE] -o FILE.pri  write a generated test scene\n"
     "  tiled_ecm check SCENE.pri FILE.ecm.h5    verify an ECM against its scene\n"
     "  tiled_ecm diff A.ecm.h5 B.ecm.h5         compare two ECMs by their defining sites\n"
-    "  tiled_ecm render FILE.ecm.h5 -o OUT.png  draw an ECM (PNG or SVG)\n\n"
+    "  tiled_ecm render FILE.ecm.h5 -o OUT.png  draw an ECM (PNG or SVG)\n"
+    "  tiled_ecm path FILE.ecm.h5 --from X Y --to X Y [--radius R]  route a disk along the ECM\n\n"
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
-constexpr const char* kCommands[] = {"build", "gen", "check", "diff", "render"};
+constexpr const char* kCommands[] = {"build", "gen", "check", "diff", "render", "path"};
 
 bool names_a_command(const std::string& arg) {
   for (const char* c : kCommands)
@@ -163,7 +164,7 @@ int main(int argc, char** argv) {
     if (looks_like_a_command(args[1])) {
       std::cerr << fmt::format(
           "tiled_ecm: error: '{}' is not a command, and no scene file of that name exists; the commands are "
-          "build, gen, check, diff and render, and 'tiled_ecm SCENE.pri' builds a scene (tiled_ecm --help)\n",
+          "build, gen, check, diff, render and path, and 'tiled_ecm SCENE.pri' builds a scene (tiled_ecm --help)\n",
           args[1]);
       return 2;
     }
@@ -191,6 +192,7 @@ int main(int argc, char** argv) {
   tecm::cli::add_check_command(app, run);
   tecm::cli::add_diff_command(app, run);
   tecm::cli::add_render_command(app, run);
+  tecm::cli::add_path_command(app, run);
   for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("-V,--version", kVersion);
 
   try {

@@ -450,7 +450,7 @@ TEST(CliConsistency, HelpVersionQuietAndUnknownCommands) {
   r = run("frob", dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "'frob' is not a command")) << r.err;
-  EXPECT_TRUE(contains(r.err, "build, gen, check, diff and render")) << r.err;
+  EXPECT_TRUE(contains(r.err, "build, gen, check, diff, render and path")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("frob.ecm.h5")));
   // -V and --version, at the top and after any command.
   for (const char* v : {"-V", "--version", "build --version", "gen -V", "check -V", "render --version"}) {
@@ -584,6 +584,44 @@ TEST(CliBuild, ARunsOutputsAreCommittedTogether) {
     std::filesystem::remove(h5);
     std::filesystem::remove(stats);
   }
+}
+
+TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
+  test::TempDir dir;
+  const std::string pri = dir.write("room.pri", "pri 1\nboundary 0 0 100 0 100 60 0 60\nrect 40 20 60 40\n");
+  const std::string h5 = dir.file("room.ecm.h5");
+  ASSERT_EQ(run(pri + " -q -o " + h5, dir).code, 0);
+  Outcome r = run("path " + h5 + " --from 10 30 --to 90 30 --format json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("{\"outcome\": \"found\"", 0), 0u) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"retracted\": [20, 30]")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"points\": [[10, 30], [20, 30], ")) << r.out;
+  r = run("path " + h5 + " --from 10 30 --to 90 30 --radius 11", dir);
+  EXPECT_EQ(r.code, 0) << "an answer, not an error";
+  EXPECT_EQ(r.out, "start_too_close: the disk does not fit at the start\n");
+  r = run("path " + h5 + " --from 50 30 --to 90 30", dir);
+  EXPECT_EQ(r.out.rfind("start_not_free:", 0), 0u) << r.out;
+  // Many queries: one result per line, in order; queries per second on stderr.
+  const std::string qs = dir.write("q.txt", "# x0 y0 x1 y1 [radius]\n10 30 90 30\n\n10 30 90 30 11\n50 10 50 50 9\n");
+  r = run("path " + h5 + " --queries " + qs, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string a, b, c, d;
+  std::getline(lines, a), std::getline(lines, b), std::getline(lines, c);
+  EXPECT_EQ(a.rfind("found: length", 0), 0u) << a;
+  EXPECT_EQ(b.rfind("start_too_close", 0), 0u) << b;
+  EXPECT_EQ(c.rfind("found", 0), 0u) << c;
+  EXPECT_FALSE(std::getline(lines, d)) << d;
+  EXPECT_TRUE(contains(r.err, "3 queries in")) << r.err;
+  EXPECT_TRUE(contains(r.err, "queries/s")) << r.err;
+  // Bad usage and bad queries.
+  const std::string bad = dir.write("bad.txt", "10 30 90 30\n10 30 nan 1\n");
+  r = run("path " + h5 + " --queries " + bad, dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "bad.txt:2: error: found 'nan' where a finite number was expected")) << r.err;
+  EXPECT_EQ(run("path " + h5 + " --from 10 30", dir).code, 2);
+  EXPECT_EQ(run("path " + h5 + " --from 10 30 --to 1 1 --radius -1", dir).code, 2);
+  EXPECT_EQ(run("path " + pri + " --from 10 30 --to 1 1", dir).code, 2) << "a scene is not an ECM file";
 }
 
 TEST(CliStdio, DashIsStandardInputOrOutputWhereTheFormatAllowsIt) {

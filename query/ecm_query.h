@@ -1,0 +1,88 @@
+// Queries on a built ECM (DESIGN.md §11): the nearest obstacle point of a
+// point, its retraction onto the medial axis, and a route for a disk of a
+// given radius along the ECM's edges (A*).  Built on the .ecm.h5 reader alone
+// (no backend, no CGAL, Embree or EGL).  An open EcmQuery is read-only: any
+// number of threads may query it at once.
+//
+// Not yet here (issue 19): the shortest path for the disk inside the route's
+// corridor (the funnel with arcs), tile-by-tile loading of tile-major files
+// (they are joined whole at open), and the Python module.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tiled_ecm/io/ecm_h5.h"
+#include "tiled_ecm/src/geometry.h"
+#include "tiled_ecm/src/status.h"
+
+namespace tecm {
+
+/// Where a point lies and what is nearest to it.
+struct Nearest {
+  enum class Where {
+    free,      ///< in free space: `retracted` is its retraction onto the ECM
+    obstacle,  ///< inside an obstacle or outside the boundary (not free space)
+    boundary,  ///< on an obstacle's boundary (clearance 0): it cannot be retracted
+  };
+  Where where = Where::obstacle;
+  Vec2 obstacle_point;   ///< the nearest obstacle point
+  SiteId site = 0;       ///< its site (point or segment, as in /ecm/edge_nodes)
+  double clearance = 0;  ///< the distance to it
+  // Only for Where::free:
+  Vec2 retracted;  ///< the point moved away from obstacle_point until it reaches the ECM
+  double retracted_clearance = 0;
+  std::uint32_t edge = 0;  ///< the ECM edge it lands on
+  double offset = 0;       ///< how far along that edge from its v0, in world units (0 .. edge length)
+};
+
+/// A route for a disk: from the start, straight to its retraction, along ECM
+/// edges whose clearance admits the disk, to the goal's retraction, straight
+/// to the goal.
+struct Route {
+  enum class Outcome {
+    found,
+    start_not_free,  ///< the start is not in free space (Nearest says where)
+    goal_not_free,
+    start_too_close,  ///< the disk does not fit at the start (or where it retracts)
+    goal_too_close,
+    no_path,  ///< different components, or every way has a passage narrower than the disk
+  };
+  Outcome outcome = Outcome::no_path;
+  Nearest start, goal;
+  std::vector<Vec2> points;          ///< start, retraction, the ECM nodes passed, retraction, goal
+  std::vector<std::uint32_t> edges;  ///< the ECM edges used, in order (partial at the ends)
+  double length = 0;                 ///< of `points`, world units; the ECM part by its exact edge lengths
+  double ecm_length = 0;             ///< the part along the ECM
+};
+
+const char* to_string(Nearest::Where w);
+const char* to_string(Route::Outcome o);
+
+class EcmQuery {
+ public:
+  EcmQuery();
+  ~EcmQuery();
+  EcmQuery(EcmQuery&&) noexcept;
+  EcmQuery& operator=(EcmQuery&&) noexcept;
+
+  /// Reads and checks `path` (either format; a tile-major file is joined).
+  Status open(const std::string& path);
+  /// From a file already read (tests).
+  Status open(EcmFile file);
+
+  Nearest nearest(Vec2 p) const;
+  /// A* over the ECM (cost: length along edges; an edge is usable when its
+  /// least clearance is at least `radius`; heuristic: the straight distance).
+  Route route(Vec2 start, Vec2 goal, double radius) const;
+
+  const EcmFile& file() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tecm

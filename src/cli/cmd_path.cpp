@@ -1,0 +1,166 @@
+// `tiled_ecm path FILE.ecm.h5 --from X Y --to X Y [--radius R]`: a route for a
+// disk along the ECM (query/ecm_query.h), one query or a file of them.
+#include <fmt/format.h>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tiled_ecm/query/ecm_query.h"
+#include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/text.h"
+
+namespace tecm::cli {
+namespace {
+
+struct PathCommand {
+  std::string input;
+  std::vector<double> from, to;
+  double radius = 0;
+  std::string format = "text";
+  std::string queries;
+  bool quiet = false;
+};
+
+std::string point_json(Vec2 p) { return fmt::format("[{}, {}]", format_double(p.x), format_double(p.y)); }
+
+std::string nearest_json(const Nearest& n) {
+  std::string s = fmt::format(R"({{"where": "{}", "clearance": {}, "obstacle_point": {})",
+                              n.where == Nearest::Where::free       ? "free"
+                              : n.where == Nearest::Where::boundary ? "boundary"
+                                                                    : "obstacle",
+                              format_double(n.clearance), point_json(n.obstacle_point));
+  if (n.where == Nearest::Where::free)
+    s += fmt::format(R"(, "retracted": {}, "retracted_clearance": {}, "edge": {}, "offset": {})",
+                     point_json(n.retracted), format_double(n.retracted_clearance), n.edge, format_double(n.offset));
+  return s + "}";
+}
+
+const char* outcome_key(Route::Outcome o) {
+  switch (o) {
+    case Route::Outcome::found:
+      return "found";
+    case Route::Outcome::start_not_free:
+      return "start_not_free";
+    case Route::Outcome::goal_not_free:
+      return "goal_not_free";
+    case Route::Outcome::start_too_close:
+      return "start_too_close";
+    case Route::Outcome::goal_too_close:
+      return "goal_too_close";
+    case Route::Outcome::no_path:
+      return "no_path";
+  }
+  return "?";
+}
+
+std::string route_line(const Route& r, double radius, const std::string& format) {
+  if (format == "json") {
+    std::string pts;
+    for (const Vec2& p : r.points) pts += (pts.empty() ? "" : ", ") + point_json(p);
+    return fmt::format(R"({{"outcome": "{}", "radius": {}, "length": {}, "ecm_length": {}, "edges": {}, )"
+                       R"("start": {}, "goal": {}, "points": [{}]}})",
+                       outcome_key(r.outcome), format_double(radius), format_double(r.length),
+                       format_double(r.ecm_length), r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts);
+  }
+  if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", outcome_key(r.outcome), to_string(r.outcome));
+  return fmt::format("found: length {} ({} along {}), {}", format_double(r.length), format_double(r.ecm_length),
+                     counted(r.edges.size(), "ECM edge"), counted(r.points.size(), "point"));
+}
+
+Status bad_point(const std::string& what, const std::vector<double>& v) {
+  return Status::usage(
+      fmt::format("{} {} {}: expected two finite numbers", what, v.size() > 0 ? v[0] : 0.0, v.size() > 1 ? v[1] : 0.0));
+}
+
+Status run_path(const PathCommand& o) {
+  if (o.queries.empty() && (o.from.size() != 2 || o.to.size() != 2))
+    return Status::usage("give --from X Y and --to X Y, or --queries FILE");
+  if (!o.queries.empty() && (!o.from.empty() || !o.to.empty()))
+    return Status::usage("--queries replaces --from and --to: give one or the other");
+  for (const auto& [name, v] : {std::pair{"--from", &o.from}, std::pair{"--to", &o.to}})
+    if (!v->empty() && (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]))) return bad_point(name, *v);
+  if (!std::isfinite(o.radius) || o.radius < 0)
+    return Status::usage(fmt::format("--radius {}: expected a finite number >= 0", o.radius));
+  EcmQuery q;
+  const auto t0 = std::chrono::steady_clock::now();
+  TECM_RETURN_IF_ERROR(q.open(o.input));
+  const double open_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (o.queries.empty()) {
+    const Route r = q.route({o.from[0], o.from[1]}, {o.to[0], o.to[1]}, o.radius);
+    fmt::print("{}\n", route_line(r, o.radius, o.format));
+    return {};
+  }
+  // One query per line: "X0 Y0 X1 Y1 [RADIUS]"; '#' starts a comment.
+  std::FILE* in = o.queries == "-" ? stdin : std::fopen(o.queries.c_str(), "r");
+  if (!in) return Status::io_error("cannot open the queries", SourceLocation{o.queries});
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, &std::fclose);
+  char buf[4096];
+  std::uint64_t line = 0, count = 0;
+  std::vector<std::string> out;
+  const auto t1 = std::chrono::steady_clock::now();
+  while (std::fgets(buf, sizeof buf, in)) {
+    ++line;
+    std::string text(buf);
+    if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+    std::istringstream fields(text);
+    std::vector<double> v;
+    std::string word;
+    while (fields >> word) {
+      double x = 0;
+      const auto [end, ec] = std::from_chars(word.data(), word.data() + word.size(), x);
+      if (ec != std::errc() || end != word.data() + word.size() || !std::isfinite(x))
+        return Status::bad_input(fmt::format("found '{}' where a finite number was expected", word),
+                                 SourceLocation{o.queries, line});
+      v.push_back(x);
+    }
+    if (v.empty()) continue;
+    if (v.size() != 4 && v.size() != 5)
+      return Status::bad_input(fmt::format("{} numbers; expected X0 Y0 X1 Y1 [RADIUS]", v.size()),
+                               SourceLocation{o.queries, line});
+    const double radius = v.size() == 5 ? v[4] : o.radius;
+    if (radius < 0)
+      return Status::bad_input(fmt::format("radius {}: expected >= 0", radius), SourceLocation{o.queries, line});
+    out.push_back(route_line(q.route({v[0], v[1]}, {v[2], v[3]}, radius), radius, o.format));
+    ++count;
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  for (const std::string& l : out) fmt::print("{}\n", l);
+  if (!o.quiet)
+    fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s ({:.0f} queries/s; the file opened in {:.3f} s)\n",
+               counted(count, "query", "queries"), s, s > 0 ? static_cast<double>(count) / s : 0.0, open_s);
+  return {};
+}
+
+}  // namespace
+
+void add_path_command(CLI::App& app, std::function<Status()>& run) {
+  auto o = std::make_shared<PathCommand>();
+  CLI::App* cmd = app.add_subcommand(
+      "path",
+      "Route a disk of a given radius along the ECM: from the start straight to its retraction onto the medial axis, "
+      "along edges whose least clearance admits the disk (A*, by length), to the goal's retraction and the goal.  Not "
+      "yet the shortest path inside the corridor (issue 19)");
+  cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build' (either format)")
+      ->required()
+      ->type_name("FILE.ecm.h5");
+  cmd->add_option("--from", o->from, "The start, world units")->expected(2)->type_name("X Y");
+  cmd->add_option("--to", o->to, "The goal, world units")->expected(2)->type_name("X Y");
+  cmd->add_option("--radius", o->radius, "The disk's radius, world units (>= 0)")->capture_default_str();
+  cmd->add_option("--format", o->format, "text (one line per route) or json (one object per line)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  cmd->add_option("--queries", o->queries,
+                  "Many queries, one per line: X0 Y0 X1 Y1 [RADIUS] ('-': standard input); one result per line, "
+                  "in order, and queries per second on stderr")
+      ->type_name("FILE");
+  cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but the results and errors");
+  cmd->callback([o, &run] { run = [o] { return run_path(*o); }; });
+}
+
+}  // namespace tecm::cli

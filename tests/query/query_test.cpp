@@ -1,0 +1,248 @@
+// The query library (query/ecm_query.h): hand-worked scenes whose answers are
+// computed here by hand, and properties on every generator family checked by
+// brute force against the file's obstacles (every site), not against the ECM.
+#include "tiled_ecm/query/ecm_query.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tests/test_util.h"
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/src/pipeline/ecm_file.h"
+#include "tiled_ecm/src/pipeline/pipeline.h"
+
+namespace tecm {
+namespace {
+
+EcmQuery query_of(const Scene& scene, double tile = 0) {
+  BuildOptions options;
+  options.tile = tile;
+  BuildResult result;
+  const Status s = build(scene, options, result);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  EcmQuery q;
+  const Status o = q.open(ecm_file(std::move(result)));
+  EXPECT_TRUE(o.ok()) << o.to_string();
+  return q;
+}
+
+EcmQuery query_of(const std::string& pri) { return query_of(test::parsed(pri)); }
+
+constexpr double kTol = 1e-9;
+
+// A room 100 x 60 with a 20 x 20 square in its middle.
+constexpr const char* kRoom = "pri 1\nboundary 0 0 100 0 100 60 0 60\nrect 40 20 60 40\n";
+
+TEST(Query, NearestAndRetractionInARoomAreThoseWorkedByHand) {
+  const EcmQuery q = query_of(kRoom);
+  // Left of the square: the wall x = 0 is nearest; the medial axis between it
+  // and the square's side x = 40 is x = 20.
+  Nearest n = q.nearest({10, 30});
+  ASSERT_EQ(n.where, Nearest::Where::free);
+  EXPECT_NEAR(n.clearance, 10, kTol);
+  EXPECT_NEAR(n.obstacle_point.x, 0, kTol);
+  EXPECT_NEAR(n.obstacle_point.y, 30, kTol);
+  EXPECT_NEAR(n.retracted.x, 20, kTol);
+  EXPECT_NEAR(n.retracted.y, 30, kTol);
+  EXPECT_NEAR(n.retracted_clearance, 20, kTol);
+  // Below the square, nearer the floor: retracts up to y = 10.
+  n = q.nearest({50, 3});
+  ASSERT_EQ(n.where, Nearest::Where::free);
+  EXPECT_NEAR(n.obstacle_point.y, 0, kTol);
+  EXPECT_NEAR(n.retracted.x, 50, kTol);
+  EXPECT_NEAR(n.retracted.y, 10, kTol);
+  // Near the square's corner (40, 20), diagonally out: the corner is nearest,
+  // and the point moves away from it along the diagonal until it is as far
+  // from the floor y = 0 as from the corner: t = 20 / (1 + 1/sqrt 2) along
+  // (-1, -1) / sqrt 2.
+  n = q.nearest({38, 18});
+  ASSERT_EQ(n.where, Nearest::Where::free);
+  EXPECT_NEAR(n.obstacle_point.x, 40, kTol);
+  EXPECT_NEAR(n.obstacle_point.y, 20, kTol);
+  EXPECT_FALSE(is_segment_site(n.site)) << "a point site (the corner)";
+  const double t = 20 / (1 + 1 / std::sqrt(2.0));
+  EXPECT_NEAR(n.retracted_clearance, t, 1e-9);
+  EXPECT_NEAR(n.retracted.x, 40 - t / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(n.retracted.y, 20 - t / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(n.retracted.y, n.retracted_clearance, 1e-9) << "as far from the floor as from the corner";
+  // Inside the square, outside the boundary, on the square's side.
+  EXPECT_EQ(q.nearest({50, 30}).where, Nearest::Where::obstacle);
+  EXPECT_EQ(q.nearest({-5, 30}).where, Nearest::Where::obstacle);
+  EXPECT_EQ(q.nearest({100.5, 70}).where, Nearest::Where::obstacle);
+  EXPECT_EQ(q.nearest({40, 30}).where, Nearest::Where::boundary);
+  EXPECT_EQ(q.nearest({NAN, 30}).where, Nearest::Where::obstacle);
+}
+
+TEST(Query, RouteAroundTheSquareUsesTheWiderSideAndKnowsItsLength) {
+  const EcmQuery q = query_of(kRoom);
+  const Route r = q.route({10, 30}, {90, 30}, 0);
+  ASSERT_EQ(r.outcome, Route::Outcome::found);
+  EXPECT_EQ(r.points.front().x, 10);
+  EXPECT_EQ(r.points.back().x, 90);
+  // The route: 10 to the retraction, then along the medial axis around one
+  // side of the square (both sides are alike), 10 back to the goal.  Its ECM
+  // part is at least the straight line between the retractions (60) plus the
+  // detour to the corridor y = 10 or 50.
+  EXPECT_NEAR(r.length - r.ecm_length, 20, kTol);
+  EXPECT_GT(r.ecm_length, 60 + 2 * 10);
+  for (const Vec2& p : r.points) EXPECT_TRUE(q.nearest(p).where == Nearest::Where::free) << p.x << " " << p.y;
+  // The corridors beside the square are 20 wide: a disk of radius 9.5 passes,
+  // one of 10.5 does not fit at the start (its clearance is 10).
+  EXPECT_EQ(q.route({20, 30}, {80, 30}, 9.5).outcome, Route::Outcome::found);
+  EXPECT_EQ(q.route({20, 30}, {80, 30}, 10.5).outcome, Route::Outcome::no_path);
+  EXPECT_EQ(q.route({10, 30}, {80, 30}, 10.5).outcome, Route::Outcome::start_too_close);
+  EXPECT_EQ(q.route({20, 30}, {95, 30}, 10.5).outcome, Route::Outcome::goal_too_close);
+  EXPECT_EQ(q.route({50, 30}, {80, 30}, 0).outcome, Route::Outcome::start_not_free);
+  EXPECT_EQ(q.route({10, 30}, {50, 30}, 0).outcome, Route::Outcome::goal_not_free);
+}
+
+TEST(Query, ADoorNarrowerThanTheDiskIsNoPathAndAWiderOneIsAPath) {
+  // Two rooms joined by a door 10 wide (y 45..55) in a wall 10 thick.
+  const EcmQuery q = query_of("pri 1\nboundary 0 0 200 0 200 100 0 100\nrect 95 0 105 45\nrect 95 55 105 100\n");
+  const Route wide = q.route({50, 50}, {150, 50}, 4.9);
+  ASSERT_EQ(wide.outcome, Route::Outcome::found);
+  bool through = false;
+  for (const Vec2& p : wide.points) through |= p.x >= 95 && p.x <= 105 && p.y > 45 && p.y < 55;
+  EXPECT_TRUE(through) << "the route goes through the door";
+  EXPECT_EQ(q.route({50, 50}, {150, 50}, 5.1).outcome, Route::Outcome::no_path);
+  // Within one room the wide disk still finds its way.
+  EXPECT_EQ(q.route({30, 50}, {70, 50}, 20).outcome, Route::Outcome::found);
+}
+
+TEST(Query, TwoComponentsHaveNoPathBetweenThem) {
+  // A thick ring: the free space inside its hole is a component of its own.
+  const EcmQuery q = query_of(
+      "pri 1\nboundary 0 0 200 0 200 100 0 100\npolygon 40 10 160 10 160 90 40 90\nhole 60 30 140 30 140 70 60 70\n");
+  EXPECT_EQ(q.nearest({50, 50}).where, Nearest::Where::obstacle) << "the ring itself";
+  EXPECT_EQ(q.nearest({100, 50}).where, Nearest::Where::free) << "its hole";
+  EXPECT_EQ(q.route({20, 50}, {100, 50}, 0).outcome, Route::Outcome::no_path);
+  EXPECT_EQ(q.route({80, 50}, {120, 50}, 0).outcome, Route::Outcome::found);
+  EXPECT_EQ(q.route({20, 50}, {180, 50}, 0).outcome, Route::Outcome::found);
+}
+
+/// Every site's closest point to p, by brute force over the file's obstacles.
+std::vector<std::pair<double, Vec2>> all_site_distances(const EcmFile& f, Vec2 p) {
+  std::vector<std::pair<double, Vec2>> out;
+  for (std::size_t k = 0; k < f.segment_sides.size(); ++k) {
+    const Vec2 a = f.site_points[f.segment_ends[2 * k]], b = f.site_points[f.segment_ends[2 * k + 1]];
+    const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    const double t = l2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
+    const Vec2 c{a.x + t * dx, a.y + t * dy};
+    out.push_back({std::hypot(p.x - c.x, p.y - c.y), c});
+  }
+  for (const std::uint32_t v : f.isolated) {
+    const Vec2 c = f.site_points[v];
+    out.push_back({std::hypot(p.x - c.x, p.y - c.y), c});
+  }
+  return out;
+}
+
+class QueryFamily : public ::testing::TestWithParam<gen::GenConfig> {};
+
+TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
+  const Scene scene = test::generated(GetParam());
+  const EcmQuery q = query_of(scene);
+  const EcmFile& f = q.file();
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
+  const double tol = 1e-9 * extent;
+  std::vector<Vec2> free_points;
+  int checked = 0;
+  for (int i = 0; i < 300 && checked < 60; ++i) {
+    const Vec2 p{ux(rng), uy(rng)};
+    const Nearest n = q.nearest(p);
+    const auto all = all_site_distances(f, p);
+    double least = HUGE_VAL;
+    for (const auto& [d, c] : all) least = std::min(least, d);
+    ASSERT_NEAR(n.clearance, least, tol) << "the nearest obstacle point, by brute force";
+    if (n.where != Nearest::Where::free) continue;
+    ++checked;
+    free_points.push_back(p);
+    // On the ray from the obstacle point through p, beyond p.
+    const double along = std::hypot(n.retracted.x - n.obstacle_point.x, n.retracted.y - n.obstacle_point.y);
+    EXPECT_NEAR(along, n.retracted_clearance, tol);
+    EXPECT_GE(n.retracted_clearance, n.clearance - tol);
+    const double cross = (p.x - n.obstacle_point.x) * (n.retracted.y - n.obstacle_point.y) -
+                         (p.y - n.obstacle_point.y) * (n.retracted.x - n.obstacle_point.x);
+    EXPECT_LE(std::abs(cross), 1e-7 * extent * extent);
+    // On the medial axis: no site nearer than its clearance, and two
+    // different closest points at that distance.
+    const auto at = all_site_distances(f, n.retracted);
+    int closest_points = 0;
+    std::vector<Vec2> seen;
+    for (const auto& [d, c] : at) {
+      EXPECT_GE(d, n.retracted_clearance - 1e-7 * extent) << "a site nearer than the retraction's clearance";
+      if (std::abs(d - n.retracted_clearance) > 1e-7 * extent) continue;
+      bool dup = false;
+      for (const Vec2& s : seen) dup |= std::hypot(s.x - c.x, s.y - c.y) <= 1e-7 * extent;
+      if (!dup) seen.push_back(c), ++closest_points;
+    }
+    EXPECT_GE(closest_points, 2) << "retraction of (" << p.x << ", " << p.y << ") at (" << n.retracted.x << ", "
+                                 << n.retracted.y << ")";
+    // Its edge and offset: the edge's ends bound the offset.
+    ASSERT_LT(n.edge, f.ecm.edges.size());
+    EXPECT_GE(n.offset, 0);
+    EXPECT_LE(n.offset, f.ecm.edges[n.edge].length * (1 + 1e-9));
+  }
+  EXPECT_GT(checked, 5) << "enough free points";
+  // Routes between the free points: the points in free space and, away from
+  // the two straight ends, at least the radius from every site.
+  for (const double radius : {0.0, 0.002 * extent}) {
+    for (std::size_t i = 0; i + 1 < free_points.size() && i < 20; ++i) {
+      const Route r = q.route(free_points[i], free_points[i + 1], radius);
+      if (r.outcome != Route::Outcome::found) {
+        if (radius == 0 && r.outcome != Route::Outcome::no_path) ADD_FAILURE() << to_string(r.outcome);
+        continue;
+      }
+      EXPECT_GE(r.length,
+                std::hypot(free_points[i].x - free_points[i + 1].x, free_points[i].y - free_points[i + 1].y) - tol);
+      for (std::size_t k = 1; k + 1 < r.points.size(); ++k) {
+        double least = HUGE_VAL;
+        for (const auto& [d, c] : all_site_distances(f, r.points[k])) least = std::min(least, d);
+        EXPECT_GE(least, radius - 1e-7 * extent) << "route point " << k << " of " << r.points.size();
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling_families()),
+                         [](const auto& param) { return test::family_test_name(param.param, param.index); });
+
+TEST(Query, TileMajorAndSingleTileFilesAnswerAlike) {
+  test::TempDir dir;
+  const Scene scene = test::generated(test::config(gen::Family::city, 60, 3));
+  BuildOptions options;
+  options.tile = 64;
+  BuildResult whole;
+  ASSERT_TRUE(build(scene, options, whole).ok());
+  const std::string f1 = dir.file("a.ecm.h5"), f2 = dir.file("b.ecm.h5");
+  ASSERT_TRUE(write_ecm_h5(f1, ecm_file(std::move(whole))).ok());
+  BuildResult streamed;
+  ASSERT_TRUE(build_tile_major(scene, options, {f2, {}, "city", "boost", 64}, streamed).ok());
+  EcmQuery a, b;
+  ASSERT_TRUE(a.open(f1).ok());
+  ASSERT_TRUE(b.open(f2).ok());
+  std::mt19937_64 rng(3);
+  const EcmFile& f = a.file();
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  int found = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec2 p{ux(rng), uy(rng)}, g{ux(rng), uy(rng)};
+    const Nearest na = a.nearest(p), nb = b.nearest(p);
+    EXPECT_EQ(na.where, nb.where);
+    EXPECT_EQ(na.retracted.x, nb.retracted.x);
+    EXPECT_EQ(na.edge, nb.edge);
+    const Route ra = a.route(p, g, 0.5), rb = b.route(p, g, 0.5);
+    EXPECT_EQ(ra.outcome, rb.outcome);
+    EXPECT_EQ(ra.length, rb.length);
+    EXPECT_EQ(ra.edges, rb.edges);
+    found += ra.outcome == Route::Outcome::found;
+  }
+  EXPECT_GT(found, 20);
+}
+
+}  // namespace
+}  // namespace tecm
