@@ -321,20 +321,42 @@ struct EcmQuery::Impl {
     return m;
   }
 
-  /// The nodes of edge k from offset `from` to offset `to` (either way), exclusive.
-  void nodes_between(std::uint32_t k, double from, double to, std::vector<Vec2>& out) const {
+  /// Node n's portal, travelling its edge forward (v0 to v1) or backward.
+  Route::Portal portal(std::uint32_t n, bool forward) const {
+    const EcmNode& e = f.ecm.nodes[n];
+    const Vec2 l{e.left_x, e.left_y}, r{e.right_x, e.right_y};
+    return forward ? Route::Portal{{e.x, e.y}, l, r} : Route::Portal{{e.x, e.y}, r, l};
+  }
+
+  /// The nodes of edge k from offset `from` to offset `to` (either way),
+  /// exclusive: their positions, and their portals.
+  void nodes_between(std::uint32_t k, double from, double to, Route& out) const {
     const EcmEdge& ed = f.ecm.edges[k];
+    auto add = [&](std::uint32_t n, bool forward) {
+      out.points.push_back({f.ecm.nodes[n].x, f.ecm.nodes[n].y});
+      out.corridor.push_back(portal(n, forward));
+    };
     if (from <= to) {
       for (std::uint32_t i = 0; i < ed.node_count; ++i) {
         const std::uint32_t n = ed.node_offset + i;
-        if (node_at[n] > from && node_at[n] < to) out.push_back({f.ecm.nodes[n].x, f.ecm.nodes[n].y});
+        if (node_at[n] > from && node_at[n] < to) add(n, true);
       }
     } else {
       for (std::uint32_t i = ed.node_count; i-- > 0;) {
         const std::uint32_t n = ed.node_offset + i;
-        if (node_at[n] < from && node_at[n] > to) out.push_back({f.ecm.nodes[n].x, f.ecm.nodes[n].y});
+        if (node_at[n] < from && node_at[n] > to) add(n, false);
       }
     }
+  }
+
+  /// A retraction's portal: its two closest points, left and right of the
+  /// direction `d` of travel there.
+  static Route::Portal retraction_portal(const Nearest& n, Vec2 d) {
+    const Vec2 a = n.obstacle_point, b = n.other_point, r = n.retracted;
+    // By the point more to one side (the other may lie straight behind).
+    const double sa = d.x * (a.y - r.y) - d.y * (a.x - r.x), sb = d.x * (b.y - r.y) - d.y * (b.x - r.x);
+    const bool a_left = std::abs(sa) >= std::abs(sb) ? sa > 0 : sb < 0;
+    return a_left ? Route::Portal{r, a, b} : Route::Portal{r, b, a};
   }
 };
 
@@ -380,6 +402,7 @@ Nearest EcmQuery::nearest(Vec2 p) const {
   t = std::max(t, out.clearance);
   out.retracted = {out.obstacle_point.x + t * u.x, out.obstacle_point.y + t * u.y};
   out.retracted_clearance = t;
+  out.other_point = m.closest(hit, out.retracted, out.other_site);
   if (!m.land(out.site, out.retracted, out.edge, out.offset)) m.land(hit, out.retracted, out.edge, out.offset);
   return out;
 }
@@ -501,17 +524,130 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   for (std::uint32_t v = G; v != S; v = scratch.back[v].from) chain.push_back(v);
   std::reverse(chain.begin(), chain.end());
   out.points = {start, s.retracted};
+  out.corridor.push_back({});  // the start's portal, once the direction is known
   for (const std::uint32_t v : chain) {
     const Back& b = scratch.back[v];
-    m.nodes_between(b.edge, b.from_at, b.to_at, out.points);
+    const EcmEdge& ed = e.edges[b.edge];
+    const bool forward = b.from_at <= b.to_at;
+    const std::uint32_t first = ed.node_offset, last = ed.node_offset + ed.node_count - 1;
+    if (b.from != S) out.corridor.push_back(m.portal(forward ? first : last, forward));  // leaving a vertex
+    m.nodes_between(b.edge, b.from_at, b.to_at, out);
     out.points.push_back(vertex_pos(v));
+    if (v == G) {  // the direction of arrival: from the last point before the goal's retraction
+      Vec2 prev = start;
+      for (std::size_t k = out.points.size() - 1; k-- > 0;)
+        if (!(out.points[k].x == g.retracted.x && out.points[k].y == g.retracted.y)) {
+          prev = out.points[k];
+          break;
+        }
+      out.corridor.push_back(Impl::retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
+    } else {  // arriving at a vertex
+      out.corridor.push_back(m.portal(forward ? last : first, forward));
+    }
     out.edges.push_back(b.edge);
+  }
+  {
+    Vec2 next = goal;  // the direction of departure: to the first point past the start's retraction
+    for (std::size_t k = 2; k < out.points.size(); ++k)
+      if (!(out.points[k].x == s.retracted.x && out.points[k].y == s.retracted.y)) {
+        next = out.points[k];
+        break;
+      }
+    out.corridor.front() = Impl::retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
   }
   out.points.push_back(goal);
   out.ecm_length = total;
   out.length = dist(start, s.retracted) + total + dist(g.retracted, goal);
   out.outcome = Route::Outcome::found;
   return out;
+}
+
+namespace {
+
+/// (b - a) x (c - a): positive when c is left of a -> b.
+double cross(Vec2 a, Vec2 b, Vec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
+bool same(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
+
+}  // namespace
+
+Status shortest_path(const Route& route, ShortestPath& out) {
+  out = {};
+  if (route.outcome != Route::Outcome::found || route.points.size() < 2)
+    return Status::usage(std::string("no shortest path: ") + to_string(route.outcome));
+  // Portals: the start (a point), the corridor, the goal (a point).  The
+  // funnel (apex, left and right rays) narrows portal by portal; when one
+  // side crosses the other, that side's point is a corner of the path and
+  // the new apex.
+  // The corridor begins at the first portal whose chord (left to right)
+  // still lies ahead of the start: the start lies in its retraction's
+  // clearance disk, and a chord it is already past (on the side the corridor
+  // goes on, or on the chord) is dropped.  The goal likewise from the end.
+  // Start and goal in one clearance disk: a segment.
+  const Vec2 start = route.points.front(), goal = route.points.back();
+  const std::vector<Route::Portal>& c = route.corridor;
+  auto side = [](const Route::Portal& q, Vec2 x) { return cross(q.left, q.right, x); };
+  auto mid = [](const Route::Portal& q) { return Vec2{(q.left.x + q.right.x) / 2, (q.left.y + q.right.y) / 2}; };
+  auto holds = [](const Route::Portal& q, Vec2 x) { return dist(q.at, x) <= dist(q.at, q.left); };
+  // The side of chord k the corridor goes on: that of the next chord not on
+  // its line (ahead: `step` 1; behind: -1), else of `fallback`.
+  auto onward = [&](std::size_t k, int step, Vec2 fallback) {
+    for (std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) + step; j >= 0 && j < static_cast<std::ptrdiff_t>(c.size());
+         j += step)
+      if (const double sj = side(c[k], mid(c[static_cast<std::size_t>(j)])); sj != 0) return sj;
+    return side(c[k], fallback);
+  };
+  std::size_t first = 0, last = c.size();
+  while (first + 1 < last) {
+    const double sp = side(c[first], start), sn = onward(first, 1, goal);
+    if (!(sp == 0 || (sp > 0) == (sn > 0))) break;
+    ++first;
+  }
+  while (last > first + 1) {
+    const double sg = side(c[last - 1], goal), sn = onward(last - 1, -1, start);
+    if (!(sg == 0 || (sg > 0) == (sn > 0))) break;
+    --last;
+  }
+  std::vector<Route::Portal> p;
+  p.push_back({start, start, start});
+  bool both = false;
+  for (std::size_t k = 0; k < c.size(); ++k) both |= holds(c[k], start) && holds(c[k], goal);
+  if (!both)
+    p.insert(p.end(), c.begin() + static_cast<std::ptrdiff_t>(first), c.begin() + static_cast<std::ptrdiff_t>(last));
+  p.push_back({goal, goal, goal});
+  Vec2 apex = p[0].at, left = p[0].left, right = p[0].right;
+  std::size_t apex_i = 0, left_i = 0, right_i = 0;
+  out.points.push_back(apex);
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const Vec2 l = p[i].left, r = p[i].right;
+    // The right side: r tightens the funnel when it is not right of the right ray.
+    if (cross(apex, right, r) >= 0) {
+      if (same(apex, right) || cross(apex, left, r) < 0) {
+        right = r, right_i = i;
+      } else {  // r passes the left ray: the left point is a corner
+        apex = left, apex_i = left_i;
+        out.points.push_back(apex);
+        right = left = apex, right_i = left_i = apex_i;
+        i = apex_i;
+        continue;
+      }
+    }
+    // The left side, mirrored.
+    if (cross(apex, left, l) <= 0) {
+      if (same(apex, left) || cross(apex, right, l) > 0) {
+        left = l, left_i = i;
+      } else {
+        apex = right, apex_i = right_i;
+        out.points.push_back(apex);
+        right = left = apex, right_i = left_i = apex_i;
+        i = apex_i;
+        continue;
+      }
+    }
+  }
+  if (!same(out.points.back(), p.back().at)) out.points.push_back(p.back().at);
+  out.points.erase(std::unique(out.points.begin(), out.points.end(), same), out.points.end());
+  for (std::size_t k = 1; k < out.points.size(); ++k) out.length += dist(out.points[k - 1], out.points[k]);
+  return {};
 }
 
 }  // namespace tecm

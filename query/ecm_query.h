@@ -4,9 +4,10 @@
 // (no backend, no CGAL, Embree or EGL).  An open EcmQuery is read-only: any
 // number of threads may query it at once.
 //
-// Not yet here (issue 19): the shortest path for the disk inside the route's
-// corridor (the funnel with arcs), tile-by-tile loading of tile-major files
-// (they are joined whole at open), and the Python module.
+// Not yet here (issue 19): the shortest path for a disk of radius > 0 inside
+// the route's corridor (the funnel with arcs; radius 0 is shortest_path),
+// tile-by-tile loading of tile-major files (they are joined whole at open),
+// and the Python module.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +33,9 @@ struct Nearest {
   SiteId site = 0;       ///< its site (point or segment, as in /ecm/edge_nodes)
   double clearance = 0;  ///< the distance to it
   // Only for Where::free:
-  Vec2 retracted;  ///< the point moved away from obstacle_point until it reaches the ECM
+  Vec2 retracted;    ///< the point moved away from obstacle_point until it reaches the ECM
+  Vec2 other_point;  ///< there, the closest point on the other site: as far as obstacle_point
+  SiteId other_site = 0;
   double retracted_clearance = 0;
   std::uint32_t edge = 0;  ///< the ECM edge it lands on
   double offset = 0;       ///< how far along that edge from its v0, in world units (0 .. edge length)
@@ -52,11 +55,29 @@ struct Route {
   };
   Outcome outcome = Outcome::no_path;
   Nearest start, goal;
-  std::vector<Vec2> points;          ///< start, retraction, the ECM nodes passed, retraction, goal
+  std::vector<Vec2> points;  ///< start, retraction, the ECM nodes passed, retraction, goal
+  /// The corridor along the ECM part: at each node passed (at a vertex, as
+  /// the route arrives and as it leaves), its position and its closest points
+  /// to the left and right of the direction of travel.
+  struct Portal {
+    Vec2 at, left, right;
+  };
+  std::vector<Portal> corridor;
   std::vector<std::uint32_t> edges;  ///< the ECM edges used, in order (partial at the ends)
   double length = 0;                 ///< of `points`, world units; the ECM part by its exact edge lengths
   double ecm_length = 0;             ///< the part along the ECM
 };
+
+/// The shortest path inside a found route's corridor for a point agent
+/// (radius 0): the funnel over the corridor's portals, from the start to the
+/// goal, bending only at obstacle points.
+struct ShortestPath {
+  std::vector<Vec2> points;  ///< start, the obstacle points it bends at, goal
+  double length = 0;
+};
+/// Fails (usage) for a route that was not found.  The path for a disk of
+/// radius > 0 (arcs around corners) is not built yet (issue 19).
+Status shortest_path(const Route& route, ShortestPath& out);
 
 const char* to_string(Nearest::Where w);
 const char* to_string(Route::Outcome o);

@@ -24,6 +24,7 @@ struct PathCommand {
   double radius = 0;
   std::string format = "text";
   std::string queries;
+  bool shortest = false;
   bool quiet = false;
 };
 
@@ -59,16 +60,26 @@ const char* outcome_key(Route::Outcome o) {
   return "?";
 }
 
-std::string route_line(const Route& r, double radius, const std::string& format) {
+std::string route_line(const Route& r, double radius, const std::string& format, bool shortest) {
+  ShortestPath sp;
+  const bool with_sp = shortest && r.outcome == Route::Outcome::found && shortest_path(r, sp).ok();
   if (format == "json") {
-    std::string pts;
+    std::string pts, sps;
     for (const Vec2& p : r.points) pts += (pts.empty() ? "" : ", ") + point_json(p);
+    for (const Vec2& p : sp.points) sps += (sps.empty() ? "" : ", ") + point_json(p);
+    const std::string extra =
+        with_sp ? fmt::format(R"(, "shortest_length": {}, "shortest_points": [{}])", format_double(sp.length), sps)
+                : "";
     return fmt::format(R"({{"outcome": "{}", "radius": {}, "length": {}, "ecm_length": {}, "edges": {}, )"
-                       R"("start": {}, "goal": {}, "points": [{}]}})",
+                       R"("start": {}, "goal": {}, "points": [{}]{}}})",
                        outcome_key(r.outcome), format_double(radius), format_double(r.length),
-                       format_double(r.ecm_length), r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts);
+                       format_double(r.ecm_length), r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts,
+                       extra);
   }
   if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", outcome_key(r.outcome), to_string(r.outcome));
+  if (with_sp)
+    return fmt::format("found: shortest length {} ({}); the route along the ECM {}", format_double(sp.length),
+                       counted(sp.points.size(), "point"), format_double(r.length));
   return fmt::format("found: length {} ({} along {}), {}", format_double(r.length), format_double(r.ecm_length),
                      counted(r.edges.size(), "ECM edge"), counted(r.points.size(), "point"));
 }
@@ -87,13 +98,18 @@ Status run_path(const PathCommand& o) {
     if (!v->empty() && (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]))) return bad_point(name, *v);
   if (!std::isfinite(o.radius) || o.radius < 0)
     return Status::usage(fmt::format("--radius {}: expected a finite number >= 0", o.radius));
+  if (o.shortest && o.radius > 0)
+    return Status::usage(
+        fmt::format("--shortest with --radius {}: the shortest path for a disk (radius > 0) is not "
+                    "built yet; only for a point (radius 0)",
+                    o.radius));
   EcmQuery q;
   const auto t0 = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(q.open(o.input));
   const double open_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.queries.empty()) {
     const Route r = q.route({o.from[0], o.from[1]}, {o.to[0], o.to[1]}, o.radius);
-    fmt::print("{}\n", route_line(r, o.radius, o.format));
+    fmt::print("{}\n", route_line(r, o.radius, o.format, o.shortest));
     return {};
   }
   // One query per line: "X0 Y0 X1 Y1 [RADIUS]"; '#' starts a comment.
@@ -126,7 +142,13 @@ Status run_path(const PathCommand& o) {
     const double radius = v.size() == 5 ? v[4] : o.radius;
     if (radius < 0)
       return Status::bad_input(fmt::format("radius {}: expected >= 0", radius), SourceLocation{o.queries, line});
-    out.push_back(route_line(q.route({v[0], v[1]}, {v[2], v[3]}, radius), radius, o.format));
+    if (o.shortest && radius > 0)
+      return Status::bad_input(
+          fmt::format("radius {} with --shortest: the shortest path for a disk (radius > 0) is not "
+                      "built yet; only for a point (radius 0)",
+                      radius),
+          SourceLocation{o.queries, line});
+    out.push_back(route_line(q.route({v[0], v[1]}, {v[2], v[3]}, radius), radius, o.format, o.shortest));
     ++count;
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
@@ -144,8 +166,8 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "path",
       "Route a disk of a given radius along the ECM: from the start straight to its retraction onto the medial axis, "
-      "along edges whose least clearance admits the disk (A*, by length), to the goal's retraction and the goal.  Not "
-      "yet the shortest path inside the corridor (issue 19)");
+      "along edges whose least clearance admits the disk (A*, by length), to the goal's retraction and the goal; with "
+      "--shortest, the shortest path inside that corridor for a point (radius 0)");
   cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build' (either format)")
       ->required()
       ->type_name("FILE.ecm.h5");
@@ -159,6 +181,9 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
                   "Many queries, one per line: X0 Y0 X1 Y1 [RADIUS] ('-': standard input); one result per line, "
                   "in order, and queries per second on stderr")
       ->type_name("FILE");
+  cmd->add_flag("--shortest", o->shortest,
+                "Also the shortest path inside the route's corridor (the funnel over its closest points), for a "
+                "point (radius 0) only: the path for a disk, with arcs around corners, is not built yet");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but the results and errors");
   cmd->callback([o, &run] { run = [o] { return run_path(*o); }; });
 }

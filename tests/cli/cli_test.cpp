@@ -596,6 +596,9 @@ TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
   EXPECT_EQ(r.out.rfind("{\"outcome\": \"found\"", 0), 0u) << r.out;
   EXPECT_TRUE(contains(r.out, "\"retracted\": [20, 30]")) << r.out;
   EXPECT_TRUE(contains(r.out, "\"points\": [[10, 30], [20, 30], ")) << r.out;
+  r = run("path " + h5 + " --from 10 30 --to 90 30 --shortest", dir);
+  EXPECT_EQ(r.out.rfind("found: shortest length 83.24555320336759 (4 points)", 0), 0u) << r.out;  // 20 + 2 sqrt 1000
+  EXPECT_EQ(run("path " + h5 + " --from 10 30 --to 90 30 --shortest --radius 1", dir).code, 2) << "not built yet";
   r = run("path " + h5 + " --from 10 30 --to 90 30 --radius 11", dir);
   EXPECT_EQ(r.code, 0) << "an answer, not an error";
   EXPECT_EQ(r.out, "start_too_close: the disk does not fit at the start\n");

@@ -122,6 +122,41 @@ TEST(Query, TwoComponentsHaveNoPathBetweenThem) {
   EXPECT_EQ(q.route({20, 50}, {180, 50}, 0).outcome, Route::Outcome::found);
 }
 
+TEST(Query, ShortestPathsForAPointAreThoseWorkedByHand) {
+  ShortestPath sp;
+  // An empty room: the straight line.
+  const EcmQuery empty = query_of("pri 1\nboundary 0 0 100 0 100 60 0 60\n");
+  ASSERT_TRUE(shortest_path(empty.route({10, 10}, {90, 50}, 0), sp).ok());
+  ASSERT_EQ(sp.points.size(), 2u);
+  EXPECT_NEAR(sp.length, std::hypot(80.0, 40.0), kTol);
+  // Around the square: tangent to its two near corners.
+  const EcmQuery room = query_of(kRoom);
+  ASSERT_TRUE(shortest_path(room.route({10, 30}, {90, 30}, 0), sp).ok());
+  EXPECT_NEAR(sp.length, 2 * std::sqrt(30.0 * 30 + 10 * 10) + 20, kTol);
+  ASSERT_EQ(sp.points.size(), 4u);
+  EXPECT_NEAR(std::abs(sp.points[1].y - 30), 10, kTol) << "a corner of the square";
+  // Through a door: straight where the line passes it, else by its corners.
+  const EcmQuery door = query_of("pri 1\nboundary 0 0 200 0 200 100 0 100\nrect 95 0 105 45\nrect 95 55 105 100\n");
+  ASSERT_TRUE(shortest_path(door.route({10, 10}, {190, 90}, 0), sp).ok());
+  EXPECT_NEAR(sp.length, std::hypot(180.0, 80.0), kTol) << "the line passes the door";
+  ASSERT_TRUE(shortest_path(door.route({10, 10}, {190, 10}, 0), sp).ok());
+  EXPECT_NEAR(sp.length, 2 * std::hypot(85.0, 35.0) + 10, kTol);
+  ASSERT_EQ(sp.points.size(), 4u);
+  EXPECT_NEAR(sp.points[1].x, 95, kTol);
+  EXPECT_NEAR(sp.points[1].y, 45, kTol);
+  EXPECT_NEAR(sp.points[2].x, 105, kTol);
+  EXPECT_NEAR(sp.points[2].y, 45, kTol);
+  // A route that was not found has no shortest path.
+  EXPECT_FALSE(shortest_path(door.route({10, 10}, {190, 10}, 6), sp).ok());
+}
+
+/// Whether segments pq and ab cross properly (each strictly on both sides of the other).
+bool crosses(Vec2 p, Vec2 q, Vec2 a, Vec2 b, double eps) {
+  auto orient = [](Vec2 o, Vec2 u, Vec2 v) { return (u.x - o.x) * (v.y - o.y) - (u.y - o.y) * (v.x - o.x); };
+  const double d1 = orient(p, q, a), d2 = orient(p, q, b), d3 = orient(a, b, p), d4 = orient(a, b, q);
+  return ((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps)) && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps));
+}
+
 /// Every site's closest point to p, by brute force over the file's obstacles.
 std::vector<std::pair<double, Vec2>> all_site_distances(const EcmFile& f, Vec2 p) {
   std::vector<std::pair<double, Vec2>> out;
@@ -199,6 +234,24 @@ TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
       }
       EXPECT_GE(r.length,
                 std::hypot(free_points[i].x - free_points[i + 1].x, free_points[i].y - free_points[i + 1].y) - tol);
+      if (radius == 0) {
+        // The shortest path in the corridor: from start to goal, no longer
+        // than the route, no shorter than the straight line, and crossing no
+        // obstacle segment (by brute force over all of them).
+        ShortestPath sp;
+        ASSERT_TRUE(shortest_path(r, sp).ok());
+        EXPECT_EQ(sp.points.front().x, free_points[i].x);
+        EXPECT_EQ(sp.points.back().y, free_points[i + 1].y);
+        EXPECT_LE(sp.length, r.length + tol);
+        EXPECT_GE(sp.length,
+                  std::hypot(free_points[i].x - free_points[i + 1].x, free_points[i].y - free_points[i + 1].y) - tol);
+        const double eps = 1e-9 * extent * extent;
+        for (std::size_t k = 1; k < sp.points.size(); ++k)
+          for (std::size_t e = 0; e < f.segment_sides.size(); ++e)
+            ASSERT_FALSE(crosses(sp.points[k - 1], sp.points[k], f.site_points[f.segment_ends[2 * e]],
+                                 f.site_points[f.segment_ends[2 * e + 1]], eps))
+                << "leg " << k << " of the shortest path crosses obstacle segment " << e;
+      }
       for (std::size_t k = 1; k + 1 < r.points.size(); ++k) {
         double least = HUGE_VAL;
         for (const auto& [d, c] : all_site_distances(f, r.points[k])) least = std::min(least, d);
