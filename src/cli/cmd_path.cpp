@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
 #include "tiled_ecm/query/ecm_query.h"
 #include "tiled_ecm/src/cli/commands.h"
 #include "tiled_ecm/src/text.h"
@@ -26,6 +29,7 @@ struct PathCommand {
   std::string queries;
   bool shortest = false;
   bool quiet = false;
+  int threads = 0;
 };
 
 std::string point_json(Vec2 p) { return fmt::format("[{}, {}]", format_double(p.x), format_double(p.y)); }
@@ -118,8 +122,11 @@ Status run_path(const PathCommand& o) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(in == stdin ? nullptr : in, &std::fclose);
   char buf[4096];
   std::uint64_t line = 0, count = 0;
-  std::vector<std::string> out;
-  const auto t1 = std::chrono::steady_clock::now();
+  struct Query {
+    Vec2 from, to;
+    double radius;
+  };
+  std::vector<Query> list;
   while (std::fgets(buf, sizeof buf, in)) {
     ++line;
     std::string text(buf);
@@ -148,14 +155,26 @@ Status run_path(const PathCommand& o) {
                       "built yet; only for a point (radius 0)",
                       radius),
           SourceLocation{o.queries, line});
-    out.push_back(route_line(q.route({v[0], v[1]}, {v[2], v[3]}, radius), radius, o.format, o.shortest));
-    ++count;
+    list.push_back({{v[0], v[1]}, {v[2], v[3]}, radius});
   }
+  // The queries run in parallel on one open file; the results keep their order.
+  std::vector<std::string> out(list.size());
+  const auto t1 = std::chrono::steady_clock::now();
+  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) {
+      const Query& qq = list[i];
+      out[i] = route_line(q.route(qq.from, qq.to, qq.radius), qq.radius, o.format, o.shortest);
+    });
+  });
+  count = list.size();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   for (const std::string& l : out) fmt::print("{}\n", l);
   if (!o.quiet)
-    fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s ({:.0f} queries/s; the file opened in {:.3f} s)\n",
-               counted(count, "query", "queries"), s, s > 0 ? static_cast<double>(count) / s : 0.0, open_s);
+    fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s on {} ({:.0f} queries/s; the file opened in {:.3f} s)\n",
+               counted(count, "query", "queries"), s,
+               counted(static_cast<std::uint64_t>(arena.max_concurrency()), "thread"),
+               s > 0 ? static_cast<double>(count) / s : 0.0, open_s);
   return {};
 }
 
@@ -184,6 +203,9 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_flag("--shortest", o->shortest,
                 "Also the shortest path inside the route's corridor (the funnel over its closest points), for a "
                 "point (radius 0) only: the path for a disk, with arcs around corners, is not built yet");
+  cmd->add_option("--threads", o->threads, "With --queries: worker threads sharing the open file; 0 = all cores")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but the results and errors");
   cmd->callback([o, &run] { run = [o] { return run_path(*o); }; });
 }

@@ -616,6 +616,10 @@ TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
   EXPECT_EQ(c.rfind("found", 0), 0u) << c;
   EXPECT_FALSE(std::getline(lines, d)) << d;
   EXPECT_TRUE(contains(r.err, "3 queries in")) << r.err;
+  for (const char* threads : {"1", "2"}) {
+    const Outcome t = run("path " + h5 + " --queries " + qs + " --threads " + threads, dir);
+    EXPECT_EQ(t.out, r.out) << "--threads " << threads << ": the same results in the same order";
+  }
   EXPECT_TRUE(contains(r.err, "queries/s")) << r.err;
   // Bad usage and bad queries.
   const std::string bad = dir.write("bad.txt", "10 30 90 30\n10 30 nan 1\n");

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "tests/test_util.h"
 #include "tiled_ecm/io/ecm_tiles.h"
@@ -263,6 +264,27 @@ TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
 
 INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling_families()),
                          [](const auto& param) { return test::family_test_name(param.param, param.index); });
+
+TEST(Query, ThreadsSharingOneOpenFileAnswerAsOneThreadDoes) {
+  const EcmQuery q = query_of(test::generated(test::config(gen::Family::city, 60, 4)));
+  const EcmFile& f = q.file();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < 400; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  std::vector<double> alone(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) alone[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+  std::vector<double> shared(pairs.size(), -1);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = static_cast<std::size_t>(t); i < pairs.size(); i += 4)
+        shared[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(shared, alone);
+  EXPECT_GT(std::count_if(alone.begin(), alone.end(), [](double l) { return l > 0; }), 50);
+}
 
 TEST(Query, TileMajorAndSingleTileFilesAnswerAlike) {
   test::TempDir dir;
