@@ -68,17 +68,20 @@ std::string route_line(const Route& r, double radius, const std::string& format,
   ShortestPath sp;
   const bool with_sp = shortest && r.outcome == Route::Outcome::found && shortest_path(r, sp).ok();
   if (format == "json") {
-    std::string pts, sps;
+    std::string pts, sps, corridor;
     for (const Vec2& p : r.points) pts += (pts.empty() ? "" : ", ") + point_json(p);
+    for (const Route::Portal& c : r.corridor)
+      corridor += fmt::format("{}[{}, {}, {}]", corridor.empty() ? "" : ", ", format_double(c.at.x),
+                              format_double(c.at.y), format_double(std::hypot(c.left.x - c.at.x, c.left.y - c.at.y)));
     for (const Vec2& p : sp.points) sps += (sps.empty() ? "" : ", ") + point_json(p);
     const std::string extra =
         with_sp ? fmt::format(R"(, "shortest_length": {}, "shortest_points": [{}])", format_double(sp.length), sps)
                 : "";
     return fmt::format(R"({{"outcome": "{}", "radius": {}, "length": {}, "ecm_length": {}, "edges": {}, )"
-                       R"("start": {}, "goal": {}, "points": [{}]{}}})",
+                       R"("start": {}, "goal": {}, "points": [{}], "corridor": [{}]{}}})",
                        outcome_key(r.outcome), format_double(radius), format_double(r.length),
                        format_double(r.ecm_length), r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts,
-                       extra);
+                       corridor, extra);
   }
   if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", outcome_key(r.outcome), to_string(r.outcome));
   if (with_sp)

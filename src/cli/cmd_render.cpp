@@ -3,8 +3,11 @@
 #include <chrono>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "tiled_ecm/io/atomic_file.h"
 #include "tiled_ecm/src/cli/commands.h"
@@ -19,8 +22,56 @@ struct RenderCommand {
   RenderOptions options;
   std::vector<double> view, clearance_range;
   std::string markers = "auto";
+  std::string path;
   bool quiet = false;
 };
+
+/// The route of `tiled_ecm path --format json` (its first line) in `file`.
+Status read_path(const std::string& file, RenderOptions::Path& out) {
+  std::ifstream in(file);
+  if (!in) return Status::io_error("cannot open the path", SourceLocation{file});
+  std::string line;
+  std::uint64_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+  }
+  const auto bad = [&](const std::string& what) { return Status::bad_input(what, SourceLocation{file, n}); };
+  nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object())
+    return bad("expected a JSON object, as 'tiled_ecm path --format json' writes");
+  if (!j.contains("outcome") || !j["outcome"].is_string()) return bad("no \"outcome\"");
+  if (j["outcome"] != "found")
+    return bad("the route's outcome is '" + j["outcome"].get<std::string>() + "': nothing to draw");
+  const auto points = [&](const char* key, std::size_t width, auto&& put) -> Status {
+    if (!j.contains(key)) return {};
+    if (!j[key].is_array()) return bad(fmt::format("\"{}\" is not an array", key));
+    for (std::size_t k = 0; k < j[key].size(); ++k) {
+      const auto& p = j[key][k];
+      if (!p.is_array() || p.size() != width) return bad(fmt::format("\"{}\"[{}]: expected {} numbers", key, k, width));
+      double v[3] = {0, 0, 0};
+      for (std::size_t c = 0; c < width; ++c) {
+        if (!p[c].is_number() || !std::isfinite(p[c].get<double>()))
+          return bad(fmt::format("\"{}\"[{}]: expected {} finite numbers", key, k, width));
+        v[c] = p[c].get<double>();
+      }
+      put(v);
+    }
+    return {};
+  };
+  TECM_RETURN_IF_ERROR(points("points", 2, [&](const double* v) { out.route.push_back({v[0], v[1]}); }));
+  TECM_RETURN_IF_ERROR(points("shortest_points", 2, [&](const double* v) { out.shortest.push_back({v[0], v[1]}); }));
+  TECM_RETURN_IF_ERROR(points("corridor", 3, [&](const double* v) {
+    out.corridor.push_back({v[0], v[1], std::abs(v[2])});
+  }));
+  if (out.route.size() < 2) return bad("\"points\": expected a route of at least 2 points");
+  if (j.contains("radius")) {
+    if (!j["radius"].is_number() || !(j["radius"].get<double>() >= 0) || !std::isfinite(j["radius"].get<double>()))
+      return bad("\"radius\": expected a finite number >= 0");
+    out.radius = j["radius"].get<double>();
+  }
+  return {};
+}
 
 Status run_render(RenderCommand& o) {
   if (o.options.output == "-" && ::isatty(STDOUT_FILENO))
@@ -38,6 +89,11 @@ Status run_render(RenderCommand& o) {
     o.options.has_clearance_range = true;
     o.options.clearance_range[0] = o.clearance_range[0];
     o.options.clearance_range[1] = o.clearance_range[1];
+  }
+  if (!o.path.empty()) {
+    RenderOptions::Path p;
+    TECM_RETURN_IF_ERROR(read_path(o.path, p));
+    o.options.path = std::move(p);
   }
   o.options.markers = o.markers == "on"    ? RenderOptions::Markers::on
                       : o.markers == "off" ? RenderOptions::Markers::off
@@ -106,6 +162,10 @@ void add_render_command(CLI::App& app, std::function<Status()>& run) {
                   "per 16 x 16 pixels)")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
+  cmd->add_option("--path", o->path,
+                  "Draw a route over the ECM: the first line of 'tiled_ecm path --format json' (its corridor's "
+                  "clearance disks, the route, the shortest path when there is one, the disk at both ends)")
+      ->type_name("ROUTE.json");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
   cmd->callback([o, &run] { run = [o] { return run_render(*o); }; });
 }

@@ -294,6 +294,38 @@ class Renderer {
     return {};
   }
 
+  /// A route (options.path): the corridor's clearance disks, the route along
+  /// the ECM (magenta), the shortest path (orange), the disk at both ends.
+  void path(const RenderOptions::Path& p) {
+    cairo_set_source_rgba(cr_, 0.20, 0.55, 1.0, 0.12);
+    for (const auto& [x, y, c] : p.corridor) {
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(x), t_.py(y), c * t_.s, 0, 2 * std::numbers::pi);
+      cairo_fill(cr_);
+    }
+    const auto stroke = [&](const std::vector<Vec2>& line, double r, double g, double b) {
+      if (line.size() < 2) return;
+      cairo_set_source_rgb(cr_, r, g, b);
+      cairo_set_line_width(cr_, 2.0);
+      cairo_move_to(cr_, t_.px(line[0].x), t_.py(line[0].y));
+      for (std::size_t k = 1; k < line.size(); ++k) cairo_line_to(cr_, t_.px(line[k].x), t_.py(line[k].y));
+      cairo_stroke(cr_);
+    };
+    stroke(p.route, 0.85, 0.10, 0.75);
+    stroke(p.shortest, 1.0, 0.45, 0.0);
+    const std::vector<Vec2>& ends = p.route.empty() ? p.shortest : p.route;
+    if (ends.empty()) return;
+    cairo_set_line_width(cr_, 1.5);
+    for (const Vec2& e : {ends.front(), ends.back()}) {
+      cairo_set_source_rgba(cr_, 0.85, 0.10, 0.75, 0.35);
+      cairo_new_sub_path(cr_);
+      cairo_arc(cr_, t_.px(e.x), t_.py(e.y), std::max(p.radius * t_.s, 3.0), 0, 2 * std::numbers::pi);
+      cairo_fill_preserve(cr_);
+      cairo_set_source_rgb(cr_, 0.85, 0.10, 0.75);
+      cairo_stroke(cr_);
+    }
+  }
+
   void legend() {
     const double x = 12, w = std::min(256.0, report_.width - 24.0), h = 12;
     const double y = report_.height - 40.0;
@@ -811,6 +843,7 @@ Status draw(Renderer& r, const RenderOptions& options) {
   stage("edges");
   if (options.tiles) TECM_RETURN_IF_ERROR(r.tiles());
   TECM_RETURN_IF_ERROR(r.markers());
+  if (options.path) r.path(*options.path);
   if (options.clearance) r.legend();
   stage("markers");
   return {};

@@ -13,10 +13,14 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
+#include "tiled_ecm/src/geometry.h"
 #include "tiled_ecm/src/status.h"
 
 namespace tecm {
@@ -37,6 +41,15 @@ struct RenderOptions {
   /// Vertex and event point markers; automatic draws them unless the view
   /// holds more than one vertex per 16 x 16 pixels.
   Markers markers = Markers::automatic;
+  /// A route to draw over the ECM (`render --path`, from `tiled_ecm path
+  /// --format json`): its corridor (clearance disks), the route, the
+  /// shortest path when there is one, and the disk at both ends.
+  struct Path {
+    std::vector<Vec2> route, shortest;
+    std::vector<std::array<double, 3>> corridor;  ///< x, y, clearance
+    double radius = 0;
+  };
+  std::optional<Path> path;
   /// Called as each drawing stage ends, with its name and seconds (progress on
   /// huge files).
   std::function<void(std::string_view stage, double seconds)> on_stage;

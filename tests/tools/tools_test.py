@@ -179,6 +179,46 @@ class Tools(unittest.TestCase):
             self.assertLess(np.abs(at(x, y) - want).max(), 0.03, f"({x}, {y}), {what}: {at(x, y)}")
         self.assertGreater(np.abs(at(10, 150) - obstacle).max(), 0.3, "free space is not filled")
 
+    def test_render_draws_a_route_from_path_json(self):
+        d = self.tmp.name
+        route = os.path.join(d, "route.json")
+        r = run(BINARY, "path", self.ecm, "--from", "20", "20", "--to", "380", "280", "--format", "json", "--shortest")
+        with open(route, "w") as f:
+            f.write(r.stdout)
+        j = json.loads(r.stdout)
+        self.assertEqual(j["outcome"], "found")
+        self.assertGreater(len(j["corridor"]), 3)
+        self.assertLessEqual(j["shortest_length"], j["length"])
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image
+
+        def magenta_orange(png):
+            img = matplotlib.image.imread(png)[..., :3]
+            magenta = (img[..., 0] > 0.7) & (img[..., 1] < 0.3) & (img[..., 2] > 0.6)
+            orange = (img[..., 0] > 0.9) & (img[..., 1] > 0.35) & (img[..., 1] < 0.6) & (img[..., 2] < 0.15)
+            return np.count_nonzero(magenta), np.count_nonzero(orange)
+
+        with_path, without = os.path.join(d, "with.png"), os.path.join(d, "without.png")
+        run(BINARY, "render", self.ecm, "-o", with_path, "--width", "400", "--path", route, "-q")
+        run(BINARY, "render", self.ecm, "-o", without, "--width", "400", "-q")
+        m, o = magenta_orange(with_path)
+        self.assertGreater(m, 100, "the route is drawn")
+        self.assertGreater(o, 100, "the shortest path is drawn")
+        self.assertEqual(magenta_orange(without)[0], 0)
+        # A route that was not found, and what is not a route: exit 2 naming the file, no image.
+        bad = os.path.join(d, "bad.json")
+        for text, what in (('{"outcome": "no_path"}\n', "nothing to draw"), ("not json\n", "expected a JSON object"),
+                           ('{"outcome": "found", "points": [[1, "x"]]}\n', "finite numbers")):
+            with open(bad, "w") as f:
+                f.write(text)
+            out = os.path.join(d, "bad.png")
+            r = run(BINARY, "render", self.ecm, "-o", out, "--path", bad, check=False)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn("bad.json:1: error:", r.stderr)
+            self.assertIn(what, r.stderr)
+            self.assertFalse(os.path.exists(out))
+
     def test_ecm_plot_clearance_scale_is_renders(self):
         sys.path.insert(0, os.path.join(SOURCE, "tools"))
         import ecm_plot
