@@ -6,7 +6,7 @@ set(TECM_DEBIAN_PACKAGES
     libboost-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libembree-dev libhdf5-dev
     hdf5-tools libegl-dev libgl-dev libegl1-mesa-dev libgl1-mesa-dri libgtest-dev libgmock-dev
     libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev python3-h5py python3-matplotlib
-    pkg-config)
+    pkg-config pybind11-dev python3-dev)
 
 function(tecm_missing what package)
   message(FATAL_ERROR
@@ -136,3 +136,10 @@ foreach(mod_pkg "h5py;python3-h5py" "matplotlib;python3-matplotlib")
     tecm_missing("Python module ${mod}" ${pkg})
   endif()
 endforeach()
+
+# The Python module (python/): pybind11 against Debian's python3.
+set(PYTHON_EXECUTABLE ${TECM_PYTHON3} CACHE FILEPATH "The python3 the module is built for" FORCE)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  tecm_missing("pybind11" pybind11-dev)
+endif()

@@ -6,8 +6,8 @@
 //
 // Not yet here (issue 19): the shortest path for a disk of radius > 0 inside
 // the route's corridor (the funnel with arcs; radius 0 is shortest_path),
-// tile-by-tile loading of tile-major files (they are joined whole at open),
-// and the Python module.
+// and tile-by-tile loading of tile-major files (they are joined whole at
+// open).  python/module.cpp is the Python module over these queries.
 #pragma once
 
 #include <cstdint>

@@ -8,7 +8,7 @@ TECM_PACKAGES=(
   libboost-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libembree-dev
   libhdf5-dev hdf5-tools libegl-dev libgl-dev libegl1-mesa-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev fonts-dejavu-core
-  python3 python3-h5py python3-matplotlib
+  python3 python3-h5py python3-matplotlib python3-dev pybind11-dev
 )
 
 tecm_install_packages() {

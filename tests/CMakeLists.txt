@@ -102,3 +102,9 @@ set_target_properties(pri_normalize_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_test(NAME consumer_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer_test.py)
 set_tests_properties(consumer_test PROPERTIES LABELS cli TIMEOUT 900 ENVIRONMENT
                      "TECM_BINARY_DIR=${PROJECT_BINARY_DIR};TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# The Python module (python/): against hand-worked answers and the CLI.
+add_test(NAME python_module_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/python_module_test.py)
+set_tests_properties(python_module_test PROPERTIES LABELS cli ENVIRONMENT
+  "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=$<TARGET_FILE_DIR:tiled_ecm_python>")
+add_dependencies(cli_test tiled_ecm_python)

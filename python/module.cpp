@@ -1,0 +1,143 @@
+// The Python module `tiled_ecm` (pybind11): queries on a built .ecm.h5 file
+// (query/ecm_query.h) with numpy arrays.
+//
+//   import tiled_ecm
+//   ecm = tiled_ecm.open("level.ecm.h5")
+//   ecm.nearest((10, 30))            # dict: where, clearance, obstacle_point, retracted, ...
+//   r = ecm.route((10, 30), (90, 30), radius=0.5)
+//   r.outcome, r.length, r.points    # points: an (N, 2) float64 array
+//   p = tiled_ecm.shortest_path(r)   # (points, length), a point agent (radius 0)
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "tiled_ecm/query/ecm_query.h"
+
+namespace py = pybind11;
+
+namespace {
+
+using tecm::EcmQuery;
+using tecm::Nearest;
+using tecm::Route;
+using tecm::Vec2;
+
+py::array_t<double> to_array(const std::vector<Vec2>& points) {
+  py::array_t<double> a({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
+  auto m = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    m(static_cast<py::ssize_t>(i), 0) = points[i].x;
+    m(static_cast<py::ssize_t>(i), 1) = points[i].y;
+  }
+  return a;
+}
+
+Vec2 to_point(const py::sequence& s, const char* what) {
+  if (py::len(s) != 2) throw py::value_error(std::string(what) + ": expected (x, y)");
+  return {s[0].cast<double>(), s[1].cast<double>()};
+}
+
+const char* where_key(Nearest::Where w) {
+  switch (w) {
+    case Nearest::Where::free:
+      return "free";
+    case Nearest::Where::boundary:
+      return "boundary";
+    case Nearest::Where::obstacle:
+      break;
+  }
+  return "obstacle";
+}
+
+const char* outcome_key(Route::Outcome o) {
+  switch (o) {
+    case Route::Outcome::found:
+      return "found";
+    case Route::Outcome::start_not_free:
+      return "start_not_free";
+    case Route::Outcome::goal_not_free:
+      return "goal_not_free";
+    case Route::Outcome::start_too_close:
+      return "start_too_close";
+    case Route::Outcome::goal_too_close:
+      return "goal_too_close";
+    case Route::Outcome::no_path:
+      break;
+  }
+  return "no_path";
+}
+
+py::array_t<double> to_array(Vec2 p) {
+  py::array_t<double> a(py::ssize_t{2});
+  auto m = a.mutable_unchecked<1>();
+  m(0) = p.x;
+  m(1) = p.y;
+  return a;
+}
+
+py::dict nearest_dict(const Nearest& n) {
+  py::dict d;
+  d["where"] = where_key(n.where);
+  d["clearance"] = n.clearance;
+  d["obstacle_point"] = to_array(n.obstacle_point);
+  if (n.where == Nearest::Where::free) {
+    d["retracted"] = to_array(n.retracted);
+    d["retracted_clearance"] = n.retracted_clearance;
+    d["edge"] = n.edge;
+    d["offset"] = n.offset;
+  }
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(tiled_ecm, m) {
+  m.doc() = "Queries on an ECM built by tiled_ecm: nearest obstacle point, retraction, routes for a disk";
+  py::class_<Route>(m, "Route", "A route for a disk along the ECM (tiled_ecm path)")
+      .def_property_readonly("outcome", [](const Route& r) { return outcome_key(r.outcome); })
+      .def_property_readonly("found", [](const Route& r) { return r.outcome == Route::Outcome::found; })
+      .def_property_readonly("length", [](const Route& r) { return r.length; })
+      .def_property_readonly("ecm_length", [](const Route& r) { return r.ecm_length; })
+      .def_property_readonly("points", [](const Route& r) { return to_array(r.points); })
+      .def_property_readonly("edges", [](const Route& r) { return r.edges; })
+      .def_property_readonly("start", [](const Route& r) { return nearest_dict(r.start); })
+      .def_property_readonly("goal", [](const Route& r) { return nearest_dict(r.goal); })
+      .def("__repr__", [](const Route& r) {
+        return "<tiled_ecm.Route " + std::string(outcome_key(r.outcome)) + " length " + std::to_string(r.length) + ">";
+      });
+  py::class_<EcmQuery, std::shared_ptr<EcmQuery>>(m, "Ecm", "An open .ecm.h5 file; threads may query it at once")
+      .def(
+          "nearest", [](const EcmQuery& q, const py::sequence& p) { return nearest_dict(q.nearest(to_point(p, "p"))); },
+          py::arg("point"), "The nearest obstacle point and the retraction onto the ECM, as a dict")
+      .def(
+          "route",
+          [](const EcmQuery& q, const py::sequence& a, const py::sequence& b, double radius) {
+            if (!(radius >= 0)) throw py::value_error("radius: expected a number >= 0");
+            const Vec2 from = to_point(a, "start"), to = to_point(b, "goal");
+            py::gil_scoped_release unlocked;  // other Python threads query meanwhile
+            return q.route(from, to, radius);
+          },
+          py::arg("start"), py::arg("goal"), py::arg("radius") = 0.0,
+          "A* along edges whose least clearance admits a disk of this radius");
+  m.def(
+      "open",
+      [](const std::string& path) {
+        auto q = std::make_shared<EcmQuery>();
+        if (const tecm::Status s = q->open(path); !s.ok()) throw std::runtime_error(s.to_string());
+        return q;
+      },
+      py::arg("path"), "Reads and checks an .ecm.h5 file (either format)");
+  m.def(
+      "shortest_path",
+      [](const Route& r) {
+        tecm::ShortestPath sp;
+        if (const tecm::Status s = tecm::shortest_path(r, sp); !s.ok()) throw py::value_error(s.to_string());
+        return py::make_tuple(to_array(sp.points), sp.length);
+      },
+      py::arg("route"),
+      "The shortest path in a found route's corridor for a point agent: (an (N, 2) array, its length)");
+}

@@ -1,0 +1,137 @@
+#!/usr/bin/python3
+"""The Python module tiled_ecm (python/module.cpp) against hand-worked
+answers and against the CLI (`tiled_ecm path --format json`) on the same
+queries; Python threads sharing one open file; its errors; the guide's
+example docs/examples/route.py.
+
+Environment: TECM_BINARY, TECM_SOURCE_DIR, PYTHONPATH holding build/python.
+"""
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import threading
+import unittest
+
+import numpy as np
+
+import tiled_ecm
+
+BINARY = os.environ["TECM_BINARY"]
+SOURCE = os.environ["TECM_SOURCE_DIR"]
+ROOM = "pri 1\nboundary 0 0 100 0 100 60 0 60\nrect 40 20 60 40\n"
+
+
+def run(*args):
+    r = subprocess.run([*args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError(f"{args} exited {r.returncode}\n{r.stdout}\n{r.stderr}")
+    return r.stdout
+
+
+class Module(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        cls.room = os.path.join(d, "room.ecm.h5")
+        with open(os.path.join(d, "room.pri"), "w") as f:
+            f.write(ROOM)
+        run(BINARY, os.path.join(d, "room.pri"), "-q", "-o", cls.room)
+        cls.city = os.path.join(d, "city.ecm.h5")
+        run(BINARY, "gen", "city", "30", "-q", "-o", os.path.join(d, "city.pri"))
+        run(BINARY, os.path.join(d, "city.pri"), "-q", "--tile", "64", "--format", "2", "-o", cls.city)
+
+    def bbox(self):
+        import h5py
+        with h5py.File(self.city, "r") as f:
+            return [float(v) for v in f.attrs["bbox"]]
+
+    def test_answers_in_a_room_are_those_worked_by_hand(self):
+        ecm = tiled_ecm.open(self.room)
+        n = ecm.nearest((10, 30))
+        self.assertEqual(n["where"], "free")
+        self.assertAlmostEqual(n["clearance"], 10, places=9)
+        np.testing.assert_allclose(n["obstacle_point"], [0, 30], atol=1e-9)
+        np.testing.assert_allclose(n["retracted"], [20, 30], atol=1e-9)
+        self.assertEqual(ecm.nearest((50, 30))["where"], "obstacle")
+        r = ecm.route((10, 30), (90, 30), 0.0)
+        self.assertTrue(r.found)
+        self.assertEqual(r.points.shape[1], 2)
+        np.testing.assert_array_equal(r.points[0], [10, 30])
+        np.testing.assert_array_equal(r.points[-1], [90, 30])
+        points, length = tiled_ecm.shortest_path(r)
+        self.assertAlmostEqual(length, 2 * math.sqrt(1000) + 20, places=9)
+        self.assertEqual(points.shape, (4, 2))
+        self.assertEqual(ecm.route((10, 30), (90, 30), 11).outcome, "start_too_close")
+
+    def test_routes_equal_the_clis_on_the_same_queries(self):
+        ecm = tiled_ecm.open(self.city)
+        rng = random.Random(5)
+        x0, y0, x1, y1 = self.bbox()
+        lines, pairs = [], []
+        for _ in range(60):
+            a, b = (rng.uniform(x0, x1), rng.uniform(y0, y1)), (rng.uniform(x0, x1), rng.uniform(y0, y1))
+            pairs.append((a, b))
+            lines.append(f"{a[0]!r} {a[1]!r} {b[0]!r} {b[1]!r} 0.5\n")
+        qfile = os.path.join(self.tmp.name, "q.txt")
+        with open(qfile, "w") as f:
+            f.writelines(lines)
+        cli = [json.loads(l) for l in run(BINARY, "path", self.city, "--queries", qfile, "--format", "json",
+                                          "-q").splitlines()]
+        self.assertEqual(len(cli), len(pairs))
+        found = 0
+        for (a, b), want in zip(pairs, cli):
+            r = ecm.route(a, b, 0.5)
+            self.assertEqual(r.outcome, want["outcome"])
+            if r.found:
+                found += 1
+                self.assertEqual(r.length, want["length"])
+                np.testing.assert_array_equal(r.points, np.array(want["points"], dtype=float))
+        self.assertGreater(found, 10)
+
+    def test_threads_share_one_open_file(self):
+        ecm = tiled_ecm.open(self.city)
+        rng = random.Random(9)
+        x0, y0, x1, y1 = self.bbox()
+        pairs = [((rng.uniform(x0, x1), rng.uniform(y0, y1)), (rng.uniform(x0, x1), rng.uniform(y0, y1)))
+                 for _ in range(80)]
+        alone = [ecm.route(a, b, 0.25).length for a, b in pairs]
+        shared = [None] * len(pairs)
+
+        def work(t):
+            for i in range(t, len(pairs), 4):
+                shared[i] = ecm.route(pairs[i][0], pairs[i][1], 0.25).length
+
+        threads = [threading.Thread(target=work, args=(t,)) for t in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        self.assertEqual(shared, alone)
+        self.assertGreater(sum(1 for l in alone if l > 0), 10)
+
+    def test_errors_are_python_exceptions_with_the_reason(self):
+        with self.assertRaisesRegex(RuntimeError, "no such file"):
+            tiled_ecm.open(os.path.join(self.tmp.name, "missing.ecm.h5"))
+        ecm = tiled_ecm.open(self.room)
+        with self.assertRaises(ValueError):
+            ecm.nearest((1,))
+        with self.assertRaises(ValueError):
+            ecm.route((10, 30), (90, 30), -1)
+        with self.assertRaisesRegex(ValueError, "no shortest path"):
+            tiled_ecm.shortest_path(ecm.route((50, 30), (90, 30)))
+
+    def test_the_guides_example(self):
+        out = run(sys.executable, os.path.join(SOURCE, "docs", "examples", "route.py"), self.room, "10", "30", "90",
+                  "30").splitlines()
+        self.assertEqual(out[0], "start: free, 10 from the nearest obstacle")
+        self.assertTrue(out[1].startswith("route: 105.912 long"), out[1])
+        self.assertEqual(out[2], "shortest path: 83.2456 long, bending at 2 obstacle corners")
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
