@@ -97,14 +97,18 @@ target_link_libraries(pri_normalize_fuzz PRIVATE tecm::io tecm::core)
 target_include_directories(pri_normalize_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(pri_normalize_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 
-# tiled_ecm used by another project: installed (find_package, pkg-config) and
-# through add_subdirectory with TECM_IO_ONLY (tests/consumer/).
-add_test(NAME consumer_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer_test.py)
-set_tests_properties(consumer_test PROPERTIES LABELS cli TIMEOUT 900 ENVIRONMENT
-                     "TECM_BINARY_DIR=${PROJECT_BINARY_DIR};TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# Not under the sanitizers: the consumer links the installed static layers
+# without their runtime, and the module loads into a python3 without it.
+if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)
+  # tiled_ecm used by another project: installed (find_package, pkg-config) and
+  # through add_subdirectory with TECM_IO_ONLY (tests/consumer/).
+  add_test(NAME consumer_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/consumer_test.py)
+  set_tests_properties(consumer_test PROPERTIES LABELS cli TIMEOUT 900 ENVIRONMENT
+                       "TECM_BINARY_DIR=${PROJECT_BINARY_DIR};TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
-# The Python module (python/): against hand-worked answers and the CLI.
-add_test(NAME python_module_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/python_module_test.py)
-set_tests_properties(python_module_test PROPERTIES LABELS cli ENVIRONMENT
-  "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=$<TARGET_FILE_DIR:tiled_ecm_python>")
-add_dependencies(cli_test tiled_ecm_python)
+  # The Python module (python/): against hand-worked answers and the CLI.
+  add_test(NAME python_module_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/python_module_test.py)
+  set_tests_properties(python_module_test PROPERTIES LABELS cli ENVIRONMENT
+    "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONPATH=$<TARGET_FILE_DIR:tiled_ecm_python>")
+  add_dependencies(cli_test tiled_ecm_python)
+endif()
