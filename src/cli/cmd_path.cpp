@@ -67,6 +67,33 @@ const char* outcome_key(Route::Outcome o) {
 std::string route_line(const Route& r, double radius, const std::string& format, bool shortest) {
   ShortestPath sp;
   const bool with_sp = shortest && r.outcome == Route::Outcome::found && shortest_path(r, sp).ok();
+  if (format == "geojson") {  // one FeatureCollection per line: route, shortest path, start, goal
+    std::string features;
+    const auto add = [&](const std::string& geometry, const std::string& properties) {
+      features += fmt::format(R"({}{{"type": "Feature", "geometry": {}, "properties": {{{}}}}})",
+                              features.empty() ? "" : ", ", geometry, properties);
+    };
+    const auto line = [&](const std::vector<Vec2>& pts) {
+      std::string c;
+      for (const Vec2& p : pts) c += (c.empty() ? "" : ", ") + point_json(p);
+      return fmt::format(R"({{"type": "LineString", "coordinates": [{}]}})", c);
+    };
+    const std::string common =
+        fmt::format(R"("outcome": "{}", "radius": {})", outcome_key(r.outcome), format_double(radius));
+    if (r.outcome == Route::Outcome::found) {
+      add(line(r.points), common + fmt::format(R"(, "kind": "route", "length": {}, "ecm_length": {})",
+                                               format_double(r.length), format_double(r.ecm_length)));
+      if (with_sp)
+        add(line(sp.points), common + fmt::format(R"(, "kind": "shortest", "length": {})", format_double(sp.length)));
+      add(fmt::format(R"({{"type": "Point", "coordinates": {}}})", point_json(r.points.front())),
+          common + R"(, "kind": "start")");
+      add(fmt::format(R"({{"type": "Point", "coordinates": {}}})", point_json(r.points.back())),
+          common + R"(, "kind": "goal")");
+    } else {
+      add("null", common + fmt::format(R"(, "kind": "no route", "why": "{}")", to_string(r.outcome)));
+    }
+    return fmt::format(R"({{"type": "FeatureCollection", "features": [{}]}})", features);
+  }
   if (format == "json") {
     std::string pts, sps, corridor;
     for (const Vec2& p : r.points) pts += (pts.empty() ? "" : ", ") + point_json(p);
@@ -196,8 +223,10 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--from", o->from, "The start, world units")->expected(2)->type_name("X Y");
   cmd->add_option("--to", o->to, "The goal, world units")->expected(2)->type_name("X Y");
   cmd->add_option("--radius", o->radius, "The disk's radius, world units (>= 0)")->capture_default_str();
-  cmd->add_option("--format", o->format, "text (one line per route) or json (one object per line)")
-      ->check(CLI::IsMember({"text", "json"}))
+  cmd->add_option("--format", o->format,
+                  "text (one line per route), json (one object per line) or geojson (one FeatureCollection per "
+                  "line: the route and the shortest path as LineStrings, the start and the goal as Points)")
+      ->check(CLI::IsMember({"text", "json", "geojson"}))
       ->capture_default_str();
   cmd->add_option("--queries", o->queries,
                   "Many queries, one per line: X0 Y0 X1 Y1 [RADIUS] ('-': standard input); one result per line, "

@@ -199,6 +199,20 @@ class Tools(unittest.TestCase):
             orange = (img[..., 0] > 0.9) & (img[..., 1] > 0.35) & (img[..., 1] < 0.6) & (img[..., 2] < 0.15)
             return np.count_nonzero(magenta), np.count_nonzero(orange)
 
+        # GeoJSON: the same route as a LineString, the shortest path, the ends as Points.
+        g = json.loads(run(BINARY, "path", self.ecm, "--from", "20", "20", "--to", "380", "280", "--format", "geojson",
+                           "--shortest").stdout)
+        self.assertEqual(g["type"], "FeatureCollection")
+        kinds = {f["properties"]["kind"]: f for f in g["features"]}
+        self.assertEqual(kinds["route"]["geometry"]["coordinates"], j["points"])
+        self.assertEqual(kinds["route"]["properties"]["length"], j["length"])
+        self.assertEqual(kinds["shortest"]["geometry"]["coordinates"], j["shortest_points"])
+        self.assertEqual(kinds["start"]["geometry"], {"type": "Point", "coordinates": [20, 20]})
+        self.assertEqual(kinds["goal"]["geometry"]["coordinates"], [380, 280])
+        g = json.loads(run(BINARY, "path", self.ecm, "--from", "50", "50", "--to", "380", "280", "--format",
+                           "geojson").stdout)
+        self.assertEqual([f["properties"]["outcome"] for f in g["features"]], ["start_not_free"])
+        self.assertIsNone(g["features"][0]["geometry"])
         with_path, without = os.path.join(d, "with.png"), os.path.join(d, "without.png")
         run(BINARY, "render", self.ecm, "-o", with_path, "--width", "400", "--path", route, "-q")
         run(BINARY, "render", self.ecm, "-o", without, "--width", "400", "-q")
