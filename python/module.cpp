@@ -41,36 +41,6 @@ Vec2 to_point(const py::sequence& s, const char* what) {
   return {s[0].cast<double>(), s[1].cast<double>()};
 }
 
-const char* where_key(Nearest::Where w) {
-  switch (w) {
-    case Nearest::Where::free:
-      return "free";
-    case Nearest::Where::boundary:
-      return "boundary";
-    case Nearest::Where::obstacle:
-      break;
-  }
-  return "obstacle";
-}
-
-const char* outcome_key(Route::Outcome o) {
-  switch (o) {
-    case Route::Outcome::found:
-      return "found";
-    case Route::Outcome::start_not_free:
-      return "start_not_free";
-    case Route::Outcome::goal_not_free:
-      return "goal_not_free";
-    case Route::Outcome::start_too_close:
-      return "start_too_close";
-    case Route::Outcome::goal_too_close:
-      return "goal_too_close";
-    case Route::Outcome::no_path:
-      break;
-  }
-  return "no_path";
-}
-
 py::array_t<double> to_array(Vec2 p) {
   py::array_t<double> a(py::ssize_t{2});
   auto m = a.mutable_unchecked<1>();
@@ -81,7 +51,7 @@ py::array_t<double> to_array(Vec2 p) {
 
 py::dict nearest_dict(const Nearest& n) {
   py::dict d;
-  d["where"] = where_key(n.where);
+  d["where"] = tecm::key(n.where);
   d["clearance"] = n.clearance;
   d["obstacle_point"] = to_array(n.obstacle_point);
   if (n.where == Nearest::Where::free) {
@@ -98,7 +68,7 @@ py::dict nearest_dict(const Nearest& n) {
 PYBIND11_MODULE(tiled_ecm, m) {
   m.doc() = "Queries on an ECM built by tiled_ecm: nearest obstacle point, retraction, routes for a disk";
   py::class_<Route>(m, "Route", "A route for a disk along the ECM (tiled_ecm path)")
-      .def_property_readonly("outcome", [](const Route& r) { return outcome_key(r.outcome); })
+      .def_property_readonly("outcome", [](const Route& r) { return tecm::key(r.outcome); })
       .def_property_readonly("found", [](const Route& r) { return r.outcome == Route::Outcome::found; })
       .def_property_readonly("length", [](const Route& r) { return r.length; })
       .def_property_readonly("ecm_length", [](const Route& r) { return r.ecm_length; })
@@ -107,7 +77,7 @@ PYBIND11_MODULE(tiled_ecm, m) {
       .def_property_readonly("start", [](const Route& r) { return nearest_dict(r.start); })
       .def_property_readonly("goal", [](const Route& r) { return nearest_dict(r.goal); })
       .def("__repr__", [](const Route& r) {
-        return "<tiled_ecm.Route " + std::string(outcome_key(r.outcome)) + " length " + std::to_string(r.length) + ">";
+        return "<tiled_ecm.Route " + std::string(tecm::key(r.outcome)) + " length " + std::to_string(r.length) + ">";
       });
   py::class_<EcmQuery, std::shared_ptr<EcmQuery>>(m, "Ecm", "An open .ecm.h5 file; threads may query it at once")
       .def(

@@ -38,6 +38,36 @@ const char* to_string(Route::Outcome o) {
   return "?";
 }
 
+const char* key(Nearest::Where w) {
+  switch (w) {
+    case Nearest::Where::free:
+      return "free";
+    case Nearest::Where::obstacle:
+      return "obstacle";
+    case Nearest::Where::boundary:
+      return "boundary";
+  }
+  return "?";
+}
+
+const char* key(Route::Outcome o) {
+  switch (o) {
+    case Route::Outcome::found:
+      return "found";
+    case Route::Outcome::start_not_free:
+      return "start_not_free";
+    case Route::Outcome::goal_not_free:
+      return "goal_not_free";
+    case Route::Outcome::start_too_close:
+      return "start_too_close";
+    case Route::Outcome::goal_too_close:
+      return "goal_too_close";
+    case Route::Outcome::no_path:
+      return "no_path";
+  }
+  return "?";
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -436,16 +466,15 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   };
   auto arcs = [&](std::uint32_t u, std::vector<Arc>& out_arcs) {
     out_arcs.clear();
-    auto ends_of = [&](const Nearest& n, std::uint32_t id) {
+    auto ends_of = [&](const Nearest& n) {
       const EcmEdge& ed = e.edges[n.edge];
       if (fits(n.edge, 0, n.offset, e.vertices[ed.v0].clearance, n.retracted_clearance))
         out_arcs.push_back({ed.v0, n.offset, n.edge, n.offset, 0});
       if (fits(n.edge, n.offset, ed.length, n.retracted_clearance, e.vertices[ed.v1].clearance))
         out_arcs.push_back({ed.v1, ed.length - n.offset, n.edge, n.offset, ed.length});
-      (void)id;
     };
     if (u == S) {
-      ends_of(s, S);
+      ends_of(s);
       if (s.edge == g.edge && fits(s.edge, s.offset, g.offset, s.retracted_clearance, g.retracted_clearance))
         out_arcs.push_back({G, std::abs(g.offset - s.offset), s.edge, s.offset, g.offset});
       return;

@@ -79,8 +79,13 @@ struct ShortestPath {
 /// radius > 0 (arcs around corners) is not built yet (issue 19).
 Status shortest_path(const Route& route, ShortestPath& out);
 
+/// In words, for messages.
 const char* to_string(Nearest::Where w);
 const char* to_string(Route::Outcome o);
+/// Stable keys for machine-readable output (JSON, Python): "free",
+/// "obstacle", "boundary"; "found", "start_not_free", ..., "no_path".
+const char* key(Nearest::Where w);
+const char* key(Route::Outcome o);
 
 class EcmQuery {
  public:

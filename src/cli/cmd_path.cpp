@@ -35,33 +35,12 @@ struct PathCommand {
 std::string point_json(Vec2 p) { return fmt::format("[{}, {}]", format_double(p.x), format_double(p.y)); }
 
 std::string nearest_json(const Nearest& n) {
-  std::string s = fmt::format(R"({{"where": "{}", "clearance": {}, "obstacle_point": {})",
-                              n.where == Nearest::Where::free       ? "free"
-                              : n.where == Nearest::Where::boundary ? "boundary"
-                                                                    : "obstacle",
+  std::string s = fmt::format(R"({{"where": "{}", "clearance": {}, "obstacle_point": {})", key(n.where),
                               format_double(n.clearance), point_json(n.obstacle_point));
   if (n.where == Nearest::Where::free)
     s += fmt::format(R"(, "retracted": {}, "retracted_clearance": {}, "edge": {}, "offset": {})",
                      point_json(n.retracted), format_double(n.retracted_clearance), n.edge, format_double(n.offset));
   return s + "}";
-}
-
-const char* outcome_key(Route::Outcome o) {
-  switch (o) {
-    case Route::Outcome::found:
-      return "found";
-    case Route::Outcome::start_not_free:
-      return "start_not_free";
-    case Route::Outcome::goal_not_free:
-      return "goal_not_free";
-    case Route::Outcome::start_too_close:
-      return "start_too_close";
-    case Route::Outcome::goal_too_close:
-      return "goal_too_close";
-    case Route::Outcome::no_path:
-      return "no_path";
-  }
-  return "?";
 }
 
 std::string route_line(const Route& r, double radius, const std::string& format, bool shortest) {
@@ -78,8 +57,7 @@ std::string route_line(const Route& r, double radius, const std::string& format,
       for (const Vec2& p : pts) c += (c.empty() ? "" : ", ") + point_json(p);
       return fmt::format(R"({{"type": "LineString", "coordinates": [{}]}})", c);
     };
-    const std::string common =
-        fmt::format(R"("outcome": "{}", "radius": {})", outcome_key(r.outcome), format_double(radius));
+    const std::string common = fmt::format(R"("outcome": "{}", "radius": {})", key(r.outcome), format_double(radius));
     if (r.outcome == Route::Outcome::found) {
       add(line(r.points), common + fmt::format(R"(, "kind": "route", "length": {}, "ecm_length": {})",
                                                format_double(r.length), format_double(r.ecm_length)));
@@ -106,11 +84,10 @@ std::string route_line(const Route& r, double radius, const std::string& format,
                 : "";
     return fmt::format(R"({{"outcome": "{}", "radius": {}, "length": {}, "ecm_length": {}, "edges": {}, )"
                        R"("start": {}, "goal": {}, "points": [{}], "corridor": [{}]{}}})",
-                       outcome_key(r.outcome), format_double(radius), format_double(r.length),
-                       format_double(r.ecm_length), r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts,
-                       corridor, extra);
+                       key(r.outcome), format_double(radius), format_double(r.length), format_double(r.ecm_length),
+                       r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts, corridor, extra);
   }
-  if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", outcome_key(r.outcome), to_string(r.outcome));
+  if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", key(r.outcome), to_string(r.outcome));
   if (with_sp)
     return fmt::format("found: shortest length {} ({}); the route along the ECM {}", format_double(sp.length),
                        counted(sp.points.size(), "point"), format_double(r.length));

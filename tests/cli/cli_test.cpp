@@ -21,23 +21,8 @@ struct Outcome {
   std::string out, err;
 };
 
-Outcome run(const std::string& args, const test::TempDir& dir) {
-  const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
-  const std::string cmd = std::string(TECM_BINARY) + " " + args + " >" + out + " 2>" + err + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Outcome r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::slurp(out);
-  r.err = test::slurp(err);
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-/// run() with standard input read from `input`.
-Outcome run_with_input(const std::string& args, const std::string& input, const test::TempDir& dir) {
+/// The binary with `args`, standard input read from `input`.
+Outcome run(const std::string& args, const test::TempDir& dir, const std::string& input = "/dev/null") {
   const std::string out = dir.file(".stdout"), err = dir.file(".stderr");
   const std::string cmd = std::string(TECM_BINARY) + " " + args + " >" + out + " 2>" + err + " <" + input;
   const int status = std::system(cmd.c_str());
@@ -49,6 +34,8 @@ Outcome run_with_input(const std::string& args, const std::string& input, const 
   std::filesystem::remove(err);
   return r;
 }
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 TEST(CliHelp, ExplainsCommandsAndOptionsWithUnitsAndDefaults) {
   test::TempDir dir;
@@ -637,11 +624,11 @@ TEST(CliStdio, DashIsStandardInputOrOutputWhereTheFormatAllowsIt) {
   ASSERT_EQ(run("gen city 3 -q -o " + pri, dir).code, 0);
   ASSERT_EQ(run(pri + " -q -o " + h5, dir).code, 0);
   // The scene from standard input: the same ECM as from the file.
-  Outcome r = run_with_input("- -q -o " + from_stdin, pri, dir);
+  Outcome r = run("- -q -o " + from_stdin, dir, pri);
   ASSERT_EQ(r.code, 0) << r.err;
   r = run("diff " + h5 + " " + from_stdin, dir);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
-  r = run_with_input("check - " + h5 + " -q", pri, dir);
+  r = run("check - " + h5 + " -q", dir, pri);
   EXPECT_EQ(r.code, 0) << r.out << r.err;
   // render -o -: a PNG on standard output, the summary on stderr.
   r = run("render " + h5 + " -o - --width 64", dir);
@@ -651,7 +638,7 @@ TEST(CliStdio, DashIsStandardInputOrOutputWhereTheFormatAllowsIt) {
   EXPECT_FALSE(std::filesystem::exists("-")) << "no file named -";
   // A .ecm.h5 file cannot be standard input or output (HDF5 needs a file): said so.
   for (const std::string& args : {"diff - " + h5, "check " + pri + " -", "render - -o " + dir.file("x.png")}) {
-    r = run_with_input(args, h5, dir);
+    r = run(args, dir, h5);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_TRUE(contains(r.err, "-: a .ecm.h5 file cannot be read from standard input (HDF5 needs a file)"))
         << args << ": " << r.err;
