@@ -101,6 +101,8 @@ Status h5::write_header(hid_t f, const std::string& path, const EcmFile& file, i
   TECM_RETURN_IF_ERROR(w.attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, 4));
   TECM_RETURN_IF_ERROR(w.attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile));
   TECM_RETURN_IF_ERROR(w.attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap));
+  if (!info.scene_hash.empty()) TECM_RETURN_IF_ERROR(w.attribute(f, "scene_hash", info.scene_hash));
+  if (!info.build_options.empty()) TECM_RETURN_IF_ERROR(w.attribute(f, "build_options", info.build_options));
 
   TECM_RETURN_IF_ERROR(w.group("/obstacles"));
   TECM_RETURN_IF_ERROR(
@@ -309,6 +311,8 @@ Status EcmReader::open(const std::string& path, bool join_tiles) {
   TECM_RETURN_IF_ERROR(read_attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, path));
   TECM_RETURN_IF_ERROR(read_attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile, path));
   TECM_RETURN_IF_ERROR(read_attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap, path));
+  TECM_RETURN_IF_ERROR(h5::read_optional_string(f, "scene_hash", info.scene_hash, path));
+  TECM_RETURN_IF_ERROR(h5::read_optional_string(f, "build_options", info.build_options, path));
   for (std::size_t i = 0; i < (tile_major ? 4 : kDatasetCount); ++i) {
     const DatasetSpec& spec = kDatasets[i];
     Impl::Set& s = impl->sets[i];

@@ -34,6 +34,12 @@ struct EcmFileInfo {
   double origin[2] = {0, 0};
   double bbox[4] = {0, 0, 0, 0};  ///< xmin ymin xmax ymax of the sites, world units
   double tile = 0, overlap = 0;
+  /// What the batch command compares to skip an unchanged level (docs/FORMAT.md
+  /// "Root attributes"): "xxh3-128:" and the hash of the scene's bytes (and an
+  /// imported scene's sidecar files), and the options that change the output,
+  /// as canonical text.  Empty where unknown (standard input, an older file).
+  std::string scene_hash;
+  std::string build_options;
 };
 
 /// Everything a .ecm.h5 file holds.

@@ -383,6 +383,8 @@ Status TileMajorReader::open(const std::string& path) {
   TECM_RETURN_IF_ERROR(h5::read_attribute(f, "bbox", H5T_NATIVE_DOUBLE, info.bbox, path));
   TECM_RETURN_IF_ERROR(h5::read_attribute(f, "tile", H5T_NATIVE_DOUBLE, &info.tile, path));
   TECM_RETURN_IF_ERROR(h5::read_attribute(f, "overlap", H5T_NATIVE_DOUBLE, &info.overlap, path));
+  TECM_RETURN_IF_ERROR(h5::read_optional_string(f, "scene_hash", info.scene_hash, path));
+  TECM_RETURN_IF_ERROR(h5::read_optional_string(f, "build_options", info.build_options, path));
   TileMajorLayout layout;
   std::int64_t origin[2] = {0, 0};
   std::uint32_t tiles[2] = {0, 0};

@@ -167,6 +167,14 @@ inline Status read_string(hid_t on, const char* name, std::string& value, const 
   return {};
 }
 
+/// read_string for an attribute older files lack: absent leaves `value` empty.
+inline Status read_optional_string(hid_t on, const char* name, std::string& value, const std::string& path) {
+  value.clear();
+  const htri_t exists = H5Aexists(on, name);
+  if (exists < 0) return Status::bad_input(std::string("cannot read attribute ") + name, SourceLocation{path});
+  return exists > 0 ? read_string(on, name, value, path) : Status{};
+}
+
 /// The root attributes (format_version `version`) and /obstacles of `file`.
 Status write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate);
 

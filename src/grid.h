@@ -9,6 +9,7 @@
 // factor of two of headroom on each side for windows that reach past the scene.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "tiled_ecm/src/geometry.h"
@@ -34,5 +35,22 @@ struct GridSpec {
 /// `user_step` 0 picks the default; otherwise the step is user_step world units
 /// and the origin is (0, 0), and the scene must fit within +-(2^31 - 1) steps.
 Status choose_grid(const Bbox& box, double user_step, GridSpec& out);
+
+/// World coordinates to the grid's integers (the nearest grid point) and back.
+/// Normalization and the importers (import/) snap with this one rule.
+class Snapper {
+ public:
+  explicit Snapper(const GridSpec& g) : g_(g) {}
+  IPoint operator()(double x, double y) const {
+    return {std::llround((x - g_.origin.x) / g_.step), std::llround((y - g_.origin.y) / g_.step)};
+  }
+  double step() const { return g_.step; }
+  Vec2 world(const IPoint& p) const {
+    return {g_.origin.x + static_cast<double>(p.x) * g_.step, g_.origin.y + static_cast<double>(p.y) * g_.step};
+  }
+
+ private:
+  GridSpec g_;
+};
 
 }  // namespace tecm

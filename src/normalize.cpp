@@ -34,21 +34,6 @@ struct Piece {
   SegmentSide side;
 };
 
-class Snapper {
- public:
-  explicit Snapper(const GridSpec& g) : g_(g) {}
-  IPoint operator()(double x, double y) const {
-    return {std::llround((x - g_.origin.x) / g_.step), std::llround((y - g_.origin.y) / g_.step)};
-  }
-  double step() const { return g_.step; }
-  Vec2 world(const IPoint& p) const {
-    return {g_.origin.x + static_cast<double>(p.x) * g_.step, g_.origin.y + static_cast<double>(p.y) * g_.step};
-  }
-
- private:
-  GridSpec g_;
-};
-
 std::string point_text(const Vec2& p) { return fmt::format("({}, {})", format_double(p.x), format_double(p.y)); }
 
 /// Removes repeated consecutive vertices (and a last vertex equal to the first).

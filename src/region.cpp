@@ -174,6 +174,7 @@ Status region_boundaries(std::span<const ChannelEdge> edges, std::span<const Kee
       } else if (p.wall || (p.delta[0] == 0 && p.delta[1] == 0)) {
         if (kl) {
           out.inside.push_back({p.lo, p.hi});
+          out.inside_wall.push_back(p.wall ? 1 : 0);
         } else {
           out.outside.push_back({p.lo, p.hi});
           out.outside_windings.push_back(p.right);

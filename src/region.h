@@ -54,6 +54,8 @@ struct RegionResult {
   /// too; for a union, the edges two pieces share.  Sorted, each once,
   /// directed from the smaller end.
   std::vector<DirectedEdge> inside;
+  /// Per `inside` piece: 1 where a wall covers it, 0 where the windings cancel.
+  std::vector<std::uint8_t> inside_wall;
   /// The same with the region on neither side (a wall inside an obstacle, a
   /// spike outside a ring).
   std::vector<DirectedEdge> outside;

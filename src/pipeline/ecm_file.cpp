@@ -8,6 +8,8 @@ EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source) {
   EcmFile file;
   file.info.source = source.scene;
   file.info.backend = source.backend;
+  file.info.scene_hash = source.scene_hash;
+  file.info.build_options = source.build_options;
   set_obstacles(r.sites, file);
   const GridSpec& g = r.sites.grid;
   file.info.tile = source.tile;

@@ -16,6 +16,8 @@ struct EcmFileSource {
   std::string scene;            ///< the scene file's name
   std::string backend = "boost";
   double tile = 0;              ///< --tile as given, world units (0: one tile)
+  std::string scene_hash{};     ///< EcmFileInfo::scene_hash
+  std::string build_options{};  ///< EcmFileInfo::build_options
 };
 
 /// The file of `result`; the ECM is moved out of it.

@@ -251,6 +251,8 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
   EcmFileInfo info;
   info.source = output.scene;
   info.backend = output.backend;
+  info.scene_hash = output.scene_hash;
+  info.build_options = output.build_options;
   // --tile as given, the size --tile auto chose, or 0 for one tile.
   info.tile = one_tile ? 0 : options.tile_auto ? static_cast<double>(grid.size) * sites.grid.step : output.tile;
   info.overlap = static_cast<double>(halo) * sites.grid.step;
@@ -327,7 +329,8 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
     return stream ? tiled_stream(backend, options, one_tile, true, bc, out, *stream) : single_tile(backend, bc, out);
   std::int64_t steps = 0;
   if (options.tile_auto) {
-    const AutoTile a = choose_auto_tile(out.sites, out.threads);
+    const AutoTile a =
+        choose_auto_tile(out.sites, options.auto_tile_threads > 0 ? options.auto_tile_threads : out.threads);
     out.tile_auto = true;
     out.tile_reason = a.reason;
     if (a.steps == 0)
@@ -358,16 +361,21 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   std::unique_ptr<Backend> exact;
   if (options.backend != "cgal" && !(exact = make_backend("cgal", error))) return error;
   const ValidatingBackend validated(*backend, exact.get());
-  tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
   BuildContext own;
   BuildContext& bc = options.context ? *options.context : own;
   Status result;
-  arena.execute([&] {
+  auto work = [&] {
     out.threads = tbb::this_task_arena::max_concurrency();
     result = normalize_stage(scene, options, bc, out, release);
     if (!result.ok()) return;
     result = tiles_or_one(validated, options, force_single, bc, out, stream);
-  });
+  };
+  if (options.caller_arena) {
+    work();
+  } else {
+    tbb::task_arena arena(options.threads == 0 ? tbb::task_arena::automatic : options.threads);
+    arena.execute(work);
+  }
   for (std::size_t k = 0; k < MedialAxisStats::kPhases; ++k)
     bc.add_time(std::string("ecm/") + MedialAxisStats::kPhaseNames[k], out.medial_axis.phase_seconds[k]);
   out.measures = bc.measures();

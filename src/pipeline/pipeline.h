@@ -30,6 +30,13 @@ struct BuildOptions {
   int gpu_resolution = 4096;      ///< --gpu-resolution
   std::string source;             ///< scene file name, for messages
   int threads = 0;                ///< worker threads (one TBB arena); 0 = all cores
+  /// Run in the arena of the calling thread instead of one of `threads`
+  /// (the batch command: every level shares one arena); `threads` is not read.
+  bool caller_arena = false;
+  /// The threads --tile auto plans for; 0: the arena's.  The batch command
+  /// gives 1: its levels run side by side, so a small level is one tile and a
+  /// large one is cut into tiles of the size that pays on one thread.
+  int auto_tile_threads = 0;
   double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
   /// Choose the tile from the scene and the threads (tiler/auto_tile.h):
   /// `tile` is then not read.  One tile is the single-tile reference.
@@ -104,6 +111,7 @@ struct TileMajorOutput {
   /// Given: the file is written into its temporary and left for the caller
   /// to commit with the run's other outputs; else it is renamed into place.
   AtomicFile* file = nullptr;
+  std::string scene_hash{}, build_options{};  ///< EcmFileInfo's
 };
 
 Status build(const Scene& scene, const BuildOptions& options, BuildResult& out);
