@@ -46,7 +46,7 @@ include(GNUInstallDirs)
 # ours is given.
 set(TECM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${TECM_INCLUDE_DIR}/tiled_ecm)
-foreach(dir src io backends tiler merge query)
+foreach(dir src io backends tiler merge query import)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${TECM_INCLUDE_DIR}/tiled_ecm/${dir} SYMBOLIC)
 endforeach()
 
@@ -72,6 +72,7 @@ add_subdirectory(src/gen)
 add_subdirectory(src/check)
 add_subdirectory(src/render)
 add_subdirectory(query)
+add_subdirectory(import)
 # The Python module loads into /usr/bin/python3, which has no sanitizer runtime.
 if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)
   add_subdirectory(python)

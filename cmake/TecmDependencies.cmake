@@ -6,7 +6,7 @@ set(TECM_DEBIAN_PACKAGES
     libboost-dev libcgal-dev libgmp-dev libmpfr-dev libtbb-dev libembree-dev libhdf5-dev
     hdf5-tools libegl-dev libgl-dev libegl1-mesa-dev libgl1-mesa-dri libgtest-dev libgmock-dev
     libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev python3-h5py python3-matplotlib
-    pkg-config pybind11-dev python3-dev)
+    pkg-config pybind11-dev python3-dev libgdal-dev gdal-bin libxxhash-dev)
 
 function(tecm_missing what package)
   message(FATAL_ERROR
@@ -95,6 +95,18 @@ endif()
 find_package(nlohmann_json 3.11 CONFIG QUIET)
 if(NOT nlohmann_json_FOUND)
   tecm_missing("nlohmann-json" nlohmann-json3-dev)
+endif()
+
+# The importers (import/): GIS vector data through GDAL/OGR, and XXH3 for
+# the scene hashes the batch command compares.
+find_package(GDAL 3 QUIET)
+if(NOT GDAL_FOUND)
+  tecm_missing("GDAL" libgdal-dev)
+endif()
+find_path(TECM_XXHASH_INCLUDE_DIR xxhash.h)
+find_library(TECM_XXHASH_LIBRARY xxhash)
+if(NOT TECM_XXHASH_INCLUDE_DIR OR NOT TECM_XXHASH_LIBRARY)
+  tecm_missing("xxHash" libxxhash-dev)
 endif()
 
 find_package(PkgConfig QUIET)

@@ -5,6 +5,7 @@
 
        cli -> pipeline -> {tiler, merge} -> backends -> core
        check, render -> {tiler, io} -> core;  io -> core;  query -> io -> core
+       import -> io -> core
 
    Each source file belongs to a layer by its path; a file may include its
    own layer's headers and those of the layers listed for it below, nothing
@@ -29,8 +30,9 @@ ALLOWED = {
     "merge": {"core", "tiler"},
     "pipeline": {"core", "io", "backends", "tiler", "merge"},
     "query": {"core", "io"},
+    "import": {"core", "io"},
     "tools": {"core", "io", "tiler"},
-    "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools", "query"},
+    "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools", "query", "import"},
 }
 
 
@@ -38,7 +40,7 @@ def layer(path: str) -> str | None:
     """The layer of a repository-relative path, None outside the product."""
     parts = path.split("/")
     top = parts[0]
-    if top in ("io", "backends", "tiler", "merge", "query"):
+    if top in ("io", "backends", "tiler", "merge", "query", "import"):
         return top
     if top != "src":
         return None

@@ -9,6 +9,7 @@ TECM_PACKAGES=(
   libhdf5-dev hdf5-tools libegl-dev libgl-dev libegl1-mesa-dev libegl-mesa0 libgl1-mesa-dri
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev fonts-dejavu-core
   python3 python3-h5py python3-matplotlib python3-dev pybind11-dev
+  libgdal-dev gdal-bin libxxhash-dev
 )
 
 tecm_install_packages() {

@@ -31,6 +31,7 @@ tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeli
 tecm_test(query_test query/query_test.cpp unit tecm::query tecm::pipeline tecm::gen tecm::io)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
+tecm_test(import_test import/import_test.cpp unit tecm::import tecm::check tecm::pipeline tecm::io tecm::gen)
 
 tecm_test(cli_test cli/cli_test.cpp cli tecm::h5 tecm::io)
 target_compile_definitions(cli_test PRIVATE TECM_BINARY="$<TARGET_FILE:tiled_ecm>"
@@ -67,6 +68,12 @@ set_tests_properties(tools_test PROPERTIES LABELS cli
 add_test(NAME hostile_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/hostile_test.py)
 set_tests_properties(hostile_test PROPERTIES LABELS cli ENVIRONMENT
                      "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+
+# The batch command and the importers through the binary: reports read back,
+# outputs with h5py (tests/tools/batch_test.py).
+add_test(NAME batch_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/batch_test.py)
+set_tests_properties(batch_test PROPERTIES LABELS cli ENVIRONMENT
+                     "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SANITIZED=$<$<BOOL:${TECM_SANITIZE}>:1>")
 
 # Includes run one way (cli -> pipeline -> {tiler, merge} -> backends -> core;
 # io and core include neither) and lines fit in 120 columns; the script that

@@ -16,10 +16,11 @@
 #include <nlohmann/json.hpp>
 
 #include "tiled_ecm/io/ecm_h5.h"
-#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/import/scene_input.h"
 #include "tiled_ecm/io/atomic_file.h"
 #include "tiled_ecm/src/cli/commands.h"
 #include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/cli/scene_options.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tiled_ecm/src/text.h"
@@ -30,27 +31,11 @@ namespace {
 struct BuildCommand {
   std::string scene;
   std::string output;
-  double grid = 0;
-  std::string tile = "auto";  ///< "auto" or a size in world units (0: one tile)
-  double overlap = -1;
   int threads = 0;
-  std::string backend = "boost";
-  int gpu_resolution = 4096;
-  int deflate = 0;
-  int format = 1;  ///< 1: the ECM in canonical order; 2: tile-major, streamed
+  BuildSettings settings;
   std::string stats;
   bool quiet = false;
-  bool strict = false;
 };
-
-std::string default_output(const std::string& scene) {
-  if (scene == "-") return "stdin.ecm.h5";
-  const std::size_t slash = scene.find_last_of('/');
-  const std::size_t dot = scene.find_last_of('.');
-  const std::string stem =
-      dot != std::string::npos && (slash == std::string::npos || dot > slash) ? scene.substr(0, dot) : scene;
-  return stem + ".ecm.h5";
-}
 
 std::string grid_text(const GridSpec& g) {
   std::string s = g.automatic ? fmt::format("2^{} = {}", g.step_log2, format_double(g.step)) : format_double(g.step);
@@ -150,7 +135,8 @@ Json normalization_json(const NormalizeReport& n) {
 }
 
 Json build_json(const BuildCommand& o, const std::string& output, const BuildResult& r, const EcmFile& file) {
-  Json j = {{"backend", o.backend},
+  const std::string& backend = o.settings.backend;
+  Json j = {{"backend", backend},
             {"threads", r.threads},
             {"tile", number(file.info.tile)},
             {"tile_auto", r.tile_auto},
@@ -165,7 +151,7 @@ Json build_json(const BuildCommand& o, const std::string& output, const BuildRes
     Json seconds = Json::object();
     for (const auto& [key, value] : b.seconds) seconds[key] = number(value);
     own["seconds"] = seconds;
-    j[o.backend] = own;
+    j[backend] = own;
   }
   j["halo"] = number(file.info.overlap);
   j["tiles_x"] = r.tiles_x;
@@ -257,22 +243,6 @@ Status write_text_file(AtomicFile& out, const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), out.file()) != text.size() || std::getenv("TECM_TEST_FAIL_STATS"))
     return Status::io_error("cannot write the statistics", SourceLocation{out.path()});
   return out.close();
-}
-
-/// The pipeline's options from the command line.
-BuildOptions build_options(const BuildCommand& o, BuildContext& context) {
-  BuildOptions options;
-  options.grid = o.grid;
-  options.strict = o.strict;
-  options.backend = o.backend;
-  options.gpu_resolution = o.gpu_resolution;
-  options.source = o.scene;
-  options.threads = o.threads;
-  options.tile_auto = o.tile == "auto";
-  options.tile = options.tile_auto ? 0 : std::stod(o.tile);  // checked by the option's validator
-  options.overlap = o.overlap;
-  options.context = &context;
-  return options;
 }
 
 /// Progress on stderr (stdout keeps the report): tiles done, and each stage
@@ -380,38 +350,44 @@ Status run_build(const BuildCommand& o) {
     const std::string inputs[] = {o.scene};
     TECM_RETURN_IF_ERROR(check_outputs(inputs, outputs));
   }
+  const BuildSettings& settings = o.settings;
   Scene scene;
-  PriReadOptions read;
-  read.grid = o.grid;
-  TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene, read));
+  ImportReport imported;
+  TECM_RETURN_IF_ERROR(read_scene_file(o.scene, scene, import_options(settings), &imported));
+  EcmFileSource source{o.scene, settings.backend, 0, {}, settings_text(settings, o.scene)};
+  if (o.scene != "-") TECM_RETURN_IF_ERROR(scene_hash(o.scene, source.scene_hash));
   RunTotals run;
   run.read_seconds = since(start);
+  if (!o.quiet) {
+    if (imported.format != SceneFormat::pri) fmt::print(stderr, "tiled_ecm: {}: {}\n", o.scene, imported.summary());
+    for (const std::string& w : imported.warnings) fmt::print(stderr, "tiled_ecm: warning: {}\n", w);
+  }
   BuildResult result;
   const SceneCounts scene_counts = scene.counts();
   const std::string counts = describe_counts(scene_counts);
   BuildContext context;
   if (!o.quiet) report_progress(context);
-  const BuildOptions options = build_options(o, context);
+  BuildOptions options = build_options(settings, o.scene);
+  options.threads = o.threads;
+  options.context = &context;
   H5WriteOptions h5;
-  h5.deflate = o.deflate;
+  h5.deflate = settings.deflate;
   EcmFile file;
   // The run's outputs are renamed into place together, once all are written:
   // a failure leaves neither.
   AtomicFile ecm_out(output);
-  if (o.format == 2) {  // the file is written tile by tile during the build
-    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options,
-                                          {output, h5, o.scene, o.backend, options.tile, &ecm_out},
-                                          result));  // frees the scene once normalized
-    file = ecm_file(result,
-                    {o.scene, o.backend,
-                     result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile});
+  if (settings.format == 2) {  // the file is written tile by tile during the build
+    TileMajorOutput stream{output,       h5,       o.scene,           settings.backend,
+                           options.tile, &ecm_out, source.scene_hash, source.build_options};
+    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, stream, result));  // frees the scene
+    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
+    file = ecm_file(result, source);
   } else {
     TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
     const auto write_start = std::chrono::steady_clock::now();
     // --tile as given, or the size --tile auto chose (0: one tile).
-    const double tile =
-        result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
-    file = ecm_file(std::move(result), {o.scene, o.backend, tile});
+    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
+    file = ecm_file(std::move(result), source);
     TECM_RETURN_IF_ERROR(write_ecm_h5(ecm_out, file, h5));
     run.write_seconds = since(write_start);
   }
@@ -455,41 +431,13 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "build",
       "Build the ECM of a scene (the default command: 'tiled_ecm SCENE.pri' means 'tiled_ecm build SCENE.pri')");
-  cmd->add_option("scene", o->scene, "The scene, a .pri file (docs/FORMAT.md); '-' reads standard input")
+  cmd->add_option("scene", o->scene,
+                  "The scene: a .pri file (docs/FORMAT.md; '-' reads standard input), an OBJ level mesh (.obj) or "
+                  "GIS vector data GDAL reads (.geojson, .shp, .gpkg, ...), chosen by extension (docs/IMPORT.md)")
       ->required()
-      ->type_name("SCENE.pri");
+      ->type_name("SCENE");
   cmd->add_option("-o,--output", o->output, "The HDF5 file to write.  Default: the scene's name with .ecm.h5 for .pri")
       ->type_name("OUT.ecm.h5");
-  cmd->add_option("--tile", o->tile,
-                  "Tile side in world units: the scene is cut into square cores of this side, built in parallel "
-                  "and merged; the result equals the single-tile build.  auto (the default) chooses a power of two "
-                  "in grid steps from the scene and the threads: about 12000 sites per occupied tile, enough tiles "
-                  "for every thread, one tile for small scenes (docs/TILING.md); the summary says what it chose.  "
-                  "0 builds the whole scene as one tile (the single-tile reference)")
-      ->check(CLI::Validator(
-          [](const std::string& v) -> std::string {
-            if (v == "auto") return {};
-            std::size_t used = 0;
-            double d = 0;
-            try {
-              d = std::stod(v, &used);
-            } catch (const std::exception&) {
-              used = 0;
-            }
-            if (used != v.size() || !std::isfinite(d) || d < 0)
-              return fmt::format("--tile {}: expected auto, 0 (one tile) or a size in world units greater than 0", v);
-            return {};
-          },
-          "", "tile"))
-      ->type_name("auto|UNITS")
-      ->capture_default_str();
-  cmd->add_option("--overlap", o->overlap,
-                  "Halo of every tile's first window around its core, world units.  Default: learned from the "
-                  "tiles already done (a quarter more than the farthest their clearance disks reached past their "
-                  "cores), at most tile / 8, which the first tiles use.  A window too small for the finality rule "
-                  "grows by itself, so this trades first-try success against work, never correctness")
-      ->check(CLI::PositiveNumber)
-      ->type_name("UNITS");
   cmd->add_option(
          "--threads", o->threads,
          "Worker threads (one TBB arena); 0 = all cores, at most 4096.  Tiles run in parallel; the output does not "
@@ -503,41 +451,7 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
           },
           "", "threads"))
       ->capture_default_str();
-  cmd->add_option("--backend", o->backend,
-                  "Voronoi backend: boost (Boost.Polygon, the default), cgal (CGAL Segment_Delaunay_graph_2, the "
-                  "exact reference) or gpu (distance functions rendered through headless EGL/OpenGL 4.5 give the "
-                  "topology; every vertex and edge is proven against the sites, and a tile that cannot be proven "
-                  "is computed by boost and counted: the summary line and /tiles fallback)")
-      ->check(CLI::IsMember({"boost", "cgal", "gpu"}))
-      ->capture_default_str();
-  cmd->add_option(
-         "--gpu-resolution", o->gpu_resolution,
-         "gpu: pixels on the longer side of each tile's rendered box (16 .. the device's largest "
-         "renderbuffer, 16384 on Mesa's llvmpipe).  The ECM is the same at any resolution: vertices finer than a "
-         "pixel are found by search, and a tile with too many of them falls back to boost")
-      ->capture_default_str();
-  cmd->add_option("--grid", o->grid,
-                  "World units per integer grid step that coordinates snap to.  Default 0: automatic, the power "
-                  "of two for which the scene spans at most 2^30 steps.  With a step, every coordinate x needs "
-                  "|x / step| <= 2^31 - 1")
-      ->check(CLI::NonNegativeNumber)
-      ->type_name("UNITS")
-      ->capture_default_str();
-  cmd->add_flag("--strict", o->strict,
-               "Refuse, instead of repairing, a ring that crosses or touches itself (after snapping): the first "
-               "one is an error naming its line (exit 2, no output).  Without it such a ring is the region it winds "
-               "around a nonzero number of times, its zero-width parts are kept as walls, and the summary names "
-               "the lines repaired");
-  cmd->add_option("--deflate", o->deflate, "zlib compression level of the HDF5 datasets, 0 (none) to 9")
-      ->check(CLI::Range(0, 9))
-      ->capture_default_str();
-  cmd->add_option("--format", o->format,
-                  "File layout.  1 (the default): the ECM in canonical order, built in memory.  2: tile-major "
-                  "(docs/FORMAT.md \"format_version 2\"): each tile's part of the ECM is written as soon as the "
-                  "tile is final and freed, so memory holds the sites, the tiles in flight (two per thread) and the "
-                  "portals, never the whole ECM; the same ECM as 1 when joined (check, diff and render read both)")
-      ->check(CLI::Range(1, 2))
-      ->capture_default_str();
+  add_build_settings(cmd, o->settings);
   cmd->add_option("--stats", o->stats,
                   "Also write the build's statistics as JSON: scene counts, normalization changes, seconds per "
                   "stage, peak memory, per-tile spread (min/median/max sites, nodes, iterations), threads, "

@@ -7,10 +7,11 @@
 #include <fmt/format.h>
 
 #include "tiled_ecm/io/ecm_h5.h"
-#include "tiled_ecm/io/pri_reader.h"
+#include "tiled_ecm/import/scene_input.h"
 #include "tiled_ecm/src/check/checker.h"
 #include "tiled_ecm/src/check/diff.h"
 #include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/cli/scene_options.h"
 #include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
@@ -18,6 +19,7 @@ namespace {
 
 struct CheckCommand {
   std::string scene, file;
+  ImportOptions import;
   double tolerance = 1e-9;
   bool quiet = false;
 };
@@ -38,10 +40,17 @@ Status run_check(const CheckCommand& o) {
         fmt::format("{} is an HDF5 file and {} is not: the arguments are swapped? expected "
                     "'tiled_ecm check SCENE.pri FILE.ecm.h5'",
                     o.scene, o.file));
-  Scene scene;
-  TECM_RETURN_IF_ERROR(read_pri_file(o.scene, scene));
   EcmFile file;
   TECM_RETURN_IF_ERROR(read_ecm_h5(o.file, file, /*validate=*/false));
+  // An imported scene's areas are computed on the grid of the build.
+  ImportOptions import = o.import;
+  // A file whose origin is 0 was built on --grid (or on an automatic grid
+  // centred there, which that same step gives again).
+  if (scene_format(o.scene) != SceneFormat::pri && std::isfinite(file.info.grid) && file.info.grid > 0 &&
+      file.info.origin[0] == 0 && file.info.origin[1] == 0)
+    import.grid = file.info.grid;
+  Scene scene;
+  TECM_RETURN_IF_ERROR(read_scene_file(o.scene, scene, import));
   CheckOptions options;
   options.tolerance = o.tolerance;
   CheckReport r;
@@ -103,12 +112,16 @@ void add_check_command(CLI::App& app, std::function<Status()>& run) {
       "components counted.  Exit 0 if every check holds, 1 if the ECM is wrong for this scene (any failed check or "
       "inconsistency in the file), 2 if the scene or the file cannot be read (not a .ecm.h5 of this format, a missing "
       "dataset, a bad .pri)");
-  cmd->add_option("scene", o->scene, "The scene the ECM was built from")->required()->type_name("SCENE.pri");
+  cmd->add_option("scene", o->scene,
+                  "The scene the ECM was built from, in any format build reads (with the same import options)")
+      ->required()
+      ->type_name("SCENE");
   cmd->add_option("file", o->file, "The ECM")->required()->type_name("FILE.ecm.h5");
   cmd->add_option("--tolerance", o->tolerance, "Distances must agree to this fraction of the scene's extent")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors: the exit code says whether the ECM passed");
+  add_import_options(cmd, o->import);
   cmd->callback([o, &run] { run = [o] { return run_check(*o); }; });
 }
 

@@ -17,6 +17,8 @@ void add_check_command(CLI::App& app, std::function<Status()>& run);
 void add_diff_command(CLI::App& app, std::function<Status()>& run);
 void add_render_command(CLI::App& app, std::function<Status()>& run);
 void add_path_command(CLI::App& app, std::function<Status()>& run);
+void add_import_command(CLI::App& app, std::function<Status()>& run);
+void add_batch_command(CLI::App& app, std::function<Status()>& run);
 
 /// Peak resident memory of this process so far, in MiB.
 double peak_rss_mib();

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "tiled_ecm/import/scene_input.h"
 #include "tiled_ecm/src/cli/commands.h"
 #include "tiled_ecm/src/cli/memory.h"
 #include "tiled_ecm/src/memory.h"
@@ -33,10 +34,13 @@ constexpr const char* kDescription =
     "  tiled_ecm check SCENE.pri FILE.ecm.h5    verify an ECM against its scene\n"
     "  tiled_ecm diff A.ecm.h5 B.ecm.h5         compare two ECMs by their defining sites\n"
     "  tiled_ecm render FILE.ecm.h5 -o OUT.png  draw an ECM (PNG or SVG)\n"
-    "  tiled_ecm path FILE.ecm.h5 --from X Y --to X Y [--radius R]  route a disk along the ECM\n\n"
+    "  tiled_ecm path FILE.ecm.h5 --from X Y --to X Y [--radius R]  route a disk along the ECM\n"
+    "  tiled_ecm import LEVEL.obj|MAP.geojson -o OUT.pri  a mesh or GIS file as a scene\n"
+    "  tiled_ecm batch LEVELS/ -o OUTDIR        build many levels, skipping unchanged ones\n\n"
+    "SCENE may be a .pri, an OBJ mesh or GIS vector data (docs/IMPORT.md).\n\n"
     "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
 
-constexpr const char* kCommands[] = {"build", "gen", "check", "diff", "render", "path"};
+constexpr const char* kCommands[] = {"build", "gen", "check", "diff", "render", "path", "import", "batch"};
 
 bool names_a_command(const std::string& arg) {
   for (const char* c : kCommands)
@@ -48,6 +52,27 @@ bool names_a_command(const std::string& arg) {
 /// like a path: a mistyped command ("frob"), not a scene.
 bool looks_like_a_command(const std::string& arg) {
   return !arg.empty() && arg[0] != '-' && arg.find_first_of("./") == std::string::npos && !std::filesystem::exists(arg);
+}
+
+/// A build given a folder or several scenes: what to run instead (batch), or
+/// "" when the build is given one scene.
+std::string several_scenes(const std::vector<std::string>& args) {
+  if (args.size() < 3 || args[1] != "build") return {};
+  std::vector<std::string> scenes;
+  for (std::size_t i = 2; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.empty() || a[0] == '-') continue;
+    if (args[i - 1].size() > 1 && args[i - 1][0] == '-' && args[i - 1].find('=') == std::string::npos) continue;
+    std::error_code ec;
+    if (std::filesystem::is_directory(a, ec))
+      return fmt::format("{} is a folder; 'tiled_ecm batch {} -o OUTDIR' builds every level in it", a, a);
+    if (tecm::is_scene_file(a) && std::filesystem::exists(a, ec)) scenes.push_back(a);
+  }
+  if (scenes.size() < 2) return {};
+  return fmt::format(
+      "build takes one scene and was given {} ({}, {}, ...); 'tiled_ecm batch {} {} ... -o OUTDIR' "
+      "builds many, skipping unchanged ones",
+      scenes.size(), scenes[0], scenes[1], scenes[0], scenes[1]);
 }
 
 /// Help with option descriptions wrapped to the terminal (COLUMNS, else the
@@ -164,11 +189,16 @@ int main(int argc, char** argv) {
     if (looks_like_a_command(args[1])) {
       std::cerr << fmt::format(
           "tiled_ecm: error: '{}' is not a command, and no scene file of that name exists; the commands are "
-          "build, gen, check, diff, render and path, and 'tiled_ecm SCENE.pri' builds a scene (tiled_ecm --help)\n",
+          "build, gen, check, diff, render, path, import and batch, and 'tiled_ecm SCENE.pri' builds a scene "
+          "(tiled_ecm --help)\n",
           args[1]);
       return 2;
     }
     args.insert(args.begin() + 1, "build");
+  }
+  if (const std::string many = several_scenes(args); !many.empty()) {
+    std::cerr << "tiled_ecm: error: " << many << "\n";
+    return 2;
   }
   std::vector<char*> argv2;
   for (std::string& a : args) argv2.push_back(a.data());
@@ -193,6 +223,8 @@ int main(int argc, char** argv) {
   tecm::cli::add_diff_command(app, run);
   tecm::cli::add_render_command(app, run);
   tecm::cli::add_path_command(app, run);
+  tecm::cli::add_import_command(app, run);
+  tecm::cli::add_batch_command(app, run);
   for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("-V,--version", kVersion);
 
   try {

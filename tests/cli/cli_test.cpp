@@ -437,7 +437,7 @@ TEST(CliConsistency, HelpVersionQuietAndUnknownCommands) {
   r = run("frob", dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(contains(r.err, "'frob' is not a command")) << r.err;
-  EXPECT_TRUE(contains(r.err, "build, gen, check, diff, render and path")) << r.err;
+  EXPECT_TRUE(contains(r.err, "build, gen, check, diff, render, path, import and batch")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("frob.ecm.h5")));
   // -V and --version, at the top and after any command.
   for (const char* v : {"-V", "--version", "build --version", "gen -V", "check -V", "render --version"}) {
