@@ -68,24 +68,100 @@ std::vector<std::vector<IPoint>> chain_rings(std::span<const DirectedEdge> bound
   return rings;
 }
 
-void FreeRegion::add_ring(std::span<const Vec2> ring, bool free, bool hole) {
+namespace {
+
+/// The part of a polygon inside a box (Sutherland-Hodgman, one side at a
+/// time); empty when none is.
+void clip_polygon(std::span<const Vec2> ring, const Bbox& box, std::vector<Vec2>& out) {
+  std::vector<Vec2> in(ring.begin(), ring.end()), next;
+  auto side = [&](auto inside, auto cross) {
+    next.clear();
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const Vec2 a = in[i], b = in[(i + 1) % in.size()];
+      const bool ia = inside(a), ib = inside(b);
+      if (ia) next.push_back(a);
+      if (ia != ib) next.push_back(cross(a, b));
+    }
+    in.swap(next);
+  };
+  auto at_x = [](Vec2 a, Vec2 b, double x) { return Vec2{x, a.y + (b.y - a.y) * ((x - a.x) / (b.x - a.x))}; };
+  auto at_y = [](Vec2 a, Vec2 b, double y) { return Vec2{a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)), y}; };
+  side([&](Vec2 p) { return p.x >= box.xmin; }, [&](Vec2 a, Vec2 b) { return at_x(a, b, box.xmin); });
+  side([&](Vec2 p) { return p.x <= box.xmax; }, [&](Vec2 a, Vec2 b) { return at_x(a, b, box.xmax); });
+  side([&](Vec2 p) { return p.y >= box.ymin; }, [&](Vec2 a, Vec2 b) { return at_y(a, b, box.ymin); });
+  side([&](Vec2 p) { return p.y <= box.ymax; }, [&](Vec2 a, Vec2 b) { return at_y(a, b, box.ymax); });
+  out = std::move(in);
+}
+
+/// The part of a segment inside a box (Liang-Barsky); false when none is.
+bool clip_segment(Vec2& a, Vec2& b, const Bbox& box) {
+  double t0 = 0, t1 = 1;
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {a.x - box.xmin, box.xmax - a.x, a.y - box.ymin, box.ymax - a.y};
+  for (int k = 0; k < 4; ++k) {
+    if (p[k] == 0) {
+      if (q[k] < 0) return false;
+      continue;
+    }
+    const double t = q[k] / p[k];
+    if (p[k] < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  const Vec2 a0 = a;
+  if (t1 < 1) b = {a0.x + t1 * dx, a0.y + t1 * dy};
+  if (t0 > 0) a = {a0.x + t0 * dx, a0.y + t0 * dy};
+  return true;
+}
+
+}  // namespace
+
+FreeRegion::FreeRegion(const GridSpec& grid, const Bbox& free_box) : snap_(grid) {
+  // A margin of an eighth of the box and a few steps: the clipped corners
+  // lie outside the free area by far more than rounding moves them.
+  const double m = std::max(free_box.xmax - free_box.xmin, free_box.ymax - free_box.ymin) / 8 + 4 * grid.step;
+  clip_ = free_box;
+  clip_.add(free_box.xmin - m, free_box.ymin - m);
+  clip_.add(free_box.xmax + m, free_box.ymax + m);
+}
+
+Int128 FreeRegion::snapped(std::span<const Vec2> ring) {
   scratch_.clear();
   for (const Vec2& p : ring) {
     const IPoint q = snap_(p.x, p.y);
     if (scratch_.empty() || !(scratch_.back() == q)) scratch_.push_back(q);
   }
   while (scratch_.size() > 1 && scratch_.front() == scratch_.back()) scratch_.pop_back();
-  if (scratch_.size() < 3) return;  // snapped to a point or a line: no area
+  return scratch_.size() < 3 ? 0 : twice_signed_area(scratch_);
+}
+
+void FreeRegion::add_snapped(std::uint8_t channel, bool clockwise) {
   const Int128 area = twice_signed_area(scratch_);
-  if (area == 0) return;
   // Counter-clockwise: +1 inside; a hole's ring winds -1 around its inside.
-  if ((area < 0) != hole) std::reverse(scratch_.begin(), scratch_.end());
-  const std::uint8_t channel = free ? 0 : 1;
+  if ((area < 0) != clockwise) std::reverse(scratch_.begin(), scratch_.end());
   for (std::size_t i = 0; i < scratch_.size(); ++i)
     edges_.push_back({scratch_[i], scratch_[(i + 1) % scratch_.size()], channel});
 }
 
+void FreeRegion::add_free_ring(std::span<const Vec2> ring, bool hole) {
+  if (snapped(ring) != 0) add_snapped(0, hole);  // a ring that snaps to no area frees nothing
+}
+
+void FreeRegion::add_blocking_ring(std::span<const Vec2> ring) {
+  clip_polygon(ring, clip_, clipped_);
+  if (clipped_.size() < 2) return;
+  if (snapped(clipped_) != 0) {
+    add_snapped(1, false);
+    return;
+  }
+  for (std::size_t k = 0; k < clipped_.size(); ++k) add_wall(clipped_[k], clipped_[(k + 1) % clipped_.size()]);
+}
+
 void FreeRegion::add_wall(Vec2 a, Vec2 b) {
+  if (!clip_segment(a, b, clip_)) return;
   const IPoint p = snap_(a.x, a.y), q = snap_(b.x, b.y);
   if (!(p == q)) edges_.push_back({p, q, kWall});
 }

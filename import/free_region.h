@@ -32,24 +32,34 @@ struct FreeRegionCounts {
 
 class FreeRegion {
  public:
-  /// `grid` is the build's grid for a scene whose box is the free area's.
-  explicit FreeRegion(const GridSpec& grid) : snap_(grid) {}
+  /// `grid` is the build's grid for a scene whose box is `free_box`, the box
+  /// of every free ring to come.
+  FreeRegion(const GridSpec& grid, const Bbox& free_box);
 
-  const Snapper& snapper() const { return snap_; }
-  /// Adds a ring (world coordinates, x y pairs) to the free area, or takes it
-  /// out of the free area (`free` false: a blocking area).  `hole` winds the
-  /// ring the other way: a hole of the polygon that the previous rings drew.
-  void add_ring(std::span<const Vec2> ring, bool free, bool hole = false);
-  /// A wall: kept where it lies in the free area.
+  /// Adds a ring (world coordinates) to the free area; `hole` winds it the
+  /// other way: a hole of the polygon that the previous rings drew.
+  void add_free_ring(std::span<const Vec2> ring, bool hole = false);
+  /// Takes what a ring covers out of the free area; a ring that covers
+  /// nothing on the grid (a vertical face seen from above) is walls along
+  /// its edges instead.  Clipped to a margin around the free box first, so
+  /// that a far corner never leaves the grid's integers.
+  void add_blocking_ring(std::span<const Vec2> ring);
+  /// A wall: kept where it lies in the free area (clipped as above).
   void add_wall(Vec2 a, Vec2 b);
   /// Computes the region and sends its primitives to `sink` (lines 0).
   /// Fails when nothing is free.
   Status emit(SceneSink& sink, const std::string& source, FreeRegionCounts& counts) const;
 
  private:
+  /// Snaps a ring into scratch_ (repeats dropped); its twice signed area.
+  Int128 snapped(std::span<const Vec2> ring);
+  void add_snapped(std::uint8_t channel, bool clockwise);
+
   Snapper snap_;
+  Bbox clip_;  ///< the free box and a margin: what blocks or walls beyond it cannot matter
   std::vector<ChannelEdge> edges_;
   std::vector<IPoint> scratch_;
+  std::vector<Vec2> clipped_;
 };
 
 /// The boundary of a region (its pieces, the region on their left) chained

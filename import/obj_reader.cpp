@@ -155,6 +155,10 @@ class ObjParser {
     if (keyword == "v") {
       TECM_RETURN_IF_ERROR(numbers(rest, line_no, "v", 3, 7, values, n));  // x y z [w] or x y z r g b
       if (mesh.vertices.size() >= 0xffffffffu) return error(line_no, "more than 2^32 - 1 vertices");
+      for (int d = 0; d < 3; ++d)
+        if (std::abs(values[d]) > kMaxWorldCoordinate)
+          return error(line_no, fmt::format("v: coordinate {} is beyond 2^52 (expected |x| <= {})",
+                                            format_double(values[d]), format_double(kMaxWorldCoordinate)));
       mesh.vertices.push_back({values[0], values[1], values[2]});
     } else if (keyword == "vn") {
       TECM_RETURN_IF_ERROR(numbers(rest, line_no, "vn", 3, 3, values, n));
@@ -206,6 +210,13 @@ Status read_text(const std::string& path, std::string& out) {
 }  // namespace
 
 Status read_obj_file(const std::string& path, SceneSink& sink, const ImportOptions& o, ImportReport& report) {
+  std::string text;
+  TECM_RETURN_IF_ERROR(read_text(path, text));
+  return read_obj_text(text, path, sink, o, report);
+}
+
+Status read_obj_text(std::string_view text, const std::string& path, SceneSink& sink, const ImportOptions& o,
+                     ImportReport& report) {
   report.format = SceneFormat::obj;
   const int up = o.up == 'x' ? 0 : o.up == 'z' ? 2 : 1;
   if (!(o.max_slope >= 0 && o.max_slope < 90))
@@ -214,11 +225,8 @@ Status read_obj_file(const std::string& path, SceneSink& sink, const ImportOptio
   if (o.band && !(o.floor0 <= o.floor1))
     return Status::usage(
         fmt::format("--floor {} {}: expected Y0 <= Y1", format_double(o.floor0), format_double(o.floor1)));
-  std::string text;
-  TECM_RETURN_IF_ERROR(read_text(path, text));
   ObjMesh mesh;
   TECM_RETURN_IF_ERROR(ObjParser(path, report).parse(text, mesh));
-  text = std::string();
   report.vertices = mesh.vertices.size();
   report.faces = mesh.faces.size();
   if (mesh.faces.empty())
@@ -296,29 +304,19 @@ Status read_obj_file(const std::string& path, SceneSink& sink, const ImportOptio
         path, report.inverted));
   GridSpec grid;
   TECM_RETURN_IF_ERROR(choose_grid(floor_box, o.grid, grid));
-  FreeRegion region(grid);
+  FreeRegion region(grid, floor_box);
   for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
     if (cls[i] == skipped) continue;
     const Face& f = mesh.faces[i];
     ring.clear();
     for (std::uint32_t k = 0; k < f.count; ++k)
       ring.push_back(project(mesh.vertices[mesh.corners[f.first + k].vertex], up));
-    if (cls[i] == walkable) {
-      region.add_ring(ring, true);
-      continue;
-    }
     // A steep face blocks what it covers seen from above; one that covers
     // nothing (a vertical wall) is a wall along its projection.
-    bool area = false;
-    const Snapper& snap = region.snapper();
-    std::vector<IPoint> snapped;
-    for (const Vec2& p : ring) snapped.push_back(snap(p.x, p.y));
-    area = twice_signed_area(snapped) != 0;
-    if (area) {
-      region.add_ring(ring, false);
-    } else {
-      for (std::size_t k = 0; k < ring.size(); ++k) region.add_wall(ring[k], ring[(k + 1) % ring.size()]);
-    }
+    if (cls[i] == walkable)
+      region.add_free_ring(ring);
+    else
+      region.add_blocking_ring(ring);
   }
   FreeRegionCounts counts;
   TECM_RETURN_IF_ERROR(region.emit(sink, path, counts));

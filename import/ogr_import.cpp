@@ -99,13 +99,13 @@ Status read_ogr_file(const std::string& path, SceneSink& sink, const ImportOptio
                              SourceLocation{path});
   GridSpec grid;
   TECM_RETURN_IF_ERROR(choose_grid(box, o.grid, grid));
-  FreeRegion region(grid);
+  FreeRegion region(grid, box);
   std::vector<Vec2> ring;
   for (const OgrItem& it : items) {
     if (it.kind != Kind::polygon && it.kind != Kind::hole) continue;
     ring.clear();
     for (std::size_t i = 0; i + 1 < it.values.size(); i += 2) ring.push_back({it.values[i], it.values[i + 1]});
-    region.add_ring(ring, true, it.kind == Kind::hole);
+    region.add_free_ring(ring, it.kind == Kind::hole);
   }
   FreeRegionCounts counts;
   TECM_RETURN_IF_ERROR(region.emit(sink, path, counts));

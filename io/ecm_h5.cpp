@@ -419,6 +419,21 @@ Status EcmReader::read_segments(std::uint64_t first, std::uint64_t count, std::v
   return read_index(kSides, first, count, sides.data());
 }
 
+Status read_ecm_stamp(const std::string& path, EcmStamp& out) {
+  silence_hdf5();
+  out = {};
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    return Status::bad_input("not an HDF5 file (expected a .ecm.h5 written by tiled_ecm)", SourceLocation{path});
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) return Status::bad_input("cannot open the HDF5 file", SourceLocation{path});
+  std::string format;
+  if (Status s = read_string(file.get(), "format", format, path); !s.ok() || format != "tiled_ecm")
+    return Status::bad_input("not a tiled_ecm file", SourceLocation{path});
+  TECM_RETURN_IF_ERROR(read_attribute(file.get(), "format_version", H5T_NATIVE_INT, &out.format_version, path));
+  TECM_RETURN_IF_ERROR(h5::read_optional_string(file.get(), "scene_hash", out.scene_hash, path));
+  return h5::read_optional_string(file.get(), "build_options", out.build_options, path);
+}
+
 Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate) {
   EcmReader reader;
   TECM_RETURN_IF_ERROR(reader.open(path));

@@ -73,6 +73,15 @@ Status write_ecm_h5(const std::string& path, const EcmFile& file, const H5WriteO
 /// The same into `out`'s temporary file, left for the caller to commit (a
 /// run that commits all its outputs together).
 Status write_ecm_h5(AtomicFile& out, const EcmFile& file, const H5WriteOptions& options = {});
+/// What a file says of how it was made, read from its root attributes alone
+/// (the batch command's test for an unchanged level): cheap, and an error
+/// for anything that is not a tiled_ecm file.
+struct EcmStamp {
+  int format_version = 0;
+  std::string scene_hash, build_options;  ///< empty when absent
+};
+Status read_ecm_stamp(const std::string& path, EcmStamp& out);
+
 /// Reads the whole file and, with `validate`, checks it (file_problem; `check`
 /// leaves that to the checker, whose failures are exit 1, not bad input).
 Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);

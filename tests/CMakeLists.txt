@@ -104,6 +104,20 @@ target_link_libraries(pri_normalize_fuzz PRIVATE tecm::io tecm::core)
 target_include_directories(pri_normalize_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(pri_normalize_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 
+# The same for the OBJ importer (tests/fuzz/obj_import_fuzz.cpp), its seeds
+# in tests/fuzz/obj_corpus (the first byte of each picks the options).
+if(TECM_LIBFUZZER)
+  add_executable(obj_import_fuzz fuzz/obj_import_fuzz.cpp)
+  target_link_options(obj_import_fuzz PRIVATE -fsanitize=fuzzer)
+else()
+  add_executable(obj_import_fuzz fuzz/obj_import_fuzz.cpp fuzz/driver.cpp)
+  add_test(NAME fuzz.obj_import_corpus COMMAND obj_import_fuzz ${PROJECT_SOURCE_DIR}/tests/fuzz/obj_corpus)
+  set_tests_properties(fuzz.obj_import_corpus PROPERTIES LABELS unit)
+endif()
+target_link_libraries(obj_import_fuzz PRIVATE tecm::import tecm::io tecm::core)
+target_include_directories(obj_import_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+set_target_properties(obj_import_fuzz PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
 # Not under the sanitizers: the consumer links the installed static layers
 # without their runtime, and the module loads into a python3 without it.
 if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)

@@ -27,6 +27,7 @@
 #include "tiled_ecm/src/cli/scene_options.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
+#include "tiled_ecm/src/memory.h"
 #include "tiled_ecm/src/text.h"
 
 namespace tecm::cli {
@@ -163,11 +164,10 @@ Status read_manifest(const BatchCommand& o, std::vector<Level>& levels) {
 bool up_to_date(const Level& level, const std::string& options) {
   std::error_code ec;
   if (!fs::exists(level.output, ec)) return false;
-  EcmReader reader;
-  if (!reader.open(level.output, /*join_tiles=*/false).ok()) return false;  // damaged: rebuilt
-  const EcmFileInfo& info = reader.info();
-  return !info.scene_hash.empty() && info.scene_hash == level.hash && info.build_options == options &&
-         reader.tile_major() == (level.settings.format == 2);
+  EcmStamp stamp;
+  if (!read_ecm_stamp(level.output, stamp).ok()) return false;  // damaged or foreign: rebuilt
+  return !stamp.scene_hash.empty() && stamp.scene_hash == level.hash && stamp.build_options == options &&
+         stamp.format_version == level.settings.format;
 }
 
 Status build_level(Level& level, const BatchCommand& o) {
@@ -386,6 +386,10 @@ Status run_batch(const BatchCommand& o) {
   if (!o.quiet) progress = std::make_unique<BatchProgress>(levels.size());
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
+  // Levels reuse each other's freed memory: trimming the heap at a level's
+  // checkpoints (src/memory.h) would hand back pages the level beside it is
+  // about to fault in again (measured: a quarter of the batch's time).
+  set_release_hook(nullptr);
   tbb::task_arena arena(o.threads == 0 ? tbb::task_arena::automatic : o.threads);
   arena.execute([&] {
     tbb::parallel_for(

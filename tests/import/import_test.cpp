@@ -244,6 +244,26 @@ TEST(Obj, BadInputNamesTheLine) {
   }
 }
 
+TEST(Obj, FarAwayStepFacesAreClippedAndFarCoordinatesRefused) {
+  // A wall and a steep slab a billion units away change nothing on the floor
+  // (and snapping them to the floor's fine grid must not overflow).
+  const std::string far =
+      "v 1e9 0 0\nv 2e9 0 0\nv 2e9 5 0\nv 1e9 5 0\nf 13 14 15 16\n"  // a vertical wall
+      "v -1e9 0 1e9\nv 10 0 -5\nv 10 50 -5.5\nf 17 18 19\n";         // a steep sliver reaching the floor
+  const Scene near = imported("near.obj", std::string(kFloor) + kPillar);
+  const Scene with = imported("far.obj", std::string(kFloor) + kPillar + far);
+  EXPECT_DOUBLE_EQ(free_area(near), 100);
+  // The sliver, half a unit wide, crosses the floor from (10, 5) down to y = 0.
+  EXPECT_GT(free_area(with), 96);
+  EXPECT_LT(free_area(with), 99);
+  EXPECT_EQ(segments(with).size(), segments(near).size());  // the far wall is gone
+  Scene s;
+  const Status st = import_text("huge.obj", std::string(kFloor) + "v 1e20 0 0\n", s);
+  EXPECT_EQ(st.exit_code(), 2);
+  EXPECT_NE(st.message().find("beyond 2^52"), std::string::npos) << st.to_string();
+  EXPECT_EQ(st.where().line, 7u);
+}
+
 /// Random rectangles in a W x H room, as .pri and as an extruded OBJ level:
 /// the floor is the room's cells outside every rectangle, each rectangle a
 /// prism of walls and a top at height 3.

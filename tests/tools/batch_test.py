@@ -288,6 +288,23 @@ class Import(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(self.d, "bad.ecm.h5")))
         self.assertEqual(os.listdir(os.path.join(self.d, "o")), [])
 
+    def test_bad_gis_input_names_its_feature_and_writes_nothing(self):
+        bad = os.path.join(self.d, "bad.geojson")
+        with open(bad, "w") as f:
+            json.dump({"type": "FeatureCollection", "features": [
+                {"type": "Feature", "id": 41, "properties": {},
+                 "geometry": {"type": "Point", "coordinates": [1e300, 0]}}]}, f)
+        rc, out, err = run("import", bad, "--scale", "1e10")
+        self.assertEqual(rc, 2, out + err)
+        self.assertIn("feature 41", err)
+        self.assertFalse(os.path.exists(os.path.join(self.d, "bad.pri")))
+        with open(bad, "w") as f:
+            f.write("{ not json")
+        rc, out, err = run(bad, "-o", os.path.join(self.d, "bad.ecm.h5"))
+        self.assertEqual(rc, 2, out + err)
+        self.assertIn("bad.geojson", err)
+        self.assertFalse(os.path.exists(os.path.join(self.d, "bad.ecm.h5")))
+
     def test_batch_reads_meshes_and_maps_and_hashes_their_options(self):
         levels = os.path.join(self.d, "levels")
         os.makedirs(levels)
