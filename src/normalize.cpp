@@ -79,7 +79,10 @@ std::optional<std::pair<std::size_t, std::size_t>> self_intersection(const Ring&
       if (!find_improper_pair(edges)) return std::nullopt;
     }
   }
-  const auto [x0, y0, x1, y1] = integer_bounds(r).value_or(IBox{});
+  // Named, not a structured binding: clang 14 (the fuzz preset) cannot
+  // capture one in the lambdas below.
+  const IBox bounds = integer_bounds(r).value_or(IBox{});
+  const std::int64_t x0 = bounds.x0, y0 = bounds.y0, x1 = bounds.x1, y1 = bounds.y1;
   const auto cells = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(n))));
   const double cw = std::max(1.0, static_cast<double>(x1 - x0 + 1) / static_cast<double>(cells));
   const double ch = std::max(1.0, static_cast<double>(y1 - y0 + 1) / static_cast<double>(cells));
