@@ -40,7 +40,8 @@ add_dependencies(cli_test tiled_ecm)
 
 # Every third-party library of the design is found, links and works here.
 tecm_test(deps_test deps/deps_test.cpp deps TBB::tbb embree HDF5::HDF5 OpenGL::EGL OpenGL::OpenGL
-          PkgConfig::CAIRO Boost::headers)
+          PkgConfig::CAIRO Boost::headers GDAL::GDAL ${TECM_XXHASH_LIBRARY})
+target_include_directories(deps_test PRIVATE ${TECM_XXHASH_INCLUDE_DIR})
 tecm_test(deps_cgal_test deps/deps_cgal_test.cpp deps CGAL::CGAL ${TECM_GMP_LIBRARY} ${TECM_MPFR_LIBRARY})
 
 tecm_test(inside_index_test tiler/inside_index_test.cpp unit tecm::tiler tecm::gen)

@@ -41,11 +41,11 @@ struct BatchCommand {
   std::string outdir;
   int threads = 0;
   BuildSettings settings;
-  bool force = false, fail_fast = false, check = false, quiet = false;
+  bool force = false, fail_fast = false, check = false, quiet = false, dry_run = false;
   std::string report;
 };
 
-enum class Outcome { pending, built, skipped, failed, not_run };
+enum class Outcome { pending, built, skipped, failed, not_run, to_build };
 
 const char* outcome_name(Outcome o) {
   switch (o) {
@@ -57,6 +57,8 @@ const char* outcome_name(Outcome o) {
       return "failed";
     case Outcome::not_run:
       return "not run";
+    case Outcome::to_build:
+      return "to build";
     default:
       return "pending";
   }
@@ -182,6 +184,10 @@ Status build_level(Level& level, const BatchCommand& o) {
     level.outcome = Outcome::skipped;
     return {};
   }
+  if (o.dry_run) {  // it would be built; its scene is not read
+    level.outcome = Outcome::to_build;
+    return {};
+  }
   fs::create_directories(fs::path(level.output).parent_path(), ec);
   if (ec)
     return Status::io_error(fmt::format("cannot create the output folder: {}", ec.message()),
@@ -293,7 +299,7 @@ std::string report_text(const std::vector<Level>& levels, bool csv, double secon
     return t;
   }
   Json rows = Json::array();
-  std::size_t counts[5] = {};
+  std::size_t counts[6] = {};
   for (const Level& l : levels) {
     ++counts[static_cast<int>(l.outcome)];
     rows.push_back({{"level", l.name},
@@ -317,6 +323,7 @@ std::string report_text(const std::vector<Level>& levels, bool csv, double secon
                     {"skipped", counts[static_cast<int>(Outcome::skipped)]},
                     {"failed", counts[static_cast<int>(Outcome::failed)]},
                     {"not_run", counts[static_cast<int>(Outcome::not_run)]},
+                    {"to_build", counts[static_cast<int>(Outcome::to_build)]},
                     {"seconds", seconds}}}};
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -325,14 +332,14 @@ void print_table(const std::vector<Level>& levels) {
   std::size_t width = 5;
   for (const Level& l : levels) width = std::max(width, l.name.size());
   width = std::min<std::size_t>(width, 60);
-  fmt::print("{:<{}}  {:<7}  {:>10}  {:>10}  {:>9}  {:>8}\n", "level", width, "status", "sites", "vertices", "seconds",
+  fmt::print("{:<{}}  {:<8}  {:>10}  {:>10}  {:>9}  {:>8}\n", "level", width, "status", "sites", "vertices", "seconds",
              "peak MiB");
   for (const Level& l : levels) {
     if (l.outcome == Outcome::built)
-      fmt::print("{:<{}}  {:<7}  {:>10}  {:>10}  {:>9.3f}  {:>8.0f}\n", l.name, width, outcome_name(l.outcome), l.sites,
+      fmt::print("{:<{}}  {:<8}  {:>10}  {:>10}  {:>9.3f}  {:>8.0f}\n", l.name, width, outcome_name(l.outcome), l.sites,
                  l.vertices, l.seconds, l.peak_mib);
     else
-      fmt::print("{:<{}}  {:<7}  {:>10}  {:>10}  {:>9.3f}  {:>8}\n", l.name, width, outcome_name(l.outcome), "-", "-",
+      fmt::print("{:<{}}  {:<8}  {:>10}  {:>10}  {:>9.3f}  {:>8}\n", l.name, width, outcome_name(l.outcome), "-", "-",
                  l.seconds, "-");
     if (!l.message.empty()) fmt::print("  {}\n", l.message);
   }
@@ -429,8 +436,9 @@ Status run_batch(const BatchCommand& o) {
         tbb::simple_partitioner());
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::size_t built = 0, skipped = 0, failed = 0, not_run = 0;
+  std::size_t built = 0, skipped = 0, failed = 0, not_run = 0, to_build = 0;
   for (const Level& l : levels) {
+    to_build += l.outcome == Outcome::to_build;
     built += l.outcome == Outcome::built;
     skipped += l.outcome == Outcome::skipped;
     failed += l.outcome == Outcome::failed;
@@ -446,10 +454,14 @@ Status run_batch(const BatchCommand& o) {
   }
   if (!o.quiet) {
     print_table(levels);
-    fmt::print("{}: {} built, {} skipped (unchanged), {} failed{} in {:.3f} s ({:.1f} levels/s)\n",
-               counted(levels.size(), "level"), built, skipped, failed,
-               not_run ? fmt::format(", {} not run (--fail-fast)", not_run) : std::string(), seconds,
-               seconds > 0 ? static_cast<double>(levels.size()) / seconds : 0.0);
+    if (o.dry_run)
+      fmt::print("{}: {} to build, {} up to date, {} failed (--dry-run: nothing written)\n",
+                 counted(levels.size(), "level"), to_build, skipped, failed);
+    else
+      fmt::print("{}: {} built, {} skipped (unchanged), {} failed{} in {:.3f} s ({:.1f} levels/s)\n",
+                 counted(levels.size(), "level"), built, skipped, failed,
+                 not_run ? fmt::format(", {} not run (--fail-fast)", not_run) : std::string(), seconds,
+                 seconds > 0 ? static_cast<double>(levels.size()) / seconds : 0.0);
   }
   if (failed > 0)
     return Status::io_error(fmt::format("{} of {} failed (see above{})", failed, counted(levels.size(), "level"),
@@ -483,6 +495,9 @@ void add_batch_command(CLI::App& app, std::function<Status()>& run) {
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
   cmd->add_flag("--force", o->force, "Rebuild every level, also those whose output is up to date");
+  cmd->add_flag("--dry-run", o->dry_run,
+                "Only say which levels would be built ('to build') and which are up to date; write nothing (the "
+                "report, if asked for, is written).  A level that cannot be hashed fails here too");
   cmd->add_flag("--fail-fast", o->fail_fast, "Stop at the first failed level (those not started are 'not run')");
   cmd->add_flag("--check", o->check,
                 "Check every level built against its scene (as 'tiled_ecm check'); a failed check fails the level, "

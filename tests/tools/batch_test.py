@@ -119,6 +119,22 @@ class Batch(unittest.TestCase):
         self.batch("--report", report, "--tile", "0", "--force")
         self.assertTrue(all(rows(report)[n]["status"] == "built" for n in self.good))
 
+    def test_dry_run_says_what_would_be_built_and_writes_nothing(self):
+        report = os.path.join(self.d, "r.json")
+        rc, out, _ = self.batch("--dry-run", "--report", report)
+        self.assertEqual(rc, 1)  # the unreadable level fails here too
+        self.assertFalse(os.path.exists(self.out) and os.listdir(self.out))
+        r = rows(report)
+        self.assertEqual({r[n]["status"] for n in self.good}, {"to build"})
+        self.assertIn("6 levels: 5 to build, 0 up to date, 1 failed", out)  # the corrupt one is not read
+        self.batch()
+        with open(os.path.join(self.levels, "b.pri"), "a") as f:
+            f.write("#")
+        self.batch("--dry-run", "--report", report)
+        r = rows(report)
+        self.assertEqual([n for n in self.good if r[n]["status"] == "to build"], ["b.pri"])
+        self.assertEqual(r["a.pri"]["status"], "skipped")
+
     def test_a_damaged_output_is_rebuilt_not_trusted(self):
         self.batch()
         target = os.path.join(self.out, "a.ecm.h5")
