@@ -8,7 +8,6 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/partitioner.h>
 #include <oneapi/tbb/task_arena.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -24,6 +23,7 @@
 #include "tiled_ecm/io/ecm_h5.h"
 #include "tiled_ecm/src/check/checker.h"
 #include "tiled_ecm/src/cli/commands.h"
+#include "tiled_ecm/src/cli/progress.h"
 #include "tiled_ecm/src/cli/scene_options.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
@@ -238,40 +238,25 @@ Status build_level(Level& level, const BatchCommand& o) {
   return {};
 }
 
-/// Levels done / total, skipped and failed, rate and ETA on stderr: one line
-/// redrawn on a terminal, else a line every 10% (or 10 s).
+/// Levels done / total, skipped and failed, on the one progress line.
 class BatchProgress {
  public:
-  explicit BatchProgress(std::size_t total)
-      : total_(total), tty_(::isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
+  explicit BatchProgress(std::size_t total) : total_(total) {}
   void done(Outcome outcome) {
     const std::lock_guard lock(mutex_);
     ++done_;
     skipped_ += outcome == Outcome::skipped;
     failed_ += outcome == Outcome::failed;
-    const auto now = std::chrono::steady_clock::now();
-    const bool end = done_ == total_;
-    const double since_last = std::chrono::duration<double>(now - last_).count();
-    if (tty_) {
-      if (!end && since_last < 0.1) return;
-    } else {
-      const std::size_t decile = done_ * 10 / std::max<std::size_t>(1, total_);
-      if (!end && decile == last_decile_ && since_last < 10) return;
-      last_decile_ = decile;
-    }
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0;
-    fmt::print(stderr, "{}tiled_ecm: batch: {}/{} levels ({} skipped, {} failed), {:.1f} levels/s, ETA {:.0f} s{}",
-               tty_ ? "\r" : "", done_, total_, skipped_, failed_, rate,
-               rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0, tty_ ? (end ? "\n" : "\x1b[K") : "\n");
+    line_.update(
+        done_, total_,
+        fmt::format("tiled_ecm: batch: {}/{} levels ({} skipped, {} failed)", done_, total_, skipped_, failed_),
+        "levels");
   }
 
  private:
   std::mutex mutex_;
-  std::size_t total_, done_ = 0, skipped_ = 0, failed_ = 0, last_decile_ = 0;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
+  std::size_t total_, done_ = 0, skipped_ = 0, failed_ = 0;
+  ProgressLine line_;
 };
 
 using Json = nlohmann::ordered_json;

@@ -20,6 +20,7 @@
 #include "tiled_ecm/io/atomic_file.h"
 #include "tiled_ecm/src/cli/commands.h"
 #include "tiled_ecm/src/cli/memory.h"
+#include "tiled_ecm/src/cli/progress.h"
 #include "tiled_ecm/src/cli/scene_options.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
@@ -42,37 +43,6 @@ std::string grid_text(const GridSpec& g) {
   return fmt::format("{} world units per step ({}), the scene spans {} steps", s,
                      (g.automatic ? "automatic" : "--grid"), format_double(std::round(g.span_steps)));
 }
-
-/// Tiles done / total, rate and ETA on stderr: one line redrawn on a
-/// terminal, else a plain line every 10% (or 10 s).
-class TileProgress {
- public:
-  TileProgress() : tty_(::isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
-  void update(std::uint64_t done, std::uint64_t total) {
-    const auto now = std::chrono::steady_clock::now();
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double since_last = std::chrono::duration<double>(now - last_).count();
-    const bool end = done == total;
-    if (tty_) {
-      if (!end && since_last < 0.1) return;
-    } else {
-      const std::uint64_t decile = total ? done * 10 / total : 10;
-      if (!end && decile == last_decile_ && since_last < 10) return;
-      last_decile_ = decile;
-    }
-    last_ = now;
-    const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0;
-    const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0;
-    fmt::print(stderr, "{}tiled_ecm: tiles {}/{} ({:.1f}%), {:.1f} tiles/s, ETA {:.0f} s{}", tty_ ? "\r" : "", done,
-               total, total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, rate, eta,
-               tty_ ? (end ? "\n" : "\x1b[K") : "\n");
-  }
-
- private:
-  bool tty_;
-  std::chrono::steady_clock::time_point start_, last_;
-  std::uint64_t last_decile_ = 0;
-};
 
 using Json = nlohmann::ordered_json;
 
@@ -248,8 +218,11 @@ Status write_text_file(AtomicFile& out, const std::string& text) {
 /// Progress on stderr (stdout keeps the report): tiles done, and each stage
 /// with its seconds and memory.
 void report_progress(BuildContext& context) {
-  auto progress = std::make_shared<TileProgress>();
-  context.on_progress = [progress](std::uint64_t done, std::uint64_t total) { progress->update(done, total); };
+  auto progress = std::make_shared<ProgressLine>();
+  context.on_progress = [progress](std::uint64_t done, std::uint64_t total) {
+    const double share = total ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0;
+    progress->update(done, total, fmt::format("tiled_ecm: tiles {}/{} ({:.1f}%)", done, total, share), "tiles");
+  };
   context.on_warning = [](std::string_view warning) { fmt::print(stderr, "tiled_ecm: warning: {}\n", warning); };
   context.on_stage = [](std::string_view stage, double seconds) {
     fmt::print(stderr, "tiled_ecm: {} done in {:.3f} s (memory {:.0f} MiB, peak so far {:.0f} MiB)\n", stage, seconds,
