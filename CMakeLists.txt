@@ -46,7 +46,7 @@ include(GNUInstallDirs)
 # ours is given.
 set(TECM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${TECM_INCLUDE_DIR}/tiled_ecm)
-foreach(dir src io backends tiler merge query import)
+foreach(dir src io backends tiler merge query import mpi)
   file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${dir} ${TECM_INCLUDE_DIR}/tiled_ecm/${dir} SYMBOLIC)
 endforeach()
 
@@ -78,6 +78,17 @@ if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)
   add_subdirectory(python)
 endif()
 add_subdirectory(src/cli)
+# tiled_ecm_mpi where MPI is installed (scripts/deps.sh installs OpenMPI); not
+# in sanitizer builds, whose runtime MPI's libraries were not built with.
+option(TECM_MPI "Build tiled_ecm_mpi, the build over MPI ranks, where MPI is found" ON)
+if(TECM_MPI AND NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    add_subdirectory(mpi)
+  else()
+    message(STATUS "tiled_ecm: MPI not found: tiled_ecm_mpi is not built (Debian: libopenmpi-dev)")
+  endif()
+endif()
 add_subdirectory(docs/examples)
 include(TecmInstall)
 

@@ -48,6 +48,9 @@ if(NOT TECM_IO_ONLY)
   install(EXPORT tiled_ecm_core_targets NAMESPACE tiled_ecm:: FILE tiled_ecm-core-targets.cmake
           DESTINATION ${TECM_CMAKE_DIR})
   install(TARGETS tiled_ecm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(TARGET tiled_ecm_mpi)  # where MPI was found (mpi/)
+    install(TARGETS tiled_ecm_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
   # GIS input: the GDAL module the binary loads on first use (import/CMakeLists.txt).
   install(TARGETS tiled_ecm_ogr LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/tiled_ecm)
 endif()

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "tiled_ecm/src/bytes.h"
+
 namespace tecm {
 
 void PortalMerge::add(std::uint32_t id, const IBox& core, const TilePart& part) {
@@ -32,6 +34,59 @@ void PortalMerge::add(std::uint32_t id, const IBox& core, const TilePart& part) 
       owners_.push_back({id, i});
     }
   }
+}
+
+std::string PortalMerge::pack() const {
+  ByteWriter w;
+  w.put<std::uint64_t>(grid_.count());
+  std::uint64_t tiles = 0;
+  for (const std::vector<Portal>& p : portals_) tiles += !p.empty();
+  w.put(tiles);
+  for (std::uint32_t id = 0; id < portals_.size(); ++id) {
+    if (portals_[id].empty()) continue;
+    w.put(id);
+    w.put_vector(portals_[id]);
+  }
+  w.put_vector(seam_ends_);
+  put_nodes(w, ref_nodes_);
+  w.put_vector(refs_);
+  put_nodes(w, seam_nodes_);
+  w.put_vector(owners_);
+  return std::move(w.bytes());
+}
+
+Status PortalMerge::unpack(std::string_view bytes) {
+  ByteReader r(bytes);
+  std::uint64_t count = 0, tiles = 0;
+  if (!r.get(count) || count != grid_.count() || !r.get(tiles) || tiles > count)
+    return Status::internal("merge: packed portals of another tile grid");
+  for (std::uint64_t k = 0; k < tiles; ++k) {
+    std::uint32_t id = 0;
+    std::vector<Portal> portals;
+    if (!r.get(id) || id >= count || !r.get_vector(portals)) return Status::internal("merge: damaged packed portals");
+    if (!portals_[id].empty()) return Status::internal(fmt::format("merge: {} packed twice", tile_name(grid_, id)));
+    portals_[id] = std::move(portals);
+  }
+  std::vector<SeamEnd> seam_ends;
+  std::vector<NodeEnd> refs, owners;
+  const std::size_t ref_nodes = ref_nodes_.nodes.size(), seam_nodes = seam_nodes_.nodes.size();
+  if (!r.get_vector(seam_ends) || !append_nodes(r, ref_nodes_) || !r.get_vector(refs) ||
+      !append_nodes(r, seam_nodes_) || !r.get_vector(owners) || !r.done() ||
+      refs.size() != ref_nodes_.nodes.size() - ref_nodes || owners.size() != seam_nodes_.nodes.size() - seam_nodes)
+    return Status::internal("merge: damaged packed portals");
+  // Every record must name a portal (or owned node) of a tile it came with.
+  for (const SeamEnd& e : seam_ends)
+    if (e.tile >= count || e.portal >= portals_[e.tile].size())
+      return Status::internal("merge: packed seam end of no portal");
+  for (const NodeEnd& e : refs)
+    if (e.tile >= count || e.index >= portals_[e.tile].size())
+      return Status::internal("merge: packed node end of no portal");
+  for (const NodeEnd& e : owners)
+    if (e.tile >= count) return Status::internal("merge: packed seam node of no tile");
+  seam_ends_.insert(seam_ends_.end(), seam_ends.begin(), seam_ends.end());
+  refs_.insert(refs_.end(), refs.begin(), refs.end());
+  owners_.insert(owners_.end(), owners.begin(), owners.end());
+  return {};
 }
 
 Status PortalMerge::finish() {

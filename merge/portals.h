@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "tiled_ecm/src/status.h"
@@ -26,6 +28,13 @@ class PortalMerge {
   /// Matches everything added; a portal without its partner is an internal
   /// error naming the tile and the sites.
   Status finish();
+
+  /// The records of every tile added (before finish()), as bytes: a
+  /// distributed build's ranks send theirs up the merge tree (DESIGN.md §14).
+  std::string pack() const;
+  /// Adds what another PortalMerge of the same grid packed (tiles not added
+  /// here); damaged or mismatched bytes are an internal error.
+  Status unpack(std::string_view bytes);
 
   /// Tile `id`'s portals in order, linked after finish().
   const std::vector<Portal>& portals(std::uint32_t id) const { return portals_[id]; }

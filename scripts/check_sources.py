@@ -6,6 +6,7 @@
        cli -> pipeline -> {tiler, merge} -> backends -> core
        check, render -> {tiler, io} -> core;  io -> core;  query -> io -> core
        import -> io -> core
+       mpi -> cli (tiled_ecm_mpi: the build over MPI ranks)
 
    Each source file belongs to a layer by its path; a file may include its
    own layer's headers and those of the layers listed for it below, nothing
@@ -33,6 +34,7 @@ ALLOWED = {
     "import": {"core", "io"},
     "tools": {"core", "io", "tiler"},
     "cli": {"core", "io", "backends", "tiler", "merge", "pipeline", "tools", "query", "import"},
+    "mpi": {"core", "pipeline", "cli"},
 }
 
 
@@ -40,7 +42,7 @@ def layer(path: str) -> str | None:
     """The layer of a repository-relative path, None outside the product."""
     parts = path.split("/")
     top = parts[0]
-    if top in ("io", "backends", "tiler", "merge", "query", "import"):
+    if top in ("io", "backends", "tiler", "merge", "query", "import", "mpi"):
         return top
     if top != "src":
         return None

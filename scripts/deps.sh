@@ -10,6 +10,7 @@ TECM_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev libcairo2-dev fonts-dejavu-core
   python3 python3-h5py python3-matplotlib python3-dev pybind11-dev
   libgdal-dev gdal-bin libxxhash-dev
+  libopenmpi-dev openmpi-bin
 )
 
 tecm_install_packages() {

@@ -99,9 +99,11 @@ class BuildContext {
     measures_.add_count(name, n);
   }
   /// One more of `total` done (tiles): on_progress hears the counts in order.
-  void advance(std::uint64_t total) {
+  /// `n` more (tiles another process of a distributed build finished).
+  void advance(std::uint64_t total, std::uint64_t n = 1) {
+    if (n == 0) return;
     std::lock_guard lock(m_);
-    ++done_;
+    done_ += n;
     if (on_progress) on_progress(done_, total);
   }
   Measures measures() const {

@@ -3,10 +3,34 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <tuple>
 
+#include "tiled_ecm/src/bytes.h"
+
 namespace tecm {
+
+void put_nodes(ByteWriter& w, const MaGraph& g) {
+  w.put_vector(g.nodes);
+  w.put_vector(g.key_sites);
+}
+
+bool append_nodes(ByteReader& r, MaGraph& g) {
+  std::vector<MaNode> nodes;
+  std::vector<SiteId> keys;
+  if (!r.get_vector(nodes) || !r.get_vector(keys)) return false;
+  for (const MaNode& n : nodes)
+    if (n.key_offset > keys.size() || n.key_count > keys.size() - n.key_offset) return false;
+  const auto shift = static_cast<std::uint32_t>(g.key_sites.size());
+  if (keys.size() > std::numeric_limits<std::uint32_t>::max() - shift) return false;
+  g.key_sites.insert(g.key_sites.end(), keys.begin(), keys.end());
+  for (MaNode n : nodes) {
+    n.key_offset += shift;
+    g.nodes.push_back(n);
+  }
+  return true;
+}
 
 namespace detail {
 Status sites_change_at_seam(std::uint64_t a, std::uint64_t b, std::uint64_t c, std::uint64_t d) {

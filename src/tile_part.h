@@ -84,6 +84,16 @@ std::vector<Portal> portals_of(const TilePart& part);
 /// order.
 void canonicalize(TilePart& part);
 
+class ByteWriter;
+class ByteReader;
+
+/// A graph's nodes and keys (not its pieces) as bytes (src/bytes.h), for the
+/// records a distributed build's ranks exchange and spool.
+void put_nodes(ByteWriter& w, const MaGraph& g);
+/// Appends nodes put_nodes wrote to `g` (their keys after g's); false, and
+/// `g` unchanged, when the bytes are short or a key range is out of bounds.
+bool append_nodes(ByteReader& r, MaGraph& g);
+
 /// Orders MA nodes by (key, position): the canonical node order of form_ecm.
 bool node_less(const MaGraph& gx, const MaNode& x, const MaGraph& gy, const MaNode& y);
 

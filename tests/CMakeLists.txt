@@ -26,6 +26,7 @@ tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::ti
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
 tecm_test(tile_major_test io/tile_major_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::h5 tecm::gen
           HDF5::HDF5)
+tecm_test(distributed_test src/distributed_test.cpp unit tecm::pipeline tecm::merge tecm::tiler tecm::h5 tecm::gen)
 tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
 tecm_test(query_test query/query_test.cpp unit tecm::query tecm::pipeline tecm::gen tecm::io)
@@ -75,6 +76,12 @@ set_tests_properties(hostile_test PROPERTIES LABELS cli ENVIRONMENT
 add_test(NAME batch_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/batch_test.py)
 set_tests_properties(batch_test PROPERTIES LABELS cli ENVIRONMENT
                      "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_SANITIZED=$<$<BOOL:${TECM_SANITIZE}>:1>")
+
+# tiled_ecm_mpi over loopback (tests/tools/mpi_test.py): bitwise the
+# one-process file, failures stop every rank.  Skipped where MPI is missing.
+add_test(NAME mpi_test COMMAND ${TECM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/mpi_test.py)
+set_tests_properties(mpi_test PROPERTIES LABELS "mpi;cli" SKIP_RETURN_CODE 77 TIMEOUT 900 ENVIRONMENT
+                     "TECM_BINARY=$<TARGET_FILE:tiled_ecm>;TECM_MPI_BINARY=$<$<TARGET_EXISTS:tiled_ecm_mpi>:$<TARGET_FILE:tiled_ecm_mpi>>")
 
 # Includes run one way (cli -> pipeline -> {tiler, merge} -> backends -> core;
 # io and core include neither) and lines fit in 120 columns; the script that

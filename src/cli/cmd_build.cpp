@@ -36,6 +36,7 @@ struct BuildCommand {
   BuildSettings settings;
   std::string stats;
   bool quiet = false;
+  bool broadcast_sites = false;  ///< tiled_ecm_mpi --rank-input broadcast
 };
 
 std::string grid_text(const GridSpec& g) {
@@ -201,6 +202,26 @@ std::string stats_json(const BuildCommand& o, const std::string& output, const S
                        {"portals", r.streamed.portals}};
   }
   j["build"]["format"] = r.tile_major ? 2 : 1;
+  if (!r.ranks.empty()) {  // a distributed build: each rank's share
+    j["build"]["ranks"] = r.ranks.size();
+    j["build"]["exchanged_bytes"] = r.exchanged_bytes;
+    // Rank 0's copy of the parts from the spools into the file, beside its tiles.
+    j["seconds"]["write_parts"] = number(m.time("write/spool") + m.time("write/file"));
+    j["seconds"]["write_parts_read"] = number(m.time("write/spool"));
+    j["seconds"]["write_parts_file"] = number(m.time("write/file"));
+    Json rows = Json::array();
+    for (std::size_t k = 0; k < r.ranks.size(); ++k) {
+      const RankSummary& q = r.ranks[k];
+      rows.push_back({{"rank", k},
+                      {"tiles", q.tiles},
+                      {"sites", q.sites},
+                      {"tile_seconds", number(q.tile_seconds)},
+                      {"peak_rss_mib", number(q.peak_rss_mib)},
+                      {"bytes_sent", q.bytes_sent},
+                      {"spool_bytes", q.spool_bytes}});
+    }
+    j["ranks"] = rows;
+  }
   // A file name need not be UTF-8: invalid bytes become U+FFFD, never an exception.
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -266,11 +287,12 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
       max_iterations = std::max(max_iterations, t.iterations);
     }
     const double step = result.sites.grid.step;
-    fmt::print(
-        "  {} x {} tiles of {} world units, halo {}; {} skipped (no site, not free space); {} grew their window "
-        "(at most {}); {} joined\n",
-        result.tiles_x, result.tiles_y, format_length(file.info.tile, step), format_length(file.info.overlap, step),
-        result.skipped_tiles, grown, counted(max_iterations, "window"), counted(result.seam_points, "seam point"));
+    fmt::print(out,
+               "  {} x {} tiles of {} world units, halo {}; {} skipped (no site, not free space); {} grew their window "
+               "(at most {}); {} joined\n",
+               result.tiles_x, result.tiles_y, format_length(file.info.tile, step),
+               format_length(file.info.overlap, step), result.skipped_tiles, grown, counted(max_iterations, "window"),
+               counted(result.seam_points, "seam point"));
     if (result.tile_major)
       fmt::print(out,
                  "  seconds: read {:.3f}, normalize {:.3f}, tiles (each written once final) {:.3f}, links {:.3f}\n",
@@ -286,6 +308,14 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
       phases += fmt::format("{}{} {:.3f}", phases.empty() ? "" : ", ", shown, m.time(std::string("tile/") + name));
     }
     fmt::print(out, "  tile seconds, summed over tiles: {}\n", phases);
+    if (!result.ranks.empty()) {
+      std::string shares;
+      for (const RankSummary& q : result.ranks)
+        shares += fmt::format("{}{} ({} sites, {:.1f} s, {:.0f} MiB)", shares.empty() ? "" : ", ", q.tiles, q.sites,
+                              q.tile_seconds, q.peak_rss_mib);
+      fmt::print(out, "  {} ranks: tiles {}; {} bytes exchanged; rank 0 copied the parts into the file in {:.3f} s\n",
+                 result.ranks.size(), shares, result.exchanged_bytes, m.time("write/spool") + m.time("write/file"));
+    }
     if (!result.tile_major)
       fmt::print(out, "  ECM seconds: order and pieces {:.3f}, chains {:.3f}, output {:.3f}\n",
                  m.time("ecm/order and pieces"), m.time("ecm/chains"), m.time("ecm/output"));
@@ -309,63 +339,11 @@ void print_summary(std::FILE* out, const BuildCommand& o, const std::string& out
              counted(e.components.size(), "component"), run.total_seconds, run.peak_rss_mib);
 }
 
-Status run_build(const BuildCommand& o) {
-  const auto start = std::chrono::steady_clock::now();
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
-  const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
-  if (output == "-")
-    return Status::usage("-o -: an .ecm.h5 file cannot go to standard output (HDF5 needs a file); name a file");
-  {
-    std::vector<std::string> outputs{output};
-    if (!o.stats.empty()) outputs.push_back(o.stats);
-    const std::string inputs[] = {o.scene};
-    TECM_RETURN_IF_ERROR(check_outputs(inputs, outputs));
-  }
-  const BuildSettings& settings = o.settings;
-  Scene scene;
-  ImportReport imported;
-  TECM_RETURN_IF_ERROR(read_scene_file(o.scene, scene, import_options(settings), &imported));
-  EcmFileSource source{o.scene, settings.backend, 0, {}, settings_text(settings, o.scene)};
-  if (o.scene != "-") TECM_RETURN_IF_ERROR(scene_hash(o.scene, source.scene_hash));
-  RunTotals run;
-  run.read_seconds = since(start);
-  if (!o.quiet) {
-    if (imported.format != SceneFormat::pri) fmt::print(stderr, "tiled_ecm: {}: {}\n", o.scene, imported.summary());
-    for (const std::string& w : imported.warnings) fmt::print(stderr, "tiled_ecm: warning: {}\n", w);
-  }
-  BuildResult result;
-  const SceneCounts scene_counts = scene.counts();
-  const std::string counts = describe_counts(scene_counts);
-  BuildContext context;
-  if (!o.quiet) report_progress(context);
-  BuildOptions options = build_options(settings, o.scene);
-  options.threads = o.threads;
-  options.context = &context;
-  H5WriteOptions h5;
-  h5.deflate = settings.deflate;
-  EcmFile file;
-  // The run's outputs are renamed into place together, once all are written:
-  // a failure leaves neither.
-  AtomicFile ecm_out(output);
-  if (settings.format == 2) {  // the file is written tile by tile during the build
-    TileMajorOutput stream{output,       h5,       o.scene,           settings.backend,
-                           options.tile, &ecm_out, source.scene_hash, source.build_options};
-    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, stream, result));  // frees the scene
-    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
-    file = ecm_file(result, source);
-  } else {
-    TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
-    const auto write_start = std::chrono::steady_clock::now();
-    // --tile as given, or the size --tile auto chose (0: one tile).
-    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
-    file = ecm_file(std::move(result), source);
-    TECM_RETURN_IF_ERROR(write_ecm_h5(ecm_out, file, h5));
-    run.write_seconds = since(write_start);
-  }
-  run.total_seconds = since(start);
-  run.peak_rss_mib = peak_rss_mib();
+/// The outputs, written and renamed into place together (the file is in
+/// ecm_out's temporary already), and the summary.
+Status finish_outputs(const BuildCommand& o, const std::string& output, const SceneCounts& scene_counts,
+                      const std::string& counts, const BuildResult& result, const EcmFile& file, const RunTotals& run,
+                      AtomicFile& ecm_out) {
   AtomicFile stats_out(o.stats);
   const bool stats_file = !o.stats.empty() && o.stats != "-";
   if (stats_file)
@@ -380,6 +358,83 @@ Status run_build(const BuildCommand& o) {
   // With --stats -, standard output is the JSON and the summary goes to stderr.
   if (!o.quiet) print_summary(o.stats == "-" ? stderr : stdout, o, output, counts, result, file, run);
   return {};
+}
+
+/// `comm`: the ranks of a distributed build (tiled_ecm_mpi), or null.  Every
+/// rank runs this; each step that can fail on one rank alone is agreed, so
+/// all go on or all stop with the same error.  Rank 0 writes and prints.
+Status run_build(BuildCommand o, Comm* comm) {
+  const auto start = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  Comm* const ranks = comm && comm->size() > 1 ? comm : nullptr;
+  const bool lead = !ranks || ranks->rank() == 0;
+  auto agreed = [ranks](Status s) { return ranks ? agree(*ranks, s) : s; };
+  if (!lead) o.quiet = true;
+  const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
+  if (output == "-")
+    return Status::usage("-o -: an .ecm.h5 file cannot go to standard output (HDF5 needs a file); name a file");
+  if (ranks && o.scene == "-")
+    return Status::usage("the scene '-': every rank reads the scene, and only rank 0 has standard input; name a file");
+  {
+    std::vector<std::string> outputs{output};
+    if (!o.stats.empty()) outputs.push_back(o.stats);
+    const std::string inputs[] = {o.scene};
+    TECM_RETURN_IF_ERROR(agreed(check_outputs(inputs, outputs)));
+  }
+  const BuildSettings& settings = o.settings;
+  Scene scene;
+  ImportReport imported;
+  EcmFileSource source{o.scene, settings.backend, 0, {}, settings_text(settings, o.scene)};
+  if (lead || !o.broadcast_sites) {  // with --rank-input broadcast, rank 0 alone reads
+    Status read = read_scene_file(o.scene, scene, import_options(settings), &imported);
+    if (read.ok() && o.scene != "-" && lead) read = scene_hash(o.scene, source.scene_hash);
+    TECM_RETURN_IF_ERROR(agreed(read));
+  } else {
+    TECM_RETURN_IF_ERROR(agreed({}));
+  }
+  RunTotals run;
+  run.read_seconds = since(start);
+  if (!o.quiet) {
+    if (imported.format != SceneFormat::pri) fmt::print(stderr, "tiled_ecm: {}: {}\n", o.scene, imported.summary());
+    for (const std::string& w : imported.warnings) fmt::print(stderr, "tiled_ecm: warning: {}\n", w);
+  }
+  BuildResult result;
+  const SceneCounts scene_counts = scene.counts();
+  const std::string counts = describe_counts(scene_counts);
+  BuildContext context;
+  if (!o.quiet) report_progress(context);
+  BuildOptions options = build_options(settings, o.scene);
+  options.threads = o.threads;
+  options.context = &context;
+  options.comm = ranks;
+  options.broadcast_sites = o.broadcast_sites;
+  H5WriteOptions h5;
+  h5.deflate = settings.deflate;
+  EcmFile file;
+  // The run's outputs are renamed into place together, once all are written:
+  // a failure leaves neither.
+  AtomicFile ecm_out(output);
+  if (settings.format == 2) {  // the file is written tile by tile during the build
+    TileMajorOutput stream{output,       h5,       o.scene,           settings.backend,
+                           options.tile, &ecm_out, source.scene_hash, source.build_options};
+    TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, stream, result));  // frees the scene
+    if (!lead) return agreed({});  // rank 0 has the file and every rank's rows; it tells how its commit went
+    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
+    file = ecm_file(result, source);
+  } else {
+    TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
+    const auto write_start = std::chrono::steady_clock::now();
+    // --tile as given, or the size --tile auto chose (0: one tile).
+    source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
+    file = ecm_file(std::move(result), source);
+    TECM_RETURN_IF_ERROR(write_ecm_h5(ecm_out, file, h5));
+    run.write_seconds = since(write_start);
+  }
+  run.total_seconds = since(start);
+  run.peak_rss_mib = peak_rss_mib();
+  return agreed(finish_outputs(o, output, scene_counts, counts, result, file, run, ecm_out));
 }
 
 }  // namespace
@@ -399,8 +454,9 @@ double peak_rss_mib() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-void add_build_command(CLI::App& app, std::function<Status()>& run) {
+void add_build_command(CLI::App& app, std::function<Status()>& run, Comm* comm) {
   auto o = std::make_shared<BuildCommand>();
+  if (comm) o->settings.format = 2;  // the only format several processes write
   CLI::App* cmd = app.add_subcommand(
       "build",
       "Build the ECM of a scene (the default command: 'tiled_ecm SCENE.pri' means 'tiled_ecm build SCENE.pri')");
@@ -425,6 +481,11 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
           "", "threads"))
       ->capture_default_str();
   add_build_settings(cmd, o->settings);
+  if (comm)
+    cmd->get_option("--format")
+        ->description(
+            "File layout.  2 (the default here): tile-major (docs/FORMAT.md \"format_version 2\"), bitwise the file "
+            "one tiled_ecm process writes with the same --tile.  1 only with one rank");
   cmd->add_option("--stats", o->stats,
                   "Also write the build's statistics as JSON: scene counts, normalization changes, seconds per "
                   "stage, peak memory, per-tile spread (min/median/max sites, nodes, iterations), threads, "
@@ -432,7 +493,15 @@ void add_build_command(CLI::App& app, std::function<Status()>& run) {
                   "standard output (the summary then goes to standard error)")
       ->type_name("FILE.json");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but errors");
-  cmd->callback([o, &run] { run = [o] { return run_build(*o); }; });
+  if (comm)
+    cmd->add_option_function<std::string>(
+           "--rank-input", [o](const std::string& v) { o->broadcast_sites = v == "broadcast"; },
+           "How the ranks get the sites: read (the default: every rank reads and normalizes the scene, and only "
+           "portals travel) or broadcast (rank 0 alone reads and normalizes, then sends every rank the sites: "
+           "about 28 bytes a segment to each; docs/MPI.md)")
+        ->check(CLI::IsMember({"read", "broadcast"}))
+        ->type_name("read|broadcast");
+  cmd->callback([o, &run, comm] { run = [o, comm] { return run_build(*o, comm); }; });
 }
 
 }  // namespace tecm::cli

@@ -173,12 +173,32 @@ void suggest_options(CLI::App& app, const std::vector<std::string>& args) {
   }
 }
 
+constexpr const char* kMpiDescription =
+    "tiled_ecm_mpi builds the ECM of one scene over the processes of an MPI job (mpirun), writing the same "
+    "tile-major file (format 2) as one tiled_ecm process with the same --tile, bit for bit (docs/MPI.md).\n\n"
+    "  mpirun -np 2 tiled_ecm_mpi SCENE.pri --tile 4096 --threads 1 -o OUT.ecm.h5\n\n"
+    "Every rank reads the scene; the output's directory must be one file system that every rank sees (each "
+    "rank keeps its finished tiles in a temporary file there until rank 0 writes the output).  The other "
+    "commands are tiled_ecm's.\n\n"
+    "Exit codes: 0 success, 1 the run failed, 2 bad usage or bad input.";
+
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace tecm::cli {
+
+int run_main(int argc, char** argv, Comm* comm) {
   tecm::cli::tune_allocator();
   tecm::set_release_hook(&tecm::cli::trim_heap);
   std::vector<std::string> args(argv, argv + argc);
+  const char* const program = comm ? "tiled_ecm_mpi" : "tiled_ecm";
+  if (comm && args.size() > 1 && args[1] != "build" && names_a_command(args[1]) && args[1][0] != '-') {
+    if (comm->rank() == 0)
+      std::cerr << fmt::format(
+          "tiled_ecm_mpi: error: tiled_ecm_mpi only builds ('tiled_ecm_mpi SCENE.pri ...'); "
+          "run 'tiled_ecm {}' for that\n",
+          args[1]);
+    return 2;
+  }
   // `tiled_ecm help [COMMAND]` is `tiled_ecm [COMMAND] --help`.
   if (args.size() > 1 && args[1] == "help") {
     args.erase(args.begin() + 1);
@@ -203,7 +223,7 @@ int main(int argc, char** argv) {
   std::vector<char*> argv2;
   for (std::string& a : args) argv2.push_back(a.data());
 
-  CLI::App app(kDescription, "tiled_ecm");
+  CLI::App app(comm ? kMpiDescription : kDescription, program);
   app.formatter(std::make_shared<WrappingFormatter>());  // before the commands, which copy it
   app.set_version_flag("-V,--version", kVersion);
   // A validator's message that names its option already ("--tile -5:
@@ -217,14 +237,16 @@ int main(int argc, char** argv) {
   });
   app.require_subcommand(0, 1);
   std::function<tecm::Status()> run;
-  tecm::cli::add_build_command(app, run);
-  tecm::cli::add_gen_command(app, run);
-  tecm::cli::add_check_command(app, run);
-  tecm::cli::add_diff_command(app, run);
-  tecm::cli::add_render_command(app, run);
-  tecm::cli::add_path_command(app, run);
-  tecm::cli::add_import_command(app, run);
-  tecm::cli::add_batch_command(app, run);
+  tecm::cli::add_build_command(app, run, comm);
+  if (!comm) {
+    tecm::cli::add_gen_command(app, run);
+    tecm::cli::add_check_command(app, run);
+    tecm::cli::add_diff_command(app, run);
+    tecm::cli::add_render_command(app, run);
+    tecm::cli::add_path_command(app, run);
+    tecm::cli::add_import_command(app, run);
+    tecm::cli::add_batch_command(app, run);
+  }
   for (CLI::App* sub : app.get_subcommands({})) sub->set_version_flag("-V,--version", kVersion);
 
   try {
@@ -248,22 +270,34 @@ int main(int argc, char** argv) {
   // message (exit 1), never an abort; outputs are written to temporaries
   // that unwinding removes.
   tecm::Status status;
+  bool thrown = false;
   try {
     status = run();
   } catch (const std::bad_alloc&) {
+    thrown = true;
     status =
         tecm::Status::io_error(fmt::format("out of memory (an allocation failed; resident memory peaked at {:.0f} MiB "
                                            "so far): free memory, raise the limit "
                                            "(ulimit -v), or build in smaller tiles (--tile)",
                                            tecm::cli::peak_rss_mib()));
   } catch (const std::exception& e) {
+    thrown = true;
     status = tecm::Status::internal(std::string("a bug: an unexpected exception (") + e.what() +
                                     "); please report it with the scene");
   }
-  if (!status.ok()) {
+  // An exception left this rank out of step with the others: it says why
+  // and ends them all, as MPI's own errors do (no rank may wait forever).
+  if (thrown && comm) {
+    std::cerr << fmt::format("tiled_ecm_mpi: rank {}: error: {}\n", comm->rank(), status.message());
+    comm->abort(status.exit_code());
+  }
+  // Every rank of a distributed build has the same status: rank 0 says it.
+  if (!status.ok() && (!comm || comm->rank() == 0)) {
     std::fflush(stdout);
     const std::string where = status.where_string();
-    std::cerr << (where.empty() ? std::string("tiled_ecm") : where) << ": error: " << status.message() << "\n";
+    std::cerr << (where.empty() ? std::string(program) : where) << ": error: " << status.message() << "\n";
   }
   return status.exit_code();
 }
+
+}  // namespace tecm::cli

@@ -13,7 +13,7 @@ namespace tecm {
 
 /// What the file records about how it was built (its root attributes).
 struct EcmFileSource {
-  std::string scene;            ///< the scene file's name
+  std::string scene;  ///< the scene file's name
   std::string backend = "boost";
   double tile = 0;              ///< --tile as given, world units (0: one tile)
   std::string scene_hash{};     ///< EcmFileInfo::scene_hash

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <atomic>
 #include <memory>
@@ -19,6 +20,7 @@
 #include "tiled_ecm/merge/merge.h"
 #include "tiled_ecm/merge/portals.h"
 #include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/pipeline/stages.h"
 #include "tiled_ecm/src/memory.h"
 #include "tiled_ecm/src/text.h"
 #include "tiled_ecm/tiler/auto_tile.h"
@@ -26,38 +28,11 @@
 #include "tiled_ecm/tiler/tile_build.h"
 
 namespace tecm {
+namespace stages {
 namespace {
 
 /// Most tiles one build may have.
 constexpr std::uint64_t kMaxTiles = 1u << 22;
-
-Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out,
-                       const std::function<void()>& release) {
-  const BuildContext::Stage stage(bc, "normalize");
-  NormalizeOptions n;
-  n.release_scene = release;  // the scene goes once it is snapped
-  n.grid = options.grid;
-  n.strict = options.strict;
-  n.source = options.source;
-  TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
-  release_free_memory();
-  return {};
-}
-
-Status single_tile(const Backend& backend, BuildContext& bc, BuildResult& out) {
-  Diagram diagram;
-  {
-    const BuildContext::Stage stage(bc, "voronoi");
-    TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
-    if (diagram.fallback) {
-      out.fallback_tiles = 1;
-      out.fallback_reason = diagram.fallback_reason;
-    }
-    release_free_memory();
-  }
-  const BuildContext::Stage stage(bc, "medial axis");
-  return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis);
-}
 
 /// Tells a warning now (before the work it is about) and keeps it.
 void warn(BuildContext& bc, BuildResult& out, std::string text) {
@@ -65,20 +40,7 @@ void warn(BuildContext& bc, BuildResult& out, std::string text) {
   out.warnings.push_back(std::move(text));
 }
 
-/// The tile side in grid steps that --tile asks for, or a usage error.
-Status fixed_tile_steps(const Sites& sites, const BuildOptions& options, std::int64_t& steps) {
-  const double step = sites.grid.step;
-  const IBox bounds = site_bounds(sites);
-  // A tile larger than the scene is the whole scene (one tile, its window all sites).
-  const double span = static_cast<double>(std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0)) + 1;
-  const double tile_steps = std::min(std::round(options.tile / step), span);
-  if (!(tile_steps >= 1))
-    return Status::usage(
-        fmt::format("--tile {} is less than one grid step ({} world units); expected a tile of at least one step",
-                    format_double(options.tile), format_double(step)));
-  steps = static_cast<std::int64_t>(tile_steps);
-  return {};
-}
+}  // namespace
 
 /// The tile grid and halo of a tiled build with cores of `steps` grid steps,
 /// or a usage error; warns, before the build, when far more tiles than sites
@@ -113,25 +75,6 @@ Status choose_tiling(const Sites& sites, const BuildOptions& options, std::int64
   out.halo = halo;
   out.tiles_x = grid.nx;
   out.tiles_y = grid.ny;
-  return {};
-}
-
-/// Runs every tile (in Morton order, in parallel), reporting progress; the
-/// first failing tile in id order is the error.
-Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutput>& outputs) {
-  const TileGrid& grid = ctx.grid;
-  outputs.assign(grid.count(), TileOutput{});
-  std::vector<Status> failures(grid.count());
-  const std::vector<std::uint32_t> order = grid.morton_order();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t k = r.begin(); k != r.end(); ++k) {
-      const std::uint32_t id = order[k];
-      failures[id] = run_tile(ctx, id, outputs[id]);
-      bc.advance(grid.count());
-    }
-  });
-  for (const Status& s : failures)
-    if (!s.ok()) return s;
   return {};
 }
 
@@ -181,31 +124,113 @@ void add_phase_times(const double phase_seconds[], BuildContext& bc) {
     bc.add_time(std::string("tile/") + kTilePhaseNames[k], phase_seconds[k]);
 }
 
+TileStage::TileStage(const Sites& sites, const Backend& backend, const BuildOptions& options, const TileGrid& grid,
+                     std::int64_t halo)
+    : free_sides(sites), index(sites, grid.size), learn(halo) {
+  ctx.free_sides = &free_sides;
+  ctx.index = &index;
+  ctx.backend = &backend;
+  ctx.grid = grid;
+  ctx.halo = halo;
+  if (options.overlap < 0) ctx.learn = &learn;  // --overlap given: every first window uses it
+}
+
+Status run_tile_for_file(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
+  const char* const planted = std::getenv("TECM_TEST_FAIL_TILE");
+  if (planted && std::to_string(id) == planted) return injected_tile_failure(id, tile_name(ctx.grid, id));
+  TECM_RETURN_IF_ERROR(run_tile(ctx, id, out));
+  // The file's rows must not depend on which window computed the part.
+  canonicalize(out);
+  return {};
+}
+
+EcmFileInfo file_info(const Sites& sites, const BuildOptions& options, const TileMajorOutput& output,
+                      const TileGrid& grid, std::int64_t halo, bool one_tile) {
+  EcmFileInfo info;
+  info.source = output.scene;
+  info.backend = output.backend;
+  info.scene_hash = output.scene_hash;
+  info.build_options = output.build_options;
+  // --tile as given, the size --tile auto chose, or 0 for one tile.
+  info.tile = one_tile ? 0 : options.tile_auto ? static_cast<double>(grid.size) * sites.grid.step : output.tile;
+  info.overlap = static_cast<double>(halo) * sites.grid.step;
+  return info;
+}
+
+}  // namespace stages
+
+namespace {
+
+using namespace stages;
+
+Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out,
+                       const std::function<void()>& release) {
+  const BuildContext::Stage stage(bc, "normalize");
+  NormalizeOptions n;
+  n.release_scene = release;  // the scene goes once it is snapped
+  n.grid = options.grid;
+  n.strict = options.strict;
+  n.source = options.source;
+  TECM_RETURN_IF_ERROR(normalize(scene, n, out.sites, out.normalize));
+  release_free_memory();
+  return {};
+}
+
+Status single_tile(const Backend& backend, BuildContext& bc, BuildResult& out) {
+  Diagram diagram;
+  {
+    const BuildContext::Stage stage(bc, "voronoi");
+    TECM_RETURN_IF_ERROR(backend.build(TileInput::whole(out.sites), diagram));
+    if (diagram.fallback) {
+      out.fallback_tiles = 1;
+      out.fallback_reason = diagram.fallback_reason;
+    }
+    release_free_memory();
+  }
+  const BuildContext::Stage stage(bc, "medial axis");
+  return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis);
+}
+
+/// The tile side in grid steps that --tile asks for, or a usage error.
+Status fixed_tile_steps(const Sites& sites, const BuildOptions& options, std::int64_t& steps) {
+  const double step = sites.grid.step;
+  const IBox bounds = site_bounds(sites);
+  // A tile larger than the scene is the whole scene (one tile, its window all sites).
+  const double span = static_cast<double>(std::max(bounds.x1 - bounds.x0, bounds.y1 - bounds.y0)) + 1;
+  const double tile_steps = std::min(std::round(options.tile / step), span);
+  if (!(tile_steps >= 1))
+    return Status::usage(
+        fmt::format("--tile {} is less than one grid step ({} world units); expected a tile of at least one step",
+                    format_double(options.tile), format_double(step)));
+  steps = static_cast<std::int64_t>(tile_steps);
+  return {};
+}
+
+/// Runs every tile (in Morton order, in parallel), reporting progress; the
+/// first failing tile in id order is the error.
+Status run_tiles(const TileContext& ctx, BuildContext& bc, std::vector<TileOutput>& outputs) {
+  const TileGrid& grid = ctx.grid;
+  outputs.assign(grid.count(), TileOutput{});
+  std::vector<Status> failures(grid.count());
+  const std::vector<std::uint32_t> order = grid.morton_order();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t k = r.begin(); k != r.end(); ++k) {
+      const std::uint32_t id = order[k];
+      failures[id] = run_tile(ctx, id, outputs[id]);
+      bc.advance(grid.count());
+    }
+  });
+  for (const Status& s : failures)
+    if (!s.ok()) return s;
+  return {};
+}
+
 /// The build result's tile rows and totals from the tiles' outputs.
 void summarize_tiles(const TileGrid& grid, const std::vector<TileOutput>& outputs, BuildContext& bc, BuildResult& out) {
   double phase_seconds[TileOutput::kPhases] = {};
   for (const TileOutput& o : outputs) summarize_tile(grid, o, out, phase_seconds);
   add_phase_times(phase_seconds, bc);
 }
-
-/// What every tile of a tiled build reads (held for the tiles' stage).
-struct TileStage {
-  FreeSides free_sides;
-  SiteIndex index;
-  HaloHint learn;
-  TileContext ctx;
-
-  TileStage(const Sites& sites, const Backend& backend, const BuildOptions& options, const TileGrid& grid,
-            std::int64_t halo)
-      : free_sides(sites), index(sites, grid.size), learn(halo) {
-    ctx.free_sides = &free_sides;
-    ctx.index = &index;
-    ctx.backend = &backend;
-    ctx.grid = grid;
-    ctx.halo = halo;
-    if (options.overlap < 0) ctx.learn = &learn;  // --overlap given: every first window uses it
-  }
-};
 
 Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t steps, BuildContext& bc,
              BuildResult& out) {
@@ -214,8 +239,8 @@ Status tiled(const Backend& backend, const BuildOptions& options, std::int64_t s
   std::int64_t halo = 0;
   TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
   MaGraph graph;
-  std::optional<BuildContext::Stage> merge_stage;  // ends once the tiles' memory is given back
-  {                                                // what only the tiles need is freed before the ECM stage
+  std::optional<BuildContext::Stage> merge_stage;       // ends once the tiles' memory is given back
+  {                                                     // what only the tiles need is freed before the ECM stage
     TileStage ts(sites, backend, options, grid, halo);  // not const: the tiles teach its halo hint
     std::vector<TileOutput> outputs;
     {
@@ -247,15 +272,10 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
   TileGrid grid;
   std::int64_t halo = 0;
   TECM_RETURN_IF_ERROR(choose_tiling(sites, options, steps, bc, out, grid, halo));
+  if (options.comm && options.comm->size() > 1)
+    return tiled_distributed(*options.comm, backend, options, grid, halo, one_tile, bc, out, output);
   TileMajorWriter writer(output.path, output.h5, output.file);
-  EcmFileInfo info;
-  info.source = output.scene;
-  info.backend = output.backend;
-  info.scene_hash = output.scene_hash;
-  info.build_options = output.build_options;
-  // --tile as given, the size --tile auto chose, or 0 for one tile.
-  info.tile = one_tile ? 0 : options.tile_auto ? static_cast<double>(grid.size) * sites.grid.step : output.tile;
-  info.overlap = static_cast<double>(halo) * sites.grid.step;
+  const EcmFileInfo info = file_info(sites, options, output, grid, halo, one_tile);
   TECM_RETURN_IF_ERROR(writer.open(sites, info, {grid.ox, grid.oy, grid.size, grid.nx, grid.ny}));
   PortalMerge merge(grid);
   {
@@ -280,9 +300,7 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
     };
     auto build_tile = [&](std::uint32_t id) {
       auto d = std::make_shared<Done>();
-      d->status = run_tile(ts.ctx, id, d->tile);
-      // The file's rows must not depend on which window computed the part.
-      if (d->status.ok()) canonicalize(d->tile);
+      d->status = run_tile_for_file(ts.ctx, id, d->tile);
       bc.advance(count);
       return d;
     };
@@ -330,7 +348,10 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
   std::int64_t steps = 0;
   if (options.tile_auto) {
     const AutoTile a =
-        choose_auto_tile(out.sites, options.auto_tile_threads > 0 ? options.auto_tile_threads : out.threads);
+        // A distributed build plans for every rank's threads.
+        choose_auto_tile(out.sites, options.auto_tile_threads > 0
+                                        ? options.auto_tile_threads
+                                        : out.threads * (options.comm ? options.comm->size() : 1));
     out.tile_auto = true;
     out.tile_reason = a.reason;
     if (a.steps == 0)
@@ -364,9 +385,19 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   BuildContext own;
   BuildContext& bc = options.context ? *options.context : own;
   Status result;
+  Comm* const comm = options.comm && options.comm->size() > 1 ? options.comm : nullptr;
+  if (comm && !stream)
+    return Status::usage("a build over several processes writes the tile-major file (--format 2) only");
   auto work = [&] {
     out.threads = tbb::this_task_arena::max_concurrency();
-    result = normalize_stage(scene, options, bc, out, release);
+    if (comm && options.broadcast_sites) {  // rank 0 normalizes for all
+      if (comm->rank() == 0) result = normalize_stage(scene, options, bc, out, release);
+      result = agree(*comm, result);
+      if (result.ok()) result = broadcast_sites(*comm, out.sites);
+    } else {
+      result = normalize_stage(scene, options, bc, out, release);
+      if (comm) result = agree(*comm, result);  // every rank goes on, or none
+    }
     if (!result.ok()) return;
     result = tiles_or_one(validated, options, force_single, bc, out, stream);
   };
@@ -383,6 +414,15 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   out.diagrams_recomputed = validated.recomputed();
   out.diagrams_undecided = validated.undecided();
   out.backend_report = backend->report();
+  if (comm) {
+    result = agree(*comm, result);
+    if (result.ok()) {  // rank 0 reports every rank's diagrams
+      const auto sums = sum_on_rank0(*comm, {out.diagrams_validated, out.diagrams_recomputed, out.diagrams_undecided});
+      out.diagrams_validated = sums[0];
+      out.diagrams_recomputed = sums[1];
+      out.diagrams_undecided = sums[2];
+    }
+  }
   return result;
 }
 

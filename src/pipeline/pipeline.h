@@ -20,6 +20,7 @@
 #include "tiled_ecm/src/ecm.h"
 #include "tiled_ecm/src/medial_axis.h"
 #include "tiled_ecm/src/normalize.h"
+#include "tiled_ecm/src/pipeline/distributed.h"
 
 namespace tecm {
 
@@ -37,7 +38,7 @@ struct BuildOptions {
   /// gives 1: its levels run side by side, so a small level is one tile and a
   /// large one is cut into tiles of the size that pays on one thread.
   int auto_tile_threads = 0;
-  double tile = 0;                ///< core side in world units; 0: one tile (the single-tile reference)
+  double tile = 0;  ///< core side in world units; 0: one tile (the single-tile reference)
   /// Choose the tile from the scene and the threads (tiler/auto_tile.h):
   /// `tile` is then not read.  One tile is the single-tile reference.
   bool tile_auto = false;
@@ -50,6 +51,15 @@ struct BuildOptions {
   /// stages and tiles (src/build_context.h); null: a context of its own.
   /// Either way BuildResult::measures holds the totals.
   BuildContext* context = nullptr;
+  /// The ranks of a distributed build (src/pipeline/distributed.h), or null:
+  /// this process alone.  Only the tile-major build spreads over ranks; every
+  /// rank calls it with the same scene and options, and rank 0 writes the
+  /// file.  `threads` are each rank's.
+  Comm* comm = nullptr;
+  /// With `comm`: each rank reads and normalizes the scene itself (false, the
+  /// default), or rank 0 alone does and broadcasts the sites (true; the other
+  /// ranks' scenes are not read).  DESIGN.md §14 compares the two.
+  bool broadcast_sites = false;
 };
 
 /// Per tile, in grid units (see io/ecm_h5.h for the file's world units).
@@ -57,7 +67,7 @@ struct TileSummary {
   IBox core, window;  ///< the core and the final window
   std::uint64_t sites = 0, nodes = 0, fragments = 0;
   std::uint32_t iterations = 0;  ///< windows tried; 0: skipped (no site meets the core, which is not free)
-  bool fallback = false;  ///< the final window's diagram came from the backend's fallback
+  bool fallback = false;         ///< the final window's diagram came from the backend's fallback
   double seconds = 0;
 };
 
@@ -99,6 +109,10 @@ struct BuildResult {
   struct Streamed {
     std::uint64_t nodes = 0, vertices = 0, fragments = 0, portals = 0;
   } streamed;
+  /// A distributed build, on rank 0: each rank's share, by rank (empty in a
+  /// build of one process), and the bytes all ranks sent each other.
+  std::vector<RankSummary> ranks;
+  std::uint64_t exchanged_bytes = 0;
 };
 
 /// Where build_tile_major writes, and what the file records.
