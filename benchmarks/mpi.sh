@@ -8,6 +8,9 @@
 # --stats), the bytes the ranks exchanged against the file's size, rank 0's
 # write of the parts, and whether the two files are bitwise equal.
 #   benchmarks/mpi.sh [BUILD_DIR] [SEGMENTS] [TILE] [ROUNDS]
+# MPIRUN_ARGS: mpirun's options (default --bind-to none: OpenMPI's default
+# binding to cores cost 15-30% here, docs/MPI.md); BROADCAST=0 leaves out the
+# --rank-input broadcast row.
 set -euo pipefail
 build=${1:-build}; segments=${2:-10000000}; tile=${3:-4096}; rounds=${4:-1}
 bin="$build/tiled_ecm"; mpi="$build/tiled_ecm_mpi"
@@ -15,6 +18,8 @@ bin="$build/tiled_ecm"; mpi="$build/tiled_ecm_mpi"
 command -v mpirun >/dev/null || { echo "mpi.sh: needs mpirun (Debian package openmpi-bin)" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "mpi.sh: needs /usr/bin/time (Debian package time)" >&2; exit 2; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mpirun_args=${MPIRUN_ARGS---bind-to none}
+broadcast=${BROADCAST:-1}
 work=$(mktemp -d "${TMPDIR:-/tmp}/tecm_mpi.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 scene="$work/huge.pri"
@@ -32,7 +37,7 @@ for round in $(seq "$rounds"); do
   printf '| 1 process x 2 threads | %s | %.0f | %s | %s | - | %s | - | - |\n' "$wall" "$(echo "$rss / 1024" | bc -l)" \
     "$(json "$work/one.json" '"%.1f" % (d["seconds"]["read"] + d["seconds"]["normalize"])')" \
     "$(json "$work/one.json" '"%.1f" % d["seconds"]["tiles"]')" "$(stat -c %s "$work/one.ecm.h5")"
-  /usr/bin/time -f '%e %M' -o "$work/t2" mpirun -np 2 "$mpi" "$scene" --tile "$tile" --threads 1 -q \
+  /usr/bin/time -f '%e %M' -o "$work/t2" mpirun -np 2 $mpirun_args "$mpi" "$scene" --tile "$tile" --threads 1 -q \
     -o "$work/two.ecm.h5" --stats "$work/two.json"
   read -r wall rss < "$work/t2"
   bytes=$(stat -c %s "$work/two.ecm.h5")
@@ -42,7 +47,8 @@ for round in $(seq "$rounds"); do
     "$(json "$work/two.json" '"%.1f" % (d["seconds"]["read"] + d["seconds"]["normalize"])')" \
     "$(json "$work/two.json" '"%.1f" % d["seconds"]["tiles"]')" "$ex" "$bytes" \
     "$(echo "100 * $ex / $bytes" | bc -l)" "$(json "$work/two.json" '"%.1f" % d["seconds"]["write_parts"]')"
-  /usr/bin/time -f '%e %M' -o "$work/t3" mpirun -np 2 "$mpi" "$scene" --tile "$tile" --threads 1 -q \
+  if [[ $broadcast == 1 ]]; then
+  /usr/bin/time -f '%e %M' -o "$work/t3" mpirun -np 2 $mpirun_args "$mpi" "$scene" --tile "$tile" --threads 1 -q \
     --rank-input broadcast -o "$work/three.ecm.h5" --stats "$work/three.json"
   read -r wall rss < "$work/t3"
   ex=$(json "$work/three.json" 'd["build"]["exchanged_bytes"]')
@@ -51,10 +57,12 @@ for round in $(seq "$rounds"); do
     "$wall" "$ranks" "$(json "$work/three.json" '"%.1f" % (d["seconds"]["read"] + d["seconds"]["normalize"])')" \
     "$(json "$work/three.json" '"%.1f" % d["seconds"]["tiles"]')" "$ex" "$bytes" \
     "$(echo "100 * $ex / $bytes" | bc -l)" "$(json "$work/three.json" '"%.1f" % d["seconds"]["write_parts"]')"
+  fi
   for f in two three; do
+    [[ -f $work/$f.json ]] || continue
     json "$work/$f.json" '"  %s: rank tile seconds (busy) " % sys.argv[3] + " / ".join("%.1f" % r["tile_seconds"] for r in d["ranks"])' "$f"
   done
-  if cmp -s "$work/one.ecm.h5" "$work/two.ecm.h5" && cmp -s "$work/one.ecm.h5" "$work/three.ecm.h5"; then
+  if cmp -s "$work/one.ecm.h5" "$work/two.ecm.h5" && { [[ $broadcast == 0 ]] || cmp -s "$work/one.ecm.h5" "$work/three.ecm.h5"; }; then
     echo "round $round: files bitwise equal"; else echo "round $round: FILES DIFFER"; fi
   rm -f "$work/one.ecm.h5" "$work/two.ecm.h5" "$work/three.ecm.h5"
 done

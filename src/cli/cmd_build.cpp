@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sched.h>
 #include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
@@ -360,6 +361,22 @@ Status finish_outputs(const BuildCommand& o, const std::string& output, const Sc
   return {};
 }
 
+/// A rank that mpirun bound to fewer CPUs than its threads (OpenMPI binds
+/// each rank to one core by default with two ranks, to a socket with more):
+/// the threads share them.  Says so on this rank's stderr, naming the fix.
+void warn_if_bound(const Comm& comm, int threads) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return;
+  const long bound = CPU_COUNT(&set), online = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (bound >= online || (threads > 0 && bound >= threads)) return;
+  fmt::print(stderr,
+             "tiled_ecm_mpi: warning: rank {} is bound to {} of this machine's {} CPUs, and {} share them; run "
+             "mpirun with --bind-to none (or --map-by ppr:1:node:pe=N for N cores a rank)\n",
+             comm.rank(), bound, online,
+             threads > 0 ? fmt::format("its --threads {}", threads) : std::string("its threads (--threads 0)"));
+}
+
 /// `comm`: the ranks of a distributed build (tiled_ecm_mpi), or null.  Every
 /// rank runs this; each step that can fail on one rank alone is agreed, so
 /// all go on or all stop with the same error.  Rank 0 writes and prints.
@@ -371,6 +388,7 @@ Status run_build(BuildCommand o, Comm* comm) {
   Comm* const ranks = comm && comm->size() > 1 ? comm : nullptr;
   const bool lead = !ranks || ranks->rank() == 0;
   auto agreed = [ranks](Status s) { return ranks ? agree(*ranks, s) : s; };
+  if (ranks && !o.quiet) warn_if_bound(*ranks, o.threads);
   if (!lead) o.quiet = true;
   const std::string output = o.output.empty() ? default_output(o.scene) : o.output;
   if (output == "-")

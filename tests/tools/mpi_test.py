@@ -182,6 +182,21 @@ class Mpi(unittest.TestCase):
         self.assertFalse(os.path.exists(self.path("x.ecm.h5")))
         self.assertEqual(self.leftovers(), [])
 
+    def test_a_rank_bound_to_fewer_cpus_than_its_threads_says_so(self):
+        if os.cpu_count() < 2:
+            self.skipTest("needs 2 CPUs to bind each rank to one")
+        scene = self.path("city.pri")
+        ok([BINARY, "gen", "city", "100", "-q", "-o", scene])
+        forwarded = [MPIRUN, "-np", "2", "--bind-to", "core", MPI_BINARY, scene, "--tile", "64"]
+        rc, out, err = run(forwarded + ["--threads", "2", "-o", self.path("b.ecm.h5")])
+        self.assertEqual(rc, 0, err)
+        self.assertIn("is bound to 1 of this machine's", err)
+        self.assertIn("--bind-to none", err)
+        rc, out, err = run([MPIRUN, "-np", "2", "--bind-to", "none", MPI_BINARY, scene, "--tile", "64", "--threads",
+                            "2", "-o", self.path("n.ecm.h5")])
+        self.assertEqual(rc, 0, err)
+        self.assertNotIn("is bound to", err)
+
     def test_one_rank_is_the_one_process_build(self):
         scene = self.path("city.pri")
         ok([BINARY, "gen", "city", "300", "-q", "-o", scene])
