@@ -176,7 +176,7 @@ void suggest_options(CLI::App& app, const std::vector<std::string>& args) {
 constexpr const char* kMpiDescription =
     "tiled_ecm_mpi builds the ECM of one scene over the processes of an MPI job (mpirun), writing the same "
     "tile-major file (format 2) as one tiled_ecm process with the same --tile, bit for bit (docs/MPI.md).\n\n"
-    "  mpirun -np 2 tiled_ecm_mpi SCENE.pri --tile 4096 --threads 1 -o OUT.ecm.h5\n\n"
+    "  mpirun -np 2 --bind-to none tiled_ecm_mpi SCENE.pri --tile 4096 --threads 1 -o OUT.ecm.h5\n\n"
     "Every rank reads the scene; the output's directory must be one file system that every rank sees (each "
     "rank keeps its finished tiles in a temporary file there until rank 0 writes the output).  The other "
     "commands are tiled_ecm's.\n\n"
