@@ -16,4 +16,9 @@ void set_release_hook(ReleaseHook hook);
 /// Calls the hook, if any.
 void release_free_memory();
 
+/// This process's peak resident memory so far, and its resident memory now,
+/// in MiB (Linux: getrusage and /proc/self/statm; 0 where unknown).
+double peak_rss_mib();
+double current_rss_mib();
+
 }  // namespace tecm

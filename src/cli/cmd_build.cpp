@@ -23,6 +23,7 @@
 #include "tiled_ecm/src/cli/memory.h"
 #include "tiled_ecm/src/cli/progress.h"
 #include "tiled_ecm/src/cli/scene_options.h"
+#include "tiled_ecm/src/memory.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tiled_ecm/src/text.h"
@@ -456,21 +457,6 @@ Status run_build(BuildCommand o, Comm* comm) {
 }
 
 }  // namespace
-
-double current_rss_mib() {
-  long pages = 0, resident = 0;
-  if (std::FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
-    std::fclose(f);
-  }
-  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
-}
-
-double peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 void add_build_command(CLI::App& app, std::function<Status()>& run, Comm* comm) {
   auto o = std::make_shared<BuildCommand>();

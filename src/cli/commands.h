@@ -27,9 +27,4 @@ void add_batch_command(CLI::App& app, std::function<Status()>& run);
 /// parses, runs, prints the error, returns the exit code.
 int run_main(int argc, char** argv, Comm* comm);
 
-/// Peak resident memory of this process so far, in MiB.
-double peak_rss_mib();
-/// Resident memory now, MiB.
-double current_rss_mib();
-
 }  // namespace tecm::cli

@@ -279,7 +279,7 @@ int run_main(int argc, char** argv, Comm* comm) {
         tecm::Status::io_error(fmt::format("out of memory (an allocation failed; resident memory peaked at {:.0f} MiB "
                                            "so far): free memory, raise the limit "
                                            "(ulimit -v), or build in smaller tiles (--tile)",
-                                           tecm::cli::peak_rss_mib()));
+                                           tecm::peak_rss_mib()));
   } catch (const std::exception& e) {
     thrown = true;
     status = tecm::Status::internal(std::string("a bug: an unexpected exception (") + e.what() +

@@ -3,27 +3,27 @@
 // The protocol, every rank in the same order:
 //  1. the tiling (chosen by every rank alike) and its share: a contiguous run
 //     of the Morton order, cut where the running sum of work (sites in the
-//     core plus a fixed cost per tile) crosses a multiple of total / ranks;
-//  2. its tiles through the same pipeline as one process, each finished part
-//     appended to the rank's spool and its portals kept; ranks > 0 tell rank 0
-//     how many tiles they finished (at most four times a second) and look for
-//     an abort; rank 0 reads those messages between its own tiles;
+//     core plus a fixed cost per tile) crosses the rank's slice (rank 0's
+//     smaller by the copy it also does); rank 0 opens the file, and learns
+//     every rank's spool;
+//  2. its tiles, in id order, through the same pipeline as one process, each
+//     finished part appended to the rank's spool and its portals kept; ranks
+//     > 0 tell rank 0 how many tiles they finished and where their parts are
+//     (at most four times a second) and look for an abort; rank 0 copies each
+//     part into the file through the one writer in tile-id order as soon as
+//     it and every tile before it are spooled, so the bytes are those of one
+//     process;
 //  3. each rank tells rank 0 it is done (or failed: then rank 0 tells the
 //     others to stop), and rank 0 tells every rank whether to go on;
-//  4. the portals, tile summaries and spool offsets go up a binary tree;
-//  5. rank 0 links the portals and writes the file, reading the parts back
-//     from the spools in tile-id order through the one writer, so the bytes
-//     are those of one process; every rank learns whether it worked.
+//  4. the portals and tile rows go up a binary tree;
+//  5. rank 0 links the portals and finishes the file; every rank learns
+//     whether it worked.
 #include <fmt/format.h>
-#include <sys/resource.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
-
-#include <oneapi/tbb/parallel_pipeline.h>
 
 #include "tiled_ecm/io/ecm_tiles.h"
 #include "tiled_ecm/merge/portals.h"
@@ -73,12 +73,6 @@ Status get_status(ByteReader& r) {
   }
 }
 
-double peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
-
 /// Rank 0 also copies every part into the file, which costs about this
 /// share of the tiles' work (measured on gen huge: 3.5% at 1M segments, 4.5%
 /// at 10M, --tile 4096, no deflate); its own share of tiles is smaller by it.
@@ -97,9 +91,10 @@ std::vector<int> share_tiles(const Sites& sites, const TileGrid& grid, const std
   for (const SiteSegment& s : sites.segments) ++work[tile_of(sites.points[s.a])];
   long double total = 0;
   for (const std::uint64_t w : work) total += static_cast<long double>(w);
-  // Rank 0's slice is [0, first), rank r's [first + (r - 1) * rest, first + r * rest).
-  const long double first = ranks == 1 ? 1 : std::max<long double>(0, (1 - (ranks - 1) * kCopyCost) / ranks);
-  const long double rest = ranks == 1 ? 0 : (1 - first) / (ranks - 1);
+  // Rank 0's slice is [0, first), rank r's [first + (r - 1) * rest, first + r * rest)
+  // (ranks > 1: one process never comes here).
+  const long double first = std::max<long double>(0, (1 - (ranks - 1) * kCopyCost) / ranks);
+  const long double rest = (1 - first) / (ranks - 1);
   std::vector<int> owner(order.size());
   long double before = 0;
   for (std::size_t k = 0; k < order.size(); ++k) {
@@ -313,31 +308,11 @@ Status run_share(Comm& comm, const std::vector<std::uint32_t>& mine, stages::Til
   const auto start = std::chrono::steady_clock::now();
   std::optional<Coordinator> coord;
   if (copier) coord.emplace(comm, bc, count, *copier);
-  struct Done {
-    TileOutput tile;
-    Status status;
-  };
   Status failure;
-  std::atomic<bool> stop{false};
   bool aborted = false;
-  std::size_t next = 0;
   std::uint64_t unreported = 0;
   std::vector<Location> unsent;
   auto last_report = std::chrono::steady_clock::now();
-  const std::size_t in_flight = 2 * static_cast<std::size_t>(std::max(1, out.threads));
-  auto next_id = [&](tbb::flow_control& fc) -> std::uint32_t {
-    if (next == mine.size() || stop.load()) {
-      fc.stop();
-      return 0;
-    }
-    return mine[next++];
-  };
-  auto build_tile = [&](std::uint32_t id) {
-    auto d = std::make_shared<Done>();
-    d->status = stages::run_tile_for_file(ts.ctx, id, d->tile);
-    if (coord) bc.advance(count);
-    return d;
-  };
   // Progress and the places of the tiles spooled since the last message.
   auto message = [&](Control kind) {
     ByteWriter w;
@@ -348,17 +323,14 @@ Status run_share(Comm& comm, const std::vector<std::uint32_t>& mine, stages::Til
     unsent.clear();
     return w;
   };
-  auto keep_tile = [&](const std::shared_ptr<Done>& d) {
-    if (stop.load()) return;
-    const TileOutput& o = d->tile;
+  // Keeps a built tile; false to stop.
+  auto keep = [&](TileOutput& o, Status s) {
     Location at{o.id, static_cast<std::uint32_t>(comm.rank())};
-    Status s = std::move(d->status);
     if (s.ok()) s = spool.append(o.id, o.core, o.skipped, o, at.offset, at.size);
     if (s.ok() && coord) s = spool.flush();  // rank 0 copies it from there
     if (!s.ok()) {
       failure = std::move(s);
-      stop = true;
-      return;
+      return false;
     }
     merge.add(o.id, o.core, o);
     BuildResult row;  // summarize_tile's row and phase seconds
@@ -370,33 +342,30 @@ Status run_share(Comm& comm, const std::vector<std::uint32_t>& mine, stages::Til
     }
     if (coord) {
       coord->located(at);
-      if (coord->poll()) stop = true;
-      return;
+      return !coord->poll();
     }
     ++unreported;
     unsent.push_back(at);
     int from = 0;
     std::string bytes;
-    if (comm.poll(kAbort, from, bytes)) {
-      aborted = true;
-      stop = true;
-    }
+    if (comm.poll(kAbort, from, bytes)) aborted = true;
     const auto now = std::chrono::steady_clock::now();
     if (now - last_report > std::chrono::milliseconds(250)) {
       if (Status f = spool.flush(); !f.ok()) {  // rank 0 reads what it is told of
         failure = std::move(f);
-        stop = true;
-        return;
+        return false;
       }
       comm.send(0, kControl, message(Control::progress).bytes());
       last_report = now;
     }
+    return !aborted;
   };
-  using tbb::filter_mode;
-  tbb::parallel_pipeline(in_flight,
-                         tbb::make_filter<void, std::uint32_t>(filter_mode::serial_in_order, next_id) &
-                             tbb::make_filter<std::uint32_t, std::shared_ptr<Done>>(filter_mode::parallel, build_tile) &
-                             tbb::make_filter<std::shared_ptr<Done>, void>(filter_mode::serial_in_order, keep_tile));
+  stages::stream_tiles(
+      ts.ctx, mine, out.threads,
+      [&] {
+        if (coord) bc.advance(count);
+      },
+      keep);
   busy = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (failure.ok()) failure = spool.close();
   if (!failure.ok()) unsent.clear();  // not flushed: rank 0 must not read them
@@ -421,11 +390,6 @@ Status gather(Comm& comm, PortalMerge& merge, Gathered& g) {
   Status status;
   for (int step = 1; step < ranks; step *= 2) {
     if (rank % (2 * step) == step) {
-      // This rank's row counts the message that carries it (its size does
-      // not depend on the count, nor on the 8 bytes of its length).
-      for (Gathered::Rank& r : g.ranks)
-        if (r.rank == static_cast<std::uint32_t>(rank))
-          r.summary.bytes_sent += g.pack(merge).size() + sizeof(std::uint64_t);
       comm.send(rank - step, kGather, g.pack(merge));
       return {};
     }
@@ -435,6 +399,9 @@ Status gather(Comm& comm, PortalMerge& merge, Gathered& g) {
       comm.receive(from, kGather, bytes);
       // Keep receiving what the tree sends even after a failure: no rank may wait forever.
       if (status.ok()) status = g.unpack(bytes, merge);
+      // The sender's row counts the message that carried it (and its length).
+      for (Gathered::Rank& r : g.ranks)
+        if (r.rank == static_cast<std::uint32_t>(from)) r.summary.bytes_sent += bytes.size() + sizeof(std::uint64_t);
     }
   }
   return status;

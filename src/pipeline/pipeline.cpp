@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <atomic>
 #include <memory>
+#include <numeric>
 #include <optional>
 
 #include <oneapi/tbb/blocked_range.h>
@@ -142,6 +143,37 @@ Status run_tile_for_file(const TileContext& ctx, std::uint32_t id, TileOutput& o
   // The file's rows must not depend on which window computed the part.
   canonicalize(out);
   return {};
+}
+
+void stream_tiles(const TileContext& ctx, std::span<const std::uint32_t> ids, int threads,
+                  const std::function<void()>& built, const std::function<bool(TileOutput&, Status)>& keep) {
+  struct Done {  // a tile run, handed to `keep` in order
+    TileOutput tile;
+    Status status;
+  };
+  std::atomic<bool> stop{false};
+  std::size_t next = 0;
+  auto next_id = [&](tbb::flow_control& fc) -> std::uint32_t {
+    if (next == ids.size() || stop.load()) {
+      fc.stop();
+      return 0;
+    }
+    return ids[next++];
+  };
+  auto build_tile = [&](std::uint32_t id) {
+    auto d = std::make_shared<Done>();
+    d->status = run_tile_for_file(ctx, id, d->tile);
+    built();
+    return d;
+  };
+  auto keep_tile = [&](const std::shared_ptr<Done>& d) {
+    if (!stop.load() && !keep(d->tile, std::move(d->status))) stop = true;
+  };
+  using tbb::filter_mode;
+  tbb::parallel_pipeline(2 * static_cast<std::size_t>(std::max(1, threads)),
+                         tbb::make_filter<void, std::uint32_t>(filter_mode::serial_in_order, next_id) &
+                             tbb::make_filter<std::uint32_t, std::shared_ptr<Done>>(filter_mode::parallel, build_tile) &
+                             tbb::make_filter<std::shared_ptr<Done>, void>(filter_mode::serial_in_order, keep_tile));
 }
 
 EcmFileInfo file_info(const Sites& sites, const BuildOptions& options, const TileMajorOutput& output,
@@ -282,46 +314,22 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
     const BuildContext::Stage stage(bc, "tiles");
     TileStage ts(sites, backend, options, grid, halo);  // not const: the tiles teach its halo hint
     double phase_seconds[TileOutput::kPhases] = {};
-    struct Done {  // a tile run, passed to the writer in id order
-      TileOutput tile;
-      Status status;
-    };
     Status failure;
-    std::atomic<bool> failed{false};
-    std::uint32_t next = 0;
     const auto count = static_cast<std::uint32_t>(grid.count());
-    const std::size_t in_flight = 2 * static_cast<std::size_t>(std::max(1, out.threads));
-    auto next_id = [&](tbb::flow_control& fc) -> std::uint32_t {
-      if (next == count || failed.load()) {
-        fc.stop();
-        return 0;
-      }
-      return next++;
-    };
-    auto build_tile = [&](std::uint32_t id) {
-      auto d = std::make_shared<Done>();
-      d->status = run_tile_for_file(ts.ctx, id, d->tile);
-      bc.advance(count);
-      return d;
-    };
-    auto write_tile = [&](const std::shared_ptr<Done>& d) {
-      if (failed.load()) return;
-      const TileOutput& o = d->tile;
-      Status s = std::move(d->status);
-      if (s.ok()) s = writer.add_tile(o.id, o.core, o.skipped, o);
-      if (!s.ok()) {
-        failure = std::move(s);
-        failed = true;
-        return;
-      }
-      merge.add(o.id, o.core, o);
-      summarize_tile(grid, o, out, phase_seconds);
-    };
-    using tbb::filter_mode;
-    tbb::parallel_pipeline(
-        in_flight, tbb::make_filter<void, std::uint32_t>(filter_mode::serial_in_order, next_id) &
-                       tbb::make_filter<std::uint32_t, std::shared_ptr<Done>>(filter_mode::parallel, build_tile) &
-                       tbb::make_filter<std::shared_ptr<Done>, void>(filter_mode::serial_in_order, write_tile));
+    std::vector<std::uint32_t> ids(count);
+    std::iota(ids.begin(), ids.end(), 0u);
+    stream_tiles(
+        ts.ctx, ids, out.threads, [&] { bc.advance(count); },
+        [&](TileOutput& o, Status s) {
+          if (s.ok()) s = writer.add_tile(o.id, o.core, o.skipped, o);
+          if (!s.ok()) {
+            failure = std::move(s);
+            return false;
+          }
+          merge.add(o.id, o.core, o);
+          summarize_tile(grid, o, out, phase_seconds);
+          return true;
+        });
     TECM_RETURN_IF_ERROR(failure);
     add_phase_times(phase_seconds, bc);
     warn_if_most_grew(grid, sites.grid.step, bc, out);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <string>
 
 #include "tiled_ecm/backends/backend.h"
@@ -38,6 +40,14 @@ struct TileStage {
 /// Runs tile `id` for the tile-major file: its part in canonical order, or
 /// the failure the tests planted (TECM_TEST_FAIL_TILE).
 Status run_tile_for_file(const TileContext& ctx, std::uint32_t id, TileOutput& out);
+
+/// Runs tiles `ids`, in that order, through a TBB pipeline with two tiles per
+/// thread in flight: each is built in parallel (run_tile_for_file; `built`
+/// is told after each), then handed, in order and one at a time, to `keep`
+/// with its status.  `keep` returns false to stop: no tile starts after it,
+/// and those already built are not handed over.  `threads`: the arena's.
+void stream_tiles(const TileContext& ctx, std::span<const std::uint32_t> ids, int threads,
+                  const std::function<void()>& built, const std::function<bool(TileOutput&, Status)>& keep);
 
 /// A tile's row of the build result, and its share of the per-phase seconds.
 void summarize_tile(const TileGrid& grid, const TileOutput& o, BuildResult& out, double phase_seconds[]);

@@ -317,7 +317,6 @@ TEST(Distributed, SpoolRecordsReadBackAndDamagedOnesAreRefused) {
     EXPECT_EQ(reader.read(o0, s0 - 1, 4, t).code(), StatusCode::io_error);
   }
   // A fragment end out of range (a flipped byte in its index) is refused.
-  std::string bytes = file_bytes(path);
   TilePart bad = part;
   bad.fragments[1].end[1].index = 7;  // no seam 7
   TileSpool other(dir.file("bad.ecm.h5"), 0);
