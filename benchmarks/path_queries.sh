@@ -2,7 +2,7 @@
 # Route queries (issue 19): queries per second and route lengths of `tiled_ecm
 # path --queries` for random start/goal pairs on a city, at radius 0 and a
 # radius near the median street half-width, on 1 and 2 threads; and the
-# shortest path for a point against the route along the ECM.
+# shortest path for the disk (--shortest) against the route along the ECM.
 #
 #   benchmarks/path_queries.sh [BUILD_DIR] [CITY_SIZE] [PAIRS]   (default 90000: ~1M segments; 10000 pairs)
 set -euo pipefail
@@ -35,7 +35,6 @@ printf '%-8s %-8s %-10s %12s %8s %14s %14s\n' radius threads mode "queries/s" fo
 for radius in 0 "$half"; do
   for threads in 1 2; do
     for mode in route shortest; do
-      [[ $mode == shortest && $radius != 0 ]] && continue
       extra=()
       [[ $mode == shortest ]] && extra=(--shortest)
       "$bin" path "$work/city.ecm.h5" --queries "$work/q.txt" --radius "$radius" --threads "$threads" \

@@ -6,7 +6,8 @@
 //   ecm.nearest((10, 30))            # dict: where, clearance, obstacle_point, retracted, ...
 //   r = ecm.route((10, 30), (90, 30), radius=0.5)
 //   r.outcome, r.length, r.points    # points: an (N, 2) float64 array
-//   p = tiled_ecm.shortest_path(r)   # (points, length), a point agent (radius 0)
+//   p = tiled_ecm.shortest_path(r)   # (points, length) for the route's disk
+//   tiled_ecm.shortest_path_pieces(r)  # [dict: kind 'segment' or 'arc', from, to, length, center, ccw]
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -109,5 +110,30 @@ PYBIND11_MODULE(tiled_ecm, m) {
         return py::make_tuple(to_array(sp.points), sp.length);
       },
       py::arg("route"),
-      "The shortest path in a found route's corridor for a point agent: (an (N, 2) array, its length)");
+      "The shortest path for the route's disk inside its corridor: (an (N, 2) array, its length); radius 0: "
+      "start, the obstacle corners it bends at, goal; a disk: arcs sampled every 5 degrees");
+  m.def(
+      "shortest_path_pieces",
+      [](const Route& r) {
+        tecm::ShortestPath sp;
+        if (const tecm::Status s = tecm::shortest_path(r, sp); !s.ok()) throw py::value_error(s.to_string());
+        py::list out;
+        for (const tecm::ShortestPath::Piece& p : sp.pieces) {
+          py::dict d;
+          const bool arc = p.kind == tecm::ShortestPath::Piece::Kind::arc;
+          d["kind"] = arc ? "arc" : "segment";
+          d["from"] = py::make_tuple(p.from.x, p.from.y);
+          d["to"] = py::make_tuple(p.to.x, p.to.y);
+          d["length"] = p.length;
+          if (arc) {
+            d["center"] = py::make_tuple(p.center.x, p.center.y);
+            d["ccw"] = p.ccw;
+          }
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("route"),
+      "The same path as its pieces: dicts with kind ('segment' or 'arc'), from, to, length, and for arcs "
+      "center (the obstacle corner) and ccw (counter-clockwise: the obstacle on the left)");
 }

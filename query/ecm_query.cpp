@@ -338,24 +338,78 @@ struct EcmQuery::Impl {
     return bd < kInf;
   }
 
-  /// The least clearance along edge k between offsets lo and hi (its nodes
-  /// there and the clearances at the ends given).
+  /// The least clearance along the medial axis between nodes n and n + 1
+  /// of one edge, from P to Q on it (clearances cP and cQ there).  Between
+  /// two nodes the sites stay the same: two segments (the clearance is
+  /// linear: least at an end), two points (the axis is their bisector, the
+  /// clearance the distance to either: least at the point of PQ nearest
+  /// it), or a point and a segment (a parabola, least at its vertex, where
+  /// the point's foot on the segment's line lies between P's and Q's).
+  double piece_clearance(std::uint32_t n, Vec2 P, Vec2 Q, double cP, double cQ) const {
+    const EcmNode &a = f.ecm.nodes[n], &b = f.ecm.nodes[n + 1];
+    const Vec2 la{a.left_x, a.left_y}, lb{b.left_x, b.left_y}, ra{a.right_x, a.right_y}, rb{b.right_x, b.right_y};
+    const bool lp = la.x == lb.x && la.y == lb.y, rp = ra.x == rb.x && ra.y == rb.y;
+    double m = std::min(cP, cQ);
+    if (lp && rp) {
+      double t = 0;
+      m = std::min(m, dist(la, closest_on_segment(P, Q, la, t)));
+    } else if (lp || rp) {
+      const Vec2 A = lp ? la : ra, s0 = lp ? ra : la, s1 = lp ? rb : lb;
+      const double len = dist(s0, s1);
+      if (len > 0) {
+        const Vec2 d{(s1.x - s0.x) / len, (s1.y - s0.y) / len};
+        auto along = [&](Vec2 x) { return (x.x - s0.x) * d.x + (x.y - s0.y) * d.y; };
+        const double tA = along(A), tP = along(P), tQ = along(Q);
+        if (tA >= std::min(tP, tQ) && tA <= std::max(tP, tQ))
+          m = std::min(m, std::abs(d.x * (A.y - s0.y) - d.y * (A.x - s0.x)) / 2);
+      }
+    }
+    return m;
+  }
+
+  /// The least clearance along edge k between offsets lo and hi (the
+  /// clearances at those ends given): its nodes there, and the least of
+  /// each piece between them (an edge's least clearance may lie between two
+  /// nodes).
   double part_clearance(std::uint32_t k, double lo, double hi, double end_lo, double end_hi) const {
     const EcmEdge& ed = f.ecm.edges[k];
     if (lo > hi) std::swap(lo, hi), std::swap(end_lo, end_hi);
     double m = std::min(end_lo, end_hi);
-    for (std::uint32_t i = 0; i < ed.node_count; ++i) {
+    auto pos = [&](std::uint32_t n) { return Vec2{f.ecm.nodes[n].x, f.ecm.nodes[n].y}; };
+    for (std::uint32_t i = 0; i + 1 < ed.node_count; ++i) {
       const std::uint32_t n = ed.node_offset + i;
-      if (node_at[n] >= lo && node_at[n] <= hi) m = std::min(m, f.ecm.nodes[n].clearance);
+      const double a = node_at[n], b = node_at[n + 1];
+      if (b < lo || a > hi) continue;
+      // The piece's part in [lo, hi], its ends placed along the chord.
+      auto at = [&](double t) {
+        const double w = b > a ? std::clamp((t - a) / (b - a), 0.0, 1.0) : 0.0;
+        const Vec2 p0 = pos(n), p1 = pos(n + 1);
+        return Vec2{p0.x + w * (p1.x - p0.x), p0.y + w * (p1.y - p0.y)};
+      };
+      const double c0 = a >= lo ? f.ecm.nodes[n].clearance : end_lo,
+                   c1 = b <= hi ? f.ecm.nodes[n + 1].clearance : end_hi;
+      m = std::min(m, piece_clearance(n, at(std::max(a, lo)), at(std::min(b, hi)), c0, c1));
     }
     return m;
+  }
+
+  /// Whether `foot`, a closest point on site s, is an obstacle corner or a
+  /// point obstacle: s is a point, or `foot` is one end of segment s.
+  bool corner(SiteId s, Vec2 foot) const {
+    if (!is_segment_site(s)) return true;
+    const std::uint32_t k = site_index(s);
+    if (k >= f.segment_sides.size()) return false;
+    const Vec2 a = point(f.segment_ends[2 * k]), b = point(f.segment_ends[2 * k + 1]);
+    const double near = 1e-9 * dist(a, b);
+    return dist(foot, a) <= near || dist(foot, b) <= near;
   }
 
   /// Node n's portal, travelling its edge forward (v0 to v1) or backward.
   Route::Portal portal(std::uint32_t n, bool forward) const {
     const EcmNode& e = f.ecm.nodes[n];
     const Vec2 l{e.left_x, e.left_y}, r{e.right_x, e.right_y};
-    return forward ? Route::Portal{{e.x, e.y}, l, r} : Route::Portal{{e.x, e.y}, r, l};
+    const bool lc = corner(e.left_site, l), rc = corner(e.right_site, r);
+    return forward ? Route::Portal{{e.x, e.y}, l, r, lc, rc} : Route::Portal{{e.x, e.y}, r, l, rc, lc};
   }
 
   /// The nodes of edge k from offset `from` to offset `to` (either way),
@@ -381,12 +435,13 @@ struct EcmQuery::Impl {
 
   /// A retraction's portal: its two closest points, left and right of the
   /// direction `d` of travel there.
-  static Route::Portal retraction_portal(const Nearest& n, Vec2 d) {
+  Route::Portal retraction_portal(const Nearest& n, Vec2 d) const {
     const Vec2 a = n.obstacle_point, b = n.other_point, r = n.retracted;
     // By the point more to one side (the other may lie straight behind).
     const double sa = d.x * (a.y - r.y) - d.y * (a.x - r.x), sb = d.x * (b.y - r.y) - d.y * (b.x - r.x);
     const bool a_left = std::abs(sa) >= std::abs(sb) ? sa > 0 : sb < 0;
-    return a_left ? Route::Portal{r, a, b} : Route::Portal{r, b, a};
+    const bool ac = corner(n.site, a), bc = corner(n.other_site, b);
+    return a_left ? Route::Portal{r, a, b, ac, bc} : Route::Portal{r, b, a, bc, ac};
   }
 };
 
@@ -441,6 +496,7 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   const Impl& m = *impl_;
   const Ecm& e = m.f.ecm;
   Route out;
+  out.radius = radius;
   out.start = nearest(start);
   out.goal = nearest(goal);
   if (out.start.where != Nearest::Where::free) return out.outcome = Route::Outcome::start_not_free, out;
@@ -569,7 +625,7 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
           prev = out.points[k];
           break;
         }
-      out.corridor.push_back(Impl::retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
+      out.corridor.push_back(m.retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
     } else {  // arriving at a vertex
       out.corridor.push_back(m.portal(forward ? last : first, forward));
     }
@@ -582,101 +638,13 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
         next = out.points[k];
         break;
       }
-    out.corridor.front() = Impl::retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
+    out.corridor.front() = m.retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
   }
   out.points.push_back(goal);
   out.ecm_length = total;
   out.length = dist(start, s.retracted) + total + dist(g.retracted, goal);
   out.outcome = Route::Outcome::found;
   return out;
-}
-
-namespace {
-
-/// (b - a) x (c - a): positive when c is left of a -> b.
-double cross(Vec2 a, Vec2 b, Vec2 c) { return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x); }
-bool same(Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; }
-
-}  // namespace
-
-Status shortest_path(const Route& route, ShortestPath& out) {
-  out = {};
-  if (route.outcome != Route::Outcome::found || route.points.size() < 2)
-    return Status::usage(std::string("no shortest path: ") + to_string(route.outcome));
-  // Portals: the start (a point), the corridor, the goal (a point).  The
-  // funnel (apex, left and right rays) narrows portal by portal; when one
-  // side crosses the other, that side's point is a corner of the path and
-  // the new apex.
-  // The corridor begins at the first portal whose chord (left to right)
-  // still lies ahead of the start: the start lies in its retraction's
-  // clearance disk, and a chord it is already past (on the side the corridor
-  // goes on, or on the chord) is dropped.  The goal likewise from the end.
-  // Start and goal in one clearance disk: a segment.
-  const Vec2 start = route.points.front(), goal = route.points.back();
-  const std::vector<Route::Portal>& c = route.corridor;
-  auto side = [](const Route::Portal& q, Vec2 x) { return cross(q.left, q.right, x); };
-  auto mid = [](const Route::Portal& q) { return Vec2{(q.left.x + q.right.x) / 2, (q.left.y + q.right.y) / 2}; };
-  auto holds = [](const Route::Portal& q, Vec2 x) { return dist(q.at, x) <= dist(q.at, q.left); };
-  // The side of chord k the corridor goes on: that of the next chord not on
-  // its line (ahead: `step` 1; behind: -1), else of `fallback`.
-  auto onward = [&](std::size_t k, int step, Vec2 fallback) {
-    for (std::ptrdiff_t j = static_cast<std::ptrdiff_t>(k) + step; j >= 0 && j < static_cast<std::ptrdiff_t>(c.size());
-         j += step)
-      if (const double sj = side(c[k], mid(c[static_cast<std::size_t>(j)])); sj != 0) return sj;
-    return side(c[k], fallback);
-  };
-  std::size_t first = 0, last = c.size();
-  while (first + 1 < last) {
-    const double sp = side(c[first], start), sn = onward(first, 1, goal);
-    if (!(sp == 0 || (sp > 0) == (sn > 0))) break;
-    ++first;
-  }
-  while (last > first + 1) {
-    const double sg = side(c[last - 1], goal), sn = onward(last - 1, -1, start);
-    if (!(sg == 0 || (sg > 0) == (sn > 0))) break;
-    --last;
-  }
-  std::vector<Route::Portal> p;
-  p.push_back({start, start, start});
-  bool both = false;
-  for (std::size_t k = 0; k < c.size(); ++k) both |= holds(c[k], start) && holds(c[k], goal);
-  if (!both)
-    p.insert(p.end(), c.begin() + static_cast<std::ptrdiff_t>(first), c.begin() + static_cast<std::ptrdiff_t>(last));
-  p.push_back({goal, goal, goal});
-  Vec2 apex = p[0].at, left = p[0].left, right = p[0].right;
-  std::size_t apex_i = 0, left_i = 0, right_i = 0;
-  out.points.push_back(apex);
-  for (std::size_t i = 1; i < p.size(); ++i) {
-    const Vec2 l = p[i].left, r = p[i].right;
-    // The right side: r tightens the funnel when it is not right of the right ray.
-    if (cross(apex, right, r) >= 0) {
-      if (same(apex, right) || cross(apex, left, r) < 0) {
-        right = r, right_i = i;
-      } else {  // r passes the left ray: the left point is a corner
-        apex = left, apex_i = left_i;
-        out.points.push_back(apex);
-        right = left = apex, right_i = left_i = apex_i;
-        i = apex_i;
-        continue;
-      }
-    }
-    // The left side, mirrored.
-    if (cross(apex, left, l) <= 0) {
-      if (same(apex, left) || cross(apex, right, l) > 0) {
-        left = l, left_i = i;
-      } else {
-        apex = right, apex_i = right_i;
-        out.points.push_back(apex);
-        right = left = apex, right_i = left_i = apex_i;
-        i = apex_i;
-        continue;
-      }
-    }
-  }
-  if (!same(out.points.back(), p.back().at)) out.points.push_back(p.back().at);
-  out.points.erase(std::unique(out.points.begin(), out.points.end(), same), out.points.end());
-  for (std::size_t k = 1; k < out.points.size(); ++k) out.length += dist(out.points[k - 1], out.points[k]);
-  return {};
 }
 
 }  // namespace tecm

@@ -4,10 +4,9 @@
 // (no backend, no CGAL, Embree or EGL).  An open EcmQuery is read-only: any
 // number of threads may query it at once.
 //
-// Not yet here (issue 19): the shortest path for a disk of radius > 0 inside
-// the route's corridor (the funnel with arcs; radius 0 is shortest_path),
-// and tile-by-tile loading of tile-major files (they are joined whole at
-// open).  python/module.cpp is the Python module over these queries.
+// Not yet here (issue 19): tile-by-tile loading of tile-major files (they
+// are joined whole at open).  python/module.cpp is the Python module over
+// these queries.
 #pragma once
 
 #include <cstdint>
@@ -61,22 +60,44 @@ struct Route {
   /// to the left and right of the direction of travel.
   struct Portal {
     Vec2 at, left, right;
+    /// Whether the closest point is an obstacle corner or a point obstacle
+    /// (a disk bends around it) rather than inside an obstacle segment.
+    bool left_corner = false, right_corner = false;
   };
   std::vector<Portal> corridor;
   std::vector<std::uint32_t> edges;  ///< the ECM edges used, in order (partial at the ends)
   double length = 0;                 ///< of `points`, world units; the ECM part by its exact edge lengths
   double ecm_length = 0;             ///< the part along the ECM
+  double radius = 0;                 ///< the disk's, as asked
 };
 
-/// The shortest path inside a found route's corridor for a point agent
-/// (radius 0): the funnel over the corridor's portals, from the start to the
-/// goal, bending only at obstacle points.
+/// The shortest path for the route's disk inside the route's corridor: the
+/// corridor shrunk by the radius is bounded by lines (obstacle segments
+/// moved out by the radius) and circles of the radius around obstacle
+/// corners and point obstacles, so the path is straight segments tangent to
+/// those circles and arcs along them.  Radius 0: a polyline bending only at
+/// obstacle points.
 struct ShortestPath {
-  std::vector<Vec2> points;  ///< start, the obstacle points it bends at, goal
-  double length = 0;
+  /// A straight piece, or an arc of the disk's radius around an obstacle point.
+  struct Piece {
+    enum class Kind { segment, arc };
+    Kind kind = Kind::segment;
+    Vec2 from, to;
+    Vec2 center;       ///< arcs: the obstacle point
+    bool ccw = false;  ///< arcs: counter-clockwise (the obstacle on the left)
+    double length = 0;
+  };
+  double radius = 0;
+  std::vector<Piece> pieces;  ///< from the start to the goal, each starting where the one before ends
+  /// Radius 0: start, the obstacle points it bends at, goal.  A disk: the
+  /// pieces as a polyline, arcs as chords of at most 5 degrees.
+  std::vector<Vec2> points;
+  double length = 0;  ///< of the pieces (arcs exactly)
 };
-/// Fails (usage) for a route that was not found.  The path for a disk of
-/// radius > 0 (arcs around corners) is not built yet (issue 19).
+/// Fails (usage) for a route that was not found.  Deque funnel over the
+/// corridor's portals (Lee and Preparata), its elements the circles of the
+/// disk's radius around corners and the points where each portal meets an
+/// obstacle segment moved out by the radius.
 Status shortest_path(const Route& route, ShortestPath& out);
 
 /// In words, for messages.

@@ -4,7 +4,8 @@
     PYTHONPATH=build/python /usr/bin/python3 docs/examples/route.py level.ecm.h5 X0 Y0 X1 Y1 [RADIUS]
 
 Prints where the start is, the route for a disk of the radius along the ECM,
-and, for a point agent (radius 0), the shortest path in the route's corridor.
+and the shortest path for that disk in the route's corridor (radius 0: a
+polyline bending at obstacle corners; a disk: with arcs around them).
 """
 import sys
 
@@ -25,9 +26,12 @@ def main(argv):
         print(f"no route: {route.outcome}")
         return 0
     print(f"route: {route.length:.6g} long, {len(route.points)} points, {len(route.edges)} ECM edges")
+    points, length = tiled_ecm.shortest_path(route)
     if radius == 0:
-        points, length = tiled_ecm.shortest_path(route)
         print(f"shortest path: {length:.6g} long, bending at {len(points) - 2} obstacle corners")
+    else:
+        arcs = [p for p in tiled_ecm.shortest_path_pieces(route) if p["kind"] == "arc"]
+        print(f"shortest path for the disk: {length:.6g} long, {len(arcs)} arcs around obstacle corners")
     return 0
 
 

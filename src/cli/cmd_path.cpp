@@ -79,18 +79,31 @@ std::string route_line(const Route& r, double radius, const std::string& format,
       corridor += fmt::format("{}[{}, {}, {}]", corridor.empty() ? "" : ", ", format_double(c.at.x),
                               format_double(c.at.y), format_double(std::hypot(c.left.x - c.at.x, c.left.y - c.at.y)));
     for (const Vec2& p : sp.points) sps += (sps.empty() ? "" : ", ") + point_json(p);
-    const std::string extra =
-        with_sp ? fmt::format(R"(, "shortest_length": {}, "shortest_points": [{}])", format_double(sp.length), sps)
-                : "";
+    std::string pieces;
+    for (const ShortestPath::Piece& p : sp.pieces) {
+      pieces += fmt::format(R"({}{{"kind": "{}", "from": {}, "to": {}, "length": {})", pieces.empty() ? "" : ", ",
+                            p.kind == ShortestPath::Piece::Kind::arc ? "arc" : "segment", point_json(p.from),
+                            point_json(p.to), format_double(p.length));
+      if (p.kind == ShortestPath::Piece::Kind::arc)
+        pieces += fmt::format(R"(, "center": {}, "ccw": {})", point_json(p.center), p.ccw ? "true" : "false");
+      pieces += "}";
+    }
+    const std::string extra = with_sp ? fmt::format(R"(, "shortest_length": {}, "shortest_points": [{}], )"
+                                                    R"("shortest_pieces": [{}])",
+                                                    format_double(sp.length), sps, pieces)
+                                      : "";
     return fmt::format(R"({{"outcome": "{}", "radius": {}, "length": {}, "ecm_length": {}, "edges": {}, )"
                        R"("start": {}, "goal": {}, "points": [{}], "corridor": [{}]{}}})",
                        key(r.outcome), format_double(radius), format_double(r.length), format_double(r.ecm_length),
                        r.edges.size(), nearest_json(r.start), nearest_json(r.goal), pts, corridor, extra);
   }
   if (r.outcome != Route::Outcome::found) return fmt::format("{}: {}", key(r.outcome), to_string(r.outcome));
-  if (with_sp)
-    return fmt::format("found: shortest length {} ({}); the route along the ECM {}", format_double(sp.length),
-                       counted(sp.points.size(), "point"), format_double(r.length));
+  if (with_sp) {
+    std::uint64_t arcs = 0;
+    for (const ShortestPath::Piece& p : sp.pieces) arcs += p.kind == ShortestPath::Piece::Kind::arc;
+    return fmt::format("found: shortest length {} ({}, {}); the route along the ECM {}", format_double(sp.length),
+                       counted(sp.pieces.size() - arcs, "segment"), counted(arcs, "arc"), format_double(r.length));
+  }
   return fmt::format("found: length {} ({} along {}), {}", format_double(r.length), format_double(r.ecm_length),
                      counted(r.edges.size(), "ECM edge"), counted(r.points.size(), "point"));
 }
@@ -109,11 +122,6 @@ Status run_path(const PathCommand& o) {
     if (!v->empty() && (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]))) return bad_point(name, *v);
   if (!std::isfinite(o.radius) || o.radius < 0)
     return Status::usage(fmt::format("--radius {}: expected a finite number >= 0", o.radius));
-  if (o.shortest && o.radius > 0)
-    return Status::usage(
-        fmt::format("--shortest with --radius {}: the shortest path for a disk (radius > 0) is not "
-                    "built yet; only for a point (radius 0)",
-                    o.radius));
   EcmQuery q;
   const auto t0 = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(q.open(o.input));
@@ -156,12 +164,6 @@ Status run_path(const PathCommand& o) {
     const double radius = v.size() == 5 ? v[4] : o.radius;
     if (radius < 0)
       return Status::bad_input(fmt::format("radius {}: expected >= 0", radius), SourceLocation{o.queries, line});
-    if (o.shortest && radius > 0)
-      return Status::bad_input(
-          fmt::format("radius {} with --shortest: the shortest path for a disk (radius > 0) is not "
-                      "built yet; only for a point (radius 0)",
-                      radius),
-          SourceLocation{o.queries, line});
     list.push_back({{v[0], v[1]}, {v[2], v[3]}, radius});
   }
   // The queries run in parallel on one open file; the results keep their order.
@@ -193,7 +195,8 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
       "path",
       "Route a disk of a given radius along the ECM: from the start straight to its retraction onto the medial axis, "
       "along edges whose least clearance admits the disk (A*, by length), to the goal's retraction and the goal; with "
-      "--shortest, the shortest path inside that corridor for a point (radius 0)");
+      "--shortest, the shortest path for the disk inside that corridor (segments, and arcs of the disk's radius "
+      "around corners)");
   cmd->add_option("file", o->input, "The ECM, a .ecm.h5 file written by 'tiled_ecm build' (either format)")
       ->required()
       ->type_name("FILE.ecm.h5");
@@ -210,8 +213,9 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
                   "in order, and queries per second on stderr")
       ->type_name("FILE");
   cmd->add_flag("--shortest", o->shortest,
-                "Also the shortest path inside the route's corridor (the funnel over its closest points), for a "
-                "point (radius 0) only: the path for a disk, with arcs around corners, is not built yet");
+                "Also the shortest path for the disk inside the route's corridor: straight segments tangent to "
+                "circles of the radius around the obstacle corners it bends at, and arcs along them (json: "
+                "shortest_pieces; the polyline shortest_points samples arcs every 5 degrees)");
   cmd->add_option("--threads", o->threads, "With --queries: worker threads sharing the open file; 0 = all cores")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();

@@ -584,8 +584,25 @@ TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
   EXPECT_TRUE(contains(r.out, "\"retracted\": [20, 30]")) << r.out;
   EXPECT_TRUE(contains(r.out, "\"points\": [[10, 30], [20, 30], ")) << r.out;
   r = run("path " + h5 + " --from 10 30 --to 90 30 --shortest", dir);
-  EXPECT_EQ(r.out.rfind("found: shortest length 83.24555320336759 (4 points)", 0), 0u) << r.out;  // 20 + 2 sqrt 1000
-  EXPECT_EQ(run("path " + h5 + " --from 10 30 --to 90 30 --shortest --radius 1", dir).code, 2) << "not built yet";
+  EXPECT_EQ(r.out.rfind("found: shortest length 83.24555320336759 (3 segments, 0 arcs)", 0), 0u)
+      << r.out;  // 20 + 2 sqrt 1000
+  // A disk of radius 1: two tangents from the ends to circles around the
+  // near corners, two arcs, 20 along the side (d = sqrt 1000 from an end to
+  // a corner: a tangent sqrt(d^2 - 1), an arc of atan(1/3) + asin(1/d)).
+  r = run("path " + h5 + " --from 10 30 --to 90 30 --shortest --radius 1 --format json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double to_corner = std::sqrt(1000.0);
+  const double disk =
+      2 * (std::sqrt(to_corner * to_corner - 1) + std::atan2(10.0, 30.0) + std::asin(1 / to_corner)) + 20;
+  const std::string key = "\"shortest_length\": ";
+  const std::size_t at = r.out.find(key);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_NEAR(std::stod(r.out.substr(at + key.size())), disk, 1e-9) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"kind\": \"arc\"")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"center\": [40, 40]") || contains(r.out, "\"center\": [40, 20]"))
+      << "around a near corner of the square: " << r.out;
+  r = run("path " + h5 + " --from 10 30 --to 90 30 --shortest --radius 1", dir);
+  EXPECT_TRUE(contains(r.out, "(3 segments, 2 arcs)")) << r.out;
   r = run("path " + h5 + " --from 10 30 --to 90 30 --radius 11", dir);
   EXPECT_EQ(r.code, 0) << "an answer, not an error";
   EXPECT_EQ(r.out, "start_too_close: the disk does not fit at the start\n");

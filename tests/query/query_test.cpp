@@ -112,6 +112,34 @@ TEST(Query, ADoorNarrowerThanTheDiskIsNoPathAndAWiderOneIsAPath) {
   EXPECT_EQ(q.route({30, 50}, {70, 50}, 20).outcome, Route::Outcome::found);
 }
 
+TEST(Query, APartOfAnEdgeThroughAGapNarrowerThanTheDiskIsNotUsed) {
+  // Two point obstacles 8 apart.  Start and goal retract onto their
+  // bisector, the edge between them, either side of the gap (from A,
+  // through (40, 49.9), to y = 50 at clearance about 11): that part of the
+  // edge has no node, and its least clearance, 4, lies between its ends.
+  const EcmQuery q = query_of("pri 1\nboundary 0 0 100 0 100 100 0 100\npoint 50 46\npoint 50 54\n");
+  const Vec2 s{40, 49.9}, g{60, 49.9};
+  ASSERT_EQ(q.nearest(s).where, Nearest::Where::free);
+  EXPECT_EQ(q.nearest(s).edge, q.nearest(g).edge) << "both on the edge between the points";
+  EXPECT_GT(q.nearest(s).retracted_clearance, 10.9);
+  // A disk of radius 3 passes the gap (8 >= 6): straight through.
+  const Route narrow = q.route(s, g, 3);
+  ASSERT_EQ(narrow.outcome, Route::Outcome::found);
+  EXPECT_LT(narrow.length, 25);
+  // One of radius 5 does not (8 < 10): around a point, at least 5 from both.
+  const Route wide = q.route(s, g, 5);
+  ASSERT_EQ(wide.outcome, Route::Outcome::found);
+  EXPECT_GT(wide.length, 30);
+  ShortestPath sp;
+  ASSERT_TRUE(shortest_path(wide, sp).ok());
+  for (const Vec2& p : sp.points)
+    for (const Vec2& o : {Vec2{50, 46}, Vec2{50, 54}})
+      EXPECT_GE(std::hypot(p.x - o.x, p.y - o.y), 5 - 1e-9) << "at (" << p.x << ", " << p.y << ")";
+  for (std::size_t k = 1; k < sp.points.size(); ++k)
+    EXPECT_FALSE(sp.points[k - 1].x < 50 && sp.points[k].x >= 50 && std::abs(sp.points[k].y - 50) < 4)
+        << "through the gap";
+}
+
 TEST(Query, TwoComponentsHaveNoPathBetweenThem) {
   // A thick ring: the free space inside its hole is a component of its own.
   const EcmQuery q = query_of(
@@ -149,6 +177,88 @@ TEST(Query, ShortestPathsForAPointAreThoseWorkedByHand) {
   EXPECT_NEAR(sp.points[2].y, 45, kTol);
   // A route that was not found has no shortest path.
   EXPECT_FALSE(shortest_path(door.route({10, 10}, {190, 10}, 6), sp).ok());
+}
+
+/// A path's pieces, for failure messages.
+std::string describe(const ShortestPath& sp) {
+  std::string t;
+  for (const ShortestPath::Piece& p : sp.pieces)
+    t += (p.kind == ShortestPath::Piece::Kind::arc ? "\n  arc " : "\n  segment ") + std::to_string(p.from.x) + " " +
+         std::to_string(p.from.y) + " -> " + std::to_string(p.to.x) + " " + std::to_string(p.to.y) +
+         (p.kind == ShortestPath::Piece::Kind::arc
+              ? " around " + std::to_string(p.center.x) + " " + std::to_string(p.center.y) + (p.ccw ? " ccw" : " cw")
+              : std::string()) +
+         ", length " + std::to_string(p.length);
+  return t;
+}
+
+/// A route's corridor, for failure messages.
+std::string portals(const Route& rt) {
+  std::string t;
+  for (const auto& pp : rt.corridor)
+    t += "\n  portal " + std::to_string(pp.at.x) + " " + std::to_string(pp.at.y) + " L " + std::to_string(pp.left.x) +
+         " " + std::to_string(pp.left.y) + " R " + std::to_string(pp.right.x) + " " + std::to_string(pp.right.y) +
+         (pp.left_corner ? " Lc" : "") + (pp.right_corner ? " Rc" : "");
+  return t;
+}
+
+TEST(Query, ShortestPathsForADiskAreThoseWorkedByHand) {
+  ShortestPath sp;
+  const double r = 5;
+  // An empty room: the straight line, no arc.
+  const EcmQuery empty = query_of("pri 1\nboundary 0 0 100 0 100 60 0 60\n");
+  ASSERT_TRUE(shortest_path(empty.route({10, 10}, {90, 50}, r), sp).ok());
+  ASSERT_EQ(sp.pieces.size(), 1u);
+  EXPECT_NEAR(sp.length, std::hypot(80.0, 40.0), kTol);
+  // Past the square from (10, 30) to (90, 30): a tangent to the circle of
+  // radius 5 around a near corner, an arc, 20 along the side at distance 5,
+  // an arc, a tangent.  The tangent from S to a circle of radius r at
+  // distance d is sqrt(d^2 - r^2) long and turns asin(r / d) from the line
+  // to the centre; the arc turns back by that whole angle.
+  const EcmQuery room = query_of(kRoom);
+  ASSERT_TRUE(shortest_path(room.route({10, 30}, {90, 30}, r), sp).ok());
+  const double d = std::sqrt(30.0 * 30 + 10 * 10), turn = std::atan2(10.0, 30.0) + std::asin(r / d);
+  EXPECT_NEAR(sp.length, 2 * (std::sqrt(d * d - r * r) + r * turn) + 20, 1e-9)
+      << describe(sp) << portals(room.route({10, 30}, {90, 30}, r));
+  ASSERT_EQ(sp.pieces.size(), 5u);
+  EXPECT_EQ(sp.pieces[1].kind, ShortestPath::Piece::Kind::arc);
+  EXPECT_NEAR(std::abs(sp.pieces[1].center.y - 30), 10, kTol) << "around a corner of the square";
+  EXPECT_NEAR(sp.pieces[2].length, 20, 1e-9);
+  EXPECT_NEAR(std::abs(sp.pieces[2].from.y - 30), 15, 1e-9) << "along the side at distance r";
+  // One corner only: from below left to above right of the square's
+  // lower right corner (60, 20), the obstacle on the path's left.
+  ASSERT_TRUE(shortest_path(room.route({30, 5}, {75, 45}, r), sp).ok());
+  ASSERT_EQ(sp.pieces.size(), 3u) << "two tangent segments and an arc";
+  EXPECT_TRUE(sp.pieces[1].ccw);
+  EXPECT_NEAR(sp.pieces[1].center.x, 60, kTol);
+  EXPECT_NEAR(sp.pieces[1].center.y, 20, kTol);
+  const Vec2 s{30, 5}, g{75, 45}, c{60, 20};
+  const double ds = std::hypot(c.x - s.x, c.y - s.y), dg = std::hypot(c.x - g.x, c.y - g.y);
+  // The arc: the angle between the two tangent points as seen from c.
+  const double to_s = std::atan2(s.y - c.y, s.x - c.x), to_g = std::atan2(g.y - c.y, g.x - c.x);
+  const double at_s = to_s + std::acos(r / ds), at_g = to_g - std::acos(r / dg);  // tangent points, ccw from s
+  double sweep = at_g - at_s;
+  while (sweep < 0) sweep += 2 * M_PI;
+  EXPECT_NEAR(sp.length, std::sqrt(ds * ds - r * r) + r * sweep + std::sqrt(dg * dg - r * r), 1e-9);
+  // Through a door of width 10 for a disk of radius 4: by its corners.
+  const EcmQuery door = query_of("pri 1\nboundary 0 0 200 0 200 100 0 100\nrect 95 0 105 45\nrect 95 55 105 100\n");
+  ASSERT_TRUE(shortest_path(door.route({10, 10}, {190, 10}, 4), sp).ok());
+  EXPECT_LT(sp.length, door.route({10, 10}, {190, 10}, 4).length);
+  for (const Vec2& q : sp.points) EXPECT_LE(q.y, 51) << "below the door's top at 55, less the radius";
+  // A door exactly as wide as the disk (10 = 2 x 5): straight through its
+  // middle, touching both sides (the polygon around the corners must not
+  // close it).
+  ASSERT_TRUE(shortest_path(door.route({50, 50}, {150, 50}, 5), sp).ok());
+  EXPECT_NEAR(sp.length, 100, 1e-9) << describe(sp);
+  for (const Vec2& q : sp.points) EXPECT_NEAR(q.y, 50, 1e-9);
+  // From below the door's middle to above it on the other side: around
+  // both door corners it passes, 5 from each.
+  ASSERT_TRUE(shortest_path(door.route({50, 20}, {150, 80}, 5), sp).ok());
+  for (const ShortestPath::Piece& p : sp.pieces) {
+    if (p.kind != ShortestPath::Piece::Kind::arc) continue;
+    EXPECT_EQ(std::abs(p.center.x - 100), 5) << describe(sp);
+  }
+  EXPECT_LT(sp.length, door.route({50, 20}, {150, 80}, 5).length);
 }
 
 /// Whether segments pq and ab cross properly (each strictly on both sides of the other).
@@ -243,7 +353,7 @@ TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
         ASSERT_TRUE(shortest_path(r, sp).ok());
         EXPECT_EQ(sp.points.front().x, free_points[i].x);
         EXPECT_EQ(sp.points.back().y, free_points[i + 1].y);
-        EXPECT_LE(sp.length, r.length + tol);
+        EXPECT_LE(sp.length, r.length + tol) << describe(sp) << portals(r);
         EXPECT_GE(sp.length,
                   std::hypot(free_points[i].x - free_points[i + 1].x, free_points[i].y - free_points[i + 1].y) - tol);
         const double eps = 1e-9 * extent * extent;
@@ -258,8 +368,92 @@ TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
         for (const auto& [d, c] : all_site_distances(f, r.points[k])) least = std::min(least, d);
         EXPECT_GE(least, radius - 1e-7 * extent) << "route point " << k << " of " << r.points.size();
       }
+      if (radius > 0) {
+        // The shortest path for the disk: start and goal reached exactly, no
+        // longer than the route, and never nearer than the radius to any
+        // site (pieces sampled every 1/20 of the radius, against every site).
+        ShortestPath sp;
+        ASSERT_TRUE(shortest_path(r, sp).ok());
+        EXPECT_TRUE(sp.points.front().x == free_points[i].x && sp.points.front().y == free_points[i].y);
+        EXPECT_TRUE(sp.points.back().x == free_points[i + 1].x && sp.points.back().y == free_points[i + 1].y);
+        EXPECT_LE(sp.length, r.length + tol);
+        for (std::size_t k = 0; k < sp.pieces.size(); ++k) {
+          const ShortestPath::Piece& piece = sp.pieces[k];
+          const int n = std::max(2, static_cast<int>(std::ceil(piece.length / (radius / 20))));
+          for (int j = 0; j <= n; ++j) {
+            Vec2 x;
+            if (piece.kind == ShortestPath::Piece::Kind::segment) {
+              x = {piece.from.x + (piece.to.x - piece.from.x) * j / n,
+                   piece.from.y + (piece.to.y - piece.from.y) * j / n};
+            } else {
+              const double a0 = std::atan2(piece.from.y - piece.center.y, piece.from.x - piece.center.x);
+              const double a = a0 + (piece.ccw ? 1 : -1) * (piece.length / radius) * j / n;
+              x = {piece.center.x + radius * std::cos(a), piece.center.y + radius * std::sin(a)};
+            }
+            double least = HUGE_VAL;
+            Vec2 nearest;
+            for (const auto& [d, c] : all_site_distances(f, x))
+              if (d < least) least = d, nearest = c;
+            ASSERT_GE(least, radius * (1 - 1e-6) - 1e-7 * extent)
+                << "piece " << k << " of " << sp.pieces.size() << " at (" << x.x << ", " << x.y << "), the site at ("
+                << nearest.x << ", " << nearest.y << ")" << describe(sp) << portals(r);
+          }
+        }
+      }
     }
   }
+}
+
+TEST_P(QueryFamily, DiskPathsNeverComeNearerThanTheRadiusToAnySite) {
+  const EcmQuery q = query_of(test::generated(GetParam()));
+  const EcmFile& f = q.file();
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
+  int found = 0, bent = 0;
+  for (const double share : {0.001, 0.004, 0.01}) {
+    const double radius = share * extent;
+    for (int i = 0; i < 40; ++i) {
+      const Vec2 a{ux(rng), uy(rng)}, b{ux(rng), uy(rng)};
+      const Route r = q.route(a, b, radius);
+      if (r.outcome != Route::Outcome::found) continue;
+      ++found;
+      ShortestPath sp;
+      ASSERT_TRUE(shortest_path(r, sp).ok());
+      EXPECT_LE(sp.length, r.length * (1 + 1e-12) + 1e-9 * extent);
+      EXPECT_GE(sp.length, std::hypot(a.x - b.x, a.y - b.y) - 1e-9 * extent);
+      double sum = 0;
+      for (const ShortestPath::Piece& piece : sp.pieces) {
+        sum += piece.length;
+        bent += piece.kind == ShortestPath::Piece::Kind::arc;
+        const int n = std::max(2, static_cast<int>(std::ceil(piece.length / (radius / 8))));
+        for (int j = 0; j <= n; ++j) {
+          Vec2 x;
+          if (piece.kind == ShortestPath::Piece::Kind::segment) {
+            x = {piece.from.x + (piece.to.x - piece.from.x) * j / n,
+                 piece.from.y + (piece.to.y - piece.from.y) * j / n};
+          } else {
+            const double a0 = std::atan2(piece.from.y - piece.center.y, piece.from.x - piece.center.x);
+            const double t = a0 + (piece.ccw ? 1 : -1) * (piece.length / radius) * j / n;
+            x = {piece.center.x + radius * std::cos(t), piece.center.y + radius * std::sin(t)};
+          }
+          double least = HUGE_VAL;
+          for (const auto& [d, c] : all_site_distances(f, x)) least = std::min(least, d);
+          ASSERT_GE(least, radius * (1 - 1e-6) - 1e-7 * extent)
+              << "radius " << radius << ", pair " << i << ", at (" << x.x << ", " << x.y << ")" << describe(sp)
+              << portals(r);
+        }
+      }
+      EXPECT_NEAR(sum, sp.length, 1e-9 * extent);
+      // The pieces join up: each starts where the one before ends.
+      for (std::size_t k = 1; k < sp.pieces.size(); ++k)
+        EXPECT_LE(std::hypot(sp.pieces[k].from.x - sp.pieces[k - 1].to.x, sp.pieces[k].from.y - sp.pieces[k - 1].to.y),
+                  1e-9 * extent);
+    }
+  }
+  EXPECT_GT(found, 0);
+  RecordProperty("disk_paths", found);
+  RecordProperty("arcs", bent);
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling_families()),

@@ -67,6 +67,18 @@ class Module(unittest.TestCase):
         self.assertAlmostEqual(length, 2 * math.sqrt(1000) + 20, places=9)
         self.assertEqual(points.shape, (4, 2))
         self.assertEqual(ecm.route((10, 30), (90, 30), 11).outcome, "start_too_close")
+        # A disk of radius 1 around the square: tangents and arcs, by hand.
+        d = math.sqrt(1000)
+        disk = ecm.route((10, 30), (90, 30), 1.0)
+        points, length = tiled_ecm.shortest_path(disk)
+        self.assertAlmostEqual(length, 2 * (math.sqrt(d * d - 1) + math.atan2(10, 30) + math.asin(1 / d)) + 20,
+                               places=9)
+        pieces = tiled_ecm.shortest_path_pieces(disk)
+        self.assertEqual([p["kind"] for p in pieces], ["segment", "arc", "segment", "arc", "segment"])
+        self.assertAlmostEqual(sum(p["length"] for p in pieces), length, places=9)
+        self.assertAlmostEqual(abs(pieces[1]["center"][1] - 30), 10, places=9)
+        np.testing.assert_array_equal(points[0], [10, 30])
+        np.testing.assert_array_equal(points[-1], [90, 30])
 
     def test_routes_equal_the_clis_on_the_same_queries(self):
         ecm = tiled_ecm.open(self.city)
