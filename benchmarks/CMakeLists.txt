@@ -27,3 +27,20 @@ if(TECM_BUILD_TESTS)
   add_test(NAME bench.normalize COMMAND normalize_bench city 200)
   set_tests_properties(bench.normalize PROPERTIES LABELS "bench")
 endif()
+
+# Detour beside the ECM's path queries (benchmarks/path_queries.sh), where
+# Debian's librecast-dev is installed.
+find_path(TECM_RECAST_INCLUDE recastnavigation/Recast.h)
+find_library(TECM_RECAST_LIB Recast)
+find_library(TECM_DETOUR_LIB Detour)
+if(TECM_RECAST_INCLUDE AND TECM_RECAST_LIB AND TECM_DETOUR_LIB)
+  add_executable(detour_paths src/detour_paths.cpp)
+  target_include_directories(detour_paths SYSTEM PRIVATE ${TECM_RECAST_INCLUDE})
+  target_link_libraries(detour_paths PRIVATE tecm::h5 tecm::core ${TECM_DETOUR_LIB} ${TECM_RECAST_LIB} Threads::Threads)
+  set_target_properties(detour_paths PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/benchmarks)
+  if(TECM_BUILD_TESTS)
+    add_test(NAME bench.detour_paths COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/detour_smoke.sh
+                                             $<TARGET_FILE:tiled_ecm> $<TARGET_FILE:detour_paths>)
+    set_tests_properties(bench.detour_paths PROPERTIES LABELS "bench")
+  endif()
+endif()

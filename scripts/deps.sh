@@ -11,6 +11,7 @@ TECM_PACKAGES=(
   python3 python3-h5py python3-matplotlib python3-dev pybind11-dev
   libgdal-dev gdal-bin libxxhash-dev
   libopenmpi-dev openmpi-bin
+  librecast-dev
 )
 
 tecm_install_packages() {
