@@ -109,8 +109,15 @@ struct EcmQuery::Impl {
   std::vector<std::uint32_t> pieces;     ///< node k of the piece k -> k + 1
   std::vector<std::uint32_t> node_edge;  ///< the edge of each node
   std::vector<double> node_at;           ///< each node's offset along its edge, world units
-  std::vector<std::uint64_t> v_begin;    ///< vertex -> its edges
-  std::vector<std::uint32_t> v_edges;
+  /// Vertex -> its edges as A* walks them: one entry per end (a loop has
+  /// two), packed so that an expansion reads one run of memory.
+  struct Adj {
+    std::uint32_t to, edge;
+    double length, min_clearance;
+    bool forward;  ///< leaving by the edge's v0 (toward v1)
+  };
+  std::vector<std::uint64_t> adj_begin;
+  std::vector<Adj> adj;
 
   Vec2 point(std::uint32_t v) const { return f.site_points[v]; }
 
@@ -216,14 +223,15 @@ struct EcmQuery::Impl {
     pieces.reserve(site_piece.size());
     for (const auto& [s, k] : site_piece) pieces.push_back(k);
     // Vertex -> edges.
-    v_begin.assign(e.vertices.size() + 1, 0);
-    for (const EcmEdge& ed : e.edges) ++v_begin[ed.v0 + 1], ++v_begin[ed.v1 + 1];
-    for (std::size_t v = 0; v < e.vertices.size(); ++v) v_begin[v + 1] += v_begin[v];
-    v_edges.resize(v_begin.back());
-    std::vector<std::uint64_t> fill(v_begin.begin(), v_begin.end() - 1);
+    adj_begin.assign(e.vertices.size() + 1, 0);
+    for (const EcmEdge& ed : e.edges) ++adj_begin[ed.v0 + 1], ++adj_begin[ed.v1 + 1];
+    for (std::size_t v = 0; v < e.vertices.size(); ++v) adj_begin[v + 1] += adj_begin[v];
+    adj.resize(adj_begin.back());
+    std::vector<std::uint64_t> fill(adj_begin.begin(), adj_begin.end() - 1);
     for (std::uint32_t k = 0; k < e.edges.size(); ++k) {
-      v_edges[fill[e.edges[k].v0]++] = k;
-      if (e.edges[k].v1 != e.edges[k].v0) v_edges[fill[e.edges[k].v1]++] = k;
+      const EcmEdge& ed = e.edges[k];
+      adj[fill[ed.v0]++] = {ed.v1, k, ed.length, ed.min_clearance, true};
+      adj[fill[ed.v1]++] = {ed.v0, k, ed.length, ed.min_clearance, false};
     }
     return {};
   }
@@ -513,14 +521,14 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   auto fits = [&](std::uint32_t k, double lo, double hi, double c_lo, double c_hi) {
     return e.edges[k].min_clearance >= radius || m.part_clearance(k, lo, hi, c_lo, c_hi) >= radius;
   };
-  // Arcs from a graph node: (to, cost, edge, from offset, to offset).
+  // Arcs from the start's retraction: (to, cost, edge, from offset, to offset).
   struct Arc {
     std::uint32_t to;
     double cost;
     std::uint32_t edge;
     double from_at, to_at;
   };
-  auto arcs = [&](std::uint32_t u, std::vector<Arc>& out_arcs) {
+  auto start_arcs = [&](std::vector<Arc>& out_arcs) {
     out_arcs.clear();
     auto ends_of = [&](const Nearest& n) {
       const EcmEdge& ed = e.edges[n.edge];
@@ -529,27 +537,9 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
       if (fits(n.edge, n.offset, ed.length, n.retracted_clearance, e.vertices[ed.v1].clearance))
         out_arcs.push_back({ed.v1, ed.length - n.offset, n.edge, n.offset, ed.length});
     };
-    if (u == S) {
-      ends_of(s);
-      if (s.edge == g.edge && fits(s.edge, s.offset, g.offset, s.retracted_clearance, g.retracted_clearance))
-        out_arcs.push_back({G, std::abs(g.offset - s.offset), s.edge, s.offset, g.offset});
-      return;
-    }
-    if (u == G) return;
-    for (std::uint64_t i = m.v_begin[u]; i < m.v_begin[u + 1]; ++i) {
-      const std::uint32_t k = m.v_edges[i];
-      const EcmEdge& ed = e.edges[k];
-      if (ed.min_clearance >= radius) {
-        if (ed.v0 == u) out_arcs.push_back({ed.v1, ed.length, k, 0, ed.length});
-        if (ed.v1 == u) out_arcs.push_back({ed.v0, ed.length, k, ed.length, 0});
-      }
-      if (k == g.edge) {  // into the goal's retraction
-        if (ed.v0 == u && fits(k, 0, g.offset, e.vertices[u].clearance, g.retracted_clearance))
-          out_arcs.push_back({G, g.offset, k, 0, g.offset});
-        if (ed.v1 == u && fits(k, g.offset, ed.length, g.retracted_clearance, e.vertices[u].clearance))
-          out_arcs.push_back({G, ed.length - g.offset, k, ed.length, g.offset});
-      }
-    }
+    ends_of(s);
+    if (s.edge == g.edge && fits(s.edge, s.offset, g.offset, s.retracted_clearance, g.retracted_clearance))
+      out_arcs.push_back({G, std::abs(g.offset - s.offset), s.edge, s.offset, g.offset});
   };
   // A*.
   // Per-thread scratch, reset by generation stamps, not per query.
@@ -581,24 +571,48 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
     scratch.best[v] = c;
     scratch.back[v] = b;
   };
-  using Item = std::pair<double, std::uint32_t>;
+  // The queue holds (estimate, cost so far, node); an entry whose cost is
+  // above the node's best is stale.
+  struct Item {
+    double f, g;
+    std::uint32_t v;
+    bool operator>(const Item& o) const { return f > o.f; }
+  };
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
   const Vec2 target = g.retracted;
+  auto h = [&](Vec2 p) {
+    const double dx = p.x - target.x, dy = p.y - target.y;
+    return std::sqrt(dx * dx + dy * dy);
+  };
+  auto relax = [&](double c, std::uint32_t to, const Back& b) {
+    if (c < best_of(to)) {
+      set_best(to, c, b);
+      open.push({c + h(vertex_pos(to)), c, to});
+    }
+  };
   set_best(S, 0, {});
-  open.push({dist(s.retracted, target), S});
-  std::vector<Arc> list;
+  {
+    std::vector<Arc> list;
+    start_arcs(list);
+    for (const Arc& a : list) relax(a.cost, a.to, {S, a.edge, a.from_at, a.to_at});
+  }
+  const EcmEdge* goal_edge = &e.edges[g.edge];
   while (!open.empty()) {
-    const auto [f_cost, u] = open.top();
+    const Item top = open.top();
     open.pop();
+    const std::uint32_t u = top.v;
     if (u == G) break;
-    const double bu = best_of(u);
-    if (f_cost - dist(vertex_pos(u), target) > bu * (1 + 1e-12) + 1e-300) continue;  // stale
-    arcs(u, list);
-    for (const Arc& a : list) {
-      const double c = bu + a.cost;
-      if (c < best_of(a.to)) {
-        set_best(a.to, c, {u, a.edge, a.from_at, a.to_at});
-        open.push({c + dist(vertex_pos(a.to), target), a.to});
+    if (top.g > best_of(u)) continue;  // stale
+    const double bu = top.g;
+    for (std::uint64_t i = m.adj_begin[u]; i < m.adj_begin[u + 1]; ++i) {
+      const Impl::Adj& a = m.adj[i];
+      if (a.min_clearance >= radius)
+        relax(bu + a.length, a.to, {u, a.edge, a.forward ? 0.0 : a.length, a.forward ? a.length : 0.0});
+      if (a.edge == g.edge) {  // into the goal's retraction
+        if (a.forward && fits(a.edge, 0, g.offset, e.vertices[u].clearance, g.retracted_clearance))
+          relax(bu + g.offset, G, {u, a.edge, 0, g.offset});
+        if (!a.forward && fits(a.edge, g.offset, goal_edge->length, g.retracted_clearance, e.vertices[u].clearance))
+          relax(bu + goal_edge->length - g.offset, G, {u, a.edge, goal_edge->length, g.offset});
       }
     }
   }
