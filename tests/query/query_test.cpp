@@ -259,6 +259,25 @@ TEST(Query, ShortestPathsForADiskAreThoseWorkedByHand) {
     EXPECT_EQ(std::abs(p.center.x - 100), 5) << describe(sp);
   }
   EXPECT_LT(sp.length, door.route({50, 20}, {150, 80}, 5).length);
+  // Just under the end of a thin wall hanging from the top (x = 50, down to
+  // y = 9), at y = 8: the disk of radius 2 must dip to pass 2 below it.  The
+  // legs from the wall's end turn half a turn there (from the event point at
+  // (41, 9) to the one at (59, 9), with no node between), one way going
+  // east, the other going west: the circle's points must go round its
+  // bottom, not over its top.  Tangents from both ends to that circle and an
+  // arc of twice the angle each tangent makes with the horizontal.
+  const EcmQuery wall = query_of("pri 1\nboundary 0 0 100 0 100 60 0 60\nsegment 50 9 50 60\n");
+  const double to_end = std::hypot(40.0, 1.0), tilt = std::asin(2 / to_end) - std::atan2(1.0, 40.0);
+  for (const auto& [from, to] : {std::pair{Vec2{10, 8}, Vec2{90, 8}}, std::pair{Vec2{90, 8}, Vec2{10, 8}}}) {
+    const Route rt = wall.route(from, to, 2);
+    ASSERT_EQ(rt.outcome, Route::Outcome::found);
+    ASSERT_TRUE(shortest_path(rt, sp).ok());
+    EXPECT_NEAR(sp.length, 2 * std::sqrt(to_end * to_end - 4) + 2 * 2 * tilt, 1e-9) << describe(sp) << portals(rt);
+    ASSERT_EQ(sp.pieces.size(), 3u) << describe(sp);
+    EXPECT_EQ(sp.pieces[1].center.x, 50);
+    EXPECT_EQ(sp.pieces[1].center.y, 9);
+    EXPECT_EQ(sp.pieces[1].ccw, from.x < to.x) << "the wall's end on the left going east";
+  }
 }
 
 /// Whether segments pq and ab cross properly (each strictly on both sides of the other).
