@@ -38,6 +38,12 @@ Vec2 unit(Vec2 v) {
   return l > 0 ? Vec2{v.x / l, v.y / l} : Vec2{0, 0};
 }
 double cross(Vec2 u, Vec2 v) { return u.x * v.y - u.y * v.x; }
+/// The counter-clockwise angle from direction a0 to a1 (radians), in [0, 2 pi).
+double ccw_turn(double a0, double a1) {
+  double t = std::fmod(a1 - a0, 2 * M_PI);
+  if (t < 0) t += 2 * M_PI;
+  return t < 2 * M_PI ? t : 0;
+}
 
 /// The direction u of the line from a to b that touches each circle on its
 /// side: the point of a circle touched is c - side rho perp(u), perp(u) =
@@ -218,9 +224,8 @@ Status shortest_path(const Route& route, ShortestPath& out) {
         const Vec2 m = c[k].at;
         const double big = dist(m, end);
         const double a0 = std::atan2(end0.y - m.y, end0.x - m.x), a1 = std::atan2(end.y - m.y, end.x - m.x);
-        double sweep = side > 0 ? a0 - a1 : a1 - a0;  // clockwise on the left, counter-clockwise on the right
-        while (sweep < 0) sweep += 2 * M_PI;
-        while (sweep >= 2 * M_PI) sweep -= 2 * M_PI;
+        // Clockwise on the left, counter-clockwise on the right.
+        const double sweep = side > 0 ? ccw_turn(a1, a0) : ccw_turn(a0, a1);
         const int n = static_cast<int>(std::ceil(sweep / (M_PI / 60)));
         for (int j = 1; big > 0 && j < n; ++j) {
           const double a = a0 - side * sweep * j / n;
@@ -234,9 +239,8 @@ Status shortest_path(const Route& route, ShortestPath& out) {
         // through.  Where there is no room (a passage exactly 2r wide), on
         // the circle, at most 1/8 degree apart.
         const double a0 = std::atan2(end0.y - foot.y, end0.x - foot.x);
-        double turn = std::atan2(end.y - foot.y, end.x - foot.x) - a0;
-        while (turn > M_PI) turn -= 2 * M_PI;
-        while (turn <= -M_PI) turn += 2 * M_PI;
+        double turn = ccw_turn(a0, std::atan2(end.y - foot.y, end.x - foot.x));
+        if (turn > M_PI) turn -= 2 * M_PI;  // the nearer way round, in (-pi, pi]
         // Passed on the left, a corner's legs turn counter-clockwise as the
         // route goes on; on the right, clockwise (half a turn is the other
         // way round when it is the wrong way).
@@ -281,14 +285,14 @@ Status shortest_path(const Route& route, ShortestPath& out) {
   // A bend the exact circles make turn the wrong way (by rounding, or a
   // polygon point outside a circle the path only grazes) is no bend: the
   // path passes that circle on the outside of its turn.
-  for (bool again = true; again && path.size() > 2;) {
-    again = false;
-    for (std::size_t k = 1; k + 1 < path.size(); ++k)
-      if (path[k].side * cross(tangent(path[k - 1], path[k]), tangent(path[k], path[k + 1])) < 0) {
-        path.erase(path.begin() + static_cast<std::ptrdiff_t>(k));
-        again = true;
-        break;
-      }
+  // Dropping one makes its neighbours' turns change: look again from the one before.
+  for (std::size_t k = 1; k + 1 < path.size();) {
+    if (path[k].side * cross(tangent(path[k - 1], path[k]), tangent(path[k], path[k + 1])) < 0) {
+      path.erase(path.begin() + static_cast<std::ptrdiff_t>(k));
+      k = std::max<std::size_t>(1, k - 1);
+    } else {
+      ++k;
+    }
   }
   // Tangent segments between the path's elements, arcs around its circles.
   std::vector<Vec2> dir(path.size() - 1);
@@ -299,9 +303,7 @@ Status shortest_path(const Route& route, ShortestPath& out) {
       const Vec2 in = touch(path[k], dir[k - 1]);
       const double a0 = std::atan2(in.y - path[k].c.y, in.x - path[k].c.x);
       const double a1 = std::atan2(from.y - path[k].c.y, from.x - path[k].c.x);
-      double sweep = path[k].side > 0 ? a1 - a0 : a0 - a1;
-      while (sweep < 0) sweep += 2 * M_PI;
-      while (sweep >= 2 * M_PI) sweep -= 2 * M_PI;
+      double sweep = path[k].side > 0 ? ccw_turn(a0, a1) : ccw_turn(a1, a0);
       if (sweep > 2 * M_PI - 1e-12) sweep = 0;  // a turn the rounding put the wrong side of zero
       if (sweep * r > 0) {
         ShortestPath::Piece arc{ShortestPath::Piece::Kind::arc, in, from, path[k].c, path[k].side > 0, sweep * r};

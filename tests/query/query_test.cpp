@@ -192,6 +192,16 @@ std::string describe(const ShortestPath& sp) {
   return t;
 }
 
+/// The point j/n of the way along a piece of a disk's path (arcs of the
+/// given radius around their centre).
+Vec2 along(const ShortestPath::Piece& piece, double radius, int j, int n) {
+  if (piece.kind == ShortestPath::Piece::Kind::segment)
+    return {piece.from.x + (piece.to.x - piece.from.x) * j / n, piece.from.y + (piece.to.y - piece.from.y) * j / n};
+  const double a0 = std::atan2(piece.from.y - piece.center.y, piece.from.x - piece.center.x);
+  const double a = a0 + (piece.ccw ? 1 : -1) * (piece.length / radius) * j / n;
+  return {piece.center.x + radius * std::cos(a), piece.center.y + radius * std::sin(a)};
+}
+
 /// A route's corridor, for failure messages.
 std::string portals(const Route& rt) {
   std::string t;
@@ -400,15 +410,7 @@ TEST_P(QueryFamily, RetractionsLandOnTheMedialAxisAndRoutesKeepTheirClearance) {
           const ShortestPath::Piece& piece = sp.pieces[k];
           const int n = std::max(2, static_cast<int>(std::ceil(piece.length / (radius / 20))));
           for (int j = 0; j <= n; ++j) {
-            Vec2 x;
-            if (piece.kind == ShortestPath::Piece::Kind::segment) {
-              x = {piece.from.x + (piece.to.x - piece.from.x) * j / n,
-                   piece.from.y + (piece.to.y - piece.from.y) * j / n};
-            } else {
-              const double a0 = std::atan2(piece.from.y - piece.center.y, piece.from.x - piece.center.x);
-              const double a = a0 + (piece.ccw ? 1 : -1) * (piece.length / radius) * j / n;
-              x = {piece.center.x + radius * std::cos(a), piece.center.y + radius * std::sin(a)};
-            }
+            const Vec2 x = along(piece, radius, j, n);
             double least = HUGE_VAL;
             Vec2 nearest;
             for (const auto& [d, c] : all_site_distances(f, x))
@@ -447,15 +449,7 @@ TEST_P(QueryFamily, DiskPathsNeverComeNearerThanTheRadiusToAnySite) {
         bent += piece.kind == ShortestPath::Piece::Kind::arc;
         const int n = std::max(2, static_cast<int>(std::ceil(piece.length / (radius / 8))));
         for (int j = 0; j <= n; ++j) {
-          Vec2 x;
-          if (piece.kind == ShortestPath::Piece::Kind::segment) {
-            x = {piece.from.x + (piece.to.x - piece.from.x) * j / n,
-                 piece.from.y + (piece.to.y - piece.from.y) * j / n};
-          } else {
-            const double a0 = std::atan2(piece.from.y - piece.center.y, piece.from.x - piece.center.x);
-            const double t = a0 + (piece.ccw ? 1 : -1) * (piece.length / radius) * j / n;
-            x = {piece.center.x + radius * std::cos(t), piece.center.y + radius * std::sin(t)};
-          }
+          const Vec2 x = along(piece, radius, j, n);
           double least = HUGE_VAL;
           for (const auto& [d, c] : all_site_distances(f, x)) least = std::min(least, d);
           ASSERT_GE(least, radius * (1 - 1e-6) - 1e-7 * extent)
