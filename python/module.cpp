@@ -75,6 +75,7 @@ PYBIND11_MODULE(tiled_ecm, m) {
       .def_property_readonly("ecm_length", [](const Route& r) { return r.ecm_length; })
       .def_property_readonly("points", [](const Route& r) { return to_array(r.points); })
       .def_property_readonly("edges", [](const Route& r) { return r.edges; })
+      .def_property_readonly("searched", [](const Route& r) { return r.searched; })
       .def_property_readonly("start", [](const Route& r) { return nearest_dict(r.start); })
       .def_property_readonly("goal", [](const Route& r) { return nearest_dict(r.goal); })
       .def("__repr__", [](const Route& r) {
@@ -96,12 +97,20 @@ PYBIND11_MODULE(tiled_ecm, m) {
           "A* along edges whose least clearance admits a disk of this radius");
   m.def(
       "open",
-      [](const std::string& path) {
+      [](const std::string& path, unsigned landmarks) {
+        if (landmarks > EcmQuery::kMaxLandmarks)
+          throw py::value_error("landmarks " + std::to_string(landmarks) + ": expected 0 to " +
+                                std::to_string(EcmQuery::kMaxLandmarks));
         auto q = std::make_shared<EcmQuery>();
+        py::gil_scoped_release unlocked;
         if (const tecm::Status s = q->open(path); !s.ok()) throw std::runtime_error(s.to_string());
+        q->prepare_landmarks(landmarks);
         return q;
       },
-      py::arg("path"), "Reads and checks an .ecm.h5 file (either format)");
+      py::arg("path"), py::arg("landmarks") = 0u,
+      "Reads and checks an .ecm.h5 file (either format); with landmarks (8 is a good number for many queries), "
+      "each one's distance along the ECM to every vertex is prepared so that route() searches less (the same "
+      "routes)");
   m.def(
       "shortest_path",
       [](const Route& r) {

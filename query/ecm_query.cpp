@@ -1,9 +1,12 @@
 #include "tiled_ecm/query/ecm_query.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <queue>
+#include <thread>
 #include <utility>
 
 namespace tecm {
@@ -118,6 +121,12 @@ struct EcmQuery::Impl {
   };
   std::vector<std::uint64_t> adj_begin;
   std::vector<Adj> adj;
+  /// Landmarks (prepare_landmarks): lm[v * lm_count + i] is vertex v's
+  /// distance along the ECM from landmark i, infinity off its component;
+  /// every bound made of them is lowered by lm_slack (float rounding).
+  unsigned lm_count = 0;
+  std::vector<float> lm;
+  double lm_slack = 0;
 
   Vec2 point(std::uint32_t v) const { return f.site_points[v]; }
 
@@ -234,6 +243,26 @@ struct EcmQuery::Impl {
       adj[fill[ed.v1]++] = {ed.v0, k, ed.length, ed.min_clearance, false};
     }
     return {};
+  }
+
+  /// Every vertex's distance along the ECM (every edge, whatever its
+  /// clearance) from vertex `from` (Dijkstra); infinity off its component.
+  void distances_from(std::uint32_t from, std::vector<double>& d) const {
+    d.assign(f.ecm.vertices.size(), kInf);
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    d[from] = 0;
+    open.push({0.0, from});
+    while (!open.empty()) {
+      const auto [c, u] = open.top();
+      open.pop();
+      if (c > d[u]) continue;
+      for (std::uint64_t i = adj_begin[u]; i < adj_begin[u + 1]; ++i)
+        if (c + adj[i].length < d[adj[i].to]) {
+          d[adj[i].to] = c + adj[i].length;
+          open.push({d[adj[i].to], adj[i].to});
+        }
+    }
   }
 
   /// The nearest site to p (ring search over the grid).
@@ -474,6 +503,76 @@ Status EcmQuery::open(EcmFile file) {
 
 const EcmFile& EcmQuery::file() const { return impl_->f; }
 
+unsigned EcmQuery::landmarks() const { return impl_ ? impl_->lm_count : 0; }
+
+void EcmQuery::prepare_landmarks(unsigned count, unsigned threads) {
+  Impl& m = *impl_;
+  const Ecm& e = m.f.ecm;
+  const std::uint32_t nv = static_cast<std::uint32_t>(e.vertices.size());
+  m.lm_count = 0;
+  m.lm.clear();
+  m.lm.shrink_to_fit();
+  m.lm_slack = 0;
+  count = std::min(count, kMaxLandmarks);
+  if (count == 0 || nv == 0) return;
+  // The largest component (union-find over the edges).
+  std::vector<std::uint32_t> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const EcmEdge& ed : e.edges) parent[find(ed.v0)] = find(ed.v1);
+  std::vector<std::uint32_t> size(nv, 0);
+  std::uint32_t root = 0;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (++size[find(v)] > size[root]) root = find(v);
+  // Landmarks on its rim: the vertices nearest to `count` points around the
+  // edge of its box (for 8: the corners and the middles of the sides),
+  // where shortest ways end, so that the bound is tight for most pairs.
+  double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+  for (std::uint32_t v = 0; v < nv; ++v)
+    if (find(v) == root)
+      x0 = std::min(x0, e.vertices[v].x), y0 = std::min(y0, e.vertices[v].y), x1 = std::max(x1, e.vertices[v].x),
+      y1 = std::max(y1, e.vertices[v].y);
+  std::vector<std::uint32_t> chosen;
+  for (unsigned i = 0; i < count; ++i) {
+    const double a = 2 * M_PI * i / count, cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+    const Vec2 target{std::clamp(cx + (x1 - x0) * std::cos(a), x0, x1),
+                      std::clamp(cy + (y1 - y0) * std::sin(a), y0, y1)};
+    std::uint32_t best = root;
+    double bd = kInf;
+    for (std::uint32_t v = 0; v < nv; ++v) {
+      const double d = dist(target, {e.vertices[v].x, e.vertices[v].y});
+      if (d < bd && find(v) == root) bd = d, best = v;
+    }
+    if (std::find(chosen.begin(), chosen.end(), best) == chosen.end()) chosen.push_back(best);
+  }
+  // One Dijkstra per landmark, on the threads.
+  const unsigned k = static_cast<unsigned>(chosen.size());
+  m.lm.assign(static_cast<std::size_t>(nv) * k, std::numeric_limits<float>::infinity());
+  std::atomic<unsigned> next{0};
+  auto work = [&] {
+    std::vector<double> d;
+    for (unsigned i; (i = next++) < k;) {
+      m.distances_from(chosen[i], d);
+      for (std::uint32_t v = 0; v < nv; ++v) m.lm[static_cast<std::size_t>(v) * k + i] = static_cast<float>(d[v]);
+    }
+  };
+  const unsigned n = std::clamp(threads > 0 ? threads : std::thread::hardware_concurrency(), 1u, k);
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  // A float is within 2^-24 of the distance it stores, so the difference of
+  // two is within 2^-23 of the largest: the bounds are lowered by more.
+  double most = 0;
+  for (const float d : m.lm)
+    if (std::isfinite(d)) most = std::max(most, static_cast<double>(d));
+  m.lm_slack = std::ldexp(most, -21);
+  m.lm_count = k;
+}
+
 Nearest EcmQuery::nearest(Vec2 p) const {
   const Impl& m = *impl_;
   Nearest out;
@@ -580,14 +679,33 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   };
   std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
   const Vec2 target = g.retracted;
-  auto h = [&](Vec2 p) {
-    const double dx = p.x - target.x, dy = p.y - target.y;
-    return std::sqrt(dx * dx + dy * dy);
+  // With landmarks, the bound through either end of the goal's edge: the
+  // distance from v to an end is at least |d(L, v) - d(L, end)| for every
+  // landmark L (triangle inequality), and a disk only lengthens it.
+  const unsigned K = m.lm_count;
+  const EcmEdge& goal_edge = e.edges[g.edge];
+  const float* ta = K ? &m.lm[static_cast<std::size_t>(goal_edge.v0) * K] : nullptr;
+  const float* tb = K ? &m.lm[static_cast<std::size_t>(goal_edge.v1) * K] : nullptr;
+  const bool alt = K > 0 && std::isfinite(ta[0]);  // the goal's edge in the landmarks' component
+  const double oa = g.offset, ob = goal_edge.length - g.offset;
+  auto h = [&](std::uint32_t v) {
+    const Vec2 p = vertex_pos(v);
+    const double dx = p.x - target.x, dy = p.y - target.y, straight = std::sqrt(dx * dx + dy * dy);
+    if (!alt || v >= nv) return straight;
+    const float* d = &m.lm[static_cast<std::size_t>(v) * K];
+    if (!std::isfinite(d[0])) return kInf;  // another component than the goal's
+    double la = 0, lb = 0;
+    for (unsigned i = 0; i < K; ++i) {
+      la = std::max(la, std::abs(static_cast<double>(d[i]) - static_cast<double>(ta[i])));
+      lb = std::max(lb, std::abs(static_cast<double>(d[i]) - static_cast<double>(tb[i])));
+    }
+    return std::max(straight, std::min(la + oa, lb + ob) - m.lm_slack);
   };
   auto relax = [&](double c, std::uint32_t to, const Back& b) {
     if (c < best_of(to)) {
       set_best(to, c, b);
-      open.push({c + h(vertex_pos(to)), c, to});
+      const double rest = h(to);
+      if (rest < kInf) open.push({c + rest, c, to});  // else it cannot reach the goal
     }
   };
   set_best(S, 0, {});
@@ -596,13 +714,13 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
     start_arcs(list);
     for (const Arc& a : list) relax(a.cost, a.to, {S, a.edge, a.from_at, a.to_at});
   }
-  const EcmEdge* goal_edge = &e.edges[g.edge];
   while (!open.empty()) {
     const Item top = open.top();
     open.pop();
     const std::uint32_t u = top.v;
     if (u == G) break;
     if (top.g > best_of(u)) continue;  // stale
+    ++out.searched;
     const double bu = top.g;
     for (std::uint64_t i = m.adj_begin[u]; i < m.adj_begin[u + 1]; ++i) {
       const Impl::Adj& a = m.adj[i];
@@ -611,8 +729,8 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
       if (a.edge == g.edge) {  // into the goal's retraction
         if (a.forward && fits(a.edge, 0, g.offset, e.vertices[u].clearance, g.retracted_clearance))
           relax(bu + g.offset, G, {u, a.edge, 0, g.offset});
-        if (!a.forward && fits(a.edge, g.offset, goal_edge->length, g.retracted_clearance, e.vertices[u].clearance))
-          relax(bu + goal_edge->length - g.offset, G, {u, a.edge, goal_edge->length, g.offset});
+        if (!a.forward && fits(a.edge, g.offset, goal_edge.length, g.retracted_clearance, e.vertices[u].clearance))
+          relax(bu + goal_edge.length - g.offset, G, {u, a.edge, goal_edge.length, g.offset});
       }
     }
   }

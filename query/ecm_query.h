@@ -1,6 +1,6 @@
 // Queries on a built ECM (DESIGN.md §11): the nearest obstacle point of a
 // point, its retraction onto the medial axis, and a route for a disk of a
-// given radius along the ECM's edges (A*).  Built on the .ecm.h5 reader alone
+// given radius along the ECM's edges (A*, optionally steered by landmarks).  Built on the .ecm.h5 reader alone
 // (no backend, no CGAL, Embree or EGL).  An open EcmQuery is read-only: any
 // number of threads may query it at once.
 //
@@ -69,6 +69,7 @@ struct Route {
   double length = 0;                 ///< of `points`, world units; the ECM part by its exact edge lengths
   double ecm_length = 0;             ///< the part along the ECM
   double radius = 0;                 ///< the disk's, as asked
+  std::uint32_t searched = 0;        ///< vertices A* expanded (what landmarks save)
 };
 
 /// The shortest path for the route's disk inside the route's corridor: the
@@ -122,8 +123,23 @@ class EcmQuery {
 
   Nearest nearest(Vec2 p) const;
   /// A* over the ECM (cost: length along edges; an edge is usable when its
-  /// least clearance is at least `radius`; heuristic: the straight distance).
+  /// least clearance is at least `radius`; heuristic: the straight distance,
+  /// or with landmarks the larger of it and their bound).
   Route route(Vec2 start, Vec2 goal, double radius) const;
+
+  /// Landmarks for route() (ALT: A*, landmarks and the triangle inequality;
+  /// Goldberg and Harrelson): every vertex's distance along the ECM from
+  /// `count` vertices on the rim of its largest component, so that A* is
+  /// steered by a lower bound on the distance along the ECM instead of the
+  /// straight one.  The bound holds at every radius (a disk only loses
+  /// edges) and is consistent, so routes keep their length; A* searches
+  /// fewer vertices.  Costs 4 bytes per vertex per landmark and one Dijkstra
+  /// over the whole ECM per landmark, on up to `threads` threads (0: all
+  /// cores); count 0 removes them.  At most kMaxLandmarks.  Not while
+  /// queries run.
+  void prepare_landmarks(unsigned count, unsigned threads = 0);
+  unsigned landmarks() const;
+  static constexpr unsigned kMaxLandmarks = 32;
 
   const EcmFile& file() const;
 

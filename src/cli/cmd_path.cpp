@@ -30,6 +30,7 @@ struct PathCommand {
   bool shortest = false;
   bool quiet = false;
   int threads = 0;
+  int landmarks = -1;  ///< -1: 8 with --queries, none for one query
 };
 
 std::string point_json(Vec2 p) { return fmt::format("[{}, {}]", format_double(p.x), format_double(p.y)); }
@@ -125,6 +126,8 @@ Status run_path(const PathCommand& o) {
   EcmQuery q;
   const auto t0 = std::chrono::steady_clock::now();
   TECM_RETURN_IF_ERROR(q.open(o.input));
+  const int landmarks = o.landmarks >= 0 ? o.landmarks : (o.queries.empty() ? 0 : 8);
+  q.prepare_landmarks(static_cast<unsigned>(landmarks), static_cast<unsigned>(o.threads));
   const double open_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.queries.empty()) {
     const Route r = q.route({o.from[0], o.from[1]}, {o.to[0], o.to[1]}, o.radius);
@@ -180,10 +183,11 @@ Status run_path(const PathCommand& o) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   for (const std::string& l : out) fmt::print("{}\n", l);
   if (!o.quiet)
-    fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s on {} ({:.0f} queries/s; the file opened in {:.3f} s)\n",
+    fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s on {} ({:.0f} queries/s; the file opened in {:.3f} s{})\n",
                counted(count, "query", "queries"), s,
                counted(static_cast<std::uint64_t>(arena.max_concurrency()), "thread"),
-               s > 0 ? static_cast<double>(count) / s : 0.0, open_s);
+               s > 0 ? static_cast<double>(count) / s : 0.0, open_s,
+               q.landmarks() > 0 ? fmt::format(", with {}", counted(q.landmarks(), "landmark")) : "");
   return {};
 }
 
@@ -219,6 +223,12 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
   cmd->add_option("--threads", o->threads, "With --queries: worker threads sharing the open file; 0 = all cores")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
+  cmd->add_option("--landmarks", o->landmarks,
+                  "Landmarks that steer the search (ALT): each one's distance along the ECM to every vertex, "
+                  "prepared when the file is opened (one Dijkstra each, 4 bytes a vertex); the routes are the "
+                  "same, found sooner.  Default: 8 with --queries, none for one query; 0 = none")
+      ->check(CLI::Range(0, static_cast<int>(EcmQuery::kMaxLandmarks)))
+      ->type_name("N");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but the results and errors");
   cmd->callback([o, &run] { run = [o] { return run_path(*o); }; });
 }

@@ -625,6 +625,13 @@ TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
     EXPECT_EQ(t.out, r.out) << "--threads " << threads << ": the same results in the same order";
   }
   EXPECT_TRUE(contains(r.err, "queries/s")) << r.err;
+  EXPECT_TRUE(contains(r.err, "with 8 landmarks")) << "the default with --queries: " << r.err;
+  for (const char* landmarks : {"0", "3"}) {
+    const Outcome t = run("path " + h5 + " --queries " + qs + " --landmarks " + landmarks, dir);
+    EXPECT_EQ(t.out, r.out) << "--landmarks " << landmarks << ": the same results";
+    EXPECT_EQ(contains(t.err, "landmark"), landmarks[0] != '0') << t.err;
+  }
+  EXPECT_EQ(run("path " + h5 + " --queries " + qs + " --landmarks 33", dir).code, 2);
   // Bad usage and bad queries.
   const std::string bad = dir.write("bad.txt", "10 30 90 30\n10 30 nan 1\n");
   r = run("path " + h5 + " --queries " + bad, dir);

@@ -151,6 +151,29 @@ TEST(Query, TwoComponentsHaveNoPathBetweenThem) {
   EXPECT_EQ(q.route({20, 50}, {180, 50}, 0).outcome, Route::Outcome::found);
 }
 
+TEST(Query, LandmarksInTheLargerComponentLeaveTheOtherOneItsRoutes) {
+  // The landmarks lie around the outside; the hole has none and keeps the
+  // straight heuristic, and a way between the two is no path at once.
+  EcmQuery q = query_of(
+      "pri 1\nboundary 0 0 200 0 200 100 0 100\npolygon 40 10 160 10 160 90 40 90\nhole 60 30 140 30 140 70 60 70\n");
+  const Route inside = q.route({80, 50}, {120, 50}, 0), around = q.route({20, 50}, {180, 50}, 0);
+  q.prepare_landmarks(8, 2);
+  EXPECT_GE(q.landmarks(), 4u);
+  const Route out_in = q.route({20, 50}, {100, 50}, 0), in_out = q.route({100, 50}, {20, 50}, 0);
+  EXPECT_EQ(out_in.outcome, Route::Outcome::no_path);
+  EXPECT_EQ(in_out.outcome, Route::Outcome::no_path);
+  EXPECT_EQ(in_out.searched, 0u) << "the hole's vertices cannot reach the goal: none is searched";
+  const Route inside2 = q.route({80, 50}, {120, 50}, 0), around2 = q.route({20, 50}, {180, 50}, 0);
+  ASSERT_EQ(inside2.outcome, Route::Outcome::found);
+  ASSERT_EQ(around2.outcome, Route::Outcome::found);
+  EXPECT_EQ(inside2.length, inside.length);
+  EXPECT_EQ(around2.length, around.length);
+  EXPECT_LE(around2.searched, around.searched);
+  q.prepare_landmarks(0);
+  EXPECT_EQ(q.landmarks(), 0u);
+  EXPECT_EQ(q.route({20, 50}, {180, 50}, 0).searched, around.searched);
+}
+
 TEST(Query, ShortestPathsForAPointAreThoseWorkedByHand) {
   ShortestPath sp;
   // An empty room: the straight line.
@@ -467,6 +490,36 @@ TEST_P(QueryFamily, DiskPathsNeverComeNearerThanTheRadiusToAnySite) {
   EXPECT_GT(found, 0);
   RecordProperty("disk_paths", found);
   RecordProperty("arcs", bent);
+}
+
+TEST_P(QueryFamily, LandmarksChangeNoRouteAndSearchLess) {
+  // The same queries without and with landmarks: the same outcome and
+  // length (A* with a consistent bound), and fewer vertices searched.
+  EcmQuery q = query_of(test::generated(GetParam()));
+  const EcmFile& f = q.file();
+  const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < 150; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  const std::vector<double> radii{0.0, 0.002 * extent, 0.01 * extent};
+  std::vector<Route> plain;
+  for (const double r : radii)
+    for (const auto& [a, b] : pairs) plain.push_back(q.route(a, b, r));
+  q.prepare_landmarks(8);
+  ASSERT_GT(q.landmarks(), 0u);
+  std::uint64_t before = 0, after = 0, found = 0;
+  std::size_t i = 0;
+  for (const double r : radii)
+    for (const auto& [a, b] : pairs) {
+      const Route& want = plain[i++];
+      const Route got = q.route(a, b, r);
+      ASSERT_EQ(got.outcome, want.outcome) << a.x << " " << a.y << " -> " << b.x << " " << b.y << " radius " << r;
+      EXPECT_NEAR(got.length, want.length, 1e-9 * std::max(1.0, want.length));
+      before += want.searched, after += got.searched, found += got.outcome == Route::Outcome::found;
+    }
+  EXPECT_GT(found, 50u);
+  EXPECT_LT(after, before);
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling_families()),

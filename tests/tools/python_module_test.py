@@ -126,6 +126,22 @@ class Module(unittest.TestCase):
         self.assertEqual(shared, alone)
         self.assertGreater(sum(1 for l in alone if l > 0), 10)
 
+    def test_landmarks_find_the_same_routes_searching_less(self):
+        plain, steered = tiled_ecm.open(self.city), tiled_ecm.open(self.city, landmarks=8)
+        rng = random.Random(13)
+        x0, y0, x1, y1 = self.bbox()
+        before = after = found = 0
+        for _ in range(60):
+            a, b = (rng.uniform(x0, x1), rng.uniform(y0, y1)), (rng.uniform(x0, x1), rng.uniform(y0, y1))
+            want, got = plain.route(a, b, 0.25), steered.route(a, b, 0.25)
+            self.assertEqual(got.outcome, want.outcome)
+            self.assertAlmostEqual(got.length, want.length, delta=1e-9 * max(1.0, want.length))
+            before, after, found = before + want.searched, after + got.searched, found + got.found
+        self.assertGreater(found, 10)
+        self.assertLess(after, before)
+        with self.assertRaisesRegex(ValueError, "landmarks 33: expected 0 to 32"):
+            tiled_ecm.open(self.city, landmarks=33)
+
     def test_errors_are_python_exceptions_with_the_reason(self):
         with self.assertRaisesRegex(RuntimeError, "no such file"):
             tiled_ecm.open(os.path.join(self.tmp.name, "missing.ecm.h5"))
