@@ -431,7 +431,7 @@ def clearance_scale(pts, c, view):
     return lo, hi, bool(c.max() > hi)
 
 
-def plot(d, out, width, view, clearance, dpi=100, clearance_range=None):
+def plot(d, out, width, view, clearance, dpi=100, clearance_range=None, route=None):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -510,9 +510,47 @@ def plot(d, out, width, view, clearance, dpi=100, clearance_range=None):
         shown_e = (ex >= x0) & (ex <= x1) & (ey >= y0) & (ey <= y1)
         ax.plot(ex[shown_e], ey[shown_e], "o", color="#ff9400", markersize=2)
         ax.plot(vx[shown_v], vy[shown_v], "o", color="#db1414", markersize=3)
+    if route is not None:
+        draw_route(ax, *route)
     fig.savefig(out, dpi=dpi)
     plt.close(fig)
     return width, height
+
+
+def load_module():
+    """The tiled_ecm Python module (python/module.cpp): from the folder
+    TILED_ECM_PYTHON names, else build/python beside this tool, else the
+    interpreter's path."""
+    import importlib
+    import os
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    for folder in (os.environ.get("TILED_ECM_PYTHON"), os.path.join(here, "..", "build", "python")):
+        if folder and os.path.isdir(folder) and folder not in sys.path:
+            sys.path.insert(0, folder)
+    return importlib.import_module("tiled_ecm")
+
+
+def route_of(path, start, goal, radius):
+    """A route and its shortest path for the disk, through the module: (the
+    route, the shortest path's (N, 2) points or None)."""
+    tiled_ecm = load_module()
+    r = tiled_ecm.open(path).route(tuple(start), tuple(goal), radius)
+    return r, (tiled_ecm.shortest_path(r)[0] if r.found else None)
+
+
+def draw_route(ax, route, shortest, start, goal, radius):
+    """The route along the ECM (magenta), the shortest path (orange) and the
+    disk at both ends, as render --path draws them."""
+    from matplotlib.patches import Circle
+
+    if route.found:
+        ax.plot(route.points[:, 0], route.points[:, 1], "-", color="#d400d4", linewidth=1.5)
+        ax.plot(shortest[:, 0], shortest[:, 1], "-", color="#ff7f00", linewidth=2.0)
+    for p in (start, goal):
+        if radius > 0:
+            ax.add_patch(Circle(p, radius, facecolor="none", edgecolor="#ff7f00", linewidth=1.2))
+        ax.plot([p[0]], [p[1]], "o", color="#ff7f00", markersize=4)
 
 
 def default_view(d):
@@ -533,6 +571,10 @@ def main(argv):
     ap.add_argument("--clearance-range", type=float, nargs=2, metavar=("LO", "HI"),
                     help="with --clearance: the colour scale's ends, world units")
     ap.add_argument("--counts", action="store_true", help="print the counts read from the file as JSON")
+    ap.add_argument("--route", type=float, nargs=4, metavar=("X0", "Y0", "X1", "Y1"),
+                    help="also route a disk from (X0, Y0) to (X1, Y1) and draw the route and its shortest path "
+                         "(needs the tiled_ecm Python module: build/python, or the folder TILED_ECM_PYTHON names)")
+    ap.add_argument("--radius", type=float, default=0.0, help="with --route: the disk's radius (default 0)")
     a = ap.parse_args(argv)
     if not a.output and not a.counts:
         ap.error("nothing to do: give -o OUT.png and/or --counts")
@@ -544,6 +586,27 @@ def main(argv):
         ap.error(f"--clearance-range {a.clearance_range[0]} {a.clearance_range[1]}: expected finite LO < HI")
     if a.view is not None and not all(math.isfinite(v) for v in a.view):
         ap.error("--view: expected four finite numbers")
+    if a.route is not None and not all(math.isfinite(v) for v in a.route):
+        ap.error("--route: expected four finite numbers")
+    if not (math.isfinite(a.radius) and a.radius >= 0):
+        ap.error(f"--radius {a.radius}: expected a finite number >= 0")
+    if a.route is not None and not a.output:
+        ap.error("--route draws into the image: give -o OUT.png")
+    route = None
+    if a.route is not None:
+        try:
+            start, goal = a.route[:2], a.route[2:]
+            r, shortest = route_of(a.file, start, goal, a.radius)
+        except ImportError as e:
+            print(f"ecm_plot: --route needs the tiled_ecm Python module (build it, or set TILED_ECM_PYTHON to "
+                  f"its folder): {e}", file=sys.stderr)
+            return 2
+        except (RuntimeError, ValueError) as e:
+            print(f"ecm_plot: {a.file}: error: {e}", file=sys.stderr)
+            return 2
+        route = (r, shortest, start, goal, a.radius)
+        print(f"route: {r.outcome}" + (f", length {r.length:.6g}, shortest path {len(shortest)} points"
+                                       if r.found else ""))
     try:
         # --counts counts the whole file; a plot reads what its view needs.
         d = read(a.file, None if a.counts else a.view)
@@ -554,7 +617,8 @@ def main(argv):
         print(json.dumps(counts(d), indent=2, sort_keys=True))
     if a.output:
         try:
-            w, h = plot(d, a.output, a.width, a.view, a.clearance, clearance_range=a.clearance_range)
+            w, h = plot(d, a.output, a.width, a.view, a.clearance, clearance_range=a.clearance_range,
+                        route=route)
         except (OSError, ValueError) as e:
             print(f"ecm_plot: {a.output}: error: {e}", file=sys.stderr)
             return 2 if isinstance(e, ValueError) else 1

@@ -142,6 +142,45 @@ class Module(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "landmarks 33: expected 0 to 32"):
             tiled_ecm.open(self.city, landmarks=33)
 
+    def test_ecm_plot_draws_a_route_through_the_module(self):
+        sys.path.insert(0, os.path.join(SOURCE, "tools"))
+        import ecm_plot
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image
+
+        def colours(png):  # magenta (the route), orange (the shortest path, the disks; event points too)
+            img = matplotlib.image.imread(png)[..., :3]
+            magenta = (img[..., 0] > 0.7) & (img[..., 1] < 0.3) & (img[..., 2] > 0.6)
+            orange = (img[..., 0] > 0.9) & (img[..., 1] > 0.35) & (img[..., 1] < 0.6) & (img[..., 2] < 0.15)
+            return np.count_nonzero(magenta), np.count_nonzero(orange)
+
+        d = self.tmp.name
+        plain, routed = os.path.join(d, "plain.png"), os.path.join(d, "routed.png")
+        plot = os.path.join(SOURCE, "tools", "ecm_plot.py")
+        run(sys.executable, plot, self.room, "-o", plain, "--width", "300")
+        out = run(sys.executable, plot, self.room, "-o", routed, "--width", "300", "--route", "10", "30", "90", "30",
+                  "--radius", "1")
+        want = tiled_ecm.open(self.room).route((10, 30), (90, 30), 1.0)
+        self.assertIn(f"route: found, length {want.length:.6g}", out)
+        (m0, o0), (m1, o1) = colours(plain), colours(routed)
+        self.assertEqual(m0, 0)
+        self.assertGreater(m1, 50, "the route is drawn")
+        self.assertGreater(o1, o0 + 100, "the shortest path and the disks are drawn")
+        out = run(sys.executable, plot, self.room, "-o", routed, "--route", "50", "30", "90", "30")
+        self.assertIn("route: start_not_free", out)
+        # Without the module: one line that says what is missing, exit 2.
+        saved = sys.modules.get("tiled_ecm")
+        sys.modules["tiled_ecm"] = None
+        try:
+            self.assertEqual(ecm_plot.main([self.room, "-o", routed, "--route", "10", "30", "90", "30"]), 2)
+        finally:
+            sys.modules["tiled_ecm"] = saved
+        r = subprocess.run([sys.executable, plot, self.room, "--counts", "--route", "10", "30", "90", "30"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("give -o", r.stderr)
+
     def test_errors_are_python_exceptions_with_the_reason(self):
         with self.assertRaisesRegex(RuntimeError, "no such file"):
             tiled_ecm.open(os.path.join(self.tmp.name, "missing.ecm.h5"))
