@@ -23,6 +23,15 @@ std::uint64_t occupied_tiles(const Sites& sites, std::int64_t steps) {
   return std::max<std::uint64_t>(1, cells.size());
 }
 
+std::uint64_t auto_tile_aim(std::uint64_t sites, int threads) {
+  const std::uint64_t t = static_cast<std::uint64_t>(std::max(threads, 1));
+  // Enough tiles for every thread, but no smaller than kLeastSites each; and
+  // for the largest scenes no more than about kMostTiles.
+  const std::uint64_t aim =
+      std::clamp<std::uint64_t>(sites / (AutoTile::kTilesPerThread * t), AutoTile::kLeastSites, AutoTile::kTargetSites);
+  return std::max(aim, sites / AutoTile::kMostTiles);
+}
+
 AutoTile choose_auto_tile(const Sites& sites, int threads) {
   AutoTile a;
   a.sites = sites.points.size() + sites.segments.size();
@@ -33,9 +42,7 @@ AutoTile choose_auto_tile(const Sites& sites, int threads) {
                            single_below, t, t == 1 ? "" : "s");
     return a;
   }
-  // Enough tiles for every thread, but no smaller than kLeastSites each.
-  a.wanted = std::clamp<std::uint64_t>(a.sites / (AutoTile::kTilesPerThread * t), AutoTile::kLeastSites,
-                                       AutoTile::kTargetSites);
+  a.wanted = auto_tile_aim(a.sites, threads);
   const IBox b = site_bounds(sites);
   const std::int64_t span = std::max<std::int64_t>({b.x1 - b.x0, b.y1 - b.y0, 1});
   // From the bounding box's density, then down or up a power of two at a

@@ -284,5 +284,22 @@ TEST(AutoTile, AimsAtTheSitesPerOccupiedTileAndCountsThemRight) {
   EXPECT_LE(a.occupied, 8u) << a.reason;
 }
 
+TEST(AutoTile, TheAimGrowsPastSixMillionSitesSoThatAbout512TilesAreOccupied) {
+  // Small scenes: enough tiles for the threads, at least kLeastSites each.
+  EXPECT_EQ(auto_tile_aim(40000, 2), 5000u);
+  EXPECT_EQ(auto_tile_aim(12000, 8), AutoTile::kLeastSites);
+  // The flat bottom of the curve up to kTargetSites x kMostTiles sites.
+  for (const std::uint64_t n : {std::uint64_t{2200000}, std::uint64_t{6000000}})
+    for (const int threads : {1, 2, 16}) EXPECT_EQ(auto_tile_aim(n, threads), AutoTile::kTargetSites) << n;
+  EXPECT_EQ(auto_tile_aim(200000, 2), AutoTile::kTargetSites);
+  EXPECT_EQ(auto_tile_aim(200000, 16), 200000u / (AutoTile::kTilesPerThread * 16)) << "every thread busy";
+  // Beyond: about kMostTiles tiles (gen huge 10M has 20M sites: tiles of
+  // about 39,000, which the nearest power of two makes 400 of 2048 units).
+  EXPECT_EQ(auto_tile_aim(20000000, 2), 20000000u / AutoTile::kMostTiles);
+  EXPECT_EQ(auto_tile_aim(200000000, 64), 200000000u / AutoTile::kMostTiles);
+  for (std::uint64_t n = 1000000; n < 1000000000; n = n * 3 / 2)
+    EXPECT_GE(auto_tile_aim(n + n / 2, 2), auto_tile_aim(n, 2)) << "never fewer sites a tile for more sites";
+}
+
 }  // namespace
 }  // namespace tecm
