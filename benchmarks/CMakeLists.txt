@@ -21,6 +21,11 @@ if(TECM_BUILD_TESTS)
 endif()
 
 tecm_benchmark(bare_voronoi src/bare_voronoi.cpp tecm::io tecm::core Boost::headers)
+tecm_benchmark(boost_windows src/boost_windows.cpp tecm::io tecm::core Boost::headers)
+if(TECM_BUILD_TESTS)
+  add_test(NAME bench.boost_windows COMMAND boost_windows ${PROJECT_SOURCE_DIR}/data/default.pri 3)
+  set_tests_properties(bench.boost_windows PROPERTIES LABELS "bench")
+endif()
 
 tecm_benchmark(normalize_bench src/normalize_bench.cpp tecm::core tecm::gen)
 if(TECM_BUILD_TESTS)
