@@ -506,6 +506,7 @@ const EcmFile& EcmQuery::file() const { return impl_->f; }
 unsigned EcmQuery::landmarks() const { return impl_ ? impl_->lm_count : 0; }
 
 void EcmQuery::prepare_landmarks(unsigned count, unsigned threads) {
+  if (!impl_) return;  // not open
   Impl& m = *impl_;
   const Ecm& e = m.f.ecm;
   const std::uint32_t nv = static_cast<std::uint32_t>(e.vertices.size());
