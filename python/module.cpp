@@ -64,6 +64,13 @@ py::dict nearest_dict(const Nearest& n) {
   return d;
 }
 
+/// The route's shortest path; a route that was not found is a ValueError.
+tecm::ShortestPath shortest_of(const Route& r) {
+  tecm::ShortestPath sp;
+  if (const tecm::Status s = tecm::shortest_path(r, sp); !s.ok()) throw py::value_error(s.to_string());
+  return sp;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(tiled_ecm, m) {
@@ -114,8 +121,7 @@ PYBIND11_MODULE(tiled_ecm, m) {
   m.def(
       "shortest_path",
       [](const Route& r) {
-        tecm::ShortestPath sp;
-        if (const tecm::Status s = tecm::shortest_path(r, sp); !s.ok()) throw py::value_error(s.to_string());
+        const tecm::ShortestPath sp = shortest_of(r);
         return py::make_tuple(to_array(sp.points), sp.length);
       },
       py::arg("route"),
@@ -124,8 +130,7 @@ PYBIND11_MODULE(tiled_ecm, m) {
   m.def(
       "shortest_path_pieces",
       [](const Route& r) {
-        tecm::ShortestPath sp;
-        if (const tecm::Status s = tecm::shortest_path(r, sp); !s.ok()) throw py::value_error(s.to_string());
+        const tecm::ShortestPath sp = shortest_of(r);
         py::list out;
         for (const tecm::ShortestPath::Piece& p : sp.pieces) {
           py::dict d;

@@ -13,9 +13,8 @@
 #include <cstdio>
 #include <sys/resource.h>
 
-#include "tiled_ecm/io/pri_reader.h"
+#include "normalized_sites.h"
 #include "tiled_ecm/src/cli/memory.h"
-#include "tiled_ecm/src/normalize.h"
 
 int main(int argc, char** argv) {
   namespace bp = boost::polygon;
@@ -28,17 +27,8 @@ int main(int argc, char** argv) {
   std::vector<bp::point_data<int>> points;
   std::vector<bp::segment_data<int>> segs;
   {
-    tecm::Scene scene;
-    if (tecm::Status s = tecm::read_pri_file(argv[1], scene); !s.ok()) {
-      std::fprintf(stderr, "%s\n", s.to_string().c_str());
-      return 2;
-    }
     tecm::Sites sites;
-    tecm::NormalizeReport report;
-    if (tecm::Status s = tecm::normalize(scene, {}, sites, report); !s.ok()) {
-      std::fprintf(stderr, "%s\n", s.to_string().c_str());
-      return 2;
-    }
+    if (!tecm::bench::normalized_sites(argv[1], sites)) return 2;
     for (std::uint32_t i : sites.isolated)
       points.emplace_back(static_cast<int>(sites.points[i].x), static_cast<int>(sites.points[i].y));
     for (const tecm::SiteSegment& s : sites.segments) {

@@ -22,8 +22,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "tiled_ecm/io/pri_reader.h"
-#include "tiled_ecm/src/normalize.h"
+#include "normalized_sites.h"
 
 namespace {
 
@@ -67,17 +66,8 @@ int main(int argc, char** argv) {
   }
   const int k = std::atoi(argv[2]);
   const int most = argc > 3 ? std::max(1, std::atoi(argv[3])) : std::numeric_limits<int>::max();
-  tecm::Scene scene;
-  if (tecm::Status s = tecm::read_pri_file(argv[1], scene); !s.ok()) {
-    std::fprintf(stderr, "%s\n", s.to_string().c_str());
-    return 2;
-  }
   tecm::Sites sites;
-  tecm::NormalizeReport report;
-  if (tecm::Status s = tecm::normalize(scene, {}, sites, report); !s.ok()) {
-    std::fprintf(stderr, "%s\n", s.to_string().c_str());
-    return 2;
-  }
+  if (!tecm::bench::normalized_sites(argv[1], sites)) return 2;
   std::int64_t x0 = std::numeric_limits<std::int64_t>::max(), y0 = x0, x1 = -x0, y1 = -x0;
   for (const tecm::IPoint& p : sites.points)
     x0 = std::min<std::int64_t>(x0, p.x), y0 = std::min<std::int64_t>(y0, p.y), x1 = std::max<std::int64_t>(x1, p.x),
