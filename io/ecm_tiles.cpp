@@ -531,6 +531,32 @@ Status TileMajorReader::read_tile(std::uint32_t id, Tile& out) const {
   return {};
 }
 
+Status TileMajorReader::read_portals(std::uint32_t id, std::vector<TilePortalRow>& out) const {
+  if (!impl_) return Status::internal("TileMajorReader: read before a successful open");
+  if (id >= index_.size())
+    return Status::bad_input(fmt::format("tile {} requested; the file has {}", id, index_.size()),
+                             SourceLocation{path_});
+  const TileIndexRow& r = index_[id];
+  std::vector<TilePortalRow> portals(r.portal_count);
+  TECM_RETURN_IF_ERROR(impl_->read(kPortals, r.portal_first, r.portal_count, portals.data(), path_));
+  rows_read_ += r.portal_count;
+  for (std::size_t i = 0; i < portals.size(); ++i) {
+    const TilePortalRow& p = portals[i];
+    const bool linked =
+        p.link_tile < index_.size() &&
+        p.link_index < (p.kind == Portal::seam ? index_[p.link_tile].portal_count : index_[p.link_tile].node_count);
+    if (p.fragment >= r.fragment_count || p.side > 1 || (p.kind != Portal::seam && p.kind != Portal::node) || !linked)
+      return Status::bad_input(
+          fmt::format("tile {}: /ecm/portals row {}: fragment {}, side {}, kind {}, linked to {} of tile {}; "
+                      "expected a fragment below {}, side 0 or 1, kind 1 or 2, and a link within the file",
+                      id, r.portal_first + i, p.fragment, static_cast<int>(p.side), static_cast<int>(p.kind),
+                      p.link_index, p.link_tile, r.fragment_count),
+          SourceLocation{path_});
+  }
+  out = std::move(portals);
+  return {};
+}
+
 Status sites_from_file(const EcmFile& file, Sites& out) {
   Sites s;
   s.grid.step = file.info.grid;

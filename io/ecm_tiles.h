@@ -138,6 +138,9 @@ class TileMajorReader {
   std::vector<std::uint32_t> tiles_in(double xmin, double ymin, double xmax, double ymax) const;
   /// Reads tile `id`'s rows only; checks every index in them.
   Status read_tile(std::uint32_t id, Tile& out) const;
+  /// Reads tile `id`'s portal rows only (a neighbour's links into a tile):
+  /// their kinds, sides and links checked, not their fragments.
+  Status read_portals(std::uint32_t id, std::vector<TilePortalRow>& out) const;
   /// Rows read from the tile datasets so far (for tests: a tile reads its own).
   std::uint64_t rows_read() const { return rows_read_.load(); }
   /// The hid_t of the open file (io/ only).

@@ -1,5 +1,9 @@
 #include "tiled_ecm/query/ecm_query.h"
 
+#include "tiled_ecm/io/ecm_tiles.h"
+#include "tiled_ecm/query/obstacles.h"
+#include "tiled_ecm/query/tiled_query.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -19,6 +23,8 @@ const char* to_string(Nearest::Where w) {
       return "inside an obstacle or outside the boundary";
     case Nearest::Where::boundary:
       return "on an obstacle's boundary";
+    case Nearest::Where::unreadable:
+      return "a tile of the file could not be read";
   }
   return "?";
 }
@@ -37,6 +43,8 @@ const char* to_string(Route::Outcome o) {
       return "the disk does not fit at the goal";
     case Route::Outcome::no_path:
       return "no path: different components, or every way has a passage narrower than the disk";
+    case Route::Outcome::unreadable:
+      return "a tile the search reached could not be read";
   }
   return "?";
 }
@@ -49,6 +57,8 @@ const char* key(Nearest::Where w) {
       return "obstacle";
     case Nearest::Where::boundary:
       return "boundary";
+    case Nearest::Where::unreadable:
+      return "unreadable";
   }
   return "?";
 }
@@ -67,6 +77,8 @@ const char* key(Route::Outcome o) {
       return "goal_too_close";
     case Route::Outcome::no_path:
       return "no_path";
+    case Route::Outcome::unreadable:
+      return "unreadable";
   }
   return "?";
 }
@@ -84,34 +96,19 @@ Vec2 closest_on_segment(Vec2 a, Vec2 b, Vec2 p, double& t) {
   return {a.x + t * dx, a.y + t * dy};
 }
 
-/// A uniform grid over the obstacles' box: each cell lists the obstacle
-/// segments and point obstacles whose boxes meet it.
-struct SiteGrid {
-  double x0 = 0, y0 = 0, cell = 1;
-  std::int64_t nx = 1, ny = 1;
-  std::vector<std::uint64_t> begin;
-  std::vector<std::uint32_t> items;  ///< segment i as 2i + 1, point obstacle vertex v as 2v (SiteIds)
-
-  std::int64_t col(double x) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - x0) / cell)), 0, nx - 1);
-  }
-  std::int64_t row(double y) const {
-    return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((y - y0) / cell)), 0, ny - 1);
-  }
-};
-
 }  // namespace
 
 struct EcmQuery::Impl {
   EcmFile f;
-  SiteGrid grid;
-  // Site -> the other sites it shares ECM nodes with (its Voronoi neighbours
-  // along the ECM), and site -> the pieces (node k to k + 1) it bounds.
-  std::vector<std::uint64_t> nb_begin, piece_begin;
-  std::vector<SiteId> nb;
+  query_detail::Obstacles obstacles;
+  // Site -> the pieces (node k to k + 1) it bounds.
+  std::vector<std::uint64_t> piece_begin;
   std::vector<std::uint32_t> pieces;     ///< node k of the piece k -> k + 1
   std::vector<std::uint32_t> node_edge;  ///< the edge of each node
-  std::vector<double> node_at;           ///< each node's offset along its edge, world units
+  /// Each node's offset along its edge: the exact arc length from the
+  /// edge's v0 (node_geometry.h's piece_measure, scaled so that the last is
+  /// the edge's length), and the least clearance of the piece it starts.
+  std::vector<double> node_at, piece_clear;
   /// Vertex -> its edges as A* walks them: one entry per end (a loop has
   /// two), packed so that an expansion reads one run of memory.
   struct Adj {
@@ -128,107 +125,55 @@ struct EcmQuery::Impl {
   std::vector<float> lm;
   double lm_slack = 0;
 
-  Vec2 point(std::uint32_t v) const { return f.site_points[v]; }
-
-  /// The closest point of site s to p.
-  Vec2 closest(SiteId s, Vec2 p, SiteId& exact_site) const {
-    exact_site = s;
-    if (!is_segment_site(s)) return point(site_index(s));
-    const std::uint32_t k = site_index(s);
-    const std::uint32_t a = f.segment_ends[2 * k], b = f.segment_ends[2 * k + 1];
-    double t = 0;
-    const Vec2 c = closest_on_segment(point(a), point(b), p, t);
-    if (t <= 0) exact_site = point_site(a);
-    if (t >= 1) exact_site = point_site(b);
-    return c;
+  LPoint node_q(std::uint32_t n) const { return obstacles.grid_point({f.ecm.nodes[n].x, f.ecm.nodes[n].y}); }
+  /// The piece from node n to n + 1 between grid points P and Q on it: arc
+  /// length and least clearance, world units.
+  void measure(std::uint32_t n, const LPoint& P, const LPoint& Q, double& length, double& clear) const {
+    long double l = 0, c = 0;
+    obstacles.measure(f.ecm.nodes[n].left_site, f.ecm.nodes[n].right_site, P, Q, l, c);
+    length = static_cast<double>(l * obstacles.step());
+    clear = static_cast<double>(c * obstacles.step());
   }
 
   Status build() {
     const Ecm& e = f.ecm;
-    const std::size_t nseg = f.segment_sides.size(), npts = f.site_points.size();
-    // The grid: about two segments per cell.
-    double xmin = kInf, ymin = kInf, xmax = -kInf, ymax = -kInf;
-    for (const Vec2& p : f.site_points) {
-      xmin = std::min(xmin, p.x), ymin = std::min(ymin, p.y);
-      xmax = std::max(xmax, p.x), ymax = std::max(ymax, p.y);
-    }
-    if (npts == 0) return Status::bad_input("the file has no obstacles to query against");
-    const double w = std::max(xmax - xmin, 1e-9), h = std::max(ymax - ymin, 1e-9);
-    grid.cell =
-        std::max(std::sqrt(w * h / static_cast<double>(std::max<std::size_t>(1, nseg + f.isolated.size()))) * 1.5,
-                 std::max(w, h) / 4096);
-    grid.x0 = xmin, grid.y0 = ymin;
-    grid.nx = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(w / grid.cell)));
-    grid.ny = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(h / grid.cell)));
-    const std::size_t cells = static_cast<std::size_t>(grid.nx * grid.ny);
-    grid.begin.assign(cells + 1, 0);
-    auto for_cells = [&](Vec2 a, Vec2 b, auto&& fn) {
-      for (std::int64_t r = grid.row(std::min(a.y, b.y)); r <= grid.row(std::max(a.y, b.y)); ++r)
-        for (std::int64_t c = grid.col(std::min(a.x, b.x)); c <= grid.col(std::max(a.x, b.x)); ++c)
-          fn(static_cast<std::size_t>(r * grid.nx + c));
-    };
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<std::uint64_t> fill;
-      if (pass == 1) {
-        for (std::size_t c = 0; c < cells; ++c) grid.begin[c + 1] += grid.begin[c];
-        grid.items.resize(grid.begin[cells]);
-        fill.assign(grid.begin.begin(), grid.begin.end() - 1);
-      }
-      auto put = [&](std::size_t cell, SiteId s) {
-        if (pass == 0)
-          ++grid.begin[cell + 1];
-        else
-          grid.items[fill[cell]++] = s;
-      };
-      for (std::uint32_t k = 0; k < nseg; ++k) {
-        const Vec2 a = point(f.segment_ends[2 * k]), b = point(f.segment_ends[2 * k + 1]);
-        for_cells(a, b, [&](std::size_t cell) { put(cell, segment_site(k)); });
-      }
-      for (const std::uint32_t v : f.isolated)
-        for_cells(point(v), point(v), [&](std::size_t cell) { put(cell, point_site(v)); });
-    }
-
-    // Nodes: their edge and offset along it (chords, scaled to the edge's exact length).
+    TECM_RETURN_IF_ERROR(obstacles.build(f));
+    // Nodes: their edge, exact offset along it and the least clearance of each piece.
     node_edge.assign(e.nodes.size(), 0);
     node_at.assign(e.nodes.size(), 0);
+    piece_clear.assign(e.nodes.size(), kInf);
     for (std::uint32_t k = 0; k < e.edges.size(); ++k) {
       const EcmEdge& ed = e.edges[k];
-      double run = 0;
+      long double run = 0;
+      std::vector<long double> at(ed.node_count, 0);
       for (std::uint32_t i = 0; i < ed.node_count; ++i) {
         const std::uint32_t n = ed.node_offset + i;
         node_edge[n] = k;
-        if (i > 0) run += dist({e.nodes[n - 1].x, e.nodes[n - 1].y}, {e.nodes[n].x, e.nodes[n].y});
-        node_at[n] = run;
+        if (i + 1 < ed.node_count) {
+          long double l = 0, c = 0;
+          obstacles.measure(e.nodes[n].left_site, e.nodes[n].right_site, node_q(n), node_q(n + 1), l, c);
+          piece_clear[n] = static_cast<double>(c * obstacles.step());
+          at[i + 1] = run += l;
+        }
       }
       for (std::uint32_t i = 0; i < ed.node_count; ++i)
-        node_at[ed.node_offset + i] = run > 0 ? node_at[ed.node_offset + i] / run * ed.length : 0;
+        node_at[ed.node_offset + i] = run > 0 ? static_cast<double>(at[i] / run * ed.length) : 0;
     }
-    // Site -> neighbour sites and pieces.
-    const std::size_t nsites = 2 * std::max(npts, nseg) + 2;
-    std::vector<std::pair<SiteId, SiteId>> pairs;
+    // Site -> pieces.
+    const std::size_t nsites = 2 * std::max(f.site_points.size(), f.segment_sides.size()) + 2;
     std::vector<std::pair<SiteId, std::uint32_t>> site_piece;
     for (const EcmEdge& ed : e.edges) {
-      for (std::uint32_t i = 0; i < ed.node_count; ++i) {
-        const EcmNode& n = e.nodes[ed.node_offset + i];
-        pairs.push_back({n.left_site, n.right_site});
-        pairs.push_back({n.right_site, n.left_site});
-        if (i + 1 == ed.node_count) continue;
-        const EcmNode& m = e.nodes[ed.node_offset + i + 1];
+      for (std::uint32_t i = 0; i + 1 < ed.node_count; ++i) {
+        const EcmNode &n = e.nodes[ed.node_offset + i], &m = e.nodes[ed.node_offset + i + 1];
         for (const SiteId s : {n.left_site, n.right_site, m.left_site, m.right_site})
           site_piece.push_back({s, ed.node_offset + i});
       }
     }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     std::sort(site_piece.begin(), site_piece.end());
     site_piece.erase(std::unique(site_piece.begin(), site_piece.end()), site_piece.end());
-    nb_begin.assign(nsites + 1, 0);
     piece_begin.assign(nsites + 1, 0);
-    for (const auto& [s, o] : pairs) ++nb_begin[s + 1];
     for (const auto& [s, k] : site_piece) ++piece_begin[s + 1];
-    for (std::size_t s = 0; s < nsites; ++s) nb_begin[s + 1] += nb_begin[s], piece_begin[s + 1] += piece_begin[s];
-    nb.reserve(pairs.size());
-    for (const auto& [s, o] : pairs) nb.push_back(o);
+    for (std::size_t s = 0; s < nsites; ++s) piece_begin[s + 1] += piece_begin[s];
     pieces.reserve(site_piece.size());
     for (const auto& [s, k] : site_piece) pieces.push_back(k);
     // Vertex -> edges.
@@ -265,99 +210,9 @@ struct EcmQuery::Impl {
     }
   }
 
-  /// The nearest site to p (ring search over the grid).
-  double nearest_site(Vec2 p, SiteId& best, Vec2& best_point) const {
-    double bd = kInf;
-    const std::int64_t c0 = grid.col(p.x), r0 = grid.row(p.y);
-    const std::int64_t rings = std::max(grid.nx, grid.ny);
-    for (std::int64_t k = 0; k <= rings; ++k) {
-      for (std::int64_t r = r0 - k; r <= r0 + k; ++r) {
-        if (r < 0 || r >= grid.ny) continue;
-        const bool edge_row = r == r0 - k || r == r0 + k;
-        for (std::int64_t c = c0 - k; c <= c0 + k; c += edge_row ? 1 : 2 * k) {
-          if (c >= 0 && c < grid.nx) {
-            const std::size_t cell = static_cast<std::size_t>(r * grid.nx + c);
-            for (std::uint64_t i = grid.begin[cell]; i < grid.begin[cell + 1]; ++i) {
-              SiteId exact = 0;
-              const Vec2 q = closest(grid.items[i], p, exact);
-              const double d = dist(p, q);
-              if (d < bd || (d == bd && exact < best)) bd = d, best = exact, best_point = q;
-            }
-          }
-          if (k == 0) break;
-        }
-      }
-      // Every cell beyond ring k is at least k - 1 cells away (p may lie outside the grid).
-      if (bd <= static_cast<double>(k - 1) * grid.cell && k > 0) break;
-    }
-    return bd;
-  }
-
-  /// The winding number of the one-sided obstacle boundaries around p (free
-  /// on the left of each segment's first-to-second end): 1 in free space.
-  int winding(Vec2 p) const {
-    if (p.y < grid.y0 || p.y > grid.y0 + static_cast<double>(grid.ny) * grid.cell) return 0;
-    const std::int64_t r = grid.row(p.y);
-    std::vector<std::uint32_t> segs;
-    for (std::int64_t c = grid.col(p.x); c < grid.nx; ++c) {
-      const std::size_t cell = static_cast<std::size_t>(r * grid.nx + c);
-      for (std::uint64_t i = grid.begin[cell]; i < grid.begin[cell + 1]; ++i)
-        if (is_segment_site(grid.items[i])) segs.push_back(site_index(grid.items[i]));
-    }
-    std::sort(segs.begin(), segs.end());
-    segs.erase(std::unique(segs.begin(), segs.end()), segs.end());
-    int w = 0;
-    for (const std::uint32_t k : segs) {
-      if (f.segment_sides[k] != 1) continue;
-      const Vec2 a = point(f.segment_ends[2 * k]), b = point(f.segment_ends[2 * k + 1]);
-      const double cross = (b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y);
-      if (a.y <= p.y && b.y > p.y && cross > 0) ++w;
-      if (b.y <= p.y && a.y > p.y && cross < 0) --w;
-    }
-    return w;
-  }
-
-  /// Smallest t >= lo with |c + t u - site| = t, over the neighbours of s.
-  double retract(SiteId s, Vec2 c, Vec2 u, double lo, SiteId& hit) const {
-    double best = kInf;
-    auto try_point = [&](Vec2 q, SiteId id) {
-      const double den = 2 * (u.x * (q.x - c.x) + u.y * (q.y - c.y));
-      if (den <= 0) return;
-      const double t = ((q.x - c.x) * (q.x - c.x) + (q.y - c.y) * (q.y - c.y)) / den;
-      if (t >= lo * (1 - 1e-12) && t < best) best = t, hit = id;
-    };
-    auto try_site = [&](SiteId o) {
-      if (o == s) return;
-      if (!is_segment_site(o)) return try_point(point(site_index(o)), o);
-      const std::uint32_t k = site_index(o);
-      const Vec2 a = point(f.segment_ends[2 * k]), b = point(f.segment_ends[2 * k + 1]);
-      const double len = dist(a, b);
-      if (len <= 0) return;
-      const double nx = -(b.y - a.y) / len, ny = (b.x - a.x) / len;
-      const double g0 = nx * (c.x - a.x) + ny * (c.y - a.y), gu = nx * u.x + ny * u.y;
-      for (const double sign : {1.0, -1.0}) {  // g0 + t gu = sign t
-        const double den = sign - gu;
-        if (std::abs(den) < 1e-15) continue;
-        const double t = g0 / den;
-        if (!(t >= lo * (1 - 1e-12)) || t >= best) continue;
-        double along = 0;
-        closest_on_segment(a, b, {c.x + t * u.x, c.y + t * u.y}, along);
-        if (along > 0 && along < 1) best = t, hit = o;
-      }
-      try_point(a, point_site(f.segment_ends[2 * k]));
-      try_point(b, point_site(f.segment_ends[2 * k + 1]));
-    };
-    if (s < nb_begin.size() - 1)
-      for (std::uint64_t i = nb_begin[s]; i < nb_begin[s + 1]; ++i) try_site(nb[i]);
-    if (best == kInf) {  // not bounded by the ECM's neighbours (a damaged file): every site
-      for (std::uint32_t k = 0; k < f.segment_sides.size(); ++k) try_site(segment_site(k));
-      for (const std::uint32_t v : f.isolated) try_site(point_site(v));
-    }
-    return best;
-  }
-
-  /// The piece of site s nearest to r: its edge and the offset of r along it.
-  bool land(SiteId s, Vec2 r, std::uint32_t& edge, double& offset) const {
+  /// The piece of site s nearest to r (by its chord): it, its edge and the
+  /// exact offset of r along the edge.
+  bool land(SiteId s, Vec2 r, Nearest& out) const {
     const Ecm& e = f.ecm;
     double bd = kInf;
     if (s >= piece_begin.size() - 1) return false;
@@ -366,86 +221,56 @@ struct EcmQuery::Impl {
       const Vec2 a{e.nodes[k].x, e.nodes[k].y}, b{e.nodes[k + 1].x, e.nodes[k + 1].y};
       double t = 0;
       const double d = dist(r, closest_on_segment(a, b, r, t));
-      if (d < bd) {
-        bd = d;
-        edge = node_edge[k];
-        offset = node_at[k] + t * (node_at[k + 1] - node_at[k]);
-      }
+      if (d < bd) bd = d, out.piece = k;
     }
-    return bd < kInf;
+    if (!(bd < kInf)) return false;
+    const std::uint32_t k = out.piece;
+    out.edge = node_edge[k];
+    double l = 0, c = 0;
+    measure(k, node_q(k), obstacles.grid_point(r), l, c);
+    out.offset = std::clamp(node_at[k] + l, node_at[k], node_at[k + 1]);
+    out.piece = k - e.edges[out.edge].node_offset;
+    return true;
   }
 
-  /// The least clearance along the medial axis between nodes n and n + 1
-  /// of one edge, from P to Q on it (clearances cP and cQ there).  Between
-  /// two nodes the sites stay the same: two segments (the clearance is
-  /// linear: least at an end), two points (the axis is their bisector, the
-  /// clearance the distance to either: least at the point of PQ nearest
-  /// it), or a point and a segment (a parabola, least at its vertex, where
-  /// the point's foot on the segment's line lies between P's and Q's).
-  double piece_clearance(std::uint32_t n, Vec2 P, Vec2 Q, double cP, double cQ) const {
-    const EcmNode &a = f.ecm.nodes[n], &b = f.ecm.nodes[n + 1];
-    const Vec2 la{a.left_x, a.left_y}, lb{b.left_x, b.left_y}, ra{a.right_x, a.right_y}, rb{b.right_x, b.right_y};
-    const bool lp = la.x == lb.x && la.y == lb.y, rp = ra.x == rb.x && ra.y == rb.y;
-    double m = std::min(cP, cQ);
-    if (lp && rp) {
-      double t = 0;
-      m = std::min(m, dist(la, closest_on_segment(P, Q, la, t)));
-    } else if (lp || rp) {
-      const Vec2 A = lp ? la : ra, s0 = lp ? ra : la, s1 = lp ? rb : lb;
-      const double len = dist(s0, s1);
-      if (len > 0) {
-        const Vec2 d{(s1.x - s0.x) / len, (s1.y - s0.y) / len};
-        auto along = [&](Vec2 x) { return (x.x - s0.x) * d.x + (x.y - s0.y) * d.y; };
-        const double tA = along(A), tP = along(P), tQ = along(Q);
-        if (tA >= std::min(tP, tQ) && tA <= std::max(tP, tQ))
-          m = std::min(m, std::abs(d.x * (A.y - s0.y) - d.y * (A.x - s0.x)) / 2);
-      }
-    }
-    return m;
-  }
-
-  /// The least clearance along edge k between offsets lo and hi (the
-  /// clearances at those ends given): its nodes there, and the least of
-  /// each piece between them (an edge's least clearance may lie between two
-  /// nodes).
-  double part_clearance(std::uint32_t k, double lo, double hi, double end_lo, double end_hi) const {
+  /// A point on edge k: on its piece `piece` (from the edge's first node), at q.
+  struct At {
+    std::uint32_t piece;
+    LPoint q;
+  };
+  At start_of(std::uint32_t k) const { return {0, node_q(f.ecm.edges[k].node_offset)}; }
+  At end_of(std::uint32_t k) const {
     const EcmEdge& ed = f.ecm.edges[k];
-    if (lo > hi) std::swap(lo, hi), std::swap(end_lo, end_hi);
-    double m = std::min(end_lo, end_hi);
-    auto pos = [&](std::uint32_t n) { return Vec2{f.ecm.nodes[n].x, f.ecm.nodes[n].y}; };
-    for (std::uint32_t i = 0; i + 1 < ed.node_count; ++i) {
-      const std::uint32_t n = ed.node_offset + i;
-      const double a = node_at[n], b = node_at[n + 1];
-      if (b < lo || a > hi) continue;
-      // The piece's part in [lo, hi], its ends placed along the chord.
-      auto at = [&](double t) {
-        const double w = b > a ? std::clamp((t - a) / (b - a), 0.0, 1.0) : 0.0;
-        const Vec2 p0 = pos(n), p1 = pos(n + 1);
-        return Vec2{p0.x + w * (p1.x - p0.x), p0.y + w * (p1.y - p0.y)};
-      };
-      const double c0 = a >= lo ? f.ecm.nodes[n].clearance : end_lo,
-                   c1 = b <= hi ? f.ecm.nodes[n + 1].clearance : end_hi;
-      m = std::min(m, piece_clearance(n, at(std::max(a, lo)), at(std::min(b, hi)), c0, c1));
-    }
-    return m;
+    return {ed.node_count - 2, node_q(ed.node_offset + ed.node_count - 1)};
   }
+  At at(const Nearest& n) const { return {n.piece, obstacles.grid_point(n.retracted)}; }
 
-  /// Whether `foot`, a closest point on site s, is an obstacle corner or a
-  /// point obstacle: s is a point, or `foot` is one end of segment s.
-  bool corner(SiteId s, Vec2 foot) const {
-    if (!is_segment_site(s)) return true;
-    const std::uint32_t k = site_index(s);
-    if (k >= f.segment_sides.size()) return false;
-    const Vec2 a = point(f.segment_ends[2 * k]), b = point(f.segment_ends[2 * k + 1]);
-    const double near = 1e-9 * dist(a, b);
-    return dist(foot, a) <= near || dist(foot, b) <= near;
+  /// The least clearance along edge k between two points on it, `a` no
+  /// further along than `b`: the parts of their pieces between them, and
+  /// the whole pieces in between (an edge's least clearance may lie between
+  /// two nodes; two segments: at an end; two points: the point of the chord
+  /// nearest to them; a point and a segment: the parabola's vertex).
+  double part_clearance(std::uint32_t k, At a, At b) const {
+    const std::uint32_t first = f.ecm.edges[k].node_offset;
+    double l = 0, m = 0;
+    if (a.piece == b.piece) {
+      measure(first + a.piece, a.q, b.q, l, m);
+      return m;
+    }
+    if (a.piece > b.piece) std::swap(a, b);
+    double c = 0;
+    measure(first + a.piece, a.q, node_q(first + a.piece + 1), l, m);
+    measure(first + b.piece, node_q(first + b.piece), b.q, l, c);
+    m = std::min(m, c);
+    for (std::uint32_t i = a.piece + 1; i < b.piece; ++i) m = std::min(m, piece_clear[first + i]);
+    return m;
   }
 
   /// Node n's portal, travelling its edge forward (v0 to v1) or backward.
   Route::Portal portal(std::uint32_t n, bool forward) const {
     const EcmNode& e = f.ecm.nodes[n];
     const Vec2 l{e.left_x, e.left_y}, r{e.right_x, e.right_y};
-    const bool lc = corner(e.left_site, l), rc = corner(e.right_site, r);
+    const bool lc = obstacles.corner(e.left_site, l), rc = obstacles.corner(e.right_site, r);
     return forward ? Route::Portal{{e.x, e.y}, l, r, lc, rc} : Route::Portal{{e.x, e.y}, r, l, rc, lc};
   }
 
@@ -469,17 +294,6 @@ struct EcmQuery::Impl {
       }
     }
   }
-
-  /// A retraction's portal: its two closest points, left and right of the
-  /// direction `d` of travel there.
-  Route::Portal retraction_portal(const Nearest& n, Vec2 d) const {
-    const Vec2 a = n.obstacle_point, b = n.other_point, r = n.retracted;
-    // By the point more to one side (the other may lie straight behind).
-    const double sa = d.x * (a.y - r.y) - d.y * (a.x - r.x), sb = d.x * (b.y - r.y) - d.y * (b.x - r.x);
-    const bool a_left = std::abs(sa) >= std::abs(sb) ? sa > 0 : sb < 0;
-    const bool ac = corner(n.site, a), bc = corner(n.other_site, b);
-    return a_left ? Route::Portal{r, a, b, ac, bc} : Route::Portal{r, b, a, bc, ac};
-  }
 };
 
 EcmQuery::EcmQuery() = default;
@@ -487,7 +301,18 @@ EcmQuery::~EcmQuery() = default;
 EcmQuery::EcmQuery(EcmQuery&&) noexcept = default;
 EcmQuery& EcmQuery::operator=(EcmQuery&&) noexcept = default;
 
-Status EcmQuery::open(const std::string& path) {
+Status EcmQuery::open(const std::string& path, const QueryOptions& options) {
+  if (options.tile_cache_bytes > 0) {
+    EcmStamp stamp;
+    TECM_RETURN_IF_ERROR(read_ecm_stamp(path, stamp));
+    if (stamp.format_version == kTileMajorVersion) {
+      std::unique_ptr<query_detail::TiledEngine> engine;
+      TECM_RETURN_IF_ERROR(query_detail::TiledEngine::open(path, options.tile_cache_bytes, engine));
+      impl_.reset();
+      tiled_ = std::move(engine);
+      return {};
+    }
+  }
   EcmFile file;
   TECM_RETURN_IF_ERROR(read_ecm_h5(path, file));
   return open(std::move(file));
@@ -498,15 +323,20 @@ Status EcmQuery::open(EcmFile file) {
   impl->f = std::move(file);
   TECM_RETURN_IF_ERROR(impl->build());
   impl_ = std::move(impl);
+  tiled_.reset();
   return {};
 }
 
-const EcmFile& EcmQuery::file() const { return impl_->f; }
+const EcmFile& EcmQuery::file() const { return tiled_ ? tiled_->file() : impl_->f; }
+
+bool EcmQuery::tile_by_tile() const { return tiled_ != nullptr; }
+
+TileCacheStats EcmQuery::tile_cache() const { return tiled_ ? tiled_->cache_stats() : TileCacheStats{}; }
 
 unsigned EcmQuery::landmarks() const { return impl_ ? impl_->lm_count : 0; }
 
 void EcmQuery::prepare_landmarks(unsigned count, unsigned threads) {
-  if (!impl_) return;  // not open
+  if (!impl_) return;  // not open, or read tile by tile
   Impl& m = *impl_;
   const Ecm& e = m.f.ecm;
   const std::uint32_t nv = static_cast<std::uint32_t>(e.vertices.size());
@@ -575,32 +405,16 @@ void EcmQuery::prepare_landmarks(unsigned count, unsigned threads) {
 }
 
 Nearest EcmQuery::nearest(Vec2 p) const {
+  if (tiled_) return tiled_->nearest(p);
   const Impl& m = *impl_;
   Nearest out;
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return out;  // not in free space
-  out.clearance = m.nearest_site(p, out.site, out.obstacle_point);
-  if (out.clearance == 0) {
-    out.where = Nearest::Where::boundary;
-    return out;
-  }
-  if (m.winding(p) <= 0) {
-    out.where = Nearest::Where::obstacle;
-    return out;
-  }
-  out.where = Nearest::Where::free;
-  const Vec2 u{(p.x - out.obstacle_point.x) / out.clearance, (p.y - out.obstacle_point.y) / out.clearance};
-  SiteId hit = out.site;
-  double t = m.retract(out.site, out.obstacle_point, u, out.clearance, hit);
-  if (!(t < kInf)) t = out.clearance;  // nothing bounds the ray: p stays (cannot happen inside a boundary)
-  t = std::max(t, out.clearance);
-  out.retracted = {out.obstacle_point.x + t * u.x, out.obstacle_point.y + t * u.y};
-  out.retracted_clearance = t;
-  out.other_point = m.closest(hit, out.retracted, out.other_site);
-  if (!m.land(out.site, out.retracted, out.edge, out.offset)) m.land(hit, out.retracted, out.edge, out.offset);
+  if (!m.obstacles.locate(p, out)) return out;
+  if (!m.land(out.site, out.retracted, out)) m.land(out.other_site, out.retracted, out);
   return out;
 }
 
 Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
+  if (tiled_) return tiled_->route(start, goal, radius);
   const Impl& m = *impl_;
   const Ecm& e = m.f.ecm;
   Route out;
@@ -618,9 +432,11 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
     if (v == G) return g.retracted;
     return {e.vertices[v].x, e.vertices[v].y};
   };
-  auto fits = [&](std::uint32_t k, double lo, double hi, double c_lo, double c_hi) {
-    return e.edges[k].min_clearance >= radius || m.part_clearance(k, lo, hi, c_lo, c_hi) >= radius;
+  // Whether the disk fits along edge k between two points on it.
+  auto fits = [&](std::uint32_t k, Impl::At a, Impl::At b) {
+    return e.edges[k].min_clearance >= radius || m.part_clearance(k, a, b) >= radius;
   };
+  const Impl::At s_at = m.at(s), g_at = m.at(g);
   // Arcs from the start's retraction: (to, cost, edge, from offset, to offset).
   struct Arc {
     std::uint32_t to;
@@ -630,15 +446,11 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
   };
   auto start_arcs = [&](std::vector<Arc>& out_arcs) {
     out_arcs.clear();
-    auto ends_of = [&](const Nearest& n) {
-      const EcmEdge& ed = e.edges[n.edge];
-      if (fits(n.edge, 0, n.offset, e.vertices[ed.v0].clearance, n.retracted_clearance))
-        out_arcs.push_back({ed.v0, n.offset, n.edge, n.offset, 0});
-      if (fits(n.edge, n.offset, ed.length, n.retracted_clearance, e.vertices[ed.v1].clearance))
-        out_arcs.push_back({ed.v1, ed.length - n.offset, n.edge, n.offset, ed.length});
-    };
-    ends_of(s);
-    if (s.edge == g.edge && fits(s.edge, s.offset, g.offset, s.retracted_clearance, g.retracted_clearance))
+    const EcmEdge& ed = e.edges[s.edge];
+    if (fits(s.edge, m.start_of(s.edge), s_at)) out_arcs.push_back({ed.v0, s.offset, s.edge, s.offset, 0});
+    if (fits(s.edge, s_at, m.end_of(s.edge)))
+      out_arcs.push_back({ed.v1, ed.length - s.offset, s.edge, s.offset, ed.length});
+    if (s.edge == g.edge && fits(s.edge, s.offset <= g.offset ? s_at : g_at, s.offset <= g.offset ? g_at : s_at))
       out_arcs.push_back({G, std::abs(g.offset - s.offset), s.edge, s.offset, g.offset});
   };
   // A*.
@@ -728,9 +540,8 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
       if (a.min_clearance >= radius)
         relax(bu + a.length, a.to, {u, a.edge, a.forward ? 0.0 : a.length, a.forward ? a.length : 0.0});
       if (a.edge == g.edge) {  // into the goal's retraction
-        if (a.forward && fits(a.edge, 0, g.offset, e.vertices[u].clearance, g.retracted_clearance))
-          relax(bu + g.offset, G, {u, a.edge, 0, g.offset});
-        if (!a.forward && fits(a.edge, g.offset, goal_edge.length, g.retracted_clearance, e.vertices[u].clearance))
+        if (a.forward && fits(a.edge, m.start_of(a.edge), g_at)) relax(bu + g.offset, G, {u, a.edge, 0, g.offset});
+        if (!a.forward && fits(a.edge, g_at, m.end_of(a.edge)))
           relax(bu + goal_edge.length - g.offset, G, {u, a.edge, goal_edge.length, g.offset});
       }
     }
@@ -758,7 +569,7 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
           prev = out.points[k];
           break;
         }
-      out.corridor.push_back(m.retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
+      out.corridor.push_back(m.obstacles.retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
     } else {  // arriving at a vertex
       out.corridor.push_back(m.portal(forward ? last : first, forward));
     }
@@ -771,7 +582,7 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
         next = out.points[k];
         break;
       }
-    out.corridor.front() = m.retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
+    out.corridor.front() = m.obstacles.retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
   }
   out.points.push_back(goal);
   out.ecm_length = total;

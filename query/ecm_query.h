@@ -4,9 +4,11 @@
 // (no backend, no CGAL, Embree or EGL).  An open EcmQuery is read-only: any
 // number of threads may query it at once.
 //
-// Not yet here (issue 19): tile-by-tile loading of tile-major files (they
-// are joined whole at open).  python/module.cpp is the Python module over
-// these queries.
+// A tile-major file (format_version 2) is joined whole at open, or, with
+// QueryOptions::tile_cache_bytes, read tile by tile as queries reach its
+// tiles, with at most that many bytes of tiles kept (tiled_query.cpp): the
+// same answers, in memory bounded by the cache and the obstacles.
+// python/module.cpp is the Python module over these queries.
 #pragma once
 
 #include <cstdint>
@@ -20,12 +22,20 @@
 
 namespace tecm {
 
+namespace query_detail {
+class TiledEngine;
+}
+
+/// Nearest::tile of an ECM held whole.
+inline constexpr std::uint32_t kNoTile = ~0u;
+
 /// Where a point lies and what is nearest to it.
 struct Nearest {
   enum class Where {
-    free,      ///< in free space: `retracted` is its retraction onto the ECM
-    obstacle,  ///< inside an obstacle or outside the boundary (not free space)
-    boundary,  ///< on an obstacle's boundary (clearance 0): it cannot be retracted
+    free,        ///< in free space: `retracted` is its retraction onto the ECM
+    obstacle,    ///< inside an obstacle or outside the boundary (not free space)
+    boundary,    ///< on an obstacle's boundary (clearance 0): it cannot be retracted
+    unreadable,  ///< read tile by tile: a tile it needs could not be read (`error` says why)
   };
   Where where = Where::obstacle;
   Vec2 obstacle_point;   ///< the nearest obstacle point
@@ -36,8 +46,15 @@ struct Nearest {
   Vec2 other_point;  ///< there, the closest point on the other site: as far as obstacle_point
   SiteId other_site = 0;
   double retracted_clearance = 0;
-  std::uint32_t edge = 0;  ///< the ECM edge it lands on
-  double offset = 0;       ///< how far along that edge from its v0, in world units (0 .. edge length)
+  /// The ECM edge it lands on; read tile by tile, the fragment of `tile`
+  /// (a tile-major file has no global edge numbers).
+  std::uint32_t edge = 0;
+  std::uint32_t piece = 0;       ///< whole ECM: its piece, between the edge's nodes piece and piece + 1
+  std::uint32_t tile = kNoTile;  ///< read tile by tile: the tile of `edge`
+  /// How far along that edge (fragment) from its v0 (first end): the exact
+  /// arc length along the medial axis, world units (0 .. its length).
+  double offset = 0;
+  std::string error;  ///< Where::unreadable: what could not be read
 };
 
 /// A route for a disk: from the start, straight to its retraction, along ECM
@@ -50,7 +67,8 @@ struct Route {
     goal_not_free,
     start_too_close,  ///< the disk does not fit at the start (or where it retracts)
     goal_too_close,
-    no_path,  ///< different components, or every way has a passage narrower than the disk
+    no_path,     ///< different components, or every way has a passage narrower than the disk
+    unreadable,  ///< read tile by tile: a tile the search reached could not be read (`error`)
   };
   Outcome outcome = Outcome::no_path;
   Nearest start, goal;
@@ -65,11 +83,14 @@ struct Route {
     bool left_corner = false, right_corner = false;
   };
   std::vector<Portal> corridor;
-  std::vector<std::uint32_t> edges;  ///< the ECM edges used, in order (partial at the ends)
+  /// The ECM edges used, in order (partial at the ends); empty when the file
+  /// is read tile by tile (it has no global edge numbers).
+  std::vector<std::uint32_t> edges;
   double length = 0;                 ///< of `points`, world units; the ECM part by its exact edge lengths
   double ecm_length = 0;             ///< the part along the ECM
   double radius = 0;                 ///< the disk's, as asked
-  std::uint32_t searched = 0;        ///< vertices A* expanded (what landmarks save)
+  std::uint32_t searched = 0;        ///< vertices A* expanded (what landmarks save); tile by tile: nodes and portals
+  std::string error;                 ///< Outcome::unreadable: what could not be read
 };
 
 /// The shortest path for the route's disk inside the route's corridor: the
@@ -109,6 +130,26 @@ const char* to_string(Route::Outcome o);
 const char* key(Nearest::Where w);
 const char* key(Route::Outcome o);
 
+struct QueryOptions {
+  /// A tile-major file: 0 joins it whole at open, as a format_version 1
+  /// file is read.  Otherwise its tiles are read as queries reach them and
+  /// at most this many bytes of decoded tiles are kept (the least recently
+  /// used go first; each query thread also holds the one tile it is in).
+  /// Landmarks need the whole ECM and are not prepared then.
+  std::uint64_t tile_cache_bytes = 0;
+};
+
+/// How a file read tile by tile has been read.
+struct TileCacheStats {
+  std::uint64_t tiles = 0;       ///< tiles in the file
+  std::uint64_t loads = 0;       ///< tiles read (a tile read again after eviction counts again)
+  std::uint64_t hits = 0;        ///< tiles found in the cache
+  std::uint64_t resident = 0;    ///< tiles in the cache now
+  std::uint64_t bytes = 0;       ///< their size
+  std::uint64_t most_bytes = 0;  ///< the most the cache has held
+  std::uint64_t limit = 0;       ///< QueryOptions::tile_cache_bytes
+};
+
 class EcmQuery {
  public:
   EcmQuery();
@@ -116,8 +157,9 @@ class EcmQuery {
   EcmQuery(EcmQuery&&) noexcept;
   EcmQuery& operator=(EcmQuery&&) noexcept;
 
-  /// Reads and checks `path` (either format; a tile-major file is joined).
-  Status open(const std::string& path);
+  /// Reads and checks `path` (either format; a tile-major file is joined,
+  /// or read tile by tile: QueryOptions).
+  Status open(const std::string& path, const QueryOptions& options = {});
   /// From a file already read (tests).
   Status open(EcmFile file);
 
@@ -135,17 +177,23 @@ class EcmQuery {
   /// edges) and is consistent, so routes keep their length; A* searches
   /// fewer vertices.  Costs 4 bytes per vertex per landmark and one Dijkstra
   /// over the whole ECM per landmark, on up to `threads` threads (0: all
-  /// cores); count 0 removes them.  At most kMaxLandmarks.  Not while
+  /// cores); count 0 removes them.  At most kMaxLandmarks.  Nothing for a
+  /// file read tile by tile (they need the whole ECM).  Not while
   /// queries run.
   void prepare_landmarks(unsigned count, unsigned threads = 0);
   unsigned landmarks() const;
   static constexpr unsigned kMaxLandmarks = 32;
 
+  /// The file as read; tile by tile, its attributes and obstacles only (no ECM).
   const EcmFile& file() const;
+  /// Whether the file is read tile by tile, and how that went.
+  bool tile_by_tile() const;
+  TileCacheStats tile_cache() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<query_detail::TiledEngine> tiled_;
 };
 
 }  // namespace tecm

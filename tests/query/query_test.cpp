@@ -5,8 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <filesystem>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "tests/test_util.h"
@@ -520,6 +524,94 @@ TEST_P(QueryFamily, LandmarksChangeNoRouteAndSearchLess) {
     }
   EXPECT_GT(found, 50u);
   EXPECT_LT(after, before);
+}
+
+TEST_P(QueryFamily, TileByTileAnswersAsTheJoinedFile) {
+  // One tile-major file of about 6 x 6 tiles, read whole (joined at open)
+  // and tile by tile through a cache of a quarter of what the queries read: the same
+  // places and lengths, routes through the same nodes (but where another
+  // way has the same length) and the same shortest paths, from fragments
+  // joined only as the search reaches them.
+  test::TempDir dir;
+  const Scene scene = test::generated(GetParam());
+  BuildOptions options;
+  options.tile = scene.bbox().extent() / 6;
+  const std::string path = dir.file("t.ecm.h5");
+  BuildResult built;
+  ASSERT_TRUE(build_tile_major(scene, options, {path, {}, "family", "boost", 64}, built).ok());
+  ASSERT_GT(built.tiles_x * built.tiles_y, 9u);
+  EcmQuery whole, tiled;
+  ASSERT_TRUE(whole.open(path).ok());
+  ASSERT_FALSE(whole.tile_by_tile());
+  const EcmFile& f = whole.file();
+  const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < 60; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  const std::vector<double> radii{0.0, 0.004 * extent};
+  // What the queries read with a cache that keeps everything; then a cache of a quarter of that.
+  std::uint64_t limit = 0;
+  {
+    EcmQuery all;
+    ASSERT_TRUE(all.open(path, {std::uint64_t{1} << 40}).ok());
+    for (const double radius : radii)
+      for (const auto& [a, b] : pairs) all.route(a, b, radius);
+    limit = all.tile_cache().most_bytes / 4;
+  }
+  ASSERT_GT(limit, 0u);
+  const Status o = tiled.open(path, {limit});
+  ASSERT_TRUE(o.ok()) << o.to_string();
+  ASSERT_TRUE(tiled.tile_by_tile());
+  EXPECT_TRUE(tiled.file().ecm.edges.empty()) << "tile by tile, the ECM is not joined";
+  // One nearest() reads only the tiles at the retraction.
+  {
+    Nearest n;
+    for (int i = 0; i < 50 && n.where != Nearest::Where::free; ++i) n = tiled.nearest({ux(rng), uy(rng)});
+    ASSERT_EQ(n.where, Nearest::Where::free);
+    EXPECT_LE(tiled.tile_cache().loads, 4u);
+    EXPECT_LT(tiled.tile_cache().loads, tiled.tile_cache().tiles);
+  }
+  std::set<std::pair<double, double>> nodes;
+  for (const EcmNode& n : f.ecm.nodes) nodes.insert({n.x, n.y});
+  int found = 0, ties = 0;
+  for (const double radius : radii)
+    for (const auto& [a, b] : pairs) {
+      const Nearest na = whole.nearest(a), nb = tiled.nearest(a);
+      ASSERT_EQ(na.where, nb.where) << a.x << " " << a.y;
+      EXPECT_EQ(na.retracted.x, nb.retracted.x);
+      EXPECT_EQ(na.retracted.y, nb.retracted.y);
+      if (nb.where == Nearest::Where::free) EXPECT_NE(nb.tile, kNoTile);
+      const Route rw = whole.route(a, b, radius), rt = tiled.route(a, b, radius);
+      const std::string what = fmt::format("({}, {}) -> ({}, {}) radius {}", a.x, a.y, b.x, b.y, radius);
+      ASSERT_EQ(rw.outcome, rt.outcome) << what << ": " << rt.error;
+      if (rw.outcome != Route::Outcome::found) continue;
+      ++found;
+      EXPECT_NEAR(rt.length, rw.length, 1e-9 * std::max(1.0, rw.length)) << what;
+      // Every point the route passes is a node of the joined ECM.
+      for (std::size_t k = 2; k + 2 < rt.points.size(); ++k)
+        EXPECT_TRUE(nodes.count({rt.points[k].x, rt.points[k].y})) << what << " point " << k;
+      bool same = rt.points.size() == rw.points.size();
+      for (std::size_t k = 0; same && k < rw.points.size(); ++k)
+        same = std::abs(rt.points[k].x - rw.points[k].x) <= 1e-9 * extent &&
+               std::abs(rt.points[k].y - rw.points[k].y) <= 1e-9 * extent;
+      if (!same) {  // another way of the same length (a grid of equal streets)
+        ++ties;
+        continue;
+      }
+      ShortestPath sw, st;
+      ASSERT_TRUE(shortest_path(rw, sw).ok());
+      ASSERT_TRUE(shortest_path(rt, st).ok());
+      EXPECT_NEAR(st.length, sw.length, 1e-9 * std::max(1.0, sw.length)) << what;
+    }
+  EXPECT_GT(found, 12);
+  EXPECT_LE(ties, found / 3) << "routes through other nodes than the joined file's";
+  const TileCacheStats c = tiled.tile_cache();
+  EXPECT_GT(c.loads, c.resident) << "tiles were evicted and read again";
+  EXPECT_GT(c.hits, 0u);
+  // The cache keeps at most its limit, or the one tile it just read.
+  EXPECT_TRUE(c.bytes <= limit || c.resident == 1) << c.bytes << " bytes in " << c.resident << " tiles";
+  RecordProperty("tile_loads", static_cast<int>(c.loads));
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling_families()),
