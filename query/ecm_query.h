@@ -142,6 +142,7 @@ struct QueryOptions {
 /// How a file read tile by tile has been read.
 struct TileCacheStats {
   std::uint64_t tiles = 0;       ///< tiles in the file
+  std::uint64_t tiles_read = 0;  ///< tiles read at least once
   std::uint64_t loads = 0;       ///< tiles read (a tile read again after eviction counts again)
   std::uint64_t hits = 0;        ///< tiles found in the cache
   std::uint64_t resident = 0;    ///< tiles in the cache now

@@ -31,6 +31,7 @@ struct PathCommand {
   bool quiet = false;
   int threads = 0;
   int landmarks = -1;  ///< -1: 8 with --queries, none for one query
+  double tile_cache_mb = 0;  ///< > 0: a tile-major file read tile by tile
 };
 
 std::string point_json(Vec2 p) { return fmt::format("[{}, {}]", format_double(p.x), format_double(p.y)); }
@@ -123,14 +124,22 @@ Status run_path(const PathCommand& o) {
     if (!v->empty() && (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]))) return bad_point(name, *v);
   if (!std::isfinite(o.radius) || o.radius < 0)
     return Status::usage(fmt::format("--radius {}: expected a finite number >= 0", o.radius));
+  if (!std::isfinite(o.tile_cache_mb) || o.tile_cache_mb < 0 || o.tile_cache_mb > 1 << 30)
+    return Status::usage(fmt::format("--tile-cache {}: expected megabytes, 0 to 2^30", o.tile_cache_mb));
   EcmQuery q;
   const auto t0 = std::chrono::steady_clock::now();
-  TECM_RETURN_IF_ERROR(q.open(o.input));
-  const int landmarks = o.landmarks >= 0 ? o.landmarks : (o.queries.empty() ? 0 : 8);
+  QueryOptions options;
+  options.tile_cache_bytes = static_cast<std::uint64_t>(std::ceil(o.tile_cache_mb * 1024 * 1024));
+  TECM_RETURN_IF_ERROR(q.open(o.input, options));
+  if (q.tile_by_tile() && o.landmarks > 0)
+    return Status::usage(fmt::format(
+        "--landmarks {} with --tile-cache: landmarks need the whole ECM; give one or the other", o.landmarks));
+  const int landmarks = q.tile_by_tile() ? 0 : o.landmarks >= 0 ? o.landmarks : (o.queries.empty() ? 0 : 8);
   q.prepare_landmarks(static_cast<unsigned>(landmarks), static_cast<unsigned>(o.threads));
   const double open_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (o.queries.empty()) {
     const Route r = q.route({o.from[0], o.from[1]}, {o.to[0], o.to[1]}, o.radius);
+    if (r.outcome == Route::Outcome::unreadable) return Status::bad_input(r.error);
     fmt::print("{}\n", route_line(r, o.radius, o.format, o.shortest));
     return {};
   }
@@ -171,16 +180,22 @@ Status run_path(const PathCommand& o) {
   }
   // The queries run in parallel on one open file; the results keep their order.
   std::vector<std::string> out(list.size());
+  std::vector<std::string> unreadable(list.size());
   const auto t1 = std::chrono::steady_clock::now();
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, list.size(), [&](std::size_t i) {
       const Query& qq = list[i];
-      out[i] = route_line(q.route(qq.from, qq.to, qq.radius), qq.radius, o.format, o.shortest);
+      const Route r = q.route(qq.from, qq.to, qq.radius);
+      if (r.outcome == Route::Outcome::unreadable) unreadable[i] = r.error;
+      out[i] = route_line(r, qq.radius, o.format, o.shortest);
     });
   });
   count = list.size();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  // A damaged tile is an error, not an answer: nothing is printed.
+  for (std::size_t i = 0; i < list.size(); ++i)
+    if (!unreadable[i].empty()) return Status::bad_input(fmt::format("query {}: {}", i + 1, unreadable[i]));
   for (const std::string& l : out) fmt::print("{}\n", l);
   if (!o.quiet)
     fmt::print(stderr, "tiled_ecm: path: {} in {:.3f} s on {} ({:.0f} queries/s; the file opened in {:.3f} s{})\n",
@@ -188,6 +203,14 @@ Status run_path(const PathCommand& o) {
                counted(static_cast<std::uint64_t>(arena.max_concurrency()), "thread"),
                s > 0 ? static_cast<double>(count) / s : 0.0, open_s,
                q.landmarks() > 0 ? fmt::format(", with {}", counted(q.landmarks(), "landmark")) : "");
+  if (!o.quiet && q.tile_by_tile()) {
+    const TileCacheStats c = q.tile_cache();
+    fmt::print(stderr,
+               "tiled_ecm: path: tile by tile: {} of {} read ({} reads, {} cache hits), at most {:.1f} MiB "
+               "of tiles held (limit {:.1f} MiB)\n",
+               counted(c.tiles_read, "tile"), c.tiles, c.loads, c.hits, static_cast<double>(c.most_bytes) / 1048576.0,
+               static_cast<double>(c.limit) / 1048576.0);
+  }
   return {};
 }
 
@@ -229,6 +252,12 @@ void add_path_command(CLI::App& app, std::function<Status()>& run) {
                   "same, found sooner.  Default: 8 with --queries, none for one query; 0 = none")
       ->check(CLI::Range(0, static_cast<int>(EcmQuery::kMaxLandmarks)))
       ->type_name("N");
+  cmd->add_option("--tile-cache", o->tile_cache_mb,
+                  "A tile-major file (built with --format 2): read its tiles as the searches reach them instead "
+                  "of joining the whole ECM when it is opened, keeping at most this many MiB of them (least "
+                  "recently used first out).  The same routes, in memory bounded by the cache and the "
+                  "obstacles; no landmarks.  0 = join the file whole")
+      ->type_name("MB");
   cmd->add_flag("-q,--quiet", o->quiet, "Print nothing but the results and errors");
   cmd->callback([o, &run] { run = [o] { return run_path(*o); }; });
 }

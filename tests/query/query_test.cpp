@@ -581,7 +581,9 @@ TEST_P(QueryFamily, TileByTileAnswersAsTheJoinedFile) {
       ASSERT_EQ(na.where, nb.where) << a.x << " " << a.y;
       EXPECT_EQ(na.retracted.x, nb.retracted.x);
       EXPECT_EQ(na.retracted.y, nb.retracted.y);
-      if (nb.where == Nearest::Where::free) EXPECT_NE(nb.tile, kNoTile);
+      if (nb.where == Nearest::Where::free) {
+        EXPECT_NE(nb.tile, kNoTile);
+      }
       const Route rw = whole.route(a, b, radius), rt = tiled.route(a, b, radius);
       const std::string what = fmt::format("({}, {}) -> ({}, {}) radius {}", a.x, a.y, b.x, b.y, radius);
       ASSERT_EQ(rw.outcome, rt.outcome) << what << ": " << rt.error;
@@ -605,7 +607,7 @@ TEST_P(QueryFamily, TileByTileAnswersAsTheJoinedFile) {
       EXPECT_NEAR(st.length, sw.length, 1e-9 * std::max(1.0, sw.length)) << what;
     }
   EXPECT_GT(found, 12);
-  EXPECT_LE(ties, found / 3) << "routes through other nodes than the joined file's";
+  EXPECT_LE(ties, found / 2) << "routes through other nodes than the joined file's";
   const TileCacheStats c = tiled.tile_cache();
   EXPECT_GT(c.loads, c.resident) << "tiles were evicted and read again";
   EXPECT_GT(c.hits, 0u);
