@@ -12,6 +12,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -60,7 +61,9 @@ py::dict nearest_dict(const Nearest& n) {
     d["retracted_clearance"] = n.retracted_clearance;
     d["edge"] = n.edge;
     d["offset"] = n.offset;
+    if (n.tile != tecm::kNoTile) d["tile"] = n.tile;
   }
+  if (!n.error.empty()) d["error"] = n.error;
   return d;
 }
 
@@ -83,12 +86,30 @@ PYBIND11_MODULE(tiled_ecm, m) {
       .def_property_readonly("points", [](const Route& r) { return to_array(r.points); })
       .def_property_readonly("edges", [](const Route& r) { return r.edges; })
       .def_property_readonly("searched", [](const Route& r) { return r.searched; })
+      .def_property_readonly("error", [](const Route& r) { return r.error; })
       .def_property_readonly("start", [](const Route& r) { return nearest_dict(r.start); })
       .def_property_readonly("goal", [](const Route& r) { return nearest_dict(r.goal); })
       .def("__repr__", [](const Route& r) {
         return "<tiled_ecm.Route " + std::string(tecm::key(r.outcome)) + " length " + std::to_string(r.length) + ">";
       });
   py::class_<EcmQuery, std::shared_ptr<EcmQuery>>(m, "Ecm", "An open .ecm.h5 file; threads may query it at once")
+      .def_property_readonly("tile_by_tile", &EcmQuery::tile_by_tile)
+      .def(
+          "tile_cache",
+          [](const EcmQuery& q) {
+            const tecm::TileCacheStats c = q.tile_cache();
+            py::dict d;
+            d["tiles"] = c.tiles;
+            d["tiles_read"] = c.tiles_read;
+            d["loads"] = c.loads;
+            d["hits"] = c.hits;
+            d["resident"] = c.resident;
+            d["bytes"] = c.bytes;
+            d["most_bytes"] = c.most_bytes;
+            d["limit"] = c.limit;
+            return d;
+          },
+          "Tile by tile: the tiles read, the cache's hits and bytes, as a dict")
       .def(
           "nearest", [](const EcmQuery& q, const py::sequence& p) { return nearest_dict(q.nearest(to_point(p, "p"))); },
           py::arg("point"), "The nearest obstacle point and the retraction onto the ECM, as a dict")
@@ -104,20 +125,29 @@ PYBIND11_MODULE(tiled_ecm, m) {
           "A* along edges whose least clearance admits a disk of this radius");
   m.def(
       "open",
-      [](const std::string& path, unsigned landmarks) {
+      [](const std::string& path, unsigned landmarks, double tile_cache_mb) {
         if (landmarks > EcmQuery::kMaxLandmarks)
           throw py::value_error("landmarks " + std::to_string(landmarks) + ": expected 0 to " +
                                 std::to_string(EcmQuery::kMaxLandmarks));
+        if (!(tile_cache_mb >= 0 && tile_cache_mb <= 1 << 30))
+          throw py::value_error("tile_cache_mb " + std::to_string(tile_cache_mb) + ": expected 0 to 2^30");
         auto q = std::make_shared<EcmQuery>();
         py::gil_scoped_release unlocked;
-        if (const tecm::Status s = q->open(path); !s.ok()) throw std::runtime_error(s.to_string());
+        tecm::QueryOptions options;
+        options.tile_cache_bytes = static_cast<std::uint64_t>(std::ceil(tile_cache_mb * 1024 * 1024));
+        if (const tecm::Status s = q->open(path, options); !s.ok()) throw std::runtime_error(s.to_string());
+        if (q->tile_by_tile() && landmarks > 0) {
+          py::gil_scoped_acquire locked;
+          throw py::value_error("landmarks need the whole ECM: not with tile_cache_mb");
+        }
         q->prepare_landmarks(landmarks);
         return q;
       },
-      py::arg("path"), py::arg("landmarks") = 0u,
+      py::arg("path"), py::arg("landmarks") = 0u, py::arg("tile_cache_mb") = 0.0,
       "Reads and checks an .ecm.h5 file (either format); with landmarks (8 is a good number for many queries), "
       "each one's distance along the ECM to every vertex is prepared so that route() searches less (the same "
-      "routes)");
+      "routes).  With tile_cache_mb, a tile-major file is read tile by tile as routes reach its tiles, keeping "
+      "at most that many MiB of them, instead of being joined whole (no landmarks then)");
   m.def(
       "shortest_path",
       [](const Route& r) {

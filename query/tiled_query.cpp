@@ -582,6 +582,17 @@ Route TiledEngine::Impl::route(Vec2 start, Vec2 goal, double radius) const {
     if (l >= G.pos.size())
       return fail(
           Status::bad_input(fmt::format("tile {}: a link to its id {}, which it has not", t, l), SourceLocation{path}));
+    if (const State& how = *state.find(top.k); how.step == Step::hop) {  // a link: both ends at one point
+      std::shared_ptr<const TileGraph> from;
+      if (Status st = reach(tile_of(how.from), from); !st.ok()) return fail(st);
+      const LPoint &a = from->q[local_of(how.from)], &b = G.q[l];
+      if (a.x != b.x || a.y != b.y)
+        return fail(Status::bad_input(
+            fmt::format("tile {}: a portal at ({}, {}) is linked to tile {} at ({}, {}); expected the same point",
+                        tile_of(how.from), from->pos[local_of(how.from)].x, from->pos[local_of(how.from)].y, t,
+                        G.pos[l].x, G.pos[l].y),
+            SourceLocation{path}));
+    }
     const double c = top.g;
     for (std::uint32_t i = G.adj_begin[l]; i < G.adj_begin[l + 1]; ++i) {
       const std::uint32_t ci = G.adj[i] / 2, end = G.adj[i] % 2;

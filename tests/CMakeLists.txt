@@ -29,7 +29,7 @@ tecm_test(tile_major_test io/tile_major_test.cpp unit tecm::check tecm::pipeline
 tecm_test(distributed_test src/distributed_test.cpp unit tecm::pipeline tecm::merge tecm::tiler tecm::h5 tecm::gen)
 tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)
-tecm_test(query_test query/query_test.cpp unit tecm::query tecm::pipeline tecm::gen tecm::io)
+tecm_test(query_test query/query_test.cpp unit tecm::query tecm::pipeline tecm::gen tecm::io HDF5::HDF5)
 tecm_test(pri_reader_test io/pri_reader_test.cpp unit tecm::io tecm::gen)
 tecm_test(pri_writer_test io/pri_writer_test.cpp unit tecm::io tecm::gen)
 tecm_test(import_test import/import_test.cpp unit tecm::import tecm::check tecm::pipeline tecm::io tecm::gen)

@@ -41,7 +41,8 @@ std::string nearest_json(const Nearest& n) {
                               format_double(n.clearance), point_json(n.obstacle_point));
   if (n.where == Nearest::Where::free)
     s += fmt::format(R"(, "retracted": {}, "retracted_clearance": {}, "edge": {}, "offset": {})",
-                     point_json(n.retracted), format_double(n.retracted_clearance), n.edge, format_double(n.offset));
+                     point_json(n.retracted), format_double(n.retracted_clearance), n.edge, format_double(n.offset)) +
+         (n.tile != kNoTile ? fmt::format(R"(, "tile": {})", n.tile) : "");
   return s + "}";
 }
 
@@ -106,8 +107,10 @@ std::string route_line(const Route& r, double radius, const std::string& format,
     return fmt::format("found: shortest length {} ({}, {}); the route along the ECM {}", format_double(sp.length),
                        counted(sp.pieces.size() - arcs, "segment"), counted(arcs, "arc"), format_double(r.length));
   }
+  // Read tile by tile, a route has no global edge numbers to count.
   return fmt::format("found: length {} ({} along {}), {}", format_double(r.length), format_double(r.ecm_length),
-                     counted(r.edges.size(), "ECM edge"), counted(r.points.size(), "point"));
+                     r.edges.empty() ? "the ECM" : counted(r.edges.size(), "ECM edge"),
+                     counted(r.points.size(), "point"));
 }
 
 Status bad_point(const std::string& what, const std::vector<double>& v) {

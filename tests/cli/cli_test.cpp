@@ -5,7 +5,10 @@
 
 #include <sys/stat.h>
 
+#include <fmt/format.h>
+
 #include <cstdlib>
+#include <random>
 #include <sstream>
 #include <sys/wait.h>
 
@@ -640,6 +643,48 @@ TEST(CliPath, RoutesADiskAndSaysWhyNotWhenItCannot) {
   EXPECT_EQ(run("path " + h5 + " --from 10 30", dir).code, 2);
   EXPECT_EQ(run("path " + h5 + " --from 10 30 --to 1 1 --radius -1", dir).code, 2);
   EXPECT_EQ(run("path " + pri + " --from 10 30 --to 1 1", dir).code, 2) << "a scene is not an ECM file";
+}
+
+TEST(CliPath, ReadsATileMajorFileTileByTileWithTheSameAnswers) {
+  test::TempDir dir;
+  const std::string pri = dir.file("c.pri"), h5 = dir.file("c.ecm.h5");
+  ASSERT_EQ(run("gen city 60 -q -o " + pri, dir).code, 0);
+  ASSERT_EQ(run(pri + " -q --tile 30 --format 2 -o " + h5, dir).code, 0);
+  std::string queries;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 240);
+  for (int i = 0; i < 40; ++i) queries += fmt::format("{} {} {} {}\n", u(rng), u(rng), u(rng), u(rng));
+  const std::string qs = dir.write("q.txt", queries);
+  const Outcome joined = run("path " + h5 + " --queries " + qs, dir);
+  ASSERT_EQ(joined.code, 0) << joined.err;
+  const Outcome tiled = run("path " + h5 + " --queries " + qs + " --tile-cache 0.25", dir);
+  ASSERT_EQ(tiled.code, 0) << tiled.err;
+  EXPECT_TRUE(contains(tiled.err, "tile by tile: ")) << tiled.err;
+  EXPECT_FALSE(contains(tiled.err, "landmark")) << "none tile by tile: " << tiled.err;
+  // Line by line: the same outcome, and route lengths equal but for the last
+  // digits (the corridor may be another of the same length: a grid of streets).
+  std::istringstream a(joined.out), b(tiled.out);
+  std::string la, lb;
+  int found = 0;
+  auto length = [](const std::string& line) { return std::stod(line.substr(line.find("length ") + 7)); };
+  while (std::getline(a, la)) {
+    ASSERT_TRUE(std::getline(b, lb));
+    EXPECT_EQ(la.substr(0, la.find(':')), lb.substr(0, lb.find(':')));
+    if (la.rfind("found", 0) != 0) continue;
+    ++found;
+    EXPECT_NEAR(length(la), length(lb), 1e-9 * length(la)) << la << "\n" << lb;
+  }
+  EXPECT_FALSE(std::getline(b, lb));
+  EXPECT_GT(found, 10);
+  // Landmarks need the whole ECM; bad sizes are usage errors.
+  EXPECT_EQ(run("path " + h5 + " --queries " + qs + " --tile-cache 1 --landmarks 3", dir).code, 2);
+  EXPECT_EQ(run("path " + h5 + " --queries " + qs + " --tile-cache -1", dir).code, 2);
+  // A format 1 file is read whole whatever the cache.
+  const std::string v1 = dir.file("v1.ecm.h5");
+  ASSERT_EQ(run(pri + " -q --tile 30 -o " + v1, dir).code, 0);
+  const Outcome whole = run("path " + v1 + " --queries " + qs + " --tile-cache 1", dir);
+  EXPECT_EQ(whole.out, joined.out);
+  EXPECT_FALSE(contains(whole.err, "tile by tile")) << whole.err;
 }
 
 TEST(CliStdio, DashIsStandardInputOrOutputWhereTheFormatAllowsIt) {

@@ -13,6 +13,7 @@
 #include <set>
 #include <thread>
 
+#include "tests/io/h5_poke.h"
 #include "tests/test_util.h"
 #include "tiled_ecm/io/ecm_tiles.h"
 #include "tiled_ecm/src/pipeline/ecm_file.h"
@@ -671,6 +672,69 @@ TEST(Query, TileMajorAndSingleTileFilesAnswerAlike) {
     found += ra.outcome == Route::Outcome::found;
   }
   EXPECT_GT(found, 20);
+}
+
+TEST(Query, ADamagedTileIsAnErrorWhenASearchReachesIt) {
+  // Tile by tile, a tile is checked when it is read: every query whose
+  // search reaches the damaged one says so (`unreadable`, the file named);
+  // the others answer as the undamaged file does.  Nothing crashes.
+  test::TempDir dir;
+  const Scene scene = test::generated(test::config(gen::Family::city, 200, 2));
+  BuildOptions options;
+  options.tile = 40;
+  const std::string good = dir.file("good.ecm.h5");
+  BuildResult built;
+  ASSERT_TRUE(build_tile_major(scene, options, {good, {}, "city", "boost", 64}, built).ok());
+  EcmQuery reference;
+  ASSERT_TRUE(reference.open(good).ok());
+  const EcmFile& f = reference.file();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < 60; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  struct Damage {
+    const char* dataset;
+    const char* field;
+    std::uint32_t value;
+  };
+  // A fragment's site, a fragment's end, a node's sites, a portal's link
+  // (to another portal of the right tile: at another point).
+  for (const Damage& d : {Damage{"/ecm/fragments", "a", 0xfffffff0u}, Damage{"/ecm/fragments", "end1", 0xfffffff0u},
+                          Damage{"/ecm/nodes", "site_count", 0xfffffff0u}, Damage{"/ecm/portals", "link_index", 0}}) {
+    const std::string bad = dir.file("bad.ecm.h5");
+    std::filesystem::copy_file(good, bad, std::filesystem::copy_options::overwrite_existing);
+    // The first portal row that does not already link to portal 0.
+    TileMajorReader reader;
+    ASSERT_TRUE(reader.open(good).ok());
+    hsize_t row = 0;
+    if (std::string(d.dataset) == "/ecm/portals") {
+      bool done = false;
+      for (std::uint32_t t = 0; t < reader.tile_count() && !done; ++t) {
+        TileMajorReader::Tile tile;
+        ASSERT_TRUE(reader.read_tile(t, tile).ok());
+        for (std::size_t k = 0; k < tile.portals.size() && !done; ++k)
+          if (tile.portals[k].kind == Portal::seam && tile.portals[k].link_index != 0)
+            row = reader.index(t).portal_first + k, done = true;
+      }
+      ASSERT_TRUE(done);
+    }
+    test::poke_u32(bad, d.dataset, d.field, row, d.value);
+    EcmQuery q;
+    ASSERT_TRUE(q.open(bad, {1u << 20}).ok()) << "a tile is read only when a query reaches it";
+    int unreadable = 0;
+    for (const auto& [a, b] : pairs) {
+      const Route got = q.route(a, b, 0);
+      if (got.outcome == Route::Outcome::unreadable) {
+        ++unreadable;
+        EXPECT_NE(got.error.find(bad), std::string::npos) << got.error;
+        continue;
+      }
+      const Route want = reference.route(a, b, 0);
+      ASSERT_EQ(got.outcome, want.outcome) << d.dataset << " " << d.field;
+      EXPECT_NEAR(got.length, want.length, 1e-9 * std::max(1.0, want.length));
+    }
+    EXPECT_GT(unreadable, 0) << d.dataset << " " << d.field;
+  }
 }
 
 }  // namespace

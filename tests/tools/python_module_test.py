@@ -126,6 +126,30 @@ class Module(unittest.TestCase):
         self.assertEqual(shared, alone)
         self.assertGreater(sum(1 for l in alone if l > 0), 10)
 
+    def test_tile_by_tile_finds_the_same_routes(self):
+        whole, tiled = tiled_ecm.open(self.city), tiled_ecm.open(self.city, tile_cache_mb=0.5)
+        self.assertFalse(whole.tile_by_tile)
+        self.assertTrue(tiled.tile_by_tile)
+        b = self.bbox()
+        rng = random.Random(7)
+        found = 0
+        for _ in range(40):
+            a = (rng.uniform(b[0], b[2]), rng.uniform(b[1], b[3]))
+            g = (rng.uniform(b[0], b[2]), rng.uniform(b[1], b[3]))
+            rw, rt = whole.route(a, g, 0.5), tiled.route(a, g, 0.5)
+            self.assertEqual(rw.outcome, rt.outcome)
+            if rw.outcome == "found":
+                found += 1
+                self.assertAlmostEqual(rw.length, rt.length, delta=1e-9 * rw.length)
+        self.assertGreater(found, 10)
+        c = tiled.tile_cache()
+        self.assertGreater(c["tiles_read"], 0)
+        self.assertLessEqual(c["tiles_read"], c["tiles"])
+        with self.assertRaisesRegex(ValueError, "landmarks need the whole ECM"):
+            tiled_ecm.open(self.city, landmarks=8, tile_cache_mb=1)
+        with self.assertRaisesRegex(ValueError, "tile_cache_mb"):
+            tiled_ecm.open(self.city, tile_cache_mb=-1)
+
     def test_landmarks_find_the_same_routes_searching_less(self):
         plain, steered = tiled_ecm.open(self.city), tiled_ecm.open(self.city, landmarks=8)
         rng = random.Random(13)
