@@ -32,9 +32,11 @@ inline constexpr std::uint32_t kNoTile = ~0u;
 /// Where a point lies and what is nearest to it.
 struct Nearest {
   enum class Where {
-    free,        ///< in free space: `retracted` is its retraction onto the ECM
-    obstacle,    ///< inside an obstacle or outside the boundary (not free space)
-    boundary,    ///< on an obstacle's boundary (clearance 0): it cannot be retracted
+    free,      ///< in free space: `retracted` is its retraction onto the ECM
+    obstacle,  ///< inside an obstacle or outside the boundary (not free space)
+    /// On an obstacle's boundary: nearer to it than a millionth of a grid step or
+    /// 1e-10 of the coordinates (no direction to retract along).
+    boundary,
     unreadable,  ///< read tile by tile: a tile it needs could not be read (`error` says why)
   };
   Where where = Where::obstacle;

@@ -194,7 +194,9 @@ bool Obstacles::locate(Vec2 p, Nearest& out) const {
   out = {};
   if (!std::isfinite(p.x) || !std::isfinite(p.y)) return false;  // not in free space
   out.clearance = nearest_site(p, out.site, out.obstacle_point);
-  if (out.clearance == 0) {
+  // So near an obstacle that the way from it (p minus its nearest point) is
+  // rounding, not a direction: on the boundary.
+  if (out.clearance <= std::max(1e-6 * sites_.grid.step, 1e-10 * (std::abs(p.x) + std::abs(p.y)))) {
     out.where = Nearest::Where::boundary;
     return false;
   }

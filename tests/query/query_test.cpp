@@ -53,6 +53,11 @@ TEST(Query, NearestAndRetractionInARoomAreThoseWorkedByHand) {
   EXPECT_NEAR(n.retracted.x, 20, kTol);
   EXPECT_NEAR(n.retracted.y, 30, kTol);
   EXPECT_NEAR(n.retracted_clearance, 20, kTol);
+  // A rounding's width off the wall (a pair clamped to the box in a city
+  // once retracted along the wall from here): on the boundary, not free.
+  EXPECT_EQ(q.nearest({1e-13, 30}).where, Nearest::Where::boundary);
+  EXPECT_EQ(q.nearest({1e-13, 1e-13}).where, Nearest::Where::boundary);
+  EXPECT_EQ(q.nearest({1e-3, 30}).where, Nearest::Where::free);
   // Below the square, nearer the floor: retracts up to y = 10.
   n = q.nearest({50, 3});
   ASSERT_EQ(n.where, Nearest::Where::free);
