@@ -49,3 +49,11 @@ if(TECM_RECAST_INCLUDE AND TECM_RECAST_LIB AND TECM_DETOUR_LIB)
     set_tests_properties(bench.detour_paths PROPERTIES LABELS "bench")
   endif()
 endif()
+
+# Tile-by-tile route queries against the joined file on a small city: the
+# script fails where an outcome or a length differs.
+if(TECM_BUILD_TESTS)
+  add_test(NAME bench.tile_queries COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tile_queries.sh ${PROJECT_BINARY_DIR}
+                                           2000 64 20 60 2)
+  set_tests_properties(bench.tile_queries PROPERTIES LABELS "bench")
+endif()

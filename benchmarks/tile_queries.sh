@@ -71,6 +71,7 @@ print("%-7s %-22s %8s %10s %9.0f %14s %10s" % (
     set_, mode, qps.group(2), qps.group(1), rss,
     "%s/%s (%s)" % (tiles.group(1), tiles.group(2), tiles.group(3)) if tiles else "all",
     ("%.1e" % diff) if same else "OUTCOMES DIFFER"))
+sys.exit(0 if same and diff <= 1e-9 else 1)  # the same routes, or the smoke test fails
 PY
   done
 done
