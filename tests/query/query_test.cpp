@@ -679,6 +679,39 @@ TEST(Query, TileMajorAndSingleTileFilesAnswerAlike) {
   EXPECT_GT(found, 20);
 }
 
+TEST(Query, ThreadsSharingOneFileReadTileByTileAnswerAsOneThreadDoes) {
+  // Four threads on one file read tile by tile through a cache of a few
+  // tiles: they read, evict and re-read tiles under one another.
+  test::TempDir dir;
+  const Scene scene = test::generated(test::config(gen::Family::city, 200, 4));
+  BuildOptions options;
+  options.tile = 40;
+  const std::string path = dir.file("t.ecm.h5");
+  BuildResult built;
+  ASSERT_TRUE(build_tile_major(scene, options, {path, {}, "city", "boost", 64}, built).ok());
+  EcmQuery q;
+  ASSERT_TRUE(q.open(path, {64 * 1024}).ok());
+  const EcmFile& f = q.file();
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < 200; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  std::vector<double> alone(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) alone[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+  const std::uint64_t loads = q.tile_cache().loads;
+  std::vector<double> shared(pairs.size(), -1);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = static_cast<std::size_t>(t); i < pairs.size(); i += 4)
+        shared[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(shared, alone);
+  EXPECT_GT(std::count_if(alone.begin(), alone.end(), [](double l) { return l > 0; }), 50);
+  EXPECT_GT(q.tile_cache().loads, loads) << "the threads read tiles again";
+}
+
 TEST(Query, ADamagedTileIsAnErrorWhenASearchReachesIt) {
   // Tile by tile, a tile is checked when it is read: every query whose
   // search reaches the damaged one says so (`unreadable`, the file named);
