@@ -86,15 +86,8 @@ const char* key(Route::Outcome o) {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double dist(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
-
-/// The closest point of segment ab to p and its parameter.
-Vec2 closest_on_segment(Vec2 a, Vec2 b, Vec2 p, double& t) {
-  const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
-  t = l2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
-  return {a.x + t * dx, a.y + t * dy};
-}
+using query_detail::closest_on_segment;
+using query_detail::dist;
 
 }  // namespace
 
@@ -562,28 +555,14 @@ Route EcmQuery::route(Vec2 start, Vec2 goal, double radius) const {
     if (b.from != S) out.corridor.push_back(m.portal(forward ? first : last, forward));  // leaving a vertex
     m.nodes_between(b.edge, b.from_at, b.to_at, out);
     out.points.push_back(vertex_pos(v));
-    if (v == G) {  // the direction of arrival: from the last point before the goal's retraction
-      Vec2 prev = start;
-      for (std::size_t k = out.points.size() - 1; k-- > 0;)
-        if (!(out.points[k].x == g.retracted.x && out.points[k].y == g.retracted.y)) {
-          prev = out.points[k];
-          break;
-        }
-      out.corridor.push_back(m.obstacles.retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
+    if (v == G) {  // arriving at the goal's retraction
+      out.corridor.push_back(m.obstacles.goal_portal(g, out.points, start));
     } else {  // arriving at a vertex
       out.corridor.push_back(m.portal(forward ? last : first, forward));
     }
     out.edges.push_back(b.edge);
   }
-  {
-    Vec2 next = goal;  // the direction of departure: to the first point past the start's retraction
-    for (std::size_t k = 2; k < out.points.size(); ++k)
-      if (!(out.points[k].x == s.retracted.x && out.points[k].y == s.retracted.y)) {
-        next = out.points[k];
-        break;
-      }
-    out.corridor.front() = m.obstacles.retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
-  }
+  out.corridor.front() = m.obstacles.start_portal(s, out.points, goal);
   out.points.push_back(goal);
   out.ecm_length = total;
   out.length = dist(start, s.retracted) + total + dist(g.retracted, goal);

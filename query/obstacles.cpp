@@ -12,16 +12,13 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double dist(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+}  // namespace
 
-/// The closest point of segment ab to p and its parameter.
 Vec2 closest_on_segment(Vec2 a, Vec2 b, Vec2 p, double& t) {
   const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
   t = l2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
   return {a.x + t * dx, a.y + t * dy};
 }
-
-}  // namespace
 
 std::int64_t SiteGrid::col(double x) const {
   return std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((x - x0) / cell)), 0, nx - 1);
@@ -232,6 +229,28 @@ Route::Portal Obstacles::retraction_portal(const Nearest& n, Vec2 d) const {
   const bool a_left = std::abs(sa) >= std::abs(sb) ? sa > 0 : sb < 0;
   const bool ac = corner(n.site, a), bc = corner(n.other_site, b);
   return a_left ? Route::Portal{r, a, b, ac, bc} : Route::Portal{r, b, a, bc, ac};
+}
+
+Route::Portal Obstacles::start_portal(const Nearest& s, const std::vector<Vec2>& points, Vec2 goal) const {
+  const Vec2 r = s.retracted;
+  Vec2 next = goal;
+  for (std::size_t k = 2; k < points.size(); ++k)
+    if (!(points[k].x == r.x && points[k].y == r.y)) {
+      next = points[k];
+      break;
+    }
+  return retraction_portal(s, {next.x - r.x, next.y - r.y});
+}
+
+Route::Portal Obstacles::goal_portal(const Nearest& g, const std::vector<Vec2>& points, Vec2 start) const {
+  const Vec2 r = g.retracted;
+  Vec2 prev = start;
+  for (std::size_t k = points.size() - 1; k-- > 0;)
+    if (!(points[k].x == r.x && points[k].y == r.y)) {
+      prev = points[k];
+      break;
+    }
+  return retraction_portal(g, {r.x - prev.x, r.y - prev.y});
 }
 
 LPoint Obstacles::grid_point(Vec2 w) const {

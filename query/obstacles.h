@@ -6,6 +6,7 @@
 // Internal to query/.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +17,10 @@
 #include "tiled_ecm/src/status.h"
 
 namespace tecm::query_detail {
+
+inline double dist(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+/// The closest point of segment ab to p and its parameter.
+Vec2 closest_on_segment(Vec2 a, Vec2 b, Vec2 p, double& t);
 
 /// A uniform grid over the obstacles' box: each cell lists the obstacle
 /// segments and point obstacles whose boxes meet it.
@@ -55,6 +60,12 @@ class Obstacles {
   bool corner(SiteId s, Vec2 foot) const;
   /// A retraction's portal: its two closest points, left and right of the direction `d` of travel there.
   Route::Portal retraction_portal(const Nearest& n, Vec2 d) const;
+  /// The route's first portal, at the start's retraction: travelling to the
+  /// first of `points` (start, retraction, ...) past it, or to the goal.
+  Route::Portal start_portal(const Nearest& s, const std::vector<Vec2>& points, Vec2 goal) const;
+  /// Its last, at the goal's retraction (the last of `points`): travelling
+  /// from the last point before it, or from the start.
+  Route::Portal goal_portal(const Nearest& g, const std::vector<Vec2>& points, Vec2 start) const;
 
   /// Grid units from world units and back (as the ECM's writers place nodes).
   LPoint grid_point(Vec2 w) const;

@@ -30,8 +30,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::uint64_t kStart = ~std::uint64_t{0}, kGoal = kStart - 1;
 
-double dist(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
-
 std::uint64_t key(std::uint32_t tile, std::uint32_t local) { return (std::uint64_t{tile} << 32) | local; }
 std::uint32_t tile_of(std::uint64_t k) { return static_cast<std::uint32_t>(k >> 32); }
 std::uint32_t local_of(std::uint64_t k) { return static_cast<std::uint32_t>(k); }
@@ -393,10 +391,8 @@ struct TiledEngine::Impl {
       for (std::uint32_t i = 0; i < g->frags.size(); ++i) {
         const TileGraph::Frag& f = g->frags[i];
         if (f.a != s && f.b != s) continue;
-        const Vec2 a = g->pos[f.end[0]], b = g->pos[f.end[1]];
-        const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
-        const double u = l2 > 0 ? std::clamp(((r.x - a.x) * dx + (r.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
-        const double d = dist(r, {a.x + u * dx, a.y + u * dy});
+        double u = 0;
+        const double d = dist(r, closest_on_segment(g->pos[f.end[0]], g->pos[f.end[1]], r, u));
         if (d < bd) {
           bd = d;
           found = true;
@@ -573,7 +569,8 @@ Route TiledEngine::Impl::route(Vec2 start, Vec2 goal, double radius) const {
     const Item top = open.top();
     open.pop();
     if (top.k == kGoal) break;
-    if (top.g > state.find(top.k)->best) continue;  // stale
+    const State how = *state.find(top.k);
+    if (top.g > how.best) continue;  // stale
     ++out.searched;
     const std::uint32_t t = tile_of(top.k), l = local_of(top.k);
     if (!here || here->id != t)
@@ -582,7 +579,7 @@ Route TiledEngine::Impl::route(Vec2 start, Vec2 goal, double radius) const {
     if (l >= G.pos.size())
       return fail(
           Status::bad_input(fmt::format("tile {}: a link to its id {}, which it has not", t, l), SourceLocation{path}));
-    if (const State& how = *state.find(top.k); how.step == Step::hop) {  // a link: both ends at one point
+    if (how.step == Step::hop) {  // a link: both ends at one point
       std::shared_ptr<const TileGraph> from;
       if (Status st = reach(tile_of(how.from), from); !st.ok()) return fail(st);
       const LPoint &a = from->q[local_of(how.from)], &b = G.q[l];
@@ -679,15 +676,9 @@ Route TiledEngine::Impl::route(Vec2 start, Vec2 goal, double radius) const {
       if (node != kStart && tt->degree[local_of(node)] != 2)
         out.corridor.push_back(portal(*t, f, from_end, tr.forward, tt->pos[local_of(node)]));
     }
-    if (tr.to == kGoal) {  // the direction of arrival: from the last point before the goal's retraction
+    if (tr.to == kGoal) {  // arriving at the goal's retraction
       out.points.push_back(g.retracted);
-      Vec2 prev = start;
-      for (std::size_t k = out.points.size() - 1; k-- > 0;)
-        if (!(out.points[k].x == g.retracted.x && out.points[k].y == g.retracted.y)) {
-          prev = out.points[k];
-          break;
-        }
-      out.corridor.push_back(obstacles.retraction_portal(g, {g.retracted.x - prev.x, g.retracted.y - prev.y}));
+      out.corridor.push_back(obstacles.goal_portal(g, out.points, start));
       continue;
     }
     std::uint64_t node = kStart;
@@ -697,15 +688,7 @@ Route TiledEngine::Impl::route(Vec2 start, Vec2 goal, double radius) const {
     out.points.push_back(at);
     out.corridor.push_back(portal(*t, f, to_end, tr.forward, at));
   }
-  {
-    Vec2 next = goal;  // the direction of departure: to the first point past the start's retraction
-    for (std::size_t k = 2; k < out.points.size(); ++k)
-      if (!(out.points[k].x == s.retracted.x && out.points[k].y == s.retracted.y)) {
-        next = out.points[k];
-        break;
-      }
-    out.corridor.front() = obstacles.retraction_portal(s, {next.x - s.retracted.x, next.y - s.retracted.y});
-  }
+  out.corridor.front() = obstacles.start_portal(s, out.points, goal);
   out.points.push_back(goal);
   out.ecm_length = total;
   out.length = dist(start, s.retracted) + total + dist(g.retracted, goal);

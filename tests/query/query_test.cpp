@@ -38,6 +38,44 @@ EcmQuery query_of(const std::string& pri) { return query_of(test::parsed(pri)); 
 
 constexpr double kTol = 1e-9;
 
+/// `count` start and goal pairs drawn uniformly in the file's box.
+std::vector<std::pair<Vec2, Vec2>> random_pairs(const EcmFile& f, int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
+  std::vector<std::pair<Vec2, Vec2>> pairs;
+  for (int i = 0; i < count; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  return pairs;
+}
+
+/// The tile-major file of `scene` at `tile` world units, written in `dir`.
+std::string tile_major_file(const test::TempDir& dir, const Scene& scene, double tile, const std::string& name,
+                            BuildResult* result = nullptr) {
+  BuildOptions options;
+  options.tile = tile;
+  BuildResult built;
+  const std::string path = dir.file(name);
+  const Status s = build_tile_major(scene, options, {path, {}, "scene", "boost", 64}, built);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  if (result) *result = std::move(built);
+  return path;
+}
+
+/// Four threads routing the pairs on one open query get the lengths one thread gets.
+void expect_threads_answer_as_one(const EcmQuery& q, const std::vector<std::pair<Vec2, Vec2>>& pairs) {
+  std::vector<double> alone(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) alone[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+  std::vector<double> shared(pairs.size(), -1);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (std::size_t i = static_cast<std::size_t>(t); i < pairs.size(); i += 4)
+        shared[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(shared, alone);
+  EXPECT_GT(std::count_if(alone.begin(), alone.end(), [](double l) { return l > 0; }), 50);
+}
+
 // A room 100 x 60 with a 20 x 20 square in its middle.
 constexpr const char* kRoom = "pri 1\nboundary 0 0 100 0 100 60 0 60\nrect 40 20 60 40\n";
 
@@ -508,10 +546,7 @@ TEST_P(QueryFamily, LandmarksChangeNoRouteAndSearchLess) {
   EcmQuery q = query_of(test::generated(GetParam()));
   const EcmFile& f = q.file();
   const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
-  std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
-  std::vector<std::pair<Vec2, Vec2>> pairs;
-  for (int i = 0; i < 150; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  const std::vector<std::pair<Vec2, Vec2>> pairs = random_pairs(f, 150, 17);
   const std::vector<double> radii{0.0, 0.002 * extent, 0.01 * extent};
   std::vector<Route> plain;
   for (const double r : radii)
@@ -540,21 +575,15 @@ TEST_P(QueryFamily, TileByTileAnswersAsTheJoinedFile) {
   // joined only as the search reaches them.
   test::TempDir dir;
   const Scene scene = test::generated(GetParam());
-  BuildOptions options;
-  options.tile = scene.bbox().extent() / 6;
-  const std::string path = dir.file("t.ecm.h5");
   BuildResult built;
-  ASSERT_TRUE(build_tile_major(scene, options, {path, {}, "family", "boost", 64}, built).ok());
+  const std::string path = tile_major_file(dir, scene, scene.bbox().extent() / 6, "t.ecm.h5", &built);
   ASSERT_GT(built.tiles_x * built.tiles_y, 9u);
   EcmQuery whole, tiled;
   ASSERT_TRUE(whole.open(path).ok());
   ASSERT_FALSE(whole.tile_by_tile());
   const EcmFile& f = whole.file();
   const double extent = std::max(f.info.bbox[2] - f.info.bbox[0], f.info.bbox[3] - f.info.bbox[1]);
-  std::mt19937_64 rng(29);
-  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
-  std::vector<std::pair<Vec2, Vec2>> pairs;
-  for (int i = 0; i < 60; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  const std::vector<std::pair<Vec2, Vec2>> pairs = random_pairs(f, 60, 29);
   const std::vector<double> radii{0.0, 0.004 * extent};
   // What the queries read with a cache that keeps everything; then a cache of a quarter of that.
   std::uint64_t limit = 0;
@@ -573,7 +602,7 @@ TEST_P(QueryFamily, TileByTileAnswersAsTheJoinedFile) {
   // One nearest() reads only the tiles at the retraction.
   {
     Nearest n;
-    for (int i = 0; i < 50 && n.where != Nearest::Where::free; ++i) n = tiled.nearest({ux(rng), uy(rng)});
+    for (std::size_t i = 0; i < pairs.size() && n.where != Nearest::Where::free; ++i) n = tiled.nearest(pairs[i].first);
     ASSERT_EQ(n.where, Nearest::Where::free);
     EXPECT_LE(tiled.tile_cache().loads, 4u);
     EXPECT_LT(tiled.tile_cache().loads, tiled.tile_cache().tiles);
@@ -627,23 +656,7 @@ INSTANTIATE_TEST_SUITE_P(Families, QueryFamily, ::testing::ValuesIn(test::tiling
 
 TEST(Query, ThreadsSharingOneOpenFileAnswerAsOneThreadDoes) {
   const EcmQuery q = query_of(test::generated(test::config(gen::Family::city, 60, 4)));
-  const EcmFile& f = q.file();
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
-  std::vector<std::pair<Vec2, Vec2>> pairs;
-  for (int i = 0; i < 400; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
-  std::vector<double> alone(pairs.size());
-  for (std::size_t i = 0; i < pairs.size(); ++i) alone[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
-  std::vector<double> shared(pairs.size(), -1);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&, t] {
-      for (std::size_t i = static_cast<std::size_t>(t); i < pairs.size(); i += 4)
-        shared[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
-    });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(shared, alone);
-  EXPECT_GT(std::count_if(alone.begin(), alone.end(), [](double l) { return l > 0; }), 50);
+  expect_threads_answer_as_one(q, random_pairs(q.file(), 400, 11));
 }
 
 TEST(Query, TileMajorAndSingleTileFilesAnswerAlike) {
@@ -683,33 +696,13 @@ TEST(Query, ThreadsSharingOneFileReadTileByTileAnswerAsOneThreadDoes) {
   // Four threads on one file read tile by tile through a cache of a few
   // tiles: they read, evict and re-read tiles under one another.
   test::TempDir dir;
-  const Scene scene = test::generated(test::config(gen::Family::city, 200, 4));
-  BuildOptions options;
-  options.tile = 40;
-  const std::string path = dir.file("t.ecm.h5");
-  BuildResult built;
-  ASSERT_TRUE(build_tile_major(scene, options, {path, {}, "city", "boost", 64}, built).ok());
+  const std::string path =
+      tile_major_file(dir, test::generated(test::config(gen::Family::city, 200, 4)), 40, "t.ecm.h5");
   EcmQuery q;
   ASSERT_TRUE(q.open(path, {64 * 1024}).ok());
-  const EcmFile& f = q.file();
-  std::mt19937_64 rng(13);
-  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
-  std::vector<std::pair<Vec2, Vec2>> pairs;
-  for (int i = 0; i < 200; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
-  std::vector<double> alone(pairs.size());
-  for (std::size_t i = 0; i < pairs.size(); ++i) alone[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
-  const std::uint64_t loads = q.tile_cache().loads;
-  std::vector<double> shared(pairs.size(), -1);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t)
-    threads.emplace_back([&, t] {
-      for (std::size_t i = static_cast<std::size_t>(t); i < pairs.size(); i += 4)
-        shared[i] = q.route(pairs[i].first, pairs[i].second, 0.25).length;
-    });
-  for (std::thread& t : threads) t.join();
-  EXPECT_EQ(shared, alone);
-  EXPECT_GT(std::count_if(alone.begin(), alone.end(), [](double l) { return l > 0; }), 50);
-  EXPECT_GT(q.tile_cache().loads, loads) << "the threads read tiles again";
+  expect_threads_answer_as_one(q, random_pairs(q.file(), 200, 13));
+  const TileCacheStats c = q.tile_cache();
+  EXPECT_GT(c.loads, c.tiles_read) << "tiles were evicted and read again";
 }
 
 TEST(Query, ADamagedTileIsAnErrorWhenASearchReachesIt) {
@@ -717,19 +710,11 @@ TEST(Query, ADamagedTileIsAnErrorWhenASearchReachesIt) {
   // search reaches the damaged one says so (`unreadable`, the file named);
   // the others answer as the undamaged file does.  Nothing crashes.
   test::TempDir dir;
-  const Scene scene = test::generated(test::config(gen::Family::city, 200, 2));
-  BuildOptions options;
-  options.tile = 40;
-  const std::string good = dir.file("good.ecm.h5");
-  BuildResult built;
-  ASSERT_TRUE(build_tile_major(scene, options, {good, {}, "city", "boost", 64}, built).ok());
+  const std::string good =
+      tile_major_file(dir, test::generated(test::config(gen::Family::city, 200, 2)), 40, "good.ecm.h5");
   EcmQuery reference;
   ASSERT_TRUE(reference.open(good).ok());
-  const EcmFile& f = reference.file();
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> ux(f.info.bbox[0], f.info.bbox[2]), uy(f.info.bbox[1], f.info.bbox[3]);
-  std::vector<std::pair<Vec2, Vec2>> pairs;
-  for (int i = 0; i < 60; ++i) pairs.push_back({{ux(rng), uy(rng)}, {ux(rng), uy(rng)}});
+  const std::vector<std::pair<Vec2, Vec2>> pairs = random_pairs(reference.file(), 60, 5);
   struct Damage {
     const char* dataset;
     const char* field;
