@@ -5,6 +5,12 @@
 
 namespace tecm {
 
+double FreeSides::angle(std::uint32_t h) const {
+  const SiteSegment& seg = sites_.segments[h >> 1];
+  const IPoint a = sites_.points[(h & 1u) ? seg.b : seg.a], b = sites_.points[(h & 1u) ? seg.a : seg.b];
+  return std::atan2(static_cast<double>(b.y - a.y), static_cast<double>(b.x - a.x));
+}
+
 FreeSides::FreeSides(const Sites& s) : sites_(s), offset_(s.points.size() + 1, 0) {
   for (const SiteSegment& seg : s.segments) {
     ++offset_[seg.a + 1];
@@ -12,34 +18,49 @@ FreeSides::FreeSides(const Sites& s) : sites_(s), offset_(s.points.size() + 1, 0
   }
   for (std::size_t i = 0; i < s.points.size(); ++i) offset_[i + 1] += offset_[i];
   rays_.resize(offset_.back());
-  std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
-  auto angle = [&](std::uint32_t from, std::uint32_t to) {
-    const IPoint a = s.points[from], b = s.points[to];
-    return std::atan2(static_cast<double>(b.y - a.y), static_cast<double>(b.x - a.x));
-  };
-  for (std::uint32_t j = 0; j < s.segments.size(); ++j) {
-    const SiteSegment& seg = s.segments[j];
-    rays_[fill[seg.a]++] = {angle(seg.a, seg.b), j, true};
-    rays_[fill[seg.b]++] = {angle(seg.b, seg.a), j, false};
+  {
+    std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+    for (std::uint32_t j = 0; j < s.segments.size(); ++j) {
+      const SiteSegment& seg = s.segments[j];
+      rays_[fill[seg.a]++] = 2 * j;
+      rays_[fill[seg.b]++] = 2 * j + 1;
+    }
   }
-  for (std::size_t i = 0; i < s.points.size(); ++i)
-    std::sort(rays_.begin() + offset_[i], rays_.begin() + offset_[i + 1],
-              [](const Ray& x, const Ray& y) { return x.angle < y.angle; });
+  std::vector<double> angles;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const auto first = rays_.begin() + offset_[i], last = rays_.begin() + offset_[i + 1];
+    if (last - first < 2) continue;
+    if (last - first == 2) {
+      if (angle(first[1]) < angle(first[0])) std::iter_swap(first, first + 1);
+      continue;
+    }
+    // Points where many segments meet (a star): each angle once.
+    angles.clear();
+    for (auto it = first; it != last; ++it) angles.push_back(angle(*it));
+    std::vector<std::uint32_t> order(angles.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t x, std::uint32_t y) { return angles[x] < angles[y]; });
+    std::vector<std::uint32_t> sorted(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = first[order[k]];
+    std::copy(sorted.begin(), sorted.end(), first);
+  }
   trace_faces();
 }
 
-const FreeSides::Ray* FreeSides::ray_clockwise_of(std::uint32_t pt, const LPoint& m) const {
-  const Ray *first = rays_.data() + offset_[pt], *last = rays_.data() + offset_[pt + 1];
+const std::uint32_t* FreeSides::ray_clockwise_of(std::uint32_t pt, const LPoint& m) const {
+  const std::uint32_t *first = rays_.data() + offset_[pt], *last = rays_.data() + offset_[pt + 1];
   if (first == last) return nullptr;
   const IPoint p = sites_.points[pt];
   const double theta = std::atan2(static_cast<double>(m.y - p.y), static_cast<double>(m.x - p.x));
-  const Ray* it = std::upper_bound(first, last, theta, [](double t, const Ray& r) { return t < r.angle; });
+  const std::uint32_t* it =
+      std::upper_bound(first, last, theta, [this](double t, std::uint32_t h) { return t < angle(h); });
   return it == first ? last - 1 : it - 1;
 }
 
 std::uint32_t FreeSides::cluster_at(std::uint32_t pt, const LPoint& m) const {
-  const Ray* cw = ray_clockwise_of(pt, m);
-  return cw ? cycle_[half_edge(*cw)] : 0;  // the face left of the ray just clockwise of m
+  const std::uint32_t* cw = ray_clockwise_of(pt, m);
+  return cw ? cycle_[*cw] : 0;  // the face left of the ray just clockwise of m
 }
 
 bool FreeSides::free_at(SiteId site, const LPoint& m) const {
@@ -52,27 +73,25 @@ bool FreeSides::free_at(SiteId site, const LPoint& m) const {
     return cross > 0;
   }
   // The ray just clockwise of the direction to m bounds m's sector from below.
-  const Ray* cw = ray_clockwise_of(site_index(site), m);
+  const std::uint32_t* cw = ray_clockwise_of(site_index(site), m);
   if (!cw) return true;  // an isolated point
-  if (sites_.segments[cw->segment].side == SegmentSide::both) return true;
-  return cw->outward;
+  if (sites_.segments[*cw >> 1].side == SegmentSide::both) return true;
+  return (*cw & 1u) == 0;  // the segment starts at this point
 }
 
 // Boundary cycles of the faces: next(h) leaves h's head just clockwise of h's
-// twin, keeping the face on the left.  Half-edge 2j runs a -> b along segment
-// j, 2j + 1 runs b -> a; a ray is the half-edge leaving its point.
+// twin, keeping the face on the left.
 void FreeSides::trace_faces() {
   const std::size_t nh = 2 * sites_.segments.size();
   std::vector<std::uint32_t> position(nh);
-  for (std::size_t i = 0; i + 1 < offset_.size(); ++i)
-    for (std::uint32_t k = offset_[i]; k < offset_[i + 1]; ++k) position[half_edge(rays_[k])] = k;
+  for (std::uint32_t k = 0; k < rays_.size(); ++k) position[rays_[k]] = k;
   auto head = [&](std::uint32_t h) {
     const SiteSegment& seg = sites_.segments[h >> 1];
     return (h & 1u) ? seg.a : seg.b;
   };
   auto next = [&](std::uint32_t h) {
     const std::uint32_t pt = head(h), p = position[h ^ 1u];
-    return half_edge(rays_[p == offset_[pt] ? offset_[pt + 1] - 1 : p - 1]);
+    return rays_[p == offset_[pt] ? offset_[pt + 1] - 1 : p - 1];
   };
   cycle_.assign(nh, ~0u);
   std::uint32_t cycles = 0;

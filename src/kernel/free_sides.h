@@ -31,20 +31,18 @@ class FreeSides {
   const Sites& sites() const { return sites_; }
 
  private:
+  // A ray is the half-edge leaving its point: 2j runs a -> b along segment
+  // j, 2j + 1 runs b -> a.  Its angle is computed when needed (4 bytes a ray
+  // instead of 16: at 10M segments, 240 MB of a tiled build's steady memory).
   // Directions need not be exact: m is well away from every ray (it is
   // nearer to the site than to any other, at positive clearance).
-  struct Ray {
-    double angle;
-    std::uint32_t segment;
-    bool outward;  // the segment starts at this point
-  };
-  const Ray* ray_clockwise_of(std::uint32_t pt, const LPoint& m) const;
-  static std::uint32_t half_edge(const Ray& r) { return 2 * r.segment + (r.outward ? 0u : 1u); }
+  double angle(std::uint32_t half_edge) const;
+  const std::uint32_t* ray_clockwise_of(std::uint32_t pt, const LPoint& m) const;
   void trace_faces();
 
   const Sites& sites_;
   std::vector<std::uint32_t> offset_;  ///< point i's rays: rays_[offset_[i], offset_[i + 1]), by angle
-  std::vector<Ray> rays_;
+  std::vector<std::uint32_t> rays_;    ///< half-edges leaving each point
   std::vector<std::uint32_t> cycle_;   ///< face cycle of each half-edge
 };
 
