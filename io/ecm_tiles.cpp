@@ -152,7 +152,7 @@ struct TileMajorWriter::Impl {
   AtomicFile own;
   AtomicFile* out;  ///< own, or the caller's (who then commits it)
   Handle file{-1, H5Fclose};
-  Sites sites;  ///< grid and sites, for positions and closest points
+  const Sites* sites = nullptr;  ///< the caller's (open), for positions and closest points
   TileMajorLayout layout;
   Appender<TileNodeRow> nodes;
   Appender<TileNodeSiteRow> node_sites;
@@ -195,9 +195,7 @@ Status TileMajorWriter::open(const Sites& sites, const EcmFileInfo& info, const 
   TECM_RETURN_IF_ERROR(m.nodes.create(f, "/ecm/nodes", node_row_type(), m.options.deflate, m.path));
   TECM_RETURN_IF_ERROR(m.node_sites.create(f, "/ecm/node_sites", node_site_row_type(), m.options.deflate, m.path));
   TECM_RETURN_IF_ERROR(m.fragments.create(f, "/ecm/fragments", fragment_row_type(), m.options.deflate, m.path));
-  m.sites.grid = sites.grid;
-  m.sites.points = sites.points;
-  m.sites.segments = sites.segments;
+  m.sites = &sites;  // not copied: at 10M segments a copy is 280 MB of a streaming build's peak
   m.layout = layout;
   m.open = true;
   return {};
@@ -208,7 +206,7 @@ Status TileMajorWriter::add_tile(std::uint32_t id, const IBox& core, bool skippe
   if (!m.open || m.failed) return Status::internal("TileMajorWriter: add_tile before open or after a failure");
   if (id != m.next) return Status::internal(fmt::format("TileMajorWriter: tile {} added, expected {}", id, m.next));
   ++m.next;
-  const GridSpec& g = m.sites.grid;
+  const GridSpec& g = m.sites->grid;
   TileIndexRow row;
   row.core[0] = to_world(static_cast<LD>(core.x0), g.origin.x, g.step);
   row.core[1] = to_world(static_cast<LD>(core.y0), g.origin.y, g.step);
@@ -225,7 +223,7 @@ Status TileMajorWriter::add_tile(std::uint32_t id, const IBox& core, bool skippe
     TileNodeRow r;
     r.x = to_world(n.q.x, g.origin.x, g.step);
     r.y = to_world(n.q.y, g.origin.y, g.step);
-    r.clearance = static_cast<double>(site_distance(site_shape(m.sites, key[0]), n.q) * g.step);
+    r.clearance = static_cast<double>(site_distance(site_shape(*m.sites, key[0]), n.q) * g.step);
     split(n.q.x, r.qx, r.qx_lo);
     split(n.q.y, r.qy, r.qy_lo);
     r.degree = part.degree[i];
@@ -236,7 +234,7 @@ Status TileMajorWriter::add_tile(std::uint32_t id, const IBox& core, bool skippe
     row.vertices += r.degree != 2;
     m.nodes.add(r);
     for (SiteId s : key) {
-      const LPoint c = closest_point(site_shape(m.sites, s), n.q);
+      const LPoint c = closest_point(site_shape(*m.sites, s), n.q);
       m.node_sites.add({s, to_world(c.x, g.origin.x, g.step), to_world(c.y, g.origin.y, g.step)});
     }
   }
@@ -278,7 +276,7 @@ Status TileMajorWriter::finish(const std::function<const std::vector<Portal>&(st
   TECM_RETURN_IF_ERROR(m.fragments.flush(true));
   Appender<TilePortalRow> rows;
   TECM_RETURN_IF_ERROR(rows.create(f, "/ecm/portals", portal_row_type(), m.options.deflate, m.path));
-  const GridSpec& g = m.sites.grid;
+  const GridSpec& g = m.sites->grid;
   for (std::uint32_t id = 0; id < m.next; ++id) {
     const std::vector<Portal>& list = portals(id);
     if (list.size() != m.index[id].portal_count)

@@ -94,7 +94,8 @@ class TileMajorWriter {
   TileMajorWriter(const TileMajorWriter&) = delete;
   TileMajorWriter& operator=(const TileMajorWriter&) = delete;
 
-  /// Creates the temporary file: root attributes and /obstacles.
+  /// Creates the temporary file: root attributes and /obstacles.  `sites`
+  /// must outlive the writer (add_tile measures nodes against them).
   Status open(const Sites& sites, const EcmFileInfo& info, const TileMajorLayout& layout);
   /// Tile `id` (ids in order, each once): `core` in grid units.
   Status add_tile(std::uint32_t id, const IBox& core, bool skipped, const TilePart& part);
