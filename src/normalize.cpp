@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <tuple>
@@ -29,10 +30,35 @@ constexpr std::size_t kGrain = 8192;
 
 using Ring = std::vector<IPoint>;
 
+/// A grid point of a piece in 8 bytes.  Pieces lie in the walkable region,
+/// whose span the grid keeps within 2^30 steps (src/grid.h), so they fit in
+/// int32 (free_space_pieces checks); at 10M segments the pieces and the
+/// collinear merge's table of their ends are most of normalization's peak.
+struct PackedPoint {
+  std::int32_t x = 0, y = 0;
+  PackedPoint() = default;
+  explicit PackedPoint(const IPoint& p) : x(static_cast<std::int32_t>(p.x)), y(static_cast<std::int32_t>(p.y)) {}
+  operator IPoint() const { return {x, y}; }
+  static bool fits(const IPoint& p) {
+    constexpr std::int64_t lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
+    return p.x >= lo && p.x <= hi && p.y >= lo && p.y <= hi;
+  }
+  friend bool operator==(const PackedPoint&, const PackedPoint&) = default;
+  friend auto operator<=>(const PackedPoint&, const PackedPoint&) = default;
+};
+
 struct Piece {
-  IPoint a, b;
+  PackedPoint a, b;
   SegmentSide side;
 };
+
+/// Appends the piece a -> b, or says that it does not fit in int32.
+Status add_piece(const IPoint& a, const IPoint& b, SegmentSide side, std::vector<Piece>& kept) {
+  if (!PackedPoint::fits(a) || !PackedPoint::fits(b))
+    return Status::internal("normalization produced a coordinate outside int32");
+  kept.push_back({PackedPoint(a), PackedPoint(b), side});
+  return {};
+}
 
 std::string point_text(const Vec2& p) { return fmt::format("({}, {})", format_double(p.x), format_double(p.y)); }
 
@@ -468,7 +494,7 @@ void dedupe(std::vector<Piece>& pieces) {
 /// visiting vertices in increasing order.
 void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, NormalizeReport& report) {
   // (vertex, piece) for both ends of every piece, sorted: a vertex's pieces are a run.
-  std::vector<std::pair<IPoint, std::uint32_t>> at(2 * pieces.size());
+  std::vector<std::pair<PackedPoint, std::uint32_t>> at(2 * pieces.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -495,7 +521,7 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
     const Int128 dot = static_cast<Int128>(u.x - v.x) * (w.x - v.x) + static_cast<Int128>(u.y - v.y) * (w.y - v.y);
     if (dot >= 0) continue;
     // Directed pieces must run through v the same way: one in, one out.
-    Piece merged{u, w, p.side};
+    Piece merged{PackedPoint(u), PackedPoint(w), p.side};
     if (p.side == SegmentSide::left) {
       if ((p.b == v) == (q.b == v)) continue;
       const Piece& in = p.b == v ? p : q;
@@ -505,7 +531,7 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
     p = merged;
     dead[i1] = true;
     // The far end w now meets piece i0 instead of i1 (its run keeps its place).
-    auto range = std::equal_range(at.begin(), at.end(), std::make_pair(w, std::uint32_t{0}),
+    auto range = std::equal_range(at.begin(), at.end(), std::make_pair(PackedPoint(w), std::uint32_t{0}),
                                   [](const auto& x, const auto& y) { return x.first < y.first; });
     for (auto it = range.first; it != range.second; ++it)
       if (it->second == i1) it->second = i0;
@@ -608,9 +634,9 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
     std::size_t total = sn.boundary_edges.size();
     for (const auto& obstacle : sn.areal) total += obstacle.size();
     kept.reserve(total);
-    for (const DirectedEdge& e : sn.boundary_edges) kept.push_back({e.a, e.b, SegmentSide::left});
+    for (const DirectedEdge& e : sn.boundary_edges) TECM_RETURN_IF_ERROR(add_piece(e.a, e.b, SegmentSide::left, kept));
     for (auto& obstacle : sn.areal) {
-      for (const DirectedEdge& e : obstacle) kept.push_back({e.b, e.a, SegmentSide::left});
+      for (const DirectedEdge& e : obstacle) TECM_RETURN_IF_ERROR(add_piece(e.b, e.a, SegmentSide::left, kept));
       obstacle = {};  // freed as it goes: a large scene's obstacles are much of the peak
     }
     return {};
@@ -621,9 +647,9 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
   RegionResult region;
   TECM_RETURN_IF_ERROR(free_space(sn, options, report, region));
   kept.reserve(region.boundary.size() + region.inside.size());
-  for (const DirectedEdge& e : region.boundary) kept.push_back({e.a, e.b, SegmentSide::left});
+  for (const DirectedEdge& e : region.boundary) TECM_RETURN_IF_ERROR(add_piece(e.a, e.b, SegmentSide::left, kept));
   region.boundary = {};
-  for (const DirectedEdge& e : region.inside) kept.push_back({e.a, e.b, SegmentSide::both});
+  for (const DirectedEdge& e : region.inside) TECM_RETURN_IF_ERROR(add_piece(e.a, e.b, SegmentSide::both, kept));
   report.hidden_walls += region.outside.size();
   report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
   std::size_t in = sn.boundary.size() + sn.walls.size();
@@ -672,6 +698,7 @@ std::vector<IPoint> point_obstacles(std::vector<IPoint>& points, const std::vect
 Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, const std::vector<IPoint>& isolated,
                        Sites& sites) {
   sites.grid = grid;
+  sites.points.reserve(2 * kept.size() + isolated.size());
   for (const Piece& p : kept) {
     sites.points.push_back(p.a);
     sites.points.push_back(p.b);
@@ -679,6 +706,9 @@ Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, con
   sites.points.insert(sites.points.end(), isolated.begin(), isolated.end());
   tbb::parallel_sort(sites.points.begin(), sites.points.end());
   sites.points.erase(std::unique(sites.points.begin(), sites.points.end()), sites.points.end());
+  // Most endpoints are shared by two pieces: without this, half the array
+  // (160 MB at 10M segments) would stay allocated through the whole build.
+  sites.points.shrink_to_fit();
   auto index = [&](const IPoint& q) {
     return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) -
                                       sites.points.begin());
@@ -693,6 +723,7 @@ Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, con
   tbb::parallel_sort(sites.segments.begin(), sites.segments.end(), [](const SiteSegment& x, const SiteSegment& y) {
     return std::minmax(x.a, x.b) < std::minmax(y.a, y.b);
   });
+  sites.isolated.reserve(isolated.size());
   for (const IPoint& q : isolated) sites.isolated.push_back(index(q));
   for (const IPoint& q : sites.points)
     if (std::llabs(q.x) > 2147483647LL || std::llabs(q.y) > 2147483647LL)
@@ -714,7 +745,10 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   const Snapper snap(grid);
   Snapped sn;
   TECM_RETURN_IF_ERROR(snap_scene(scene, snap, options, sn, report));
-  if (options.release_scene) options.release_scene();  // `scene` is not read below
+  if (options.release_scene) {  // `scene` is not read below
+    options.release_scene();
+    release_free_memory();  // else its blocks stay resident beside the pieces
+  }
   TECM_RETURN_IF_ERROR(subtract_holes(sn, report));
   std::vector<Piece> kept;
   TECM_RETURN_IF_ERROR(free_space_pieces(sn, options, report, kept));
