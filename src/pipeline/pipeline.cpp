@@ -313,6 +313,9 @@ Status tiled_stream(const Backend& backend, const BuildOptions& options, std::in
   {
     const BuildContext::Stage stage(bc, "tiles");
     TileStage ts(sites, backend, options, grid, halo);  // not const: the tiles teach its halo hint
+    // The file's obstacles (written by open) and the indexes' sorting are
+    // freed: kept in the heap, they would be the tile phase's high-water mark.
+    release_free_memory();
     double phase_seconds[TileOutput::kPhases] = {};
     Status failure;
     const auto count = static_cast<std::uint32_t>(grid.count());
