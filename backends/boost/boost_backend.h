@@ -9,4 +9,9 @@
 
 namespace tecm {
 std::unique_ptr<Backend> make_boost_backend();
+
+/// The same diagram through Boost's own voronoi_diagram, as the backend built
+/// it before it wrote Boost's output compactly: the reference the backend's
+/// compact output is tested against (tests/backends), and nothing else.
+Status boost_reference_diagram(const TileInput& in, Diagram& out);
 }
