@@ -134,19 +134,15 @@ Status write_all(hid_t f, const std::string& path, const EcmFile& file, int defl
 
 }  // namespace
 
-void set_obstacles(const Sites& sites, EcmFile& file) {
-  file.site_points.clear();
-  for (const IPoint& p : sites.points) file.site_points.push_back(sites.world(p));
-  file.segment_ends.clear();
-  file.segment_sides.clear();
-  for (const SiteSegment& s : sites.segments) {
-    file.segment_ends.push_back(s.a);
-    file.segment_ends.push_back(s.b);
-    file.segment_sides.push_back(static_cast<std::uint8_t>(s.side));
-  }
-  file.isolated = sites.isolated;
+void set_obstacle_info(const Sites& sites, EcmFile& file) {
+  // The world box of the points is the world of their integer box: world()
+  // is monotone in each coordinate, rounding included.
   Bbox box;
-  for (const Vec2& p : file.site_points) box.add(p.x, p.y);
+  if (const std::optional<IBox> b = integer_bounds(sites.points)) {
+    const Vec2 lo = sites.world({b->x0, b->y0}), hi = sites.world({b->x1, b->y1});
+    box.add(lo.x, lo.y);
+    box.add(hi.x, hi.y);
+  }
   file.info.bbox[0] = box.xmin;
   file.info.bbox[1] = box.ymin;
   file.info.bbox[2] = box.xmax;
@@ -154,6 +150,23 @@ void set_obstacles(const Sites& sites, EcmFile& file) {
   file.info.grid = sites.grid.step;
   file.info.origin[0] = sites.grid.origin.x;
   file.info.origin[1] = sites.grid.origin.y;
+}
+
+void set_obstacles(const Sites& sites, EcmFile& file) {
+  file.site_points.clear();
+  file.site_points.reserve(sites.points.size());
+  for (const IPoint& p : sites.points) file.site_points.push_back(sites.world(p));
+  file.segment_ends.clear();
+  file.segment_sides.clear();
+  file.segment_ends.reserve(2 * sites.segments.size());
+  file.segment_sides.reserve(sites.segments.size());
+  for (const SiteSegment& s : sites.segments) {
+    file.segment_ends.push_back(s.a);
+    file.segment_ends.push_back(s.b);
+    file.segment_sides.push_back(static_cast<std::uint8_t>(s.side));
+  }
+  file.isolated = sites.isolated;
+  set_obstacle_info(sites, file);
 }
 
 Status write_ecm_h5(AtomicFile& out, const EcmFile& file, const H5WriteOptions& options) {

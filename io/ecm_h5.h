@@ -64,6 +64,10 @@ std::string file_problem(const EcmFile& file);
 
 /// Fills the obstacle arrays of `file` from normalized sites.
 void set_obstacles(const Sites& sites, EcmFile& file);
+/// Only what set_obstacles sets in `file.info` (the sites' world box, the
+/// grid and its origin), without the obstacle arrays: for a summary of a
+/// file that is already written.
+void set_obstacle_info(const Sites& sites, EcmFile& file);
 
 struct H5WriteOptions {
   int deflate = 0;  ///< 0 none, 1..9 zlib level

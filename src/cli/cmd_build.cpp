@@ -441,7 +441,7 @@ Status run_build(BuildCommand o, Comm* comm) {
     TECM_RETURN_IF_ERROR(build_tile_major(std::move(scene), options, stream, result));  // frees the scene
     if (!lead) return agreed({});  // rank 0 has the file and every rank's rows; it tells how its commit went
     source.tile = result.tile_auto ? static_cast<double>(result.tile_size) * result.sites.grid.step : options.tile;
-    file = ecm_file(result, source);
+    file = streamed_file_summary(result, source);
   } else {
     TECM_RETURN_IF_ERROR(build(std::move(scene), options, result));  // frees the scene once normalized
     const auto write_start = std::chrono::steady_clock::now();

@@ -3,14 +3,17 @@
 namespace tecm {
 namespace {
 
-/// Everything but the ECM.
-EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source) {
+/// Everything but the ECM (and, with `obstacles` false, but the obstacle arrays).
+EcmFile file_without_ecm(const BuildResult& r, const EcmFileSource& source, bool obstacles = true) {
   EcmFile file;
   file.info.source = source.scene;
   file.info.backend = source.backend;
   file.info.scene_hash = source.scene_hash;
   file.info.build_options = source.build_options;
-  set_obstacles(r.sites, file);
+  if (obstacles)
+    set_obstacles(r.sites, file);
+  else
+    set_obstacle_info(r.sites, file);
   const GridSpec& g = r.sites.grid;
   file.info.tile = source.tile;
   file.info.overlap = static_cast<double>(r.halo) * g.step;
@@ -54,6 +57,10 @@ EcmFile ecm_file(const BuildResult& result, const EcmFileSource& source) {
   EcmFile file = file_without_ecm(result, source);
   file.ecm = result.ecm;
   return file;
+}
+
+EcmFile streamed_file_summary(const BuildResult& result, const EcmFileSource& source) {
+  return file_without_ecm(result, source, /*obstacles=*/false);
 }
 
 }  // namespace tecm

@@ -24,5 +24,10 @@ struct EcmFileSource {
 EcmFile ecm_file(BuildResult&& result, const EcmFileSource& source = {});
 /// The same, copying the ECM.
 EcmFile ecm_file(const BuildResult& result, const EcmFileSource& source = {});
+/// What the summary and --stats of a streamed build read (its file is
+/// written already): the file's attributes and tile rows, without the
+/// obstacle arrays, which would be a copy of every site in world units
+/// (35 bytes a segment, 3.5 GB at 100M segments).
+EcmFile streamed_file_summary(const BuildResult& result, const EcmFileSource& source = {});
 
 }  // namespace tecm
