@@ -26,25 +26,11 @@ FreeSides::FreeSides(const Sites& s) : sites_(s), offset_(s.points.size() + 1, 0
       rays_[fill[seg.b]++] = 2 * j + 1;
     }
   }
-  std::vector<double> angles;
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const auto first = rays_.begin() + offset_[i], last = rays_.begin() + offset_[i + 1];
-    if (last - first < 2) continue;
-    if (last - first == 2) {
-      if (angle(first[1]) < angle(first[0])) std::iter_swap(first, first + 1);
-      continue;
-    }
-    // Points where many segments meet (a star): each angle once.
-    angles.clear();
-    for (auto it = first; it != last; ++it) angles.push_back(angle(*it));
-    std::vector<std::uint32_t> order(angles.size());
-    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::uint32_t x, std::uint32_t y) { return angles[x] < angles[y]; });
-    std::vector<std::uint32_t> sorted(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = first[order[k]];
-    std::copy(sorted.begin(), sorted.end(), first);
-  }
+  // By angle, recomputed in each comparison (most points have two rays): the
+  // comparisons the sort of stored angles made, so the same order.
+  for (std::size_t i = 0; i < s.points.size(); ++i)
+    std::sort(rays_.begin() + offset_[i], rays_.begin() + offset_[i + 1],
+              [this](std::uint32_t x, std::uint32_t y) { return angle(x) < angle(y); });
   trace_faces();
 }
 
