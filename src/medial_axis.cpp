@@ -629,31 +629,17 @@ void fill_edges(const ToWorld& world, const std::vector<MaPiece>& pieces, const 
           const auto c_nodes = ch.nodes_of(order[i]);
           const auto c_pieces = ch.pieces_of(order[i]);
           EcmEdge& e = ecm.edges[i];
-          LD length = 0, min_clear = 1e300L;
-          for (std::size_t k = 0; k < c_nodes.size(); ++k) {
-            const std::size_t piece_k = k + 1 < c_nodes.size() ? k : k - 1;
-            const MaPiece& p = pieces[c_pieces[piece_k]];
-            const LPoint u = recs[c_nodes[piece_k]].q, w = recs[c_nodes[piece_k + 1]].q;
-            const SiteShape sa = site_shape(sites, p.a), sb = site_shape(sites, p.b);
-            const LPoint m = piece_midpoint(sa, sb, u, w);
-            const LPoint ca = closest_point(sa, m);
-            const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
-            const SiteId left = a_left ? p.a : p.b, right = a_left ? p.b : p.a;
-            const MaNode& n = recs[c_nodes[k]];
-            const LPoint cl = closest_point(site_shape(sites, left), n.q),
-                         cr = closest_point(site_shape(sites, right), n.q);
-            ecm.nodes[e.node_offset + k] = {world.x(n.q.x), world.y(n.q.y), world.clearance(n), world.x(cl.x),
-                                            world.y(cl.y),  world.x(cr.x),  world.y(cr.y),      left,
-                                            right};
-            if (k + 1 < c_nodes.size()) {
-              LD len = 0, mc = 0;
-              piece_measure(sa, sb, u, w, len, mc);
-              length += len;
-              min_clear = std::min(min_clear, mc);
-            }
-          }
-          e.length = static_cast<double>(length * sites.grid.step);
-          e.min_clearance = static_cast<double>(min_clear * sites.grid.step);
+          edge_nodes(
+              sites, c_nodes.size(),
+              [&](std::size_t k) {
+                const MaNode& n = recs[c_nodes[k]];
+                return std::pair<LPoint, SiteId>{n.q, world.graph.key_sites[n.key_offset]};
+              },
+              [&](std::size_t k) {
+                const MaPiece& p = pieces[c_pieces[k]];
+                return std::pair<SiteId, SiteId>{p.a, p.b};
+              },
+              ecm.nodes.data() + e.node_offset, e.length, e.min_clearance);
         }
       });
 }

@@ -25,7 +25,9 @@
 // seconds (for profiling).
 #pragma once
 
+#include <algorithm>
 #include <span>
+#include <utility>
 
 #include "tiled_ecm/src/diagram.h"
 #include "tiled_ecm/src/ecm.h"
@@ -107,6 +109,51 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& diagram, MaGraph& 
 
 /// A grid coordinate in world units, as every output writes it.
 double to_world(long double v, double origin, double step);
+
+/// One ECM edge's nodes, from the chain of MA(F) it is, run in its canonical
+/// direction: node k of `count` is node(k), a pair of its position (grid
+/// units) and the site its clearance is measured to (the first of its key);
+/// piece k, between nodes k and k + 1, is of the sites piece(k), a pair
+/// (a, b).  Writes the nodes with the closest points on their left and right
+/// sites to out[0, count), and the edge's length and least clearance (world
+/// units).  form_ecm and the tile-by-tile edge stream (io/ecm_edges.h) both
+/// use it, so that an edge has the same bits however it was joined.
+template <typename NodeAt, typename PieceAt>
+void edge_nodes(const Sites& sites, std::size_t count, NodeAt node, PieceAt piece, EcmNode* out, double& length,
+                double& min_clearance) {
+  const double ox = sites.grid.origin.x, oy = sites.grid.origin.y, step = sites.grid.step;
+  long double run = 0, least = 1e300L;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t piece_k = k + 1 < count ? k : k - 1;
+    const auto [a, b] = piece(piece_k);
+    const LPoint u = node(piece_k).first, w = node(piece_k + 1).first;
+    const SiteShape sa = site_shape(sites, a), sb = site_shape(sites, b);
+    const LPoint m = piece_midpoint(sa, sb, u, w);
+    const LPoint ca = closest_point(sa, m);
+    const bool a_left = (w.x - u.x) * (ca.y - m.y) - (w.y - u.y) * (ca.x - m.x) > 0;
+    const SiteId left = a_left ? a : b, right = a_left ? b : a;
+    const auto [q, clearance_site] = node(k);
+    const LPoint cl = closest_point(site_shape(sites, left), q), cr = closest_point(site_shape(sites, right), q);
+    const double clearance = static_cast<double>(site_distance(site_shape(sites, clearance_site), q) * step);
+    out[k] = {to_world(q.x, ox, step),
+              to_world(q.y, oy, step),
+              clearance,
+              to_world(cl.x, ox, step),
+              to_world(cl.y, oy, step),
+              to_world(cr.x, ox, step),
+              to_world(cr.y, oy, step),
+              left,
+              right};
+    if (k + 1 < count) {
+      long double len = 0, mc = 0;
+      piece_measure(sa, sb, u, w, len, mc);
+      run += len;
+      least = std::min(least, mc);
+    }
+  }
+  length = static_cast<double>(run * step);
+  min_clearance = static_cast<double>(least * step);
+}
 
 /// Steps 4-5 on the whole scene's MA graph (consumed).
 Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats = nullptr);
