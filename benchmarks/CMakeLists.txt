@@ -14,6 +14,10 @@ if(TECM_BUILD_TESTS)
   set_tests_properties(bench.pri_reader PROPERTIES LABELS "bench")
 endif()
 
+add_executable(edge_stream io/edge_stream.cpp)
+target_link_libraries(edge_stream PRIVATE tecm::h5 tecm::core)
+set_target_properties(edge_stream PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/benchmarks)
+
 tecm_benchmark(build_stages src/build_stages.cpp tecm::pipeline tecm::h5 tecm::gen Boost::headers)
 if(TECM_BUILD_TESTS)
   add_test(NAME bench.build_stages COMMAND build_stages 5000)

@@ -4,6 +4,7 @@
 # oneTBB are private to it, so a program that links it needs nothing else.
 add_library(tiled_ecm_io SHARED
   atomic_file.cpp
+  ecm_edges.cpp
   ecm_h5.cpp
   ecm_tiles.cpp
   ../src/geometry.cpp
@@ -43,7 +44,7 @@ add_library(tecm::io ALIAS tecm_io)
 target_link_libraries(tecm_io PUBLIC tecm::core)
 
 # The .ecm.h5 writer and reader (HDF5 stays inside this library).
-add_library(tecm_h5 STATIC ecm_h5.cpp ecm_tiles.cpp)
+add_library(tecm_h5 STATIC ecm_edges.cpp ecm_h5.cpp ecm_tiles.cpp)
 add_library(tecm::h5 ALIAS tecm_h5)
 # Installed, it links libhdf5 by its path: FindHDF5 would need the consumer
 # to enable C.

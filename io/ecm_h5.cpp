@@ -380,6 +380,8 @@ Status EcmReader::assemble(const std::string& path) {
   return {};
 }
 
+bool EcmReader::joined() const { return impl_ && (!tile_major_ || impl_->assembled); }
+
 std::uint64_t EcmReader::rows(Dataset d) const {
   if (!impl_) return 0;
   const int index = dataset_index(d);

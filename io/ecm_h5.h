@@ -96,7 +96,8 @@ Status read_ecm_h5(const std::string& path, EcmFile& out, bool validate = true);
 /// `out` with rows [first, first + count) of one dataset.  A tile-major file
 /// (format_version 2, io/ecm_tiles.h) is joined into the canonical ECM of
 /// format_version 1 in memory at open(), and read from there; its /tiles rows
-/// are its cores (window = core).  TileMajorReader reads its tiles alone.
+/// are its cores (window = core).  TileMajorReader reads its tiles alone,
+/// EcmEdgeStream (io/ecm_edges.h) its whole edges without joining it.
 class EcmReader {
  public:
   /// The datasets, for rows().
@@ -112,6 +113,9 @@ class EcmReader {
   Status open(const std::string& path, bool join_tiles = true);
   /// The file is tile-major (format_version 2).
   bool tile_major() const { return tile_major_; }
+  /// Its ECM datasets have rows here: a format_version 1 file, or a
+  /// tile-major one joined at open().
+  bool joined() const;
   const std::string& path() const { return path_; }
   const EcmFileInfo& info() const { return info_; }
   std::uint64_t event_points() const { return event_points_; }

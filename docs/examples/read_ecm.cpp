@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <string>
 
+#include <tiled_ecm/io/ecm_edges.h>
 #include <tiled_ecm/io/ecm_h5.h>
 
 int main(int argc, char** argv) {
@@ -45,7 +46,26 @@ int main(int argc, char** argv) {
     }
   }
 
-  // Huge files: a range of rows at a time.
+  // Huge files: whole edges one at a time.  A tile-major file opened without
+  // joining its tiles is walked tile by tile, with a bounded cache of tiles;
+  // each edge has the nodes and numbers of the joined file's.
+  tecm::EcmReader tiles;
+  if (const tecm::Status s = tiles.open(argv[1], /*join_tiles=*/false); !s.ok()) return s.exit_code();
+  tecm::EcmEdgeStream stream;
+  if (const tecm::Status s = stream.open(tiles, std::uint64_t{16} << 20); !s.ok()) return s.exit_code();
+  tecm::WholeEdge edge;
+  std::size_t streamed = 0;
+  for (bool got = true;;) {
+    if (const tecm::Status s = stream.next(edge, got); !s.ok()) {
+      std::fprintf(stderr, "%s\n", s.to_string().c_str());
+      return s.exit_code();
+    }
+    if (!got) break;
+    streamed += edge.min_clearance >= radius;
+  }
+  std::printf("radius %g: %zu edges, streamed edge by edge\n", radius, streamed);
+
+  // Or a range of rows at a time.
   tecm::EcmReader reader;
   if (const tecm::Status s = reader.open(argv[1]); !s.ok()) return s.exit_code();
   std::vector<tecm::EcmVertex> chunk;

@@ -328,6 +328,10 @@ class Tools(unittest.TestCase):
         # The C++ reader joins it into the format 1 ECM: diff says so.
         r = run(BINARY, "diff", self.ecm, tm)
         self.assertIn("same ECM", r.stdout)
+        # The C++ example walks its whole edges tile by tile (io/ecm_edges.h): the format 1 file's edges.
+        cpp = run(os.environ["TECM_READ_EXAMPLE"], tm, "3").stdout.splitlines()
+        edges = self.h5["/ecm/edges"][...]
+        self.assertEqual(cpp[-2], f"radius 3: {np.count_nonzero(edges['min_clearance'] >= 3)} edges, streamed edge by edge")
 
     def test_another_programs_hdf5_file_is_one_clear_error(self):
         # h5py writes str attributes as variable-length strings.
@@ -365,6 +369,7 @@ class Tools(unittest.TestCase):
         self.assertEqual(cpp[-1], py[-1] + ", streamed")
         edges = self.h5["/ecm/edges"][...]
         self.assertIn(f"radius 3: {np.count_nonzero(edges['min_clearance'] >= 3)} edges", cpp[1])
+        self.assertEqual(cpp[-2], f"radius 3: {np.count_nonzero(edges['min_clearance'] >= 3)} edges, streamed edge by edge")
 
     def test_render_svg_is_valid_xml_of_the_requested_size(self):
         out = os.path.join(self.tmp.name, "level.svg")
