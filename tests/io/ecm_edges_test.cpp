@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -248,6 +249,49 @@ TEST(EdgeStream, DamagedFilesAreBadInputNamingTheRow) {
     EXPECT_NE(s.status.message().find(d.expected), std::string::npos)
         << d.dataset << " " << d.field << ": " << s.status.message();
   }
+}
+
+// Random damage, one field of one row at a time: the stream ends with bad
+// input or, where the damage happens to keep the file consistent, with edges;
+// never a crash, a hang or an internal error.
+TEST(EdgeStream, RandomlyDamagedFilesNeverCrash) {
+  const Scene scene = test::generated(test::config(gen::Family::city, 120, 4));
+  test::TempDir dir;
+  BuildOptions o;
+  o.tile = 30;
+  BuildResult r;
+  const std::string good = dir.file("good.ecm.h5");
+  ASSERT_TRUE(build_tile_major(scene, o, {good, {}, "scene.pri", "boost", o.tile}, r).ok());
+  ASSERT_GT(r.streamed.portals, 8u);
+  struct Field {
+    const char* dataset;
+    const char* field;
+    std::uint64_t rows;
+  };
+  const std::vector<Field> fields = {
+      {"/ecm/nodes", "degree", r.streamed.nodes},        {"/ecm/nodes", "site_offset", r.streamed.nodes},
+      {"/ecm/nodes", "site_count", r.streamed.nodes},    {"/ecm/node_sites", "site", r.streamed.nodes},
+      {"/ecm/fragments", "a", r.streamed.fragments},     {"/ecm/fragments", "b", r.streamed.fragments},
+      {"/ecm/fragments", "end0", r.streamed.fragments},  {"/ecm/fragments", "end1", r.streamed.fragments},
+      {"/ecm/fragments", "kind1", r.streamed.fragments}, {"/ecm/portals", "fragment", r.streamed.portals},
+      {"/ecm/portals", "side", r.streamed.portals},      {"/ecm/portals", "kind", r.streamed.portals},
+      {"/ecm/portals", "link_tile", r.streamed.portals}, {"/ecm/portals", "link_index", r.streamed.portals}};
+  std::mt19937_64 rng(17);
+  int refused = 0;
+  for (int i = 0; i < 120; ++i) {
+    const Field& f = fields[rng() % fields.size()];
+    const std::uint64_t row = rng() % f.rows;
+    const std::uint32_t value =
+        rng() % 3 == 0 ? static_cast<std::uint32_t>(rng()) : static_cast<std::uint32_t>(rng() % 8);
+    const std::string bad = dir.file("bad.ecm.h5");
+    std::filesystem::copy_file(good, bad, std::filesystem::copy_options::overwrite_existing);
+    test::poke_u32(bad, f.dataset, f.field, row, value);
+    const Streamed s = stream(bad, false, 1 << 16);
+    EXPECT_TRUE(s.status.ok() || s.status.code() == StatusCode::bad_input)
+        << f.dataset << " " << f.field << " row " << row << " = " << value << ": " << s.status.to_string();
+    refused += !s.status.ok();
+  }
+  EXPECT_GT(refused, 60) << "most damage is caught";
 }
 
 }  // namespace
