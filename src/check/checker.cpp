@@ -292,8 +292,8 @@ class Checker {
   }
   static std::string at(double x, double y) { return fmt::format("({}, {})", format_double(x), format_double(y)); }
 
-  void check_point(const std::string& name, double x, double y, double clearance, SiteId left, SiteId right,
-                   double lx, double ly, double rx, double ry) {
+  void check_point(const std::string& name, double x, double y, double clearance, SiteId left, SiteId right, double lx,
+                   double ly, double rx, double ry) {
     const Vec2 q{x, y};
     const LD dl = sites_.distance(left, q), dr = sites_.distance(right, q);
     if (std::fabs(dl - clearance) > tol_ || std::fabs(dr - clearance) > tol_)
@@ -506,17 +506,30 @@ class Checker {
     return std::hypot(static_cast<LD>(w.x) - u.x, static_cast<LD>(w.y) - u.y);
   }
 
+  /// How far a point computed in world doubles near p can be from where it
+  /// is: a few units in the last place of its coordinates.  Below it a side
+  /// or a direction is not decided by world coordinates (a grid step can be
+  /// below the last place: 2^-21 at 73 is a third of an ulp).
+  LD world_noise(const Vec2& p) const {
+    const LD magnitude =
+        std::max({static_cast<LD>(std::fabs(p.x)), static_cast<LD>(std::fabs(p.y)), static_cast<LD>(extent_)});
+    return 8 * std::numeric_limits<double>::epsilon() * magnitude;
+  }
+
   /// Left is left: at the middle of a piece (where the chord from node to
   /// node is parallel to the curve), the left site's nearest point lies left
-  /// of the direction of travel, the right one's right.
+  /// of the direction of travel, the right one's right.  A nearest point
+  /// within world_noise of the line of travel is on neither side.
   void check_sides(std::size_t i, std::uint32_t k, const EcmNode& u, const EcmNode& w, const Vec2& m) {
     const double dx = w.x - u.x, dy = w.y - u.y;
+    const LD noise = world_noise(m);
     auto side = [&](SiteId id) {
       const Vec2 c = sites_.closest(id, m);
       const LD cx = static_cast<LD>(c.x) - m.x, cy = static_cast<LD>(c.y) - m.y;
       const LD cross = static_cast<LD>(dx) * cy - static_cast<LD>(dy) * cx;
-      const LD scale = std::hypot(static_cast<LD>(dx), static_cast<LD>(dy)) * std::hypot(cx, cy);
-      return cross > 1e-9L * scale ? 1 : (cross < -1e-9L * scale ? -1 : 0);
+      const LD d = std::hypot(static_cast<LD>(dx), static_cast<LD>(dy));
+      const LD slack = std::max(1e-9L * d * std::hypot(cx, cy), noise * d);
+      return cross > slack ? 1 : (cross < -slack ? -1 : 0);
     };
     if (side(u.left_site) < 0 || side(u.right_site) > 0)
       fail(
@@ -553,8 +566,10 @@ class Checker {
         double lo = 0, hi = 1;
         for (int it = 0; it < 80; ++it) {
           const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
-          if (clearance(a) < clearance(b)) hi = b;
-          else lo = a;
+          if (clearance(a) < clearance(b))
+            hi = b;
+          else
+            lo = a;
         }
         least = std::min(least, clearance(0.5 * (lo + hi)));
       }
@@ -583,7 +598,11 @@ class Checker {
         fail(fmt::format("vertex {}: degree {} but {} edges end there", v, x.degree, degree[v]));
       if (x.clearance <= tol_ || (x.degree == 2 && opens_loop[v]))
         continue;  // a dead end at a corner, a loop's opening
-      // Directions of the closest points; a branch leaves through each gap between them.
+      // Directions of the closest points; a branch leaves through each gap
+      // between them.  Directions nearer than `same` are one; where world
+      // doubles cannot tell directions apart (closest points within
+      // world_noise, seen from the clearance), a gap below the noise may be
+      // one or two: the degree must lie between the two counts.
       std::vector<double> dirs;
       for (std::uint32_t k = 0; k < x.site_count; ++k) {
         const SiteId id = e_.vertex_sites[x.site_offset + k];
@@ -592,13 +611,18 @@ class Checker {
       }
       std::sort(dirs.begin(), dirs.end());
       const double same = 1e-9;
-      std::size_t distinct = 0;
-      for (std::size_t k = 0; k < dirs.size(); ++k)
-        if (k == 0 || dirs[k] - dirs[k - 1] > same) ++distinct;
-      if (distinct > 1 && dirs.back() - dirs.front() > 2 * std::acos(-1.0) - same) --distinct;  // wrapped around
-      if (distinct != x.degree)
+      const double noise = static_cast<double>(world_noise({x.x, x.y}) / x.clearance);
+      auto gaps = [&](double merge) {
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < dirs.size(); ++k)
+          if (k == 0 || dirs[k] - dirs[k - 1] > merge) ++n;
+        if (n > 1 && dirs.back() - dirs.front() > 2 * std::acos(-1.0) - merge) --n;  // wrapped around
+        return n;
+      };
+      const std::size_t fewest = gaps(std::max(same, noise)), most = gaps(same - noise);
+      if (x.degree < fewest || x.degree > most)
         fail(fmt::format("vertex {} at {}: degree {} but {} branches leave between its closest points", v, at(x.x, x.y),
-                         x.degree, distinct));
+                         x.degree, fewest == most ? fmt::format("{}", fewest) : fmt::format("{} to {}", fewest, most)));
     }
   }
 

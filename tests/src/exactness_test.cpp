@@ -34,7 +34,8 @@ Scene read_scene(const std::string& path) {
 /// Passes check_ecm against the scene as written.
 void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
   const CheckReport report = test::check_result(scene, r);
-  EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count << " failures; first: " << test::first_failure(report);
+  EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count
+                           << " failures; first: " << test::first_failure(report);
   // Precision at its floor: the stored nodes' mean Held imprecision within
   // 1.5x of the exact nodes rounded to doubles (MPFR), over the same nodes.
   EXPECT_GT(report.floor_nodes, 0u) << name;
@@ -171,8 +172,8 @@ std::string fuzz_scene(std::mt19937_64& rng) {
         const bool regular = u(rng) < 0.5;
         for (int i = 0; i < n; ++i) {
           const double a = regular ? M_PI * i / n : M_PI * u(rng), r = 5 + 60 * u(rng);
-          std::snprintf(line, sizeof line, "segment %.17g %.17g %.17g %.17g\n", cx - r * std::cos(a), cy - r * std::sin(a),
-                        cx + r * std::cos(a), cy + r * std::sin(a));
+          std::snprintf(line, sizeof line, "segment %.17g %.17g %.17g %.17g\n", cx - r * std::cos(a),
+                        cy - r * std::sin(a), cx + r * std::cos(a), cy + r * std::sin(a));
           t += line;
         }
         break;
@@ -197,8 +198,8 @@ std::string fuzz_scene(std::mt19937_64& rng) {
         const int n = 2 + static_cast<int>(u(rng) * 6);
         for (int i = 0; i < n; ++i) {
           const double a = 1e-4 * (u(rng) - 0.5);
-          std::snprintf(line, sizeof line, "segment %.17g %.17g %.17g %.17g\n", cx - 50, cy + 50 * a + 1e-5 * i, cx + 50,
-                        cy - 50 * a);
+          std::snprintf(line, sizeof line, "segment %.17g %.17g %.17g %.17g\n", cx - 50, cy + 50 * a + 1e-5 * i,
+                        cx + 50, cy - 50 * a);
           t += line;
         }
         break;
@@ -214,8 +215,8 @@ std::string fuzz_scene(std::mt19937_64& rng) {
         break;
       }
       default:  // a tiny feature next to a huge one
-        std::snprintf(line, sizeof line, "rect %.17g %.17g %.17g %.17g\npolygon %.17g %.17g %.17g %.17g %.17g %.17g\n", cx - 80,
-                      cy - 5, cx, cy + 5, cx + 1e-3, cy, cx + 2e-3, cy + 1e-6, cx + 1e-3, cy + 2e-3);
+        std::snprintf(line, sizeof line, "rect %.17g %.17g %.17g %.17g\npolygon %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                      cx - 80, cy - 5, cx, cy + 5, cx + 1e-3, cy, cx + 2e-3, cy + 1e-6, cx + 1e-3, cy + 2e-3);
         t += line;
     }
   }
@@ -232,8 +233,8 @@ TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
 // which the validator's flat tolerance accepted; the seam then had a point
 // without a partner.  Each tiled build now recomputes such a tile with CGAL.
 TEST(Exactness, SwappedFarCellsAreRecomputed) {
-  for (const char* name : {"points_near_wall_swapped_cells", "fuzz_seed4_scene100_swapped_cells",
-                           "fuzz_seed5_scene106_swapped_cells"}) {
+  for (const char* name :
+       {"points_near_wall_swapped_cells", "fuzz_seed4_scene100_swapped_cells", "fuzz_seed5_scene106_swapped_cells"}) {
     const std::string path = std::string("tests/data/exactness/") + name + ".pri";
     expect_exact(path, true, 37);
     BuildOptions tiled;
@@ -253,9 +254,8 @@ TEST(Exactness, SwappedFarCellsAreRecomputed) {
 // Validation refuses such a vertex exactly (backends/one_point.h) and CGAL
 // recomputes the diagram.
 TEST(Exactness, MergedVerticesAtTheEndOfTwoTurningSegmentsAreRecomputed) {
-  for (const char* name :
-       {"micro_event_piece", "shallow_crossings_micro_event_piece", "fuzz_seed3_scene27_micro_event_pieces",
-        "fuzz_seed7_scene43_merged_vertices"}) {
+  for (const char* name : {"micro_event_piece", "shallow_crossings_micro_event_piece",
+                           "fuzz_seed3_scene27_micro_event_pieces", "fuzz_seed7_scene43_merged_vertices"}) {
     const std::string path = std::string("tests/data/exactness/") + name + ".pri";
     expect_exact(path, true, 37);
     BuildResult r;
@@ -275,6 +275,27 @@ TEST(Exactness, AFlippedEdgeOfNearlyCocircularSitesIsRecomputed) {
   BuildResult r;
   ASSERT_TRUE(build_single_tile(read_scene(path), {}, r).ok());
   EXPECT_EQ(r.diagrams_recomputed, 1u);
+}
+
+// Found by the fuzzer (seed 102, scene 95; the smaller scene is what delta
+// debugging kept of it): a star of walls snapped into a cluster one grid step
+// wide, where two walls meet at a bend of 1e-8 radians at a point 2^-21 world
+// units from its neighbours.  The ECM was right (both backends agree); the
+// checker, in world doubles at 73 (a grid step is a third of an ulp there),
+// saw the two walls' closest points as one direction and on the line of
+// travel.  It now leaves undecided what world doubles cannot decide.
+TEST(Exactness, AWallBentBelowAWorldUlpPassesTheChecker) {
+  for (const char* name : {"wall_bent_below_an_ulp", "fuzz_seed102_scene95_wall_bent_below_an_ulp"})
+    expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
+}
+
+// Open (found by the fuzzer, seed 106, scene 79; the file says why): CGAL's
+// diagram keeps a piece 0.027 grid steps long where four sites meet at one
+// point, because the canonical routine places the two 3-site vertices of that
+// point apart by more than the collapse threshold.  Boost's ECM is the exact
+// one.  Enabled when the collapse is decided exactly.
+TEST(Exactness, DISABLED_AnIllConditionedFourSiteVertexCollapsesInCgalToo) {
+  expect_exact("tests/data/exactness/open/fuzz_seed106_scene79_uncollapsed_cgal_piece.pri", true, 37);
 }
 
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
