@@ -580,4 +580,8 @@ KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const
   return verdict;
 }
 
+bool meet_at_one_point(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) {
+  return one_point_of_key(sites, key, hint) == KeyPoint::one;
+}
+
 }  // namespace tecm

@@ -47,6 +47,10 @@ enum class KeyPoint {
 /// between two roots.
 KeyPoint one_point_of_key(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
 
+/// one_point_of_key(...) == KeyPoint::one: the exact test the medial axis's
+/// collapse step asks (src/medial_axis.h, OnePointTest).
+bool meet_at_one_point(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
+
 /// The same test in 128-bit integers, where it applies (coordinates below
 /// 2^30, the point a grid point found from conditions with integer
 /// coefficients: the degenerate vertices of axis-aligned scenes); nullopt

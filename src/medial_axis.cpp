@@ -6,6 +6,7 @@
 #include <oneapi/tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <iterator>
 #include <atomic>
 #include <chrono>
 #include <array>
@@ -25,6 +26,9 @@ using LD = long double;
 /// to about 1e-10 grid units; distinct nodes of integer sites below 2^31 lie
 /// much further apart than 1e-7 in all but pathological near-degenerate input.
 constexpr LD kCollapse = 1e-7L;
+/// Ends of an edge within this share of their clearance of each other (and
+/// farther than kCollapse) are asked whether they are one node (OnePointTest).
+constexpr LD kNear = 1e-9L;
 /// Diagram elements per parallel work item.
 constexpr std::size_t kGrain = 4096;
 
@@ -259,15 +263,28 @@ EdgeEnds edge_ends(const FreeSides& free_sides, const Diagram& d, const std::vec
 /// them, keyed by the sorted union of their sites (and placed again from all
 /// of them), and the kept edges as pieces between those nodes.
 Status collapse(const Sites& sites, const Diagram& d, const std::vector<NodeSolution>& place, const KeptEdges& kept,
-                const EdgeEnds& ee, MedialAxisStats& st, MaGraph& g) {
+                const EdgeEnds& ee, OnePointTest one_point, MedialAxisStats& st, MaGraph& g) {
   const auto nv = static_cast<std::uint32_t>(d.vertex_count());
   const std::uint32_t total = nv + static_cast<std::uint32_t>(ee.extra_keys.size());
   auto position = [&](std::uint32_t v) { return v < nv ? place[v].q : ee.extra_place[v - nv]; };
   UnionFind uf(total);
+  std::vector<SiteId> both;
   for (const auto& [a, b] : ee.ends) {
     const LPoint p = position(a), q = position(b);
-    const LD dx = p.x - q.x, dy = p.y - q.y;
-    if (dx * dx + dy * dy <= kCollapse * kCollapse) {
+    const LD dx = p.x - q.x, dy = p.y - q.y, d2 = dx * dx + dy * dy;
+    bool zero = d2 <= kCollapse * kCollapse;
+    // A sliver apart (within kNear of the clearance): zero exactly where the
+    // two keys meet at one point.
+    if (!zero && one_point && a < nv && b < nv && a != b) {
+      const LD near = kNear * std::max(place[a].r, place[b].r) + kCollapse;
+      if (d2 <= near * near) {
+        const auto ka = d.sites_of(a), kb = d.sites_of(b);
+        both.clear();
+        std::set_union(ka.begin(), ka.end(), kb.begin(), kb.end(), std::back_inserter(both));
+        zero = both.size() > 3 && one_point(sites, both, {static_cast<double>(p.x), static_cast<double>(p.y)});
+      }
+    }
+    if (zero) {
       uf.join(a, b);
       ++st.collapsed_edges;
     }
@@ -338,7 +355,7 @@ std::uint32_t MaGraph::add_node(std::span<const SiteId> key, const LPoint& q) {
 }
 
 Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, MedialAxisStats* stats,
-                  std::vector<EdgeSample>* samples, DiagramPlacement* placement) {
+                  std::vector<EdgeSample>* samples, DiagramPlacement* placement, OnePointTest one_point) {
   const Sites& sites = free_sides.sites();
   MedialAxisStats st;
   PhaseClock lap(st, 0);
@@ -361,7 +378,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   const EdgeEnds ends = edge_ends(free_sides, d, place, kept);
   lap("corners");
   MaGraph g;
-  TECM_RETURN_IF_ERROR(collapse(sites, d, place, kept, ends, st, g));
+  TECM_RETURN_IF_ERROR(collapse(sites, d, place, kept, ends, one_point, st, g));
   lap("collapse and keys");
   if (stats) *stats = st;
   out = std::move(g);
@@ -696,11 +713,11 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
 }
 
 Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats,
-                 std::vector<EdgeSample>* samples) {
+                 std::vector<EdgeSample>* samples, OnePointTest one_point) {
   const FreeSides free_sides(sites);
   MaGraph graph;
   MedialAxisStats st;
-  TECM_RETURN_IF_ERROR(extract_ma(free_sides, diagram, graph, &st, samples));
+  TECM_RETURN_IF_ERROR(extract_ma(free_sides, diagram, graph, &st, samples, nullptr, one_point));
   TECM_RETURN_IF_ERROR(form_ecm(sites, std::move(graph), out, &st));
   if (stats) *stats = st;
   return {};

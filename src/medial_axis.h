@@ -102,10 +102,19 @@ struct DiagramPlacement {
   std::string first_undecided;   ///< the error for the first, where the window is the whole scene
 };
 
+/// Whether the sites of a key (sorted, four or more) meet at one point,
+/// decided exactly (backends/one_point.h, `meet_at_one_point`).  Step 3 asks
+/// it about the two ends of an edge that are a sliver apart but farther than
+/// the collapse threshold: an ill-conditioned node (the bisector of two
+/// nearly parallel lines) can be placed from two of its 3-site keys a few
+/// hundredths of a step apart.  Without it such an edge stays.
+using OnePointTest = bool (*)(const Sites& sites, std::span<const SiteId> key, const Vec2& hint);
+
 /// Steps 1-3 on one diagram.  `samples`, if given, receives every F decision
 /// (tests cross-check them with the Embree inside-obstacle index).
 Status extract_ma(const FreeSides& free_sides, const Diagram& diagram, MaGraph& out, MedialAxisStats* stats = nullptr,
-                  std::vector<EdgeSample>* samples = nullptr, DiagramPlacement* placement = nullptr);
+                  std::vector<EdgeSample>* samples = nullptr, DiagramPlacement* placement = nullptr,
+                  OnePointTest one_point = nullptr);
 
 /// A grid coordinate in world units, as every output writes it.
 double to_world(long double v, double origin, double step);
@@ -160,6 +169,6 @@ Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* 
 
 /// Both, for a single tile.
 Status build_ecm(const Sites& sites, const Diagram& diagram, Ecm& out, MedialAxisStats* stats = nullptr,
-                 std::vector<EdgeSample>* samples = nullptr);
+                 std::vector<EdgeSample>* samples = nullptr, OnePointTest one_point = nullptr);
 
 }  // namespace tecm

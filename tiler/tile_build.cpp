@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <tuple>
 
+#include "tiled_ecm/backends/one_point.h"
 #include "tiled_ecm/src/kernel/kernel.h"
 #include "tiled_ecm/tiler/finality.h"
 
@@ -296,7 +297,7 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
     out.fallback_reason = diagram.fallback_reason;
     DiagramPlacement placement;
     graph = {};
-    if (Status s = extract_ma(fs, diagram, graph, nullptr, nullptr, &placement); !s.ok())
+    if (Status s = extract_ma(fs, diagram, graph, nullptr, nullptr, &placement, meet_at_one_point); !s.ok())
       return Status::internal(tile_name(ctx.grid, id) + ": " + s.message());
     lap(2);
     out.iterations = it;

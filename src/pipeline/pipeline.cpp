@@ -16,6 +16,7 @@
 #include <oneapi/tbb/task_arena.h>
 
 #include "tiled_ecm/backends/backend.h"
+#include "tiled_ecm/backends/one_point.h"
 #include "tiled_ecm/backends/validate.h"
 #include "tiled_ecm/io/ecm_tiles.h"
 #include "tiled_ecm/merge/merge.h"
@@ -220,7 +221,7 @@ Status single_tile(const Backend& backend, BuildContext& bc, BuildResult& out) {
     release_free_memory();
   }
   const BuildContext::Stage stage(bc, "medial axis");
-  return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis);
+  return build_ecm(out.sites, diagram, out.ecm, &out.medial_axis, nullptr, meet_at_one_point);
 }
 
 /// The tile side in grid steps that --tile asks for, or a usage error.

@@ -289,13 +289,14 @@ TEST(Exactness, AWallBentBelowAWorldUlpPassesTheChecker) {
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
 }
 
-// Open (found by the fuzzer, seed 106, scene 79; the file says why): CGAL's
-// diagram keeps a piece 0.027 grid steps long where four sites meet at one
-// point, because the canonical routine places the two 3-site vertices of that
-// point apart by more than the collapse threshold.  Boost's ECM is the exact
-// one.  Enabled when the collapse is decided exactly.
-TEST(Exactness, DISABLED_AnIllConditionedFourSiteVertexCollapsesInCgalToo) {
-  expect_exact("tests/data/exactness/open/fuzz_seed106_scene79_uncollapsed_cgal_piece.pri", true, 37);
+// Found by the fuzzer (seed 106, scene 79; the file says more): four sites
+// meet at one point, which Boost reports as one vertex; CGAL reports two
+// 3-site vertices there, which the canonical routine placed 0.027 grid steps
+// apart (the bisector of two lines 2.6e-5 rad apart is ill-conditioned),
+// above the collapse threshold, so a piece of that length stayed.  The
+// collapse now asks the exact test (one_point.h) about ends a sliver apart.
+TEST(Exactness, AnIllConditionedFourSiteVertexCollapsesInCgalToo) {
+  expect_exact("tests/data/exactness/fuzz_seed106_scene79_uncollapsed_cgal_piece.pri", true, 37);
 }
 
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
