@@ -518,14 +518,20 @@ class Checker {
 
   /// Left is left: at the middle of a piece (where the chord from node to
   /// node is parallel to the curve), the left site's nearest point lies left
-  /// of the direction of travel, the right one's right.  A nearest point
-  /// within world_noise of the line of travel is on neither side.
+  /// of the direction of travel, the right one's right.  A line (two points,
+  /// or two segments) is its chord: there the side is taken of the chord
+  /// itself, not of the line through the sample, whose place is
+  /// ill-conditioned between two nearly collinear segments (0.05 grid steps
+  /// off for walls that bend by 1e-8).  A nearest point within world_noise
+  /// of the line of travel is on neither side.
   void check_sides(std::size_t i, std::uint32_t k, const EcmNode& u, const EcmNode& w, const Vec2& m) {
     const double dx = w.x - u.x, dy = w.y - u.y;
     const LD noise = world_noise(m);
+    const bool straight = is_segment_site(u.left_site) == is_segment_site(u.right_site);
+    const Vec2 from = straight ? Vec2{u.x, u.y} : m;
     auto side = [&](SiteId id) {
       const Vec2 c = sites_.closest(id, m);
-      const LD cx = static_cast<LD>(c.x) - m.x, cy = static_cast<LD>(c.y) - m.y;
+      const LD cx = static_cast<LD>(c.x) - from.x, cy = static_cast<LD>(c.y) - from.y;
       const LD cross = static_cast<LD>(dx) * cy - static_cast<LD>(dy) * cx;
       const LD d = std::hypot(static_cast<LD>(dx), static_cast<LD>(dy));
       const LD slack = std::max(1e-9L * d * std::hypot(cx, cy), noise * d);

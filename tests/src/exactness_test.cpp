@@ -289,6 +289,42 @@ TEST(Exactness, AWallBentBelowAWorldUlpPassesTheChecker) {
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
 }
 
+// Found by the fuzzer (seed 138 scene 33, seed 144 scene 31): the line
+// between two walls that bend by 1e-8 rad.  The checker took the sides of
+// their closest points from its own sample of that line, which two nearly
+// collinear walls place 2e-11 off it; a line's sides are now taken of its
+// chord, from node to node.
+constexpr const char* kBentWallScenes[] = {"sample_off_a_bent_wall", "fuzz_seed138_scene33_sample_off_a_bent_wall",
+                                           "fuzz_seed144_scene31_sample_off_a_bent_wall"};
+
+TEST(Exactness, SidesOfALineBetweenBentWallsAreTakenOfItsChord) {
+  for (const char* name : kBentWallScenes) {
+    const std::string path = std::string("tests/data/exactness/") + name + ".pri";
+    SCOPED_TRACE(path);
+    const Scene scene = read_scene(path);
+    BuildResult a, b, t;
+    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
+    test::expect_passes_check(scene, a, path);
+    BuildOptions cgal;
+    cgal.backend = "cgal";
+    ASSERT_TRUE(build_single_tile(scene, cgal, b).ok());
+    EXPECT_TRUE(a.ecm == b.ecm) << "boost and cgal differ";
+    BuildOptions tiled;
+    tiled.tile = 37;
+    ASSERT_TRUE(build(scene, tiled, t).ok());
+    EXPECT_TRUE(a.ecm == t.ecm) << "tiled differs from one tile";
+  }
+}
+
+// Open (issue 13): the same scenes miss the precision floor.  Their nodes'
+// mean Held imprecision is 40 to 10,000 times the floor (3.4e-6 against
+// 3.2e-10 on the smallest): some node beside the bend, placed from the two
+// nearly collinear walls' lines, is far from its exact place rounded.
+// Enabled when the canonical routine places such nodes at the floor.
+TEST(Exactness, DISABLED_NodesBesideBentWallsAreAtThePrecisionFloor) {
+  for (const char* name : kBentWallScenes) expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
+}
+
 // Found by the fuzzer (seed 106, scene 79; the file says more): four sites
 // meet at one point, which Boost reports as one vertex; CGAL reports two
 // 3-site vertices there, which the canonical routine placed 0.027 grid steps
