@@ -154,24 +154,15 @@ struct EcmEdgeStream::Impl {
       if (f.kind0 == 0) ends.push_back({f.end0, {id, i, 0}});
       if (f.kind1 == 0) ends.push_back({f.end1, {id, i, 1}});
     }
-    const TileMajorLayout& L = tiles.layout();
-    const std::int64_t ix = id % L.nx, iy = id / L.nx;
-    std::vector<TilePortalRow> portals;
-    for (std::int64_t y = std::max<std::int64_t>(0, iy - 1); y <= std::min<std::int64_t>(L.ny - 1, iy + 1); ++y)
-      for (std::int64_t x = std::max<std::int64_t>(0, ix - 1); x <= std::min<std::int64_t>(L.nx - 1, ix + 1); ++x) {
-        const auto n = static_cast<std::uint32_t>(y * L.nx + x);
-        if (n == id || tiles.index(n).portal_count == 0) continue;
-        TECM_RETURN_IF_ERROR(tiles.read_portals(n, portals));
-        for (std::size_t k = 0; k < portals.size(); ++k) {
-          const TilePortalRow& p = portals[k];
-          if (p.kind != Portal::node || p.link_tile != id) continue;
-          const std::uint32_t j = p.link_index;  // below node_count: read_portals checked it
-          if (join(p.qx, p.qx_lo) != g->q[j].x || join(p.qy, p.qy_lo) != g->q[j].y)
-            return bad(n, fmt::format("/ecm/portals row {}: linked to node {} of tile {} at another position",
-                                      tiles.index(n).portal_first + k, j, id));
-          ends.push_back({j, {n, p.fragment, p.side}});
-        }
-      }
+    std::vector<TileMajorReader::NodeLink> links;
+    TECM_RETURN_IF_ERROR(tiles.read_node_links(id, links));
+    for (const TileMajorReader::NodeLink& l : links) {
+      const std::uint32_t j = l.row.link_index;
+      if (join(l.row.qx, l.row.qx_lo) != g->q[j].x || join(l.row.qy, l.row.qy_lo) != g->q[j].y)
+        return bad(l.tile, fmt::format("/ecm/portals row {}: linked to node {} of tile {} at another position",
+                                       tiles.index(l.tile).portal_first + l.portal, j, id));
+      ends.push_back({j, {l.tile, l.row.fragment, l.row.side}});
+    }
     std::stable_sort(ends.begin(), ends.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
     g->ends_begin.assign(r.nodes.size() + 1, 0);
     for (const auto& [j, e] : ends) ++g->ends_begin[j + 1];

@@ -555,6 +555,32 @@ Status TileMajorReader::read_portals(std::uint32_t id, std::vector<TilePortalRow
   return {};
 }
 
+Status TileMajorReader::read_node_links(std::uint32_t id, std::vector<NodeLink>& out) const {
+  out.clear();
+  if (id >= index_.size())
+    return Status::bad_input(fmt::format("tile {} requested; the file has {}", id, index_.size()),
+                             SourceLocation{path_});
+  const std::int64_t ix = id % layout_.nx, iy = id / layout_.nx;
+  std::vector<TilePortalRow> portals;
+  for (std::int64_t y = std::max<std::int64_t>(0, iy - 1); y <= std::min<std::int64_t>(layout_.ny - 1, iy + 1); ++y)
+    for (std::int64_t x = std::max<std::int64_t>(0, ix - 1); x <= std::min<std::int64_t>(layout_.nx - 1, ix + 1); ++x) {
+      const auto n = static_cast<std::uint32_t>(y * layout_.nx + x);
+      if (n == id || index_[n].portal_count == 0) continue;
+      TECM_RETURN_IF_ERROR(read_portals(n, portals));
+      for (std::size_t k = 0; k < portals.size(); ++k) {
+        const TilePortalRow& p = portals[k];
+        if (p.kind != Portal::node || p.link_tile != id) continue;
+        if (p.link_index >= index_[id].node_count)
+          return Status::bad_input(fmt::format("tile {}: /ecm/portals row {} is linked to node {} of tile {}, which "
+                                               "has {}",
+                                               n, index_[n].portal_first + k, p.link_index, id, index_[id].node_count),
+                                   SourceLocation{path_});
+        out.push_back({n, static_cast<std::uint32_t>(k), p});
+      }
+    }
+  return {};
+}
+
 Status sites_from_file(const EcmFile& file, Sites& out) {
   Sites s;
   s.grid.step = file.info.grid;

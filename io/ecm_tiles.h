@@ -142,6 +142,17 @@ class TileMajorReader {
   /// Reads tile `id`'s portal rows only (a neighbour's links into a tile):
   /// their kinds, sides and links checked, not their fragments.
   Status read_portals(std::uint32_t id, std::vector<TilePortalRow>& out) const;
+  /// A portal of one of tile `id`'s 8 neighbours that ends a fragment there
+  /// at a node tile `id` owns (kind 2, linked to `id`).
+  struct NodeLink {
+    std::uint32_t tile = 0, portal = 0;  ///< the neighbour and the portal's row among its portals
+    TilePortalRow row;
+  };
+  /// Those portals, in neighbour id and row order: with a tile's own
+  /// fragments, they are every fragment end at its nodes (a fragment ends at
+  /// another tile's node only where that node is on its core's edge, so in a
+  /// neighbour).  Each link's node index is checked against the tile's nodes.
+  Status read_node_links(std::uint32_t id, std::vector<NodeLink>& out) const;
   /// Rows read from the tile datasets so far (for tests: a tile reads its own).
   std::uint64_t rows_read() const { return rows_read_.load(); }
   /// The hid_t of the open file (io/ only).

@@ -153,18 +153,11 @@ struct TiledEngine::Impl {
       return is_segment_site(s) ? site_index(s) < file.segment_sides.size() : site_index(s) < file.site_points.size();
     };
     TileMajorReader::Tile rows;
-    std::vector<std::pair<std::uint32_t, std::vector<TilePortalRow>>> around;
+    std::vector<TileMajorReader::NodeLink> links;
     {
       std::lock_guard<std::mutex> lock(io);
       TECM_RETURN_IF_ERROR(reader.read_tile(id, rows));
-      const std::int64_t ix = id % L.nx, iy = id / L.nx;
-      for (std::int64_t y = std::max<std::int64_t>(0, iy - 1); y <= std::min<std::int64_t>(L.ny - 1, iy + 1); ++y)
-        for (std::int64_t x = std::max<std::int64_t>(0, ix - 1); x <= std::min<std::int64_t>(L.nx - 1, ix + 1); ++x) {
-          const std::uint32_t n = static_cast<std::uint32_t>(y * L.nx + x);
-          if (n == id || reader.index(n).portal_count == 0) continue;
-          around.emplace_back(n, std::vector<TilePortalRow>{});
-          TECM_RETURN_IF_ERROR(reader.read_portals(n, around.back().second));
-        }
+      TECM_RETURN_IF_ERROR(reader.read_node_links(id, links));
     }
     auto bad = [&](const std::string& what) {
       return Status::bad_input(fmt::format("tile {} ({}, {}): {}", id, id % L.nx, id / L.nx, what),
@@ -220,16 +213,9 @@ struct TiledEngine::Impl {
                                  : p.link_index;
       hop_list.push_back({g->nodes + static_cast<std::uint32_t>(k), key(p.link_tile, far_local)});
     }
-    for (const auto& [n, portals] : around) {
-      const std::uint32_t base = static_cast<std::uint32_t>(reader.index(n).node_count);
-      for (std::size_t k = 0; k < portals.size(); ++k)
-        if (portals[k].kind == Portal::node && portals[k].link_tile == id) {
-          if (portals[k].link_index >= g->nodes)
-            return bad(fmt::format("a portal of tile {} is linked to node {}; the tile has {}", n,
-                                   portals[k].link_index, g->nodes));
-          hop_list.push_back({portals[k].link_index, key(n, base + static_cast<std::uint32_t>(k))});
-        }
-    }
+    for (const TileMajorReader::NodeLink& l : links)
+      hop_list.push_back(
+          {l.row.link_index, key(l.tile, static_cast<std::uint32_t>(reader.index(l.tile).node_count) + l.portal)});
     std::sort(hop_list.begin(), hop_list.end());
     g->hop_begin.assign(total + 1, 0);
     for (const auto& [l, k] : hop_list) ++g->hop_begin[l + 1];

@@ -26,7 +26,7 @@ tecm_test(medial_axis_test src/medial_axis_test.cpp unit tecm::pipeline tecm::ti
 tecm_test(ecm_h5_test io/ecm_h5_test.cpp unit tecm::h5 tecm::pipeline tecm::gen)
 tecm_test(tile_major_test io/tile_major_test.cpp unit tecm::check tecm::pipeline tecm::tiler tecm::h5 tecm::gen
           HDF5::HDF5)
-tecm_test(ecm_edges_test io/ecm_edges_test.cpp unit tecm::pipeline tecm::tiler tecm::h5 tecm::gen HDF5::HDF5)
+tecm_test(ecm_edges_test io/ecm_edges_test.cpp unit tecm::pipeline tecm::h5 tecm::gen HDF5::HDF5)
 tecm_test(distributed_test src/distributed_test.cpp unit tecm::pipeline tecm::merge tecm::tiler tecm::h5 tecm::gen)
 tecm_test(checker_test src/checker_test.cpp unit tecm::check tecm::pipeline tecm::gen)
 tecm_test(repair_test src/repair_test.cpp unit tecm::check tecm::h5 tecm::pipeline tecm::io tecm::gen)

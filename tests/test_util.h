@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,9 +17,18 @@
 
 #include "tiled_ecm/io/pri_reader.h"
 #include "tiled_ecm/src/gen/generator.h"
+#include "tiled_ecm/src/geometry.h"
 #include "tiled_ecm/src/scene.h"
+#include "tiled_ecm/src/sites.h"
 
 namespace tecm::test {
+
+/// The longer side of the sites' box, world units: what tests divide into
+/// tile sizes.
+inline double extent_of(const Sites& s) {
+  const IBox b = integer_bounds(s.points).value_or(IBox{});
+  return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
+}
 
 /// The scene of a generator config, checked on the way in.
 inline Scene generated(const gen::GenConfig& config) {

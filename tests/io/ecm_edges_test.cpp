@@ -21,7 +21,6 @@
 #include "tiled_ecm/src/text.h"
 #include "tests/io/h5_poke.h"
 #include "tests/test_util.h"
-#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {
@@ -76,11 +75,6 @@ Streamed stream(const std::string& path, bool join, std::uint64_t cache_bytes) {
   return s;
 }
 
-double extent_of(const Sites& s) {
-  const IBox b = site_bounds(s);
-  return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
-}
-
 /// Each tile size: the tile-major file's streamed edges are the single-tile
 /// ECM's; the last size also with the least cache (9 tiles).  Returns the most tiles.
 std::uint64_t expect_streams_single_tile(const Scene& scene, const std::vector<double>& tiles,
@@ -128,7 +122,7 @@ TEST_P(EdgeStreamFamily, TileByTileEdgesAreTheSingleTileEcms) {
   const Scene scene = test::generated(c);
   BuildResult ref;
   ASSERT_TRUE(build_single_tile(scene, {}, ref).ok());
-  const double extent = extent_of(ref.sites);
+  const double extent = test::extent_of(ref.sites);
   EXPECT_GE(expect_streams_single_tile(scene, {0.0, extent / 3.7, extent / 16}, gen::describe(c)), 16u);
 }
 
@@ -182,7 +176,7 @@ TEST(EdgeStream, FormatOneAndJoinedFilesStreamTheirRowsInOrder) {
   EXPECT_EQ(edges.stats().loads, 0u) << "read by rows";
   // A tile-major file joined at open streams the joined rows.
   BuildOptions o;
-  o.tile = extent_of(ref.sites) / 5;
+  o.tile = test::extent_of(ref.sites) / 5;
   BuildResult r;
   const std::string v2 = dir.file("v2.ecm.h5");
   ASSERT_TRUE(build_tile_major(scene, o, {v2, {}, "scene.pri", "boost", o.tile}, r).ok());

@@ -20,17 +20,11 @@
 #include "tiled_ecm/src/text.h"
 #include "tests/io/h5_poke.h"
 #include "tests/test_util.h"
-#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {
 
 using gen::Family;
-
-double extent_of(const Sites& s) {
-  const IBox b = site_bounds(s);
-  return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
-}
 
 /// Builds `scene` tile-major into `path` (tile 0: one tile) and reads it back.
 EcmFile build_and_read(const Scene& scene, double tile, int threads, const std::string& path, BuildResult* result,
@@ -87,7 +81,7 @@ TEST_P(TileMajorFamily, JoinsToTheSingleTileEcmAtEveryTileSize) {
   BuildOptions single;
   BuildResult ref;
   ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
-  const double extent = extent_of(ref.sites);
+  const double extent = test::extent_of(ref.sites);
   const std::uint64_t most =
       expect_joins_to_single_tile(scene, {0.0, extent / 2, extent / 3.7, extent / 16}, gen::describe(c));
   EXPECT_GE(most, 16u) << "the finest tiling must really cut the scene";
@@ -133,7 +127,7 @@ TEST(TileMajorCases, CgalTilesJoinToTheBoostSingleTile) {
   test::TempDir dir;
   BuildOptions o;
   o.backend = "cgal";
-  o.tile = extent_of(ref.sites) / 3.7;
+  o.tile = test::extent_of(ref.sites) / 3.7;
   o.threads = 2;
   BuildResult r;
   ASSERT_TRUE(build_tile_major(scene, o, {dir.file("g.ecm.h5"), {}, "s", "cgal", o.tile}, r).ok());
@@ -178,7 +172,7 @@ TEST(TileMajorFile, OneTileIsReadAlone) {
   BuildOptions single;
   BuildResult ref;
   ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
-  const double extent = extent_of(ref.sites);
+  const double extent = test::extent_of(ref.sites);
   BuildOptions o;
   o.tile = std::nextafter(extent / 8, 1e300);  // 8 tiles across the longer side
   o.threads = 2;

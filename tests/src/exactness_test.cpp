@@ -31,11 +31,16 @@ Scene read_scene(const std::string& path) {
   return scene;
 }
 
-/// Passes check_ecm against the scene as written.
-void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
+/// What expect_exact asks beyond check, CGAL and the tiled build.
+enum class Floor { required, open };
+
+/// Passes check_ecm against the scene as written (and, required, is at the
+/// precision floor).
+void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name, Floor floor = Floor::required) {
   const CheckReport report = test::check_result(scene, r);
   EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count
                            << " failures; first: " << test::first_failure(report);
+  if (floor == Floor::open) return;
   // Precision at its floor: the stored nodes' mean Held imprecision within
   // 1.5x of the exact nodes rounded to doubles (MPFR), over the same nodes.
   EXPECT_GT(report.floor_nodes, 0u) << name;
@@ -43,14 +48,14 @@ void expect_checked(const Scene& scene, const BuildResult& r, const std::string&
       << name << ": mean " << report.floor_held_mean << " against a floor of " << report.floor_mean;
 }
 
-void expect_exact(const std::string& path, bool with_cgal, double tile) {
+void expect_exact(const std::string& path, bool with_cgal, double tile, Floor floor = Floor::required) {
   SCOPED_TRACE(path);
   const Scene scene = read_scene(path);
   BuildOptions boost;
   BuildResult a;
   const Status s = build_single_tile(scene, boost, a);
   ASSERT_TRUE(s.ok()) << s.to_string();
-  expect_checked(scene, a, path);
+  expect_checked(scene, a, path, floor);
   if (with_cgal) {
     BuildOptions cgal;
     cgal.backend = "cgal";
@@ -298,22 +303,8 @@ constexpr const char* kBentWallScenes[] = {"sample_off_a_bent_wall", "fuzz_seed1
                                            "fuzz_seed144_scene31_sample_off_a_bent_wall"};
 
 TEST(Exactness, SidesOfALineBetweenBentWallsAreTakenOfItsChord) {
-  for (const char* name : kBentWallScenes) {
-    const std::string path = std::string("tests/data/exactness/") + name + ".pri";
-    SCOPED_TRACE(path);
-    const Scene scene = read_scene(path);
-    BuildResult a, b, t;
-    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
-    test::expect_passes_check(scene, a, path);
-    BuildOptions cgal;
-    cgal.backend = "cgal";
-    ASSERT_TRUE(build_single_tile(scene, cgal, b).ok());
-    EXPECT_TRUE(a.ecm == b.ecm) << "boost and cgal differ";
-    BuildOptions tiled;
-    tiled.tile = 37;
-    ASSERT_TRUE(build(scene, tiled, t).ok());
-    EXPECT_TRUE(a.ecm == t.ecm) << "tiled differs from one tile";
-  }
+  for (const char* name : kBentWallScenes)
+    expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37, Floor::open);
 }
 
 // Open (issue 13): the same scenes miss the precision floor.  Their nodes'

@@ -11,17 +11,11 @@
 #include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_check.h"
 #include "tests/test_util.h"
-#include "tiled_ecm/tiler/site_index.h"
 
 namespace tecm {
 namespace {
 
 using gen::Family;
-
-double extent_of(const Sites& s) {
-  const IBox b = site_bounds(s);
-  return static_cast<double>(std::max(b.x1 - b.x0, b.y1 - b.y0)) * s.grid.step;
-}
 
 class TiledFamily : public ::testing::TestWithParam<gen::GenConfig> {};
 
@@ -32,7 +26,7 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
   BuildResult ref;
   ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
   test::expect_passes_check(scene, ref, gen::describe(c));
-  const double extent = extent_of(ref.sites);
+  const double extent = test::extent_of(ref.sites);
   std::uint64_t most_tiles = 0;
   for (double k : {1.0, 2.0, 3.7, 8.0, 16.0})
     for (int threads : {1, 2}) {
@@ -63,7 +57,7 @@ TEST(TiledBackends, TiledCgalEqualsSingleTileBoost) {
     BuildResult ref, r;
     ASSERT_TRUE(build_single_tile(scene, boost_single, ref).ok());
     cgal_tiled.backend = "cgal";
-    cgal_tiled.tile = extent_of(ref.sites) / 3.7;
+    cgal_tiled.tile = test::extent_of(ref.sites) / 3.7;
     cgal_tiled.threads = 2;
     const Status s = build(scene, cgal_tiled, r);
     ASSERT_TRUE(s.ok()) << gen::describe(c) << ": " << s.to_string();
