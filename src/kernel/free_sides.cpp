@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace tecm {
 
@@ -46,7 +47,10 @@ const std::uint32_t* FreeSides::ray_clockwise_of(std::uint32_t pt, const LPoint&
 
 std::uint32_t FreeSides::cluster_at(std::uint32_t pt, const LPoint& m) const {
   const std::uint32_t* cw = ray_clockwise_of(pt, m);
-  return cw ? cycle_[*cw] : 0;  // the face left of the ray just clockwise of m
+  if (!cw) return 0;
+  // The face left of the ray just clockwise of m, named by its first ray here.
+  const auto k = static_cast<std::uint32_t>(cw - rays_.data());
+  return label_[k] == kWideLabel ? wide_label_.at(k) : label_[k];
 }
 
 bool FreeSides::free_at(SiteId site, const LPoint& m) const {
@@ -65,26 +69,60 @@ bool FreeSides::free_at(SiteId site, const LPoint& m) const {
   return (*cw & 1u) == 0;  // the segment starts at this point
 }
 
+std::uint32_t FreeSides::position_of(std::uint32_t h) const {
+  const SiteSegment& seg = sites_.segments[h >> 1];
+  const std::uint32_t pt = (h & 1u) ? seg.b : seg.a;
+  const std::uint32_t *first = rays_.data() + offset_[pt], *last = rays_.data() + offset_[pt + 1];
+  // By angle where there are many: rays whose angles tie (directions closer
+  // than a double resolves) are a run, searched for h.
+  const std::uint32_t* it = first;
+  if (last - first > 8) {
+    const double t = angle(h);
+    it = std::lower_bound(first, last, t, [this](std::uint32_t x, double v) { return angle(x) < v; });
+  }
+  while (*it != h) ++it;
+  return static_cast<std::uint32_t>(it - rays_.data());
+}
+
 // Boundary cycles of the faces: next(h) leaves h's head just clockwise of h's
-// twin, keeping the face on the left.
+// twin, keeping the face on the left.  Each cycle gets an id for the moment;
+// what stays is, for each ray, the first ray of its point on the same cycle.
 void FreeSides::trace_faces() {
-  const std::size_t nh = 2 * sites_.segments.size();
-  std::vector<std::uint32_t> position(nh);
-  for (std::uint32_t k = 0; k < rays_.size(); ++k) position[rays_[k]] = k;
+  const auto nh = static_cast<std::uint32_t>(rays_.size());
   auto head = [&](std::uint32_t h) {
     const SiteSegment& seg = sites_.segments[h >> 1];
     return (h & 1u) ? seg.a : seg.b;
   };
-  auto next = [&](std::uint32_t h) {
-    const std::uint32_t pt = head(h), p = position[h ^ 1u];
-    return rays_[p == offset_[pt] ? offset_[pt + 1] - 1 : p - 1];
+  auto next = [&](std::uint32_t k) {  // ray positions
+    const std::uint32_t h = rays_[k], pt = head(h), p = position_of(h ^ 1u);
+    return p == offset_[pt] ? offset_[pt + 1] - 1 : p - 1;
   };
-  cycle_.assign(nh, ~0u);
+  std::vector<std::uint32_t> cycle(nh, ~0u);
   std::uint32_t cycles = 0;
-  for (std::uint32_t h0 = 0; h0 < nh; ++h0) {
-    if (cycle_[h0] != ~0u) continue;
-    for (std::uint32_t h = h0; cycle_[h] == ~0u; h = next(h)) cycle_[h] = cycles;
+  for (std::uint32_t k0 = 0; k0 < nh; ++k0) {
+    if (cycle[k0] != ~0u) continue;
+    for (std::uint32_t k = k0; cycle[k] == ~0u; k = next(k)) cycle[k] = cycles;
     ++cycles;
+  }
+  label_.resize(nh);
+  std::unordered_map<std::uint32_t, std::uint32_t> first;  // a busy point's cycles: their first ray
+  for (std::size_t pt = 0; pt + 1 < offset_.size(); ++pt) {
+    const std::uint32_t o = offset_[pt], e = offset_[pt + 1];
+    if (e - o > 8) first.clear();
+    for (std::uint32_t k = o; k < e; ++k) {
+      std::uint32_t local = 0;
+      if (e - o <= 8) {
+        while (cycle[o + local] != cycle[k]) ++local;
+      } else {
+        local = first.try_emplace(cycle[k], k - o).first->second;
+      }
+      if (local < kWideLabel) {
+        label_[k] = static_cast<std::uint8_t>(local);
+      } else {
+        label_[k] = kWideLabel;
+        wide_label_[k] = local;
+      }
+    }
   }
 }
 

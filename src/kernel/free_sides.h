@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "tiled_ecm/src/diagram.h"
@@ -22,7 +23,8 @@ class FreeSides {
   bool free_at(SiteId site, const LPoint& m) const;
 
   /// The face of the site graph around point `pt` that contains the
-  /// direction to m (an id of its boundary cycle).  Corner nodes at one point
+  /// direction to m, as an id among the faces at `pt` (the first of pt's
+  /// rays, by angle, on that face's boundary cycle).  Corner nodes at one point
   /// are one node per face: walls meeting at a point inside one room give one
   /// vertex there, while rooms touching at a corner, or a room closed off by
   /// walls, stay apart.
@@ -37,13 +39,21 @@ class FreeSides {
   // Directions need not be exact: m is well away from every ray (it is
   // nearer to the site than to any other, at positive clearance).
   double angle(std::uint32_t half_edge) const;
+  /// The index in rays_ of a half-edge, among its tail point's rays.
+  std::uint32_t position_of(std::uint32_t half_edge) const;
   const std::uint32_t* ray_clockwise_of(std::uint32_t pt, const LPoint& m) const;
   void trace_faces();
 
   const Sites& sites_;
   std::vector<std::uint32_t> offset_;  ///< point i's rays: rays_[offset_[i], offset_[i + 1]), by angle
   std::vector<std::uint32_t> rays_;    ///< half-edges leaving each point
-  std::vector<std::uint32_t> cycle_;   ///< face cycle of each half-edge
+  // The face left of each ray, as the index among its point's rays of the
+  // first ray on the same boundary cycle: a byte a ray (kWideLabel: in
+  // wide_label_) instead of a global cycle id's four, since only faces at
+  // one point are ever told apart (at 100M segments, 600 MB less).
+  static constexpr std::uint8_t kWideLabel = 255;
+  std::vector<std::uint8_t> label_;
+  std::unordered_map<std::uint32_t, std::uint32_t> wide_label_;
 };
 
 }  // namespace tecm

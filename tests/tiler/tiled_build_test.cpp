@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "tiled_ecm/src/check/checker.h"
 #include "tiled_ecm/src/check/diff.h"
@@ -46,6 +47,34 @@ TEST_P(TiledFamily, EqualsTheSingleTileBuildForEveryTileSizeAndThreadCount) {
 
 INSTANTIATE_TEST_SUITE_P(Families, TiledFamily, ::testing::ValuesIn(test::tiling_families()),
                          [](const auto& p) { return test::family_test_name(p.param, p.index); });
+
+// 300 triangular rooms of walls meeting at one point: 300 faces there, more
+// than the 255 that FreeSides names in a byte (the rest in its wide labels),
+// each room with its own corner node at the centre.
+TEST(TiledBuild, ThreeHundredRoomsMeetingAtOnePoint) {
+  const int n = 300;
+  std::string text = "boundary -12000 -12000 12000 -12000 12000 12000 -12000 12000\npolyline";
+  std::string spokes;
+  for (int k = 0; k <= n; ++k) {
+    const double a = 2 * M_PI * (k % n) / n;
+    const long x = std::lround(10000 * std::cos(a)), y = std::lround(10000 * std::sin(a));
+    text += " " + std::to_string(x) + " " + std::to_string(y);
+    if (k < n) spokes += "segment 0 0 " + std::to_string(x) + " " + std::to_string(y) + "\n";
+  }
+  const Scene scene = test::parsed(text + "\n" + spokes);
+  BuildOptions single;
+  BuildResult ref;
+  ASSERT_TRUE(build_single_tile(scene, single, ref).ok());
+  test::expect_passes_check(scene, ref, "300 rooms");
+  std::size_t corners = 0;  // ECM vertices at the centre: one per room
+  for (const EcmVertex& v : ref.ecm.vertices) corners += v.x == 0 && v.y == 0;
+  EXPECT_EQ(corners, static_cast<std::size_t>(n));
+  BuildOptions o;
+  o.tile = test::extent_of(ref.sites) / 3.7;
+  BuildResult r;
+  ASSERT_TRUE(build(scene, o, r).ok());
+  EXPECT_EQ(first_bitwise_difference(ref.ecm, r.ecm), "");
+}
 
 // Issue 5: tiles computed by CGAL merge into the ECM of one Boost tile.
 TEST(TiledBackends, TiledCgalEqualsSingleTileBoost) {
