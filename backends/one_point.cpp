@@ -48,7 +48,7 @@ class Conditions {
       if (!is_segment_site(s)) continue;
       const SiteSegment& g = sites.segments[site_index(s)];
       const Segment seg = segment_of(sites, s);
-      for (std::uint32_t end : {g.a, g.b})
+      for (const std::uint32_t end : {g.a, std::uint32_t{g.b}})
         for (std::uint32_t p : points)
           if (p == end) perpendicular_at(seg, sites.points[end]);
       segments_.push_back(seg);

@@ -88,7 +88,40 @@ Handle tile_type() {
 
 }  // namespace
 
-Status h5::write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate) {
+namespace {
+
+/// /obstacles as set_obstacles would fill them, written from the sites a
+/// block at a time.
+Status write_obstacles(h5::Writer& w, const Sites& sites) {
+  TECM_RETURN_IF_ERROR(w.dataset_in_blocks<double>("/obstacles/vertices", H5T_NATIVE_DOUBLE, sites.points.size(), 2,
+                                                   [&](hsize_t first, hsize_t n, double* out) {
+                                                     for (hsize_t i = 0; i < n; ++i) {
+                                                       const Vec2 p = sites.world(sites.points[first + i]);
+                                                       out[2 * i] = p.x;
+                                                       out[2 * i + 1] = p.y;
+                                                     }
+                                                   }));
+  TECM_RETURN_IF_ERROR(w.dataset_in_blocks<std::uint32_t>("/obstacles/segments", H5T_NATIVE_UINT32,
+                                                          sites.segments.size(), 2,
+                                                          [&](hsize_t first, hsize_t n, std::uint32_t* out) {
+                                                            for (hsize_t i = 0; i < n; ++i) {
+                                                              out[2 * i] = sites.segments[first + i].a;
+                                                              out[2 * i + 1] = sites.segments[first + i].b;
+                                                            }
+                                                          }));
+  TECM_RETURN_IF_ERROR(
+      w.dataset_in_blocks<std::uint8_t>("/obstacles/segment_sides", H5T_NATIVE_UINT8, sites.segments.size(), 1,
+                                        [&](hsize_t first, hsize_t n, std::uint8_t* out) {
+                                          for (hsize_t i = 0; i < n; ++i)
+                                            out[i] = static_cast<std::uint8_t>(sites.segments[first + i].side);
+                                        }));
+  return w.dataset("/obstacles/points", H5T_NATIVE_UINT32, sites.isolated.data(), sites.isolated.size());
+}
+
+}  // namespace
+
+Status h5::write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate,
+                        const Sites* sites) {
   Writer w(f, path, deflate);
   const EcmFileInfo& info = file.info;
   TECM_RETURN_IF_ERROR(w.attribute(f, "format", "tiled_ecm"));
@@ -105,6 +138,7 @@ Status h5::write_header(hid_t f, const std::string& path, const EcmFile& file, i
   if (!info.build_options.empty()) TECM_RETURN_IF_ERROR(w.attribute(f, "build_options", info.build_options));
 
   TECM_RETURN_IF_ERROR(w.group("/obstacles"));
+  if (sites) return write_obstacles(w, *sites);
   TECM_RETURN_IF_ERROR(
       w.dataset("/obstacles/vertices", H5T_NATIVE_DOUBLE, file.site_points.data(), file.site_points.size(), 2));
   TECM_RETURN_IF_ERROR(

@@ -182,9 +182,9 @@ Status TileMajorWriter::open(const Sites& sites, const EcmFileInfo& info, const 
   if (!m.file.ok()) return h5::cannot_create(m.path, errno);
   EcmFile header;
   header.info = info;
-  set_obstacles(sites, header);
+  set_obstacle_info(sites, header);
   const hid_t f = m.file.get();
-  TECM_RETURN_IF_ERROR(h5::write_header(f, m.path, header, kTileMajorVersion, m.options.deflate));
+  TECM_RETURN_IF_ERROR(h5::write_header(f, m.path, header, kTileMajorVersion, m.options.deflate, &sites));
   h5::Writer w(f, m.path, m.options.deflate);
   const std::int64_t origin[2] = {layout.ox, layout.oy};
   const std::uint32_t tiles[2] = {layout.nx, layout.ny};
@@ -592,17 +592,26 @@ Status sites_from_file(const EcmFile& file, Sites& out) {
   for (std::size_t i = 0; i < file.site_points.size(); ++i) {
     const Vec2 w = file.site_points[i];
     const double gx = (w.x - s.grid.origin.x) / s.grid.step, gy = (w.y - s.grid.origin.y) / s.grid.step;
-    if (!(std::fabs(gx) <= 4294967296.0) || !(std::fabs(gy) <= 4294967296.0) || gx != std::round(gx) ||
-        gy != std::round(gy))
-      return bad(fmt::format("/obstacles/vertices row {} ({}, {}) is not a point of the grid", i, w.x, w.y));
+    // Sites are kept in int32 (SitePoints), as normalization makes them.
+    constexpr double lo = -2147483648.0, hi = 2147483647.0;
+    if (!(gx >= lo && gx <= hi && gy >= lo && gy <= hi) || gx != std::round(gx) || gy != std::round(gy))
+      return bad(
+          fmt::format("/obstacles/vertices row {} ({}, {}) is not a point of the grid within 2^31 steps of "
+                      "its origin",
+                      i, w.x, w.y));
     const IPoint p{static_cast<std::int64_t>(gx), static_cast<std::int64_t>(gy)};
     if (s.world(p).x != w.x || s.world(p).y != w.y)
       return bad(fmt::format("/obstacles/vertices row {} ({}, {}) is not a point of the grid", i, w.x, w.y));
     s.points.push_back(p);
   }
-  for (std::size_t j = 0; j < file.segment_sides.size(); ++j)
+  for (std::size_t j = 0; j < file.segment_sides.size(); ++j) {
+    for (int e = 0; e < 2; ++e)
+      if (file.segment_ends[2 * j + e] >= file.site_points.size())
+        return bad(fmt::format("/obstacles/segments row {} names vertex {}, but there are {} vertices", j,
+                               file.segment_ends[2 * j + e], file.site_points.size()));
     s.segments.push_back({file.segment_ends[2 * j], file.segment_ends[2 * j + 1],
                           file.segment_sides[j] == 2 ? SegmentSide::both : SegmentSide::left});
+  }
   s.isolated = file.isolated;
   if (std::string problem = s.validate(); !problem.empty()) return bad("the obstacles are not normalized: " + problem);
   out = std::move(s);

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "tiled_ecm/io/ecm_h5.h"
 #include "tiled_ecm/src/status.h"
@@ -59,22 +60,34 @@ class Writer {
 
   /// A chunked dataset of `rows` x `cols` elements of `type`.
   Status dataset(const char* name, hid_t type, const void* data, hsize_t rows, hsize_t cols = 1) {
-    const int rank = cols > 1 ? 2 : 1;
-    const hsize_t dims[2] = {rows, cols}, maxdims[2] = {H5S_UNLIMITED, cols};
-    const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min(rows, kChunkRows)), cols};
-    Handle space(H5Screate_simple(rank, dims, maxdims), H5Sclose);
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-    H5Pset_chunk(dcpl.get(), rank, chunk);
-    H5Pset_obj_track_times(dcpl.get(), 0);  // same content, same bytes
-    if (deflate_ > 0) H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_));
-    // A compound is stored packed: its padding bytes (whatever memory held)
-    // would make the same content give different files.
-    Handle file_type(H5Tcopy(type), H5Tclose);
-    if (H5Tget_class(type) == H5T_COMPOUND) H5Tpack(file_type.get());
-    Handle set(H5Dcreate2(file_, name, file_type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), H5Dclose);
+    Handle set = create(name, type, rows, cols);
     if (!set.ok()) return failed(std::string("create ") + name, path_);
     if (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       return failed(std::string("write ") + name, path_);
+    return {};
+  }
+
+  /// The same dataset, written a block of whole chunks at a time from what
+  /// fill(first_row, row_count, out) puts in `out` (row_count x cols
+  /// elements of T): no copy of the whole array is made (at 100M segments
+  /// the obstacles in world coordinates would be 2.5 GB).  Same bytes.
+  template <class T, class Fill>
+  Status dataset_in_blocks(const char* name, hid_t type, hsize_t rows, hsize_t cols, Fill&& fill) {
+    Handle set = create(name, type, rows, cols);
+    if (!set.ok()) return failed(std::string("create ") + name, path_);
+    const hsize_t block = 16 * kChunkRows;
+    std::vector<T> buffer(static_cast<std::size_t>(std::min(rows, block) * cols));
+    for (hsize_t first = 0; first < rows; first += block) {
+      const hsize_t count = std::min(block, rows - first);
+      fill(first, count, buffer.data());
+      const hsize_t start[2] = {first, 0}, size[2] = {count, cols};
+      const int rank = cols > 1 ? 2 : 1;
+      Handle file_space(H5Dget_space(set.get()), H5Sclose);
+      Handle mem_space(H5Screate_simple(rank, size, nullptr), H5Sclose);
+      if (H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, size, nullptr) < 0 ||
+          H5Dwrite(set.get(), type, mem_space.get(), file_space.get(), H5P_DEFAULT, buffer.data()) < 0)
+        return failed(std::string("write ") + name, path_);
+    }
     return {};
   }
 
@@ -103,6 +116,23 @@ class Writer {
   }
 
  private:
+  Handle create(const char* name, hid_t type, hsize_t rows, hsize_t cols) {
+    const int rank = cols > 1 ? 2 : 1;
+    const hsize_t dims[2] = {rows, cols}, maxdims[2] = {H5S_UNLIMITED, cols};
+    const hsize_t chunk[2] = {std::max<hsize_t>(1, std::min(rows, kChunkRows)), cols};
+    Handle space(H5Screate_simple(rank, dims, maxdims), H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_chunk(dcpl.get(), rank, chunk);
+    H5Pset_obj_track_times(dcpl.get(), 0);  // same content, same bytes
+    if (deflate_ > 0) H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_));
+    // A compound is stored packed: its padding bytes (whatever memory held)
+    // would make the same content give different files.
+    Handle file_type(H5Tcopy(type), H5Tclose);
+    if (H5Tget_class(type) == H5T_COMPOUND) H5Tpack(file_type.get());
+    return Handle(H5Dcreate2(file_, name, file_type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                  H5Dclose);
+  }
+
   hid_t file_;
   const std::string& path_;
   int deflate_;
@@ -176,6 +206,9 @@ inline Status read_optional_string(hid_t on, const char* name, std::string& valu
 }
 
 /// The root attributes (format_version `version`) and /obstacles of `file`.
-Status write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate);
+/// The file's attributes and /obstacles: from `file`'s arrays, or, given
+/// `sites`, from the sites themselves a block at a time.
+Status write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate,
+                    const Sites* sites = nullptr);
 
 }  // namespace tecm::h5

@@ -33,6 +33,24 @@ struct IPoint {
   friend auto operator<=>(const IPoint&, const IPoint&) = default;
 };
 
+/// A grid point in 8 bytes, for the large arrays of points whose coordinates
+/// the grid keeps within int32 (the normalized sites, normalization's pieces:
+/// the walkable region spans at most 2^30 steps, src/grid.h).  Orders as the
+/// IPoint it holds.
+struct PackedPoint {
+  std::int32_t x = 0, y = 0;
+  PackedPoint() = default;
+  explicit PackedPoint(const IPoint& p) : x(static_cast<std::int32_t>(p.x)), y(static_cast<std::int32_t>(p.y)) {}
+  operator IPoint() const { return {x, y}; }
+  /// Whether p's coordinates fit (the constructor's precondition).
+  static bool fits(const IPoint& p) {
+    constexpr std::int64_t lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
+    return p.x >= lo && p.x <= hi && p.y >= lo && p.y <= hi;
+  }
+  friend bool operator==(const PackedPoint&, const PackedPoint&) = default;
+  friend auto operator<=>(const PackedPoint&, const PackedPoint&) = default;
+};
+
 /// A closed box of integer grid coordinates (a tile's core is read half-open).
 struct IBox {
   std::int64_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;

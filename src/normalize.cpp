@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/parallel_sort.h>
 
@@ -15,8 +16,8 @@
 #include <map>
 #include <optional>
 #include <tuple>
-#include <unordered_map>
 
+#include "tiled_ecm/src/areal_store.h"
 #include "tiled_ecm/src/point_location.h"
 #include "tiled_ecm/src/region.h"
 #include "tiled_ecm/src/snap_round.h"
@@ -29,23 +30,6 @@ namespace {
 constexpr std::size_t kGrain = 8192;
 
 using Ring = std::vector<IPoint>;
-
-/// A grid point of a piece in 8 bytes.  Pieces lie in the walkable region,
-/// whose span the grid keeps within 2^30 steps (src/grid.h), so they fit in
-/// int32 (free_space_pieces checks); at 10M segments the pieces and the
-/// collinear merge's table of their ends are most of normalization's peak.
-struct PackedPoint {
-  std::int32_t x = 0, y = 0;
-  PackedPoint() = default;
-  explicit PackedPoint(const IPoint& p) : x(static_cast<std::int32_t>(p.x)), y(static_cast<std::int32_t>(p.y)) {}
-  operator IPoint() const { return {x, y}; }
-  static bool fits(const IPoint& p) {
-    constexpr std::int64_t lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
-    return p.x >= lo && p.x <= hi && p.y >= lo && p.y <= hi;
-  }
-  friend bool operator==(const PackedPoint&, const PackedPoint&) = default;
-  friend auto operator<=>(const PackedPoint&, const PackedPoint&) = default;
-};
 
 struct Piece {
   PackedPoint a, b;
@@ -140,12 +124,12 @@ struct Snapped {
   std::vector<DirectedEdge> boundary_edges;  ///< the walkable region's boundary, inside on the left
   bool boundary_repaired = false;
   /// Per areal obstacle, its boundary with the obstacle on the left.
-  std::vector<std::vector<DirectedEdge>> areal;
-  std::vector<std::vector<std::vector<DirectedEdge>>>
-      holes;                             ///< per areal obstacle, each hole's region (subtract_holes takes them out)
+  ArealStore areal;
+  /// Each hole's region with its polygon's index in `areal` (subtract_holes
+  /// takes them out), in the order of their polygons.
+  std::vector<std::pair<std::size_t, std::vector<DirectedEdge>>> holes;
   std::vector<char> had_holes;           ///< per areal obstacle
   std::vector<std::uint64_t> lines;      ///< per areal obstacle, its source line
-  std::vector<Bbox> areal_boxes;
   std::vector<std::pair<IPoint, IPoint>> walls;
   std::vector<IPoint> points;
 };
@@ -345,7 +329,15 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
   // Each primitive's box is looked at only when some obstacle reaches past the boundary's.
   const bool some_outside =
       !walk.empty() && (!walk.contains(scene.obstacle_bbox()) || !walk.contains(scene.hole_bbox()));
-  for (const Primitive& p : scene.primitives()) {
+  const SceneCounts counts = scene.counts();
+  const std::uint64_t rings = counts.of(Kind::polygon) + counts.of(Kind::rect) + counts.of(Kind::circle);
+  out.areal.reserve(rings, counts.vertices);
+  out.lines.reserve(rings);
+  keys.reserve(rings);
+  const std::vector<Primitive>& primitives = scene.primitives();
+  for (std::size_t k = 0; k < primitives.size(); ++k) {
+    if (options.release_scene_before && k % 65536 == 0) options.release_scene_before(k);
+    const Primitive& p = primitives[k];
     const auto v = scene.values(p);
     const SourceLocation where{source, p.line, 0};
     const std::string what = std::string(kind_name(p.kind)) + (p.line ? fmt::format(" at line {}", p.line) : "");
@@ -369,8 +361,8 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
         bool degenerate = true;
         for (std::size_t i = 2; i < ring.size() && degenerate; ++i) degenerate = orient(ring[0], ring[1], ring[i]) == 0;
         // A ring that crosses or touches itself is repaired (or, --strict, refused).
-        std::vector<DirectedEdge> region;
-        std::vector<DirectedEdge> thin;  // zero-width parts that become walls
+        std::vector<DirectedEdge> region;  // a repaired ring's, or a hole's
+        std::vector<DirectedEdge> thin;    // zero-width parts that become walls
         bool repaired = false;
         if (!degenerate) {
           if (auto e = self_intersection(ring)) {
@@ -386,7 +378,7 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
             count_repair(ring, *e, thin.size(), p.line, report);
             for (const DirectedEdge& t : thin) out.walls.push_back({t.a, t.b});
             degenerate = region.empty();
-          } else {
+          } else if (p.kind == Kind::boundary || p.kind == Kind::hole) {
             region = ccw_edges(ring);
           }
         }
@@ -403,13 +395,14 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
           break;
         }
         if (p.kind == Kind::hole) {
-          if (open_polygon != kNoPolygon) out.holes[open_polygon].push_back(std::move(region));
+          if (open_polygon != kNoPolygon) out.holes.push_back({open_polygon, std::move(region)});
           break;
         }
-        out.areal.push_back(std::move(region));
-        out.holes.emplace_back();
+        if (repaired)
+          out.areal.add_edges(std::move(region));
+        else
+          out.areal.add_ring(ring, twice_signed_area(ring) < 0);  // ccw_edges' edges, stored as the ring
         out.lines.push_back(p.line);
-        out.areal_boxes.push_back(box_of(out.areal.back()));
         if (p.kind == Kind::polygon) open_polygon = out.areal.size() - 1;
         break;
       }
@@ -435,17 +428,21 @@ Status snap_scene(const Scene& scene, const Snapper& snap, const NormalizeOption
 /// is counted and named.
 Status subtract_holes(Snapped& sn, NormalizeReport& report) {
   sn.had_holes.assign(sn.areal.size(), 0);
-  for (std::size_t i = 0; i < sn.areal.size(); ++i) {
-    if (sn.holes[i].empty()) continue;
+  for (std::size_t first = 0; first < sn.holes.size();) {
+    const std::size_t i = sn.holes[first].first;
+    std::size_t last = first;
+    while (last < sn.holes.size() && sn.holes[last].first == i) ++last;
     sn.had_holes[i] = 1;
     const std::string what = fmt::format("the polygon at line {}", sn.lines[i]);
     std::vector<ChannelEdge> edges;
-    for (const DirectedEdge& e : sn.areal[i]) edges.push_back({e.a, e.b, 0});
+    sn.areal.for_each_edge(i, [&](const IPoint& a, const IPoint& b) { edges.push_back({a, b, 0}); });
     Int128 sum = 0;
-    for (const std::vector<DirectedEdge>& h : sn.holes[i]) {
+    for (std::size_t k = first; k < last; ++k) {
+      const std::vector<DirectedEdge>& h = sn.holes[k].second;
       for (const DirectedEdge& e : h) edges.push_back({e.a, e.b, 1});
       sum += twice_area(h);
     }
+    first = last;
     // One arrangement: the union of the holes, the part of it in the
     // polygon (what was clipped shows as the difference), and the rest.
     const KeepRule rules[3] = {[](std::int64_t, std::int64_t w1) { return w1 != 0; },
@@ -464,14 +461,13 @@ Status subtract_holes(Snapped& sn, NormalizeReport& report) {
       ++report.holes_clipped;
       report.warnings.push_back(what + " has a hole reaching outside it: clipped to the polygon");
     }
-    sn.areal[i] = std::move(rest.boundary);
-    sn.areal_boxes[i] = box_of(sn.areal[i]);
+    sn.areal.replace(i, std::move(rest.boundary));
     // A sliver of the polygon that rounding with its holes closed, outside
     // every hole: obstacle of zero width, a wall.
     for (std::size_t k = 0; k < rest.outside.size(); ++k)
       if (rest.outside_windings[k][1] == 0) sn.walls.push_back({rest.outside[k].a, rest.outside[k].b});
   }
-  sn.holes.assign(sn.areal.size(), {});
+  sn.holes = {};
   return {};
 }
 
@@ -492,54 +488,106 @@ void dedupe(std::vector<Piece>& pieces) {
 
 /// Merges pairs of collinear pieces that meet at a vertex of degree two,
 /// visiting vertices in increasing order.
-void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, NormalizeReport& report) {
-  // (vertex, piece) for both ends of every piece, sorted: a vertex's pieces are a run.
-  std::vector<std::pair<PackedPoint, std::uint32_t>> at(2 * pieces.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pieces.size(), kGrain),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                        at[2 * i] = {pieces[i].a, static_cast<std::uint32_t>(i)};
-                        at[2 * i + 1] = {pieces[i].b, static_cast<std::uint32_t>(i)};
-                      }
-                    });
-  tbb::parallel_sort(at.begin(), at.end());
-  std::vector<bool> dead(pieces.size(), false);
-  for (std::size_t lo = 0; lo < at.size();) {
-    std::size_t hi = lo + 1;
-    while (hi < at.size() && at[hi].first == at[lo].first) ++hi;
-    const IPoint v = at[lo].first;
-    const std::size_t count = hi - lo;
-    const std::size_t first = lo;
-    lo = hi;
-    if (count != 2 || std::binary_search(keep.begin(), keep.end(), v)) continue;
-    const std::uint32_t i0 = at[first].second, i1 = at[first + 1].second;
-    Piece& p = pieces[i0];
-    Piece& q = pieces[i1];
-    if (p.side != q.side) continue;
-    const IPoint u = p.a == v ? p.b : p.a, w = q.a == v ? q.b : q.a;
-    if (orient(u, v, w) != 0) continue;
-    const Int128 dot = static_cast<Int128>(u.x - v.x) * (w.x - v.x) + static_cast<Int128>(u.y - v.y) * (w.y - v.y);
-    if (dot >= 0) continue;
-    // Directed pieces must run through v the same way: one in, one out.
-    Piece merged{PackedPoint(u), PackedPoint(w), p.side};
-    if (p.side == SegmentSide::left) {
-      if ((p.b == v) == (q.b == v)) continue;
-      const Piece& in = p.b == v ? p : q;
-      const Piece& out_piece = p.b == v ? q : p;
-      merged = {in.a, out_piece.b, p.side};
+///
+/// A vertex's pieces are a run of a table of (vertex, piece) for every end,
+/// sorted by vertex and then by the piece that first had that end (a merged
+/// piece takes over the far end of the one it absorbs, keeping its place in
+/// the run).  The table is built a slab of vertices (by x) at a time, from
+/// the pieces as the earlier slabs left them: at 100M segments the whole
+/// table would be 2.4 GB beside the pieces' 2 GB.
+void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep, std::size_t slab_ends,
+                     NormalizeReport& report) {
+  struct End {
+    PackedPoint at;
+    std::uint32_t first_piece;  // the piece this end first belonged to: the order of a run
+    std::uint32_t piece;        // the piece that has it now
+    auto key() const { return std::make_pair(at, first_piece); }
+  };
+  const std::size_t n = pieces.size();
+  if (n == 0) return;
+  std::vector<std::array<std::uint32_t, 2>> first_of(n);  // per piece, of its ends a and b
+  for (std::size_t i = 0; i < n; ++i) first_of[i] = {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i)};
+  std::vector<bool> dead(n, false);
+  // Slab bounds in x: quantiles of a sample of the ends, so that each slab's
+  // table is about slab_ends ends (4M, 64 MB, unless told).
+  if (slab_ends == 0) slab_ends = std::size_t{1} << 22;
+  const std::size_t slabs = std::max<std::size_t>(1, (2 * n + slab_ends - 1) / slab_ends);
+  std::vector<std::int32_t> bounds;  // slab s is x in [bounds[s - 1], bounds[s]), open at both ends
+  if (slabs > 1) {
+    std::vector<std::int32_t> sample;
+    const std::size_t stride = std::max<std::size_t>(1, n / (64 * slabs));
+    for (std::size_t i = 0; i < n; i += stride) sample.push_back(pieces[i].a.x);
+    std::sort(sample.begin(), sample.end());
+    for (std::size_t s = 1; s < slabs; ++s) bounds.push_back(sample[s * sample.size() / slabs]);
+    bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
+  }
+  // One table, as large as the fullest slab (merges only take ends away).
+  std::vector<std::size_t> in_slab_count(bounds.size() + 1, 0);
+  auto slab_of = [&](const PackedPoint& q) {
+    return static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), q.x) - bounds.begin());
+  };
+  for (const Piece& p : pieces) {
+    ++in_slab_count[slab_of(p.a)];
+    ++in_slab_count[slab_of(p.b)];
+  }
+  std::vector<End> at;
+  at.reserve(*std::max_element(in_slab_count.begin(), in_slab_count.end()));
+  for (std::size_t s = 0; s <= bounds.size(); ++s) {
+    const std::int64_t lo = s == 0 ? std::numeric_limits<std::int64_t>::min() : bounds[s - 1];
+    const std::int64_t hi = s == bounds.size() ? std::numeric_limits<std::int64_t>::max() : bounds[s];
+    auto in_slab = [&](const PackedPoint& q) { return q.x >= lo && q.x < hi; };
+    at.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (dead[i]) continue;
+      const Piece& p = pieces[i];
+      if (in_slab(p.a)) at.push_back({p.a, first_of[i][0], static_cast<std::uint32_t>(i)});
+      if (in_slab(p.b)) at.push_back({p.b, first_of[i][1], static_cast<std::uint32_t>(i)});
     }
-    p = merged;
-    dead[i1] = true;
-    // The far end w now meets piece i0 instead of i1 (its run keeps its place).
-    auto range = std::equal_range(at.begin(), at.end(), std::make_pair(PackedPoint(w), std::uint32_t{0}),
-                                  [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (auto it = range.first; it != range.second; ++it)
-      if (it->second == i1) it->second = i0;
-    ++report.collinear_vertices;
+    tbb::parallel_sort(at.begin(), at.end(), [](const End& x, const End& y) { return x.key() < y.key(); });
+    for (std::size_t lo_run = 0; lo_run < at.size();) {
+      std::size_t hi_run = lo_run + 1;
+      while (hi_run < at.size() && at[hi_run].at == at[lo_run].at) ++hi_run;
+      const IPoint v = at[lo_run].at;
+      const std::size_t count = hi_run - lo_run;
+      const std::size_t first = lo_run;
+      lo_run = hi_run;
+      if (count != 2 || std::binary_search(keep.begin(), keep.end(), v)) continue;
+      const std::uint32_t i0 = at[first].piece, i1 = at[first + 1].piece;
+      Piece& p = pieces[i0];
+      Piece& q = pieces[i1];
+      if (p.side != q.side) continue;
+      const IPoint u = p.a == v ? p.b : p.a, w = q.a == v ? q.b : q.a;
+      if (orient(u, v, w) != 0) continue;
+      const Int128 dot = static_cast<Int128>(u.x - v.x) * (w.x - v.x) + static_cast<Int128>(u.y - v.y) * (w.y - v.y);
+      if (dot >= 0) continue;
+      // The first pieces of the merged piece's ends: u is p's, w is q's.
+      const std::uint32_t first_u = first_of[i0][p.a == v ? 1 : 0], first_w = first_of[i1][q.a == v ? 1 : 0];
+      // Directed pieces must run through v the same way: one in, one out.
+      Piece merged{PackedPoint(u), PackedPoint(w), p.side};
+      std::array<std::uint32_t, 2> merged_first = {first_u, first_w};
+      if (p.side == SegmentSide::left) {
+        if ((p.b == v) == (q.b == v)) continue;
+        const bool p_in = p.b == v;
+        const Piece& in = p_in ? p : q;
+        const Piece& out_piece = p_in ? q : p;
+        merged = {in.a, out_piece.b, p.side};
+        merged_first = p_in ? std::array{first_u, first_w} : std::array{first_w, first_u};
+      }
+      p = merged;
+      first_of[i0] = merged_first;
+      dead[i1] = true;
+      // The far end w now belongs to piece i0 instead of i1 (its run keeps its place).
+      auto range = std::equal_range(at.begin(), at.end(), End{PackedPoint(w), 0, 0},
+                                    [](const End& x, const End& y) { return x.at < y.at; });
+      for (auto it = range.first; it != range.second; ++it)
+        if (it->piece == i1) it->piece = i0;
+      ++report.collinear_vertices;
+    }
   }
   at = {};
+  first_of = {};
   std::size_t live = 0;  // compacted in place: no second copy of the pieces
-  for (std::size_t i = 0; i < pieces.size(); ++i)
+  for (std::size_t i = 0; i < n; ++i)
     if (!dead[i]) pieces[live++] = pieces[i];
   pieces.resize(live);
 }
@@ -550,8 +598,8 @@ void merge_collinear(std::vector<Piece>& pieces, const std::vector<IPoint>& keep
 Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport& report, RegionResult& region) {
   std::vector<ChannelEdge> edges;
   for (const DirectedEdge& e : sn.boundary_edges) edges.push_back({e.a, e.b, 0});
-  for (const std::vector<DirectedEdge>& obstacle : sn.areal)
-    for (const DirectedEdge& e : obstacle) edges.push_back({e.a, e.b, 1});
+  for (std::size_t i = 0; i < sn.areal.size(); ++i)
+    sn.areal.for_each_edge(i, [&](const IPoint& a, const IPoint& b) { edges.push_back({a, b, 1}); });
   for (const auto& [a, b] : sn.walls) {
     if (a == b) {
       ++report.zero_length_segments;
@@ -568,14 +616,15 @@ Status free_space(Snapped& sn, const NormalizeOptions& options, NormalizeReport&
   // Report obstacles outside the boundary or crossing it.
   const Bbox bbox_boundary = box_of(sn.boundary_edges);
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
-    if (!sn.areal_boxes[i].intersects(bbox_boundary)) {
+    if (!sn.areal.box(i).intersects(bbox_boundary)) {
       ++report.outside_boundary;
       continue;
     }
     // A vertex outside the walkable region (doubled coordinates: exact).
     bool crosses = false;
-    for (auto it = sn.areal[i].begin(); it != sn.areal[i].end() && !crosses; ++it)
-      crosses = classify_doubled({2 * it->a.x, 2 * it->a.y}, sn.boundary_edges) < 0;
+    sn.areal.for_each_edge(i, [&](const IPoint& a, const IPoint&) {
+      crosses = crosses || classify_doubled({2 * a.x, 2 * a.y}, sn.boundary_edges) < 0;
+    });
     if (crosses) ++report.clipped;
   }
   return {};
@@ -593,33 +642,41 @@ bool disjoint_inside(const Snapped& sn) {
   for (const IPoint& p : b)
     if ((p.x != x0 && p.x != x1) || (p.y != y0 && p.y != y1)) return false;
   double size = 0;
+  std::vector<Bbox> boxes(sn.areal.size());
   for (std::size_t i = 0; i < sn.areal.size(); ++i) {
     if (sn.had_holes[i]) return false;
-    const Bbox& q = sn.areal_boxes[i];
+    const Bbox& q = boxes[i] = sn.areal.box(i);
     if (!(q.xmin > static_cast<double>(x0) && q.xmax < static_cast<double>(x1) && q.ymin > static_cast<double>(y0) &&
           q.ymax < static_cast<double>(y1)))
       return false;
     size = std::max({size, q.width(), q.height()});
   }
   if (sn.areal.size() < 2) return true;
+  // Every cell of a grid twice the largest box that each box meets, sorted:
+  // two boxes that meet share a cell, so they are in one run.
   const double cell = std::max(1.0, 2 * size);
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> cells;
+  cells.reserve(boxes.size());
   auto key = [](std::int64_t gx, std::int64_t gy) {
     return static_cast<std::uint64_t>(gx) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(gy);
   };
-  for (std::uint32_t i = 0; i < sn.areal.size(); ++i) {
-    const Bbox& q = sn.areal_boxes[i];
+  for (std::uint32_t i = 0; i < boxes.size(); ++i) {
+    const Bbox& q = boxes[i];
     const auto gx0 = static_cast<std::int64_t>(std::floor(q.xmin / cell)),
                gx1 = static_cast<std::int64_t>(std::floor(q.xmax / cell));
     const auto gy0 = static_cast<std::int64_t>(std::floor(q.ymin / cell)),
                gy1 = static_cast<std::int64_t>(std::floor(q.ymax / cell));
     for (std::int64_t gx = gx0; gx <= gx1; ++gx)
-      for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
-        auto& list = grid[key(gx, gy)];
-        for (std::uint32_t j : list)
-          if (sn.areal_boxes[j].intersects(q)) return false;
-        list.push_back(i);
-      }
+      for (std::int64_t gy = gy0; gy <= gy1; ++gy) cells.push_back({key(gx, gy), i});
+  }
+  tbb::parallel_sort(cells.begin(), cells.end());
+  for (std::size_t first = 0; first < cells.size();) {
+    std::size_t last = first + 1;
+    while (last < cells.size() && cells[last].first == cells[first].first) ++last;
+    for (std::size_t j = first; j < last; ++j)
+      for (std::size_t k = first; k < j; ++k)
+        if (boxes[cells[j].second].intersects(boxes[cells[k].second])) return false;
+    first = last;
   }
   return true;
 }
@@ -630,16 +687,20 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
                          std::vector<Piece>& kept) {
   // Without walls, obstacles strictly inside a rectangle and apart from each
   // other are free space's holes as they are: nothing to round or unite.
-  if (!options.force_boolean && sn.walls.empty() && disjoint_inside(sn)) {
+  const bool disjoint = !options.force_boolean && sn.walls.empty() && disjoint_inside(sn);
+  release_free_memory();  // its boxes and grid, before the pieces
+  if (disjoint) {
     std::size_t total = sn.boundary_edges.size();
-    for (const auto& obstacle : sn.areal) total += obstacle.size();
+    for (std::size_t i = 0; i < sn.areal.size(); ++i) total += sn.areal.edge_count(i);
     kept.reserve(total);
     for (const DirectedEdge& e : sn.boundary_edges) TECM_RETURN_IF_ERROR(add_piece(e.a, e.b, SegmentSide::left, kept));
-    for (auto& obstacle : sn.areal) {
-      for (const DirectedEdge& e : obstacle) TECM_RETURN_IF_ERROR(add_piece(e.b, e.a, SegmentSide::left, kept));
-      obstacle = {};  // freed as it goes: a large scene's obstacles are much of the peak
-    }
-    return {};
+    Status s;
+    for (std::size_t i = 0; i < sn.areal.size() && s.ok(); ++i)
+      sn.areal.for_each_edge(i, [&](const IPoint& a, const IPoint& b) {
+        if (s.ok()) s = add_piece(b, a, SegmentSide::left, kept);
+      });
+    sn.areal.clear();
+    return s;
   }
   // Otherwise one arrangement of every edge and wall, snap rounded together,
   // and classified after rounding: a sliver that rounding closes becomes a
@@ -653,7 +714,7 @@ Status free_space_pieces(Snapped& sn, const NormalizeOptions& options, Normalize
   report.hidden_walls += region.outside.size();
   report.snap_rounds = static_cast<std::uint64_t>(region.snap_rounds);
   std::size_t in = sn.boundary.size() + sn.walls.size();
-  for (const auto& obstacle : sn.areal) in += obstacle.size();
+  for (std::size_t i = 0; i < sn.areal.size(); ++i) in += sn.areal.edge_count(i);
   const std::size_t pieces_out = kept.size() + region.outside.size();
   if (pieces_out > in) report.split_pieces += pieces_out - in;
   return {};
@@ -698,20 +759,48 @@ std::vector<IPoint> point_obstacles(std::vector<IPoint>& points, const std::vect
 Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, const std::vector<IPoint>& isolated,
                        Sites& sites) {
   sites.grid = grid;
-  sites.points.reserve(2 * kept.size() + isolated.size());
-  for (const Piece& p : kept) {
-    sites.points.push_back(p.a);
-    sites.points.push_back(p.b);
+  // The pieces' starts, and then the ends and points that are no start (none
+  // where the pieces close up into rings): not every end twice over, which
+  // at 100M segments would be 1.6 GB beside the pieces.
+  std::vector<PackedPoint>& points = sites.points.packed();
+  points.reserve(kept.size());
+  for (const Piece& p : kept) points.push_back(p.a);
+  tbb::parallel_sort(points.begin(), points.end());
+  points.erase(std::unique(points.begin(), points.end()), points.end());
+  tbb::enumerable_thread_specific<std::vector<PackedPoint>> no_start;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), kGrain),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t i = r.begin(); i != r.end(); ++i)
+                        if (!std::binary_search(points.begin(), points.end(), kept[i].b))
+                          no_start.local().push_back(kept[i].b);
+                    });
+  std::vector<PackedPoint> extra;
+  for (const std::vector<PackedPoint>& v : no_start) extra.insert(extra.end(), v.begin(), v.end());
+  no_start.clear();
+  for (const IPoint& q : isolated) {
+    if (!PackedPoint::fits(q)) return Status::internal("normalization produced a coordinate outside int32");
+    extra.emplace_back(q);
   }
-  sites.points.insert(sites.points.end(), isolated.begin(), isolated.end());
-  tbb::parallel_sort(sites.points.begin(), sites.points.end());
-  sites.points.erase(std::unique(sites.points.begin(), sites.points.end()), sites.points.end());
+  if (!extra.empty()) {
+    tbb::parallel_sort(extra.begin(), extra.end());
+    std::vector<PackedPoint> all;
+    all.reserve(points.size() + extra.size());
+    std::set_union(points.begin(), points.end(), extra.begin(), extra.end(), std::back_inserter(all));
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    points = std::move(all);
+  }
+  // Most starts are distinct: copied smaller only when much is left over.
+  if (points.size() < points.capacity() - points.capacity() / 16) points.shrink_to_fit();
+  if (points.size() > kMaxSitePoints || kept.size() > (std::uint64_t{1} << 31))
+    return Status::bad_input(
+        fmt::format("the normalized scene has {} distinct points and {} segments; at most 2^30 "
+                    "points and 2^31 segments are supported: split the world",
+                    points.size(), kept.size()));
   // Most endpoints are shared by two pieces: without this, half the array
   // (160 MB at 10M segments) would stay allocated through the whole build.
-  sites.points.shrink_to_fit();
-  auto index = [&](const IPoint& q) {
-    return static_cast<std::uint32_t>(std::lower_bound(sites.points.begin(), sites.points.end(), q) -
-                                      sites.points.begin());
+  points.shrink_to_fit();
+  auto index = [&](const PackedPoint& q) {
+    return static_cast<std::uint32_t>(std::lower_bound(points.begin(), points.end(), q) - points.begin());
   };
   sites.segments.resize(kept.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kept.size(), kGrain),
@@ -724,10 +813,7 @@ Status canonical_sites(const GridSpec& grid, const std::vector<Piece>& kept, con
     return std::minmax(x.a, x.b) < std::minmax(y.a, y.b);
   });
   sites.isolated.reserve(isolated.size());
-  for (const IPoint& q : isolated) sites.isolated.push_back(index(q));
-  for (const IPoint& q : sites.points)
-    if (std::llabs(q.x) > 2147483647LL || std::llabs(q.y) > 2147483647LL)
-      return Status::internal("normalization produced a coordinate outside int32");
+  for (const IPoint& q : isolated) sites.isolated.push_back(index(PackedPoint(q)));
   if (const std::string why = sites.validate(); !why.empty())
     return Status::internal("normalization broke its own contract (" + why + "): a bug, please report the scene");
   return {};
@@ -770,7 +856,7 @@ Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out
   std::vector<IPoint> isolated = point_obstacles(points, kept, free_edges, report);
   free_edges = {};
   points = {};
-  merge_collinear(kept, isolated, report);
+  merge_collinear(kept, isolated, options.collinear_slab_ends, report);
   Sites sites;
   TECM_RETURN_IF_ERROR(canonical_sites(grid, kept, isolated, sites));
   out = std::move(sites);

@@ -39,6 +39,9 @@ struct NormalizeOptions {
   /// Always run the Boolean operations, even where obstacles are provably
   /// disjoint and inside a rectangular boundary (tests compare both paths).
   bool force_boolean = false;
+  /// The ends of pieces in each slab of the collinear merge's table (0: 4M,
+  /// 64 MB); tests make it small to compare many slabs with one.
+  std::size_t collinear_slab_ends = 0;
   /// Refuse every ring that needs a repair (crosses or touches itself)
   /// instead of taking the region it winds around (--strict).
   bool strict = false;
@@ -46,6 +49,10 @@ struct NormalizeOptions {
   /// no longer reads it: a caller that owns the scene frees it here (a large
   /// scene's coordinates are a fair part of normalization's peak memory).
   std::function<void()> release_scene;
+  /// Called as snapping goes, with the index of the first primitive it still
+  /// needs: such a caller frees what came before (Scene::release_before), so
+  /// that the scene and its snapped form are not resident at once.
+  std::function<void(std::size_t first)> release_scene_before;
 };
 
 Status normalize(const Scene& scene, const NormalizeOptions& options, Sites& out, NormalizeReport& report);

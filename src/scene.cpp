@@ -244,8 +244,18 @@ void Scene::size_hint(std::uint64_t input_bytes) {
   // Generated and hand-written scenes take about 6.5 bytes per value and 50
   // per primitive; reserving once avoids copying (and page-faulting) the
   // arrays as they grow, which otherwise costs more than the parsing.
-  values_.reserve(values_.size() + input_bytes / 6);
   primitives_.reserve(primitives_.size() + input_bytes / 48);
+  blocks_.reserve(blocks_.size() + input_bytes / 6 / kBlockValues + 1);
+}
+
+std::size_t Scene::release_before(std::size_t first) {
+  const std::size_t end = first < primitives_.size() ? primitives_[first].offset >> 32 : blocks_.size();
+  std::size_t bytes = 0;
+  for (; released_ < end; ++released_) {
+    bytes += blocks_[released_].capacity() * sizeof(double);
+    blocks_[released_] = {};
+  }
+  return bytes;
 }
 
 SceneRings scene_rings(const Scene& scene) {
@@ -284,8 +294,14 @@ Status Scene::add(Kind kind, std::span<const double> v, std::uint64_t line) {
     normalized_circle(v, circle);
     v = std::span<const double>(circle, 4);
   }
-  primitives_.push_back({kind, static_cast<std::uint32_t>(v.size()), values_.size(), line});
-  values_.insert(values_.end(), v.begin(), v.end());
+  // Blocks are reserved once and never regrown: no copy, no page faulted twice.
+  if (blocks_.empty() || blocks_.back().capacity() - blocks_.back().size() < v.size()) {
+    blocks_.emplace_back().reserve(std::max(kBlockValues, v.size()));
+  }
+  std::vector<double>& block = blocks_.back();
+  primitives_.push_back({kind, static_cast<std::uint32_t>(v.size()),
+                         (static_cast<std::uint64_t>(blocks_.size() - 1) << 32) | block.size(), line});
+  block.insert(block.end(), v.begin(), v.end());
   counts_.add(kind, v);
   const Bbox b = primitive_bbox(kind, v);
   bbox_.add(b);
@@ -295,11 +311,13 @@ Status Scene::add(Kind kind, std::span<const double> v, std::uint64_t line) {
 }
 
 bool operator==(const Scene& a, const Scene& b) {
-  if (a.primitives_.size() != b.primitives_.size() || a.values_ != b.values_) return false;
+  if (a.primitives_.size() != b.primitives_.size()) return false;
   for (std::size_t i = 0; i < a.primitives_.size(); ++i) {
     const Primitive& p = a.primitives_[i];
     const Primitive& q = b.primitives_[i];
-    if (p.kind != q.kind || p.count != q.count || p.offset != q.offset) return false;
+    if (p.kind != q.kind || p.count != q.count) return false;
+    const auto u = a.values(p), w = b.values(q);
+    if (!std::equal(u.begin(), u.end(), w.begin())) return false;
   }
   return true;
 }

@@ -75,7 +75,8 @@ class SceneSink {
   virtual void size_hint(std::uint64_t /*input_bytes*/) {}
 };
 
-/// One stored primitive: `count` values from `offset` in Scene::values.
+/// One stored primitive: `count` values at `offset` in Scene's storage (its
+/// block in the high 32 bits, the place in the block in the low 32).
 struct Primitive {
   Kind kind;
   std::uint32_t count;
@@ -102,8 +103,14 @@ class Scene final : public SceneSink {
 
   const std::vector<Primitive>& primitives() const { return primitives_; }
   std::span<const double> values(const Primitive& p) const {
-    return {values_.data() + p.offset, p.count};
+    return {blocks_[p.offset >> 32].data() + (p.offset & 0xffffffffu), p.count};
   }
+  /// Frees the values of the primitives before primitives()[first] (whole
+  /// blocks of 16 MiB): for a reader that is done with them, such as
+  /// normalization snapping a scene it owns, so that the scene and what it
+  /// becomes are not resident at once.  Reading those values afterwards is
+  /// undefined.  Returns the bytes freed.
+  std::size_t release_before(std::size_t first);
   SceneCounts counts() const { return counts_; }
   /// The bounding box of everything, circles by their polygon's corners.
   Bbox bbox() const { return bbox_; }
@@ -117,8 +124,10 @@ class Scene final : public SceneSink {
   friend bool operator==(const Scene& a, const Scene& b);
 
  private:
+  static constexpr std::size_t kBlockValues = std::size_t{1} << 21;
   std::vector<Primitive> primitives_;
-  std::vector<double> values_;
+  std::vector<std::vector<double>> blocks_;  ///< values, a primitive never split across two
+  std::size_t released_ = 0;                 ///< blocks_[0, released_) are freed
   SceneCounts counts_;
   SequenceRules rules_;
   Bbox bbox_;

@@ -6,6 +6,19 @@
 
 namespace tecm {
 
+std::optional<IBox> integer_bounds(const SitePoints& points) {
+  if (points.empty()) return std::nullopt;
+  const PackedPoint first = points.packed().front();
+  std::int32_t x0 = first.x, y0 = first.y, x1 = first.x, y1 = first.y;
+  for (const PackedPoint& p : points.packed()) {
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x);
+    y1 = std::max(y1, p.y);
+  }
+  return IBox{x0, y0, x1, y1};
+}
+
 std::string Sites::validate() const {
   for (std::size_t i = 1; i < points.size(); ++i)
     if (!(points[i - 1] < points[i])) return fmt::format("points not sorted and unique at {}", i);

@@ -4,7 +4,12 @@
 // coordinate of the input again.
 #pragma once
 
+#include <compare>
+#include <cstddef>
 #include <cstdint>
+#include <initializer_list>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,11 +24,93 @@ enum class SegmentSide : std::uint8_t {
   both = 2,  ///< free on both sides: a thin wall (polyline, segment, zero-area polygon)
 };
 
+/// The most points a normalized scene may have: a segment's second end and
+/// its side share 32 bits (8 bytes a segment instead of 12).
+inline constexpr std::uint64_t kMaxSitePoints = std::uint64_t{1} << 30;
+
 struct SiteSegment {
-  std::uint32_t a = 0, b = 0;  ///< indices into Sites::points, directed a -> b
-  SegmentSide side = SegmentSide::left;
+  SiteSegment() = default;
+  /// `end` must be below kMaxSitePoints.
+  SiteSegment(std::uint32_t start, std::uint32_t end, SegmentSide free = SegmentSide::left)
+      : a(start), b(end & (kMaxSitePoints - 1)), side(free) {}
+  std::uint32_t a = 0;       ///< index into Sites::points: the start
+  std::uint32_t b : 30 = 0;  ///< ... the end (a -> b)
+  SegmentSide side : 2 = SegmentSide::left;
   friend bool operator==(const SiteSegment&, const SiteSegment&) = default;
 };
+static_assert(sizeof(SiteSegment) == 8);
+
+/// The sites' points, 8 bytes each (PackedPoint), read as IPoint: the
+/// largest array of a big build (at 100M segments, 800 MB instead of 1.6 GB).
+/// Normalization and the file reader keep every point within int32, the
+/// precondition of every function here that stores one.  Iterators give
+/// points by value.
+class SitePoints {
+ public:
+  using value_type = IPoint;
+  using size_type = std::size_t;
+
+  class const_iterator {
+   public:
+    using iterator_category = std::random_access_iterator_tag;
+    using value_type = IPoint;
+    using difference_type = std::ptrdiff_t;
+    using pointer = void;
+    using reference = IPoint;
+    const_iterator() = default;
+    explicit const_iterator(const PackedPoint* p) : p_(p) {}
+    IPoint operator*() const { return *p_; }
+    IPoint operator[](difference_type n) const { return p_[n]; }
+    const_iterator& operator++() { return ++p_, *this; }
+    const_iterator& operator--() { return --p_, *this; }
+    const_iterator operator++(int) { return const_iterator(p_++); }
+    const_iterator operator--(int) { return const_iterator(p_--); }
+    const_iterator& operator+=(difference_type n) { return p_ += n, *this; }
+    const_iterator& operator-=(difference_type n) { return p_ -= n, *this; }
+    friend const_iterator operator+(const_iterator i, difference_type n) { return i += n; }
+    friend const_iterator operator+(difference_type n, const_iterator i) { return i += n; }
+    friend const_iterator operator-(const_iterator i, difference_type n) { return i -= n; }
+    friend difference_type operator-(const_iterator a, const_iterator b) { return a.p_ - b.p_; }
+    friend bool operator==(const_iterator a, const_iterator b) { return a.p_ == b.p_; }
+    friend auto operator<=>(const_iterator a, const_iterator b) { return a.p_ <=> b.p_; }
+
+   private:
+    const PackedPoint* p_ = nullptr;
+  };
+  using iterator = const_iterator;
+
+  SitePoints() = default;
+  SitePoints(std::initializer_list<IPoint> points) { *this = points; }
+  SitePoints& operator=(std::initializer_list<IPoint> points) {
+    p_.clear();
+    for (const IPoint& p : points) p_.emplace_back(p);
+    return *this;
+  }
+
+  std::size_t size() const { return p_.size(); }
+  bool empty() const { return p_.empty(); }
+  IPoint operator[](std::size_t i) const { return p_[i]; }
+  IPoint front() const { return p_.front(); }
+  IPoint back() const { return p_.back(); }
+  const_iterator begin() const { return const_iterator(p_.data()); }
+  const_iterator end() const { return const_iterator(p_.data() + p_.size()); }
+
+  void push_back(const IPoint& p) { p_.emplace_back(p); }
+  void set(std::size_t i, const IPoint& p) { p_[i] = PackedPoint(p); }
+  void reserve(std::size_t n) { p_.reserve(n); }
+  void clear() { p_.clear(); }
+  /// The stored array, to fill, sort or send as it is.
+  std::vector<PackedPoint>& packed() { return p_; }
+  const std::vector<PackedPoint>& packed() const { return p_; }
+
+  friend bool operator==(const SitePoints&, const SitePoints&) = default;
+
+ private:
+  std::vector<PackedPoint> p_;
+};
+
+/// The bounding box of the sites' points (closed); none for no points.
+std::optional<IBox> integer_bounds(const SitePoints& points);
 
 /// What normalization changed, for the report and for tests.
 struct NormalizeReport {
@@ -60,7 +147,7 @@ struct NormalizeReport {
 /// segments by their (smaller, larger) endpoint indices.
 struct Sites {
   GridSpec grid;
-  std::vector<IPoint> points;          ///< every segment endpoint and every isolated point, unique, sorted
+  SitePoints points;                   ///< every segment endpoint and every isolated point, unique, sorted
   std::vector<SiteSegment> segments;   ///< pairwise non-crossing, meeting only at endpoints
   std::vector<std::uint32_t> isolated; ///< indices of points that are point obstacles (not segment ends)
 

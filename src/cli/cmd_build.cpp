@@ -502,7 +502,7 @@ void add_build_command(CLI::App& app, std::function<Status()>& run, Comm* comm) 
            "--rank-input", [o](const std::string& v) { o->broadcast_sites = v == "broadcast"; },
            "How the ranks get the sites: read (the default: every rank reads and normalizes the scene, and only "
            "portals travel) or broadcast (rank 0 alone reads and normalizes, then sends every rank the sites: "
-           "about 28 bytes a segment to each; docs/MPI.md)")
+           "about 16 bytes a segment to each; docs/MPI.md)")
         ->check(CLI::IsMember({"read", "broadcast"}))
         ->type_name("read|broadcast");
   cmd->callback([o, &run, comm] { run = [o, comm] { return run_build(*o, comm); }; });

@@ -455,7 +455,7 @@ Status broadcast_sites(Comm& comm, Sites& sites) {
   if (comm.rank() == 0) {
     ByteWriter w;
     w.put(sites.grid);
-    w.put_vector(sites.points);
+    w.put_vector(sites.points.packed());
     w.put_vector(sites.segments);
     w.put_vector(sites.isolated);
     bytes = std::move(w.bytes());
@@ -463,7 +463,7 @@ Status broadcast_sites(Comm& comm, Sites& sites) {
   comm.broadcast(0, bytes);
   if (comm.rank() == 0) return {};
   ByteReader r(bytes);
-  if (!r.get(sites.grid) || !r.get_vector(sites.points) || !r.get_vector(sites.segments) ||
+  if (!r.get(sites.grid) || !r.get_vector(sites.points.packed()) || !r.get_vector(sites.segments) ||
       !r.get_vector(sites.isolated) || !r.done())
     return Status::internal("distributed build: damaged sites from rank 0");
   if (const std::string bad = sites.validate(); !bad.empty())

@@ -196,11 +196,20 @@ namespace {
 
 using namespace stages;
 
+/// `owned`: the scene when the build may free it as it goes (else null).
 Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out,
-                       const std::function<void()>& release) {
+                       const std::function<void()>& release, Scene* owned) {
   const BuildContext::Stage stage(bc, "normalize");
   NormalizeOptions n;
   n.release_scene = release;  // the scene goes once it is snapped
+  if (owned)                  // and its values as they are
+    n.release_scene_before = [owned, freed = std::size_t{0}](std::size_t first) mutable {
+      // Given back every 128 MiB: the allocator keeps what is freed (src/cli/memory.h).
+      if ((freed += owned->release_before(first)) >= (std::size_t{128} << 20)) {
+        release_free_memory();
+        freed = 0;
+      }
+    };
   n.grid = options.grid;
   n.strict = options.strict;
   n.source = options.source;
@@ -377,7 +386,7 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
 }
 
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
-           const std::function<void()>& release = {}, const TileMajorOutput* stream = nullptr) {
+           const std::function<void()>& release = {}, const TileMajorOutput* stream = nullptr, Scene* owned = nullptr) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
     return Status::usage(
@@ -403,11 +412,11 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   auto work = [&] {
     out.threads = tbb::this_task_arena::max_concurrency();
     if (comm && options.broadcast_sites) {  // rank 0 normalizes for all
-      if (comm->rank() == 0) result = normalize_stage(scene, options, bc, out, release);
+      if (comm->rank() == 0) result = normalize_stage(scene, options, bc, out, release, owned);
       result = agree(*comm, result);
       if (result.ok()) result = broadcast_sites(*comm, out.sites);
     } else {
-      result = normalize_stage(scene, options, bc, out, release);
+      result = normalize_stage(scene, options, bc, out, release, owned);
       if (comm) result = agree(*comm, result);  // every rank goes on, or none
     }
     if (!result.ok()) return;
@@ -445,7 +454,8 @@ Status build(const Scene& scene, const BuildOptions& options, BuildResult& out) 
 }
 
 Status build(Scene&& scene, const BuildOptions& options, BuildResult& out) {
-  return run(scene, options, out, false, [&scene] { scene = Scene{}; });
+  return run(
+      scene, options, out, false, [&scene] { scene = Scene{}; }, nullptr, &scene);
 }
 
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
@@ -454,7 +464,7 @@ Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildR
 
 Status build_tile_major(Scene&& scene, const BuildOptions& options, const TileMajorOutput& output, BuildResult& out) {
   return run(
-      scene, options, out, false, [&scene] { scene = Scene{}; }, &output);
+      scene, options, out, false, [&scene] { scene = Scene{}; }, &output, &scene);
 }
 
 Status build_tile_major(const Scene& scene, const BuildOptions& options, const TileMajorOutput& output,

@@ -179,7 +179,8 @@ TEST(Validate, TheFastFourSiteTestAgreesWithGmpOnEveryDegenerateVertex) {
     const auto key = d.sites_of(v);
     if (key.size() < 4 || is_segment_site(key[0])) continue;
     Sites moved = s;
-    moved.points[site_index(key[0])].x += 1 << 10;
+    const IPoint q = moved.points[site_index(key[0])];
+    moved.points.set(site_index(key[0]), {q.x + (1 << 10), q.y});
     KeyPoint gmp;
     (void)ExactVertex::of(moved, key, d.vertex_hint[v], gmp);
     const std::optional<KeyPoint> fast = one_point_fast(moved, key, d.vertex_hint[v]);

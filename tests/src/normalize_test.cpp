@@ -5,6 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "tiled_ecm/io/pri_reader.h"
 #include "tests/test_geometry.h"
@@ -502,6 +506,83 @@ TEST(Normalize, ObstaclesFarOutsideTheBoundaryNeitherChooseNorBreakTheGrid) {
   const Sites crossing = norm(room + "rect 90 90 400 400\n", &r3, 0);
   EXPECT_EQ(r3.clipped, 1u);
   EXPECT_GT(crossing.grid.step, plain.grid.step);
+}
+
+}  // namespace
+}  // namespace tecm
+
+namespace tecm {
+namespace {
+
+/// Rooms of polygons with a collinear vertex on every edge, and walls of
+/// four collinear points in random directions, either way round, some of
+/// them crossing (so that the Boolean path splits them).
+std::string collinear_scene(int cells, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> d(-2, 2);
+  std::string text = fmt::format("boundary 0 0 {0} 0 {0} {0} 0 {0}\n", 20 * cells);
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j) {
+      const int x = 20 * i, y = 20 * j;
+      text += fmt::format("polygon {} {} {} {} {} {} {} {} {} {} {} {} {} {} {} {}\n", x + 2, y + 2, x + 4, y + 2,
+                          x + 6, y + 2, x + 6, y + 4, x + 6, y + 6, x + 4, y + 6, x + 2, y + 6, x + 2, y + 4);
+      int dx = d(rng), dy = d(rng);
+      if (dx == 0 && dy == 0) dx = 1;
+      const int s = rng() % 2 ? 1 : -1;
+      const double cx = x + 14, cy = y + 14;
+      text += fmt::format("polyline {} {} {} {} {} {} {} {}\n", cx - s * dx, cy - s * dy, cx - s * dx / 2.0,
+                          cy - s * dy / 2.0, cx, cy, cx + s * dx, cy + s * dy);
+      if ((i + j) % 5 == 0) text += fmt::format("segment {} {} {} {}\n", cx - 3, cy + 0.5, cx + 3, cy + 0.5);
+    }
+  return text;
+}
+
+TEST(Normalize, CollinearMergeInSlabsEqualsOneTable) {
+  for (bool boolean : {false, true})
+    for (std::uint32_t seed : {1u, 2u}) {
+      const Scene scene = parse(collinear_scene(24, seed));
+      NormalizeOptions o;
+      o.force_boolean = boolean;
+      Sites one;
+      NormalizeReport r1;
+      ASSERT_TRUE(normalize(scene, o, one, r1).ok());
+      EXPECT_GT(r1.collinear_vertices, 1000u) << "the scene must have collinear vertices to merge";
+      for (std::size_t slab : {8u, 100u, 1000u}) {
+        o.collinear_slab_ends = slab;
+        Sites many;
+        NormalizeReport r;
+        ASSERT_TRUE(normalize(scene, o, many, r).ok());
+        EXPECT_EQ(r.collinear_vertices, r1.collinear_vertices) << "slabs of " << slab;
+        EXPECT_EQ(many.points, one.points) << "slabs of " << slab;
+        EXPECT_EQ(many.segments, one.segments) << "slabs of " << slab;
+      }
+    }
+}
+
+TEST(Normalize, ReleasingTheSceneAsItIsSnappedGivesTheSameSites) {
+  // 360,000 squares: 2.9M values, more than one of the scene's blocks.
+  Scene scene;
+  ASSERT_TRUE(scene.add(Kind::boundary, std::vector<double>{0, 0, 6000, 0, 6000, 6000, 0, 6000}).ok());
+  for (int i = 0; i < 600; ++i)
+    for (int j = 0; j < 600; ++j) {
+      const double x = 10 * i + 2, y = 10 * j + 2;
+      ASSERT_TRUE(scene.add(Kind::polygon, std::vector<double>{x, y, x + 5, y, x + 5, y + 5 + (i % 3), x, y + 5}).ok());
+    }
+  Sites kept, released;
+  NormalizeReport rk, rr;
+  NormalizeOptions o;
+  ASSERT_TRUE(normalize(scene, o, kept, rk).ok());
+  std::size_t freed = 0, calls = 0;
+  o.release_scene_before = [&](std::size_t first) {
+    ++calls;
+    freed += scene.release_before(first);
+  };
+  ASSERT_TRUE(normalize(scene, o, released, rr).ok());
+  EXPECT_GT(calls, 1u);
+  EXPECT_GE(freed, std::size_t{16} << 20) << "a block of the scene's values was freed while snapping";
+  EXPECT_EQ(released.points, kept.points);
+  EXPECT_EQ(released.segments, kept.segments);
+  EXPECT_EQ(describe(rr), describe(rk));
 }
 
 }  // namespace

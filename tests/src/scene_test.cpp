@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace tecm {
 namespace {
@@ -108,6 +109,48 @@ TEST(Scene, StoresCountsAndBoxes) {
   EXPECT_FALSE(s.add(Kind::boundary, std::vector<double>{0, 0, 1, 0, 1, 1}).ok());
   EXPECT_FALSE(s.add(Kind::segment, std::vector<double>{0, 0, 1}).ok());
   EXPECT_EQ(s.primitives().size(), 6u) << "a refused primitive is not stored";
+}
+
+TEST(Scene, ReleasesWholeBlocksBeforeAPrimitiveAndKeepsTheRest) {
+  // 2.5M values: the 16 MiB blocks hold 2^21 each, and a primitive is never split.
+  Scene scene;
+  std::vector<double> big(600000, 1.0);
+  for (std::size_t i = 0; i < big.size(); i += 2) big[i] = static_cast<double>(i);
+  for (int k = 0; k < 4; ++k) {
+    big[1] = k;
+    ASSERT_TRUE(scene.add(Kind::polyline, big).ok());
+  }
+  ASSERT_TRUE(scene.add(Kind::segment, std::vector<double>{1, 2, 3, 4}).ok());
+  const Scene copy = scene;
+  EXPECT_TRUE(copy == scene);
+  // The fourth polyline did not fit beside three: it starts the second block.
+  EXPECT_EQ(scene.release_before(2), 0u) << "the first block still holds primitive 2";
+  EXPECT_EQ(scene.release_before(3), (std::size_t{1} << 21) * sizeof(double));
+  EXPECT_EQ(scene.release_before(3), 0u) << "freed once";
+  const auto v = scene.values(scene.primitives()[3]);
+  ASSERT_EQ(v.size(), big.size());
+  EXPECT_EQ(v[1], 3.0);
+  EXPECT_EQ(v[598], 598.0);
+  const auto s = scene.values(scene.primitives()[4]);
+  EXPECT_EQ(std::vector<double>(s.begin(), s.end()), (std::vector<double>{1, 2, 3, 4}));
+  EXPECT_EQ(scene.release_before(scene.primitives().size()), (std::size_t{1} << 21) * sizeof(double));
+}
+
+TEST(Scene, EqualityComparesValuesNotWhereTheyAreStored) {
+  Scene a, b;
+  ASSERT_TRUE(a.add(Kind::polygon, std::vector<double>(2000000, 0.0)).ok());  // fills most of a block
+  ASSERT_TRUE(b.add(Kind::polygon, std::vector<double>(2000000, 0.0)).ok());
+  ASSERT_TRUE(a.add(Kind::segment, std::vector<double>{0, 0, 1, 1}).ok());
+  EXPECT_FALSE(a == b);
+  ASSERT_TRUE(b.add(Kind::segment, std::vector<double>{0, 0, 1, 1}).ok());
+  EXPECT_TRUE(a == b);
+  Scene c;
+  ASSERT_TRUE(c.add(Kind::polygon, std::vector<double>(2000000, 0.0)).ok());
+  Scene d = c;  // a copy's block has no room left: the segment goes to a second block
+  ASSERT_TRUE(d.add(Kind::segment, std::vector<double>{0, 0, 1, 1}).ok());
+  EXPECT_TRUE(d == a);
+  ASSERT_TRUE(c.add(Kind::segment, std::vector<double>{0, 0, 1, 2}).ok());
+  EXPECT_FALSE(c == a);
 }
 
 TEST(WalkableBox, BoundaryOrGrownObstacles) {

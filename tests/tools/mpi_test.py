@@ -127,7 +127,8 @@ class Mpi(unittest.TestCase):
         # Progress on rank 0 counts every rank's tiles.
         self.assertIn(f"tiles {stats['tiles']['count']}/{stats['tiles']['count']}", err)
         # Rank 0 reading alone and broadcasting the sites: the same file, and
-        # the sites among what was exchanged (about 28 bytes a segment to each).
+        # the sites among what was exchanged (about 16 bytes a segment to each:
+        # an 8-byte point and an 8-byte segment).
         rc, out, err = mpirun(3, scene, "--tile", "64", "--threads", "1", "--rank-input", "broadcast", "-o",
                               self.path("b.ecm.h5"), "--stats", self.path("b.json"))
         self.assertEqual(rc, 0, err)
@@ -135,7 +136,7 @@ class Mpi(unittest.TestCase):
         with open(self.path("b.json")) as f:
             broadcast = json.load(f)
         segments = stats["sites"]["segments"]
-        self.assertGreater(broadcast["build"]["exchanged_bytes"], stats["build"]["exchanged_bytes"] + 2 * 20 * segments)
+        self.assertGreater(broadcast["build"]["exchanged_bytes"], stats["build"]["exchanged_bytes"] + 2 * 14 * segments)
         self.assertEqual(self.leftovers(), [])
 
     def test_a_bad_tile_on_any_rank_stops_every_rank(self):
