@@ -9,7 +9,7 @@
 #
 # stream: the tile-major build (--format 2, issue 16) next to the in-memory
 # one on gen huge (1M segments; stream-full adds 10M, and 100M with
-# TECM_HUGE_100M=1: about 40 minutes and 14 GB of scene and file), 2 threads,
+# TECM_HUGE_100M=1: about 55 minutes, two builds, and 38 GB of scene and file), 2 threads,
 # at --tile 4096 and --tile auto: wall, CPU, peak RSS, cost per segment, and
 # the file's bytes per segment (format 2 also with --deflate 4).
 # quick: city of ~200k segments, tiles 1024 and 4096, for a smoke check.
