@@ -11,6 +11,7 @@ add_library(tecm_core STATIC
   medial_axis.cpp
   memory.cpp
   normalize.cpp
+  normalize_steps.cpp
   point_location.cpp
   scene.cpp
   sites.cpp
