@@ -205,9 +205,9 @@ inline Status read_optional_string(hid_t on, const char* name, std::string& valu
   return exists > 0 ? read_string(on, name, value, path) : Status{};
 }
 
-/// The root attributes (format_version `version`) and /obstacles of `file`.
-/// The file's attributes and /obstacles: from `file`'s arrays, or, given
-/// `sites`, from the sites themselves a block at a time.
+/// The root attributes (format_version `version`) and /obstacles: from
+/// `file`'s arrays, or, given `sites`, from the sites themselves a block of
+/// chunks at a time (the same bytes).
 Status write_header(hid_t f, const std::string& path, const EcmFile& file, int version, int deflate,
                     const Sites* sites = nullptr);
 

@@ -26,7 +26,6 @@ class ArealStore {
     items_.reserve(rings);
     points_.reserve(vertices);
   }
-  bool empty() const { return items_.empty(); }
 
   /// Adds a simple ring: its edges ring[i] -> ring[i + 1] (and the last
   /// back to the first), each turned round if `reversed` (so a clockwise
@@ -77,14 +76,6 @@ class ArealStore {
       else
         f(a, b);
     }
-  }
-
-  /// Obstacle i's edges (a copy).
-  std::vector<DirectedEdge> edges(std::size_t i) const {
-    std::vector<DirectedEdge> out;
-    out.reserve(edge_count(i));
-    for_each_edge(i, [&](const IPoint& a, const IPoint& b) { out.push_back({a, b}); });
-    return out;
   }
 
   /// The box of obstacle i's edges' start points (its vertices).

@@ -198,11 +198,11 @@ using namespace stages;
 
 /// `owned`: the scene when the build may free it as it goes (else null).
 Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildContext& bc, BuildResult& out,
-                       const std::function<void()>& release, Scene* owned) {
+                       Scene* owned) {
   const BuildContext::Stage stage(bc, "normalize");
   NormalizeOptions n;
-  n.release_scene = release;  // the scene goes once it is snapped
-  if (owned)                  // and its values as they are
+  if (owned) {  // the scene's values go as they are snapped, and the rest after
+    n.release_scene = [owned] { *owned = Scene{}; };
     n.release_scene_before = [owned, freed = std::size_t{0}](std::size_t first) mutable {
       // Given back every 128 MiB: the allocator keeps what is freed (src/cli/memory.h).
       if ((freed += owned->release_before(first)) >= (std::size_t{128} << 20)) {
@@ -210,6 +210,7 @@ Status normalize_stage(const Scene& scene, const BuildOptions& options, BuildCon
         freed = 0;
       }
     };
+  }
   n.grid = options.grid;
   n.strict = options.strict;
   n.source = options.source;
@@ -385,8 +386,10 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
                 : tiled(backend, options, steps, bc, out);
 }
 
-Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single,
-           const std::function<void()>& release = {}, const TileMajorOutput* stream = nullptr, Scene* owned = nullptr) {
+/// `owned`: `scene` itself when the caller gave it up (build(Scene&&)):
+/// normalization frees it as it snaps it.
+Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single, Scene* owned = nullptr,
+           const TileMajorOutput* stream = nullptr) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
   if (!(options.tile >= 0) || !std::isfinite(options.tile))
     return Status::usage(
@@ -412,11 +415,11 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   auto work = [&] {
     out.threads = tbb::this_task_arena::max_concurrency();
     if (comm && options.broadcast_sites) {  // rank 0 normalizes for all
-      if (comm->rank() == 0) result = normalize_stage(scene, options, bc, out, release, owned);
+      if (comm->rank() == 0) result = normalize_stage(scene, options, bc, out, owned);
       result = agree(*comm, result);
       if (result.ok()) result = broadcast_sites(*comm, out.sites);
     } else {
-      result = normalize_stage(scene, options, bc, out, release, owned);
+      result = normalize_stage(scene, options, bc, out, owned);
       if (comm) result = agree(*comm, result);  // every rank goes on, or none
     }
     if (!result.ok()) return;
@@ -454,8 +457,7 @@ Status build(const Scene& scene, const BuildOptions& options, BuildResult& out) 
 }
 
 Status build(Scene&& scene, const BuildOptions& options, BuildResult& out) {
-  return run(
-      scene, options, out, false, [&scene] { scene = Scene{}; }, nullptr, &scene);
+  return run(scene, options, out, false, &scene);
 }
 
 Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildResult& out) {
@@ -463,13 +465,12 @@ Status build_single_tile(const Scene& scene, const BuildOptions& options, BuildR
 }
 
 Status build_tile_major(Scene&& scene, const BuildOptions& options, const TileMajorOutput& output, BuildResult& out) {
-  return run(
-      scene, options, out, false, [&scene] { scene = Scene{}; }, &output, &scene);
+  return run(scene, options, out, false, &scene, &output);
 }
 
 Status build_tile_major(const Scene& scene, const BuildOptions& options, const TileMajorOutput& output,
                         BuildResult& out) {
-  return run(scene, options, out, false, {}, &output);
+  return run(scene, options, out, false, nullptr, &output);
 }
 
 }  // namespace tecm

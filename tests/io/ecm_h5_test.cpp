@@ -6,7 +6,9 @@
 #include <thread>
 
 #include <cstring>
+#include <vector>
 
+#include "tiled_ecm/io/h5_common.h"
 #include "tiled_ecm/src/pipeline/pipeline.h"
 #include "tests/test_util.h"
 
@@ -26,6 +28,53 @@ EcmFile built(gen::Family family, std::uint64_t size) {
   t.seconds = 0.25;
   f.tiles.push_back(t);
   return f;
+}
+
+/// A whole dataset of `file`, as elements of the native type `type`.
+template <class T>
+std::vector<T> read_all(const std::string& path, const char* name, hid_t type) {
+  h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  h5::Handle d(H5Dopen2(f.get(), name, H5P_DEFAULT), H5Dclose);
+  h5::Handle space(H5Dget_space(d.get()), H5Sclose);
+  const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get()));
+  std::vector<T> out(n);
+  if (n > 0 && H5Dread(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) out.clear();
+  return out;
+}
+
+TEST(EcmH5, ObstaclesWrittenFromTheSitesBlockByBlockAreSetObstaclesRows) {
+  // Two blocks of the writer (16 chunks of 65536 rows each) and part of a
+  // third, against the arrays set_obstacles makes and the one-write path.
+  test::TempDir dir;
+  Sites s;
+  s.grid.step = 0.5;
+  s.grid.origin = {3, -7};
+  const std::uint32_t n = 2 * 16 * 65536 + 12345;
+  for (std::uint32_t i = 0; i < n; ++i) s.points.push_back({i, static_cast<std::int64_t>(i * 7919u % 1000u) - 500});
+  for (std::uint32_t i = 0; i + 1 < n; ++i)
+    s.segments.push_back({i, i + 1, i % 3 ? SegmentSide::left : SegmentSide::both});
+  s.isolated = {5, 17};
+  EcmFile ref;
+  set_obstacles(s, ref);
+  std::string paths[2];
+  for (int blocks = 0; blocks < 2; ++blocks) {
+    paths[blocks] = dir.file(blocks ? "blocks.h5" : "whole.h5");
+    h5::silence_hdf5();
+    h5::Handle f(H5Fcreate(paths[blocks].c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    ASSERT_TRUE(f.ok());
+    ASSERT_TRUE(h5::write_header(f.get(), paths[blocks], ref, 2, 0, blocks ? &s : nullptr).ok());
+  }
+  for (const std::string& path : paths) {
+    const auto vertices = read_all<double>(path, "/obstacles/vertices", H5T_NATIVE_DOUBLE);
+    ASSERT_EQ(vertices.size(), 2 * ref.site_points.size()) << path;
+    for (std::size_t i = 0; i < ref.site_points.size(); ++i)
+      ASSERT_TRUE(vertices[2 * i] == ref.site_points[i].x && vertices[2 * i + 1] == ref.site_points[i].y)
+          << path << " row " << i;
+    EXPECT_EQ(read_all<std::uint32_t>(path, "/obstacles/segments", H5T_NATIVE_UINT32), ref.segment_ends) << path;
+    EXPECT_EQ(read_all<std::uint8_t>(path, "/obstacles/segment_sides", H5T_NATIVE_UINT8), ref.segment_sides) << path;
+    EXPECT_EQ(read_all<std::uint32_t>(path, "/obstacles/points", H5T_NATIVE_UINT32), ref.isolated) << path;
+  }
+  EXPECT_EQ(test::slurp(paths[0]), test::slurp(paths[1])) << "the same bytes, written whole or by blocks";
 }
 
 TEST(EcmH5, ReadingBackGivesAnEqualEcm) {
