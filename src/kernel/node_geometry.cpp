@@ -191,13 +191,46 @@ IPoint local_shapes(const Sites& sites, std::span<const SiteId> ids, std::vector
 }
 }  // namespace
 
+namespace {
+/// How far (in radii, plus one step) a node may lie from the origin of its
+/// equations before it is solved again about itself.
+constexpr LD kRecentre = 64;
+
+void shift_shapes(std::vector<SiteShape>& shapes, const IPoint& by) {
+  for (SiteShape& sh : shapes) {
+    sh.p = {sh.p.x - by.x, sh.p.y - by.y};
+    sh.q = {sh.q.x - by.x, sh.q.y - by.y};
+  }
+}
+}  // namespace
+
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
   thread_local std::vector<SiteShape> shapes;
-  const IPoint ref = local_shapes(sites, ids, shapes);
+  IPoint ref = local_shapes(sites, ids, shapes);
   const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
-  const bool solved = solve_local(shapes, local_hint, out);
-  if (solved) out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
-  return solved;
+  if (!solve_local(shapes, local_hint, out)) return false;
+  // A node far from the first site's point, where that origin makes the
+  // equations' constants large (h = n.p of a segment 10^8 steps away): an
+  // ill-conditioned node (two nearly collinear walls, condition 10^8) then
+  // loses h's rounding times the condition, 10^-4 steps where the exact node
+  // rounded to doubles is at 10^-8.  Solved again about the grid point nearest
+  // the first solution, with that solution as the hint, the constants are the
+  // size of the node's own neighbourhood.  The first solution depends on the
+  // sites alone (and the hint's choice of sides and roots, as before), so the
+  // second is as canonical; it is kept only if it is the same node.
+  if (std::max(std::fabs(out.q.x), std::fabs(out.q.y)) > kRecentre * (out.r + 1)) {
+    const IPoint c{std::llround(out.q.x), std::llround(out.q.y)};
+    shift_shapes(shapes, c);
+    const LPoint near{out.q.x - static_cast<LD>(c.x), out.q.y - static_cast<LD>(c.y)};
+    NodeSolution again;
+    if (solve_local(shapes, {static_cast<double>(near.x), static_cast<double>(near.y)}, again) &&
+        std::hypot(again.q.x - near.x, again.q.y - near.y) <= 1e-2L * (out.r + 1)) {
+      out = again;
+      ref = {ref.x + c.x, ref.y + c.y};
+    }
+  }
+  out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
+  return true;
 }
 
 int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution* out, int cap) {

@@ -31,16 +31,11 @@ Scene read_scene(const std::string& path) {
   return scene;
 }
 
-/// What expect_exact asks beyond check, CGAL and the tiled build.
-enum class Floor { required, open };
-
-/// Passes check_ecm against the scene as written (and, required, is at the
-/// precision floor).
-void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name, Floor floor = Floor::required) {
+/// Passes check_ecm against the scene as written, at the precision floor.
+void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
   const CheckReport report = test::check_result(scene, r);
   EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count
                            << " failures; first: " << test::first_failure(report);
-  if (floor == Floor::open) return;
   // Precision at its floor: the stored nodes' mean Held imprecision within
   // 1.5x of the exact nodes rounded to doubles (MPFR), over the same nodes.
   EXPECT_GT(report.floor_nodes, 0u) << name;
@@ -48,14 +43,14 @@ void expect_checked(const Scene& scene, const BuildResult& r, const std::string&
       << name << ": mean " << report.floor_held_mean << " against a floor of " << report.floor_mean;
 }
 
-void expect_exact(const std::string& path, bool with_cgal, double tile, Floor floor = Floor::required) {
+void expect_exact(const std::string& path, bool with_cgal, double tile) {
   SCOPED_TRACE(path);
   const Scene scene = read_scene(path);
   BuildOptions boost;
   BuildResult a;
   const Status s = build_single_tile(scene, boost, a);
   ASSERT_TRUE(s.ok()) << s.to_string();
-  expect_checked(scene, a, path, floor);
+  expect_checked(scene, a, path);
   if (with_cgal) {
     BuildOptions cgal;
     cgal.backend = "cgal";
@@ -299,20 +294,18 @@ TEST(Exactness, AWallBentBelowAWorldUlpPassesTheChecker) {
 // their closest points from its own sample of that line, which two nearly
 // collinear walls place 2e-11 off it; a line's sides are now taken of its
 // chord, from node to node.
+//
+// The same scenes missed the precision floor: their nodes' mean Held
+// imprecision was 40 to 10,000 times it (3.4e-6 against 3.2e-10 on the
+// smallest).  One vertex of the bend's two walls and a wall 10^8 steps long
+// was solved about that wall's far end, whose constants (h = n.p, 10^16)
+// rounded by 10^-20 of themselves, times the bend's condition of 10^8, put
+// it 1.8e-4 steps off; the canonical routine now solves such a node again
+// about itself, and it is its exact place rounded.
 constexpr const char* kBentWallScenes[] = {"sample_off_a_bent_wall", "fuzz_seed138_scene33_sample_off_a_bent_wall",
                                            "fuzz_seed144_scene31_sample_off_a_bent_wall"};
 
-TEST(Exactness, SidesOfALineBetweenBentWallsAreTakenOfItsChord) {
-  for (const char* name : kBentWallScenes)
-    expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37, Floor::open);
-}
-
-// Open (issue 13): the same scenes miss the precision floor.  Their nodes'
-// mean Held imprecision is 40 to 10,000 times the floor (3.4e-6 against
-// 3.2e-10 on the smallest): some node beside the bend, placed from the two
-// nearly collinear walls' lines, is far from its exact place rounded.
-// Enabled when the canonical routine places such nodes at the floor.
-TEST(Exactness, DISABLED_NodesBesideBentWallsAreAtThePrecisionFloor) {
+TEST(Exactness, NodesBesideBentWallsPassTheCheckerAtThePrecisionFloor) {
   for (const char* name : kBentWallScenes) expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
 }
 
