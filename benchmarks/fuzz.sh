@@ -2,21 +2,41 @@
 # The long fuzz run of near-degenerate scenes (tests/src/exactness_test.cpp,
 # Exactness.FuzzedNearDegenerateScenes): SCENES scenes per seed, for seeds
 # FIRST..LAST; each scene is built with Boost, checked, compared with CGAL and
-# with a tiled build.  Prints one row per seed; a failing scene's text is in
-# the log named on its row.
+# with a tiled build at a tile drawn for it.  Seeds run JOBS at a time (default:
+# the cores), each build on one thread.  Prints one row per seed as it ends and
+# the totals; a failing seed's log (the scene's text is in it) is kept and
+# named on its row, and the exit status is 1.
 #   benchmarks/fuzz.sh [BUILD_DIR] [SCENES] [FIRST] [LAST]
+# Environment: JOBS; MAX_CIRCLE (the largest circle, default 2048 vertices: the
+# CTest distribution; 32 makes scenes about 8 times cheaper).
 set -u
 build=${1:-build}; scenes=${2:-1000}; first=${3:-1}; last=${4:-10}
 bin="$build/tests/exactness_test"
 [ -x "$bin" ] || { echo "fuzz.sh: $bin not built (cmake --build --preset release)" >&2; exit 2; }
-printf '%-8s %-8s %-8s %s\n' seed scenes result log
-for seed in $(seq "$first" "$last"); do
+jobs=${JOBS:-$(nproc)}
+export TECM_FUZZ_SCENES=$scenes TECM_FUZZ_MAX_CIRCLE=${MAX_CIRCLE:-2048}
+[ "$jobs" -gt 1 ] && export TECM_FUZZ_THREADS=1
+one_seed() {
+  local seed=$1 log start
   log=$(mktemp /tmp/tecm_fuzz_XXXXXX.log)
   start=$(date +%s)
-  if TECM_FUZZ_SEED=$seed TECM_FUZZ_SCENES=$scenes "$bin" --gtest_filter='Exactness.FuzzedNearDegenerateScenes' >"$log" 2>&1; then
-    printf '%-8s %-8s %-8s %s (%ss)\n' "$seed" "$scenes" ok - $(( $(date +%s) - start ))
+  if TECM_FUZZ_SEED=$seed "$bin" --gtest_filter='Exactness.FuzzedNearDegenerateScenes' >"$log" 2>&1; then
+    # "fuzzed: N scenes, R refused as bad input, C compared with CGAL"
+    read -r _ n _ r _ _ _ _ c _ < <(grep '^fuzzed:' "$log")
+    printf '%-8s %-8s %-8s %-8s %-8s %-28s %ss\n' "$seed" "$n" "$r" "$c" ok - $(($(date +%s) - start))
     rm -f "$log"
   else
-    printf '%-8s %-8s %-8s %s\n' "$seed" "$scenes" FAIL "$log"
+    printf '%-8s %-8s %-8s %-8s %-8s %-28s %ss\n' "$seed" "$TECM_FUZZ_SCENES" ? ? FAIL "$log" $(($(date +%s) - start))
   fi
-done
+}
+export -f one_seed
+export bin
+printf '%-8s %-8s %-8s %-8s %-8s %-28s %s\n' seed scenes refused cgal result log seconds
+start=$(date +%s)
+rows=$(seq "$first" "$last" | xargs -P "$jobs" -I{} bash -c 'one_seed {}' | tee /dev/stderr)
+seeds=$(printf '%s\n' "$rows" | grep -c .)
+failed=$(printf '%s\n' "$rows" | grep -c ' FAIL ')
+sum() { printf '%s\n' "$rows" | awk -v k="$1" '$5 == "ok" { s += $k } END { print s + 0 }'; }
+printf 'total: %s seeds, %s scenes built, checked and tiled (%s refused as bad input, %s also compared with CGAL; largest circle %s), %s failed seed(s), %ss, %s jobs\n' \
+  "$seeds" $(($(sum 2) - $(sum 3))) "$(sum 3)" "$(sum 4)" "$TECM_FUZZ_MAX_CIRCLE" "$failed" $(($(date +%s) - start)) "$jobs"
+[ "$failed" -eq 0 ]

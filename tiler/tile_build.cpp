@@ -16,14 +16,28 @@ namespace {
 using LD = long double;
 
 /// The core's boundary lines that are seams (shared with another tile); the
-/// outer sides of the grid are not, and the tiles there own all beyond them.
+/// outer sides of the grid are not: the tiles there own up to the sites' box
+/// (closed) beyond them.  MA(F) lies in that box (F is bounded by sites), and
+/// what a tile's diagram has beyond it is not MA(F): a window cut down to the
+/// sites near its core (proven_window) leaves out the boundary there, and its
+/// diagram has vertices 10^12 steps beyond it, on pieces that cross the seam
+/// lines extended, where no neighbour has them.
 struct Sides {
   bool active[4];  // x0, x1, y0, y1
+  IBox bounds;     // the sites' box
 };
 
 bool owns(const IBox& core, const Sides& sides, const LPoint& q) {
-  return (!sides.active[0] || q.x >= core.x0) && (!sides.active[1] || q.x < core.x1) &&
-         (!sides.active[2] || q.y >= core.y0) && (!sides.active[3] || q.y < core.y1);
+  const IBox& b = sides.bounds;
+  return (sides.active[0] ? q.x >= core.x0 : q.x >= b.x0) && (sides.active[1] ? q.x < core.x1 : q.x <= b.x1) &&
+         (sides.active[2] ? q.y >= core.y0 : q.y >= b.y0) && (sides.active[3] ? q.y < core.y1 : q.y <= b.y1);
+}
+
+/// Whether q is inside the sites' box on every outer side (seams aside).
+bool within_outer_sides(const Sides& sides, const LPoint& q) {
+  const IBox& b = sides.bounds;
+  return (sides.active[0] || q.x >= b.x0) && (sides.active[1] || q.x <= b.x1) && (sides.active[2] || q.y >= b.y0) &&
+         (sides.active[3] || q.y <= b.y1);
 }
 
 std::int64_t floor_ld(LD v) { return static_cast<std::int64_t>(std::floor(v)); }
@@ -32,9 +46,15 @@ std::int64_t ceil_ld(LD v) { return static_cast<std::int64_t>(std::ceil(v)); }
 /// Clips the pieces of one tile's MA graph to its core, one at a time.
 class CoreClipper {
  public:
-  CoreClipper(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out)
-      : sites_(sites), g_(g), core_(core), sides_{{seam[0], seam[1], seam[2], seam[3]}}, out_(out),
-        end_of_(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u}), radius_(g.nodes.size(), -1) {
+  CoreClipper(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], const IBox& bounds,
+              TileOutput& out)
+      : sites_(sites),
+        g_(g),
+        core_(core),
+        sides_{{seam[0], seam[1], seam[2], seam[3]}, bounds},
+        out_(out),
+        end_of_(g.nodes.size(), FragmentEnd{FragmentEnd::ref, ~0u}),
+        radius_(g.nodes.size(), -1) {
     const std::vector<std::uint32_t> degree = degrees(g);
     // Each node once: owned by this tile, referred to, or not needed.
     for (std::uint32_t i = 0; i < g.nodes.size(); ++i) {
@@ -104,8 +124,11 @@ class CoreClipper {
     const LD bx0 = std::min(q0.x - r0, q1.x - r1), bx1 = std::max(q0.x + r0, q1.x + r1);
     const LD by0 = std::min(q0.y - r0, q1.y - r1), by1 = std::max(q0.y + r0, q1.y + r1);
     const bool* active = sides_.active;
-    const bool inside = (!active[0] || bx0 > core_.x0) && (!active[1] || bx1 < core_.x1) &&
-                        (!active[2] || by0 > core_.y0) && (!active[3] || by1 < core_.y1);
+    const IBox& b = sides_.bounds;
+    const bool inside = (active[0] ? bx0 > core_.x0 : q0.x >= b.x0 && q1.x >= b.x0) &&
+                        (active[1] ? bx1 < core_.x1 : q0.x <= b.x1 && q1.x <= b.x1) &&
+                        (active[2] ? by0 > core_.y0 : q0.y >= b.y0 && q1.y >= b.y0) &&
+                        (active[3] ? by1 < core_.y1 : q0.y <= b.y1 && q1.y <= b.y1);
     if (inside) {
       out_.fragments.push_back({{node_end(n0), node_end(n1)}, p.a, p.b});
       return true;
@@ -149,12 +172,14 @@ class CoreClipper {
     });
     // Which side of each seam line a stretch is on, by counting crossings:
     // the same answer in both tiles of the seam, however close to the line.
+    // Beyond an outer side, a stretch is in only inside the sites' box (a
+    // piece of MA(F) never leaves it, so the stretch's middle tells).
     auto stretch_in = [&](LD ta, LD tb) {
       const LD t = ta + (tb - ta) / 2;
       for (int l = 0; l < 4; ++l)
         if (sides_.active[l] && bisector_side(c, l / 2, lines[l], roots[l], nroots[l], t) != (l % 2 == 0 ? 1 : -1))
           return false;
-      return true;
+      return within_outer_sides(sides_, bisector_point(c, t));
     };
     // Points P0 .. P(k+1) (ends and breaks) alternate with stretches S0 .. Sk.
     const std::size_t npts = breaks_.size() + 2;
@@ -202,8 +227,9 @@ class CoreClipper {
 
 }  // namespace
 
-Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], TileOutput& out) {
-  CoreClipper clipper(sites, g, core, seam, out);
+Status clip_to_core(const Sites& sites, const MaGraph& g, const IBox& core, const bool seam[4], const IBox& bounds,
+                    TileOutput& out) {
+  CoreClipper clipper(sites, g, core, seam, bounds, out);
   for (const MaPiece& p : g.pieces) TECM_RETURN_IF_ERROR(clipper.clip(p));
   if (!clipper.problem().empty()) return Status::internal(clipper.problem());
   return {};
@@ -334,7 +360,7 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   const std::uint32_t ix = id % ctx.grid.nx, iy = id / ctx.grid.nx;
   const bool seam[4] = {ix > 0, ix + 1 < ctx.grid.nx, iy > 0, iy + 1 < ctx.grid.ny};
   lap_start = std::chrono::steady_clock::now();
-  TECM_RETURN_IF_ERROR(clip_to_core(sites, graph, core, seam, out));
+  TECM_RETURN_IF_ERROR(clip_to_core(sites, graph, core, seam, all, out));
   lap(4);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return {};

@@ -110,7 +110,9 @@ Status run_tile(const TileContext& ctx, std::uint32_t id, TileOutput& out);
 
 /// Clips a (final) MA graph to `core`: owned nodes, fragments, seam points.
 /// seam[l] says whether side l (x0, x1, y0, y1) is shared with another tile;
-/// a side that is not bounds nothing (the grid's outer sides).
-Status clip_to_core(const Sites& sites, const MaGraph& graph, const IBox& core, const bool seam[4], TileOutput& out);
+/// a side that is not (the grid's outer sides) bounds the tile at the sites'
+/// box `bounds`, closed, where MA(F) ends.
+Status clip_to_core(const Sites& sites, const MaGraph& graph, const IBox& core, const bool seam[4], const IBox& bounds,
+                    TileOutput& out);
 
 }  // namespace tecm

@@ -5,6 +5,7 @@
 // takes the scene, and give the same ECM tiled.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -159,7 +160,7 @@ namespace {
 /// the exactness issue): a star of walls through one point, a polygon with a
 /// nearly collinear run, a dense small circle, walls crossing at shallow
 /// angles, points on and near a wall, a tiny feature next to a huge one.
-std::string fuzz_scene(std::mt19937_64& rng) {
+std::string fuzz_scene(std::mt19937_64& rng, int max_circle = 2048) {
   std::uniform_real_distribution<double> u(0, 1);
   std::string t = "boundary -200 -200 200 -200 200 200 -200 200\n";
   char line[256];
@@ -189,9 +190,9 @@ std::string fuzz_scene(std::mt19937_64& rng) {
         t += line;
         break;
       }
-      case 2:
+      case 2:  // 8 to 2048 vertices, or up to max_circle
         std::snprintf(line, sizeof line, "circle %.17g %.17g %.17g %d\n", cx, cy, 0.5 + 10 * u(rng),
-                      8 << static_cast<int>(u(rng) * 9));
+                      std::min(8 << static_cast<int>(u(rng) * 9), max_circle));
         t += line;
         break;
       case 3: {  // shallow crossings
@@ -309,6 +310,16 @@ TEST(Exactness, NodesBesideBentWallsPassTheCheckerAtThePrecisionFloor) {
   for (const char* name : kBentWallScenes) expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, 37);
 }
 
+// Found by the fuzzer (seed 900, scene 8, at --tile 74; the file says more):
+// a tile whose window was cut to the sites near its core lacked the boundary
+// below it, and its diagram had a vertex 1.4e12 steps beyond the box, whose
+// pieces crossed the seam line extended; the bottom row owned all below its
+// core and made seam points there that its neighbour did not.
+TEST(Exactness, NoSeamPointBeyondTheSitesBox) {
+  const std::string path = "tests/data/exactness/fuzz_seed900_scene8_seam_point_beyond_the_box.pri";
+  for (double tile : {74.0, 37.0, 20.0}) expect_exact(path, tile == 74.0, tile);
+}
+
 // Found by the fuzzer (seed 106, scene 79; the file says more): four sites
 // meet at one point, which Boost reports as one vertex; CGAL reports two
 // 3-site vertices there, which the canonical routine placed 0.027 grid steps
@@ -319,37 +330,58 @@ TEST(Exactness, AnIllConditionedFourSiteVertexCollapsesInCgalToo) {
   expect_exact("tests/data/exactness/fuzz_seed106_scene79_uncollapsed_cgal_piece.pri", true, 37);
 }
 
+/// An environment variable as a number, or `fallback` where it is unset.
+long env_or(const char* name, long fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::atol(v) : fallback;
+}
+
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
-// (default 1);
-// benchmarks/fuzz.sh runs it long.  Each scene: Boost passes the
-// checker, equals CGAL where CGAL takes it, and equals the tiled build.  A
-// failing scene is written out to keep as a test.
+// (default 1); benchmarks/fuzz.sh runs it long, with TECM_FUZZ_THREADS
+// (every build's threads; default all cores) and TECM_FUZZ_MAX_CIRCLE (the
+// largest circle, default 2048 vertices).  Each scene: Boost passes the
+// checker, equals CGAL where CGAL takes it, and equals the tiled build at a
+// tile of 16 to 143 world units drawn for it (seams anywhere across its
+// features).  A failing scene's text is in the failure, to keep as a test.
 TEST(Exactness, FuzzedNearDegenerateScenes) {
-  const char* env_n = std::getenv("TECM_FUZZ_SCENES");
-  const char* env_seed = std::getenv("TECM_FUZZ_SEED");
-  const long scenes = env_n ? std::atol(env_n) : 20;
-  std::mt19937_64 rng(env_seed ? std::strtoull(env_seed, nullptr, 10) : 1);
+  const long scenes = env_or("TECM_FUZZ_SCENES", 20);
+  const std::uint64_t seed = static_cast<std::uint64_t>(env_or("TECM_FUZZ_SEED", 1));
+  const int threads = static_cast<int>(env_or("TECM_FUZZ_THREADS", 0));
+  const int max_circle = static_cast<int>(env_or("TECM_FUZZ_MAX_CIRCLE", 2048));
+  std::mt19937_64 rng(seed);
+  std::mt19937_64 tiles(seed ^ 0x9e3779b97f4a7c15ull);  // apart from the scenes: their stream is as before
+  long refused = 0, with_cgal = 0;
   for (long i = 0; i < scenes; ++i) {
-    const std::string text = fuzz_scene(rng);
+    const std::string text = fuzz_scene(rng, max_circle);
+    const double tile = 16 + static_cast<double>(tiles() % 128);
     Scene scene;
     ASSERT_TRUE(read_pri_text(text, "fuzz.pri", scene).ok()) << text;
     BuildResult a, b, t;
-    const Status s = build_single_tile(scene, {}, a);
-    if (!s.ok() && s.code() == StatusCode::bad_input) continue;  // e.g. no free space: refused, said so
+    BuildOptions boost;
+    boost.threads = threads;
+    const Status s = build_single_tile(scene, boost, a);
+    if (!s.ok() && s.code() == StatusCode::bad_input) {  // e.g. no free space: refused, said so
+      ++refused;
+      continue;
+    }
     ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
     test::expect_passes_check(scene, a, "scene " + std::to_string(i) + "\n" + text);
-    BuildOptions cgal;
+    BuildOptions cgal = boost;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {
+      ++with_cgal;
       EXPECT_TRUE(a.ecm == b.ecm) << "scene " << i << ": cgal differs\n" << text;
     }
-    BuildOptions tiled;
-    tiled.tile = 37;
+    BuildOptions tiled = boost;
+    tiled.tile = tile;
     const Status st = build(scene, tiled, t);
-    ASSERT_TRUE(st.ok()) << "scene " << i << ": tiled: " << st.to_string() << "\n" << text;
-    EXPECT_TRUE(a.ecm == t.ecm) << "scene " << i << ": tiled differs\n" << text;
+    ASSERT_TRUE(st.ok()) << "scene " << i << ": tiled (" << tile << "): " << st.to_string() << "\n" << text;
+    EXPECT_TRUE(a.ecm == t.ecm) << "scene " << i << ": tiled (" << tile << ") differs\n" << text;
     if (::testing::Test::HasFailure()) break;
   }
+  // The counts, for benchmarks/fuzz.sh's totals.
+  std::printf("fuzzed: %ld scenes, %ld refused as bad input, %ld compared with CGAL\n", scenes, refused, with_cgal);
+  EXPECT_LT(refused, scenes / 4 + 1) << "most scenes should build";
 }
 
 }  // namespace
