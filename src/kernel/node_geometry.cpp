@@ -50,6 +50,13 @@ T norm3(const Linear<T>& e) { return num_sqrt(e.a * e.a + e.b * e.b + e.c * e.c)
 /// Set when a system was refused as nearly (not exactly) singular: the case
 /// the wider type may resolve.
 thread_local bool g_ill_conditioned = false;
+/// Set when the system solved was poorly conditioned: planes within kPoor
+/// (a sine) of dependent, such as two walls bent by 1e-7 rad.  Long double's
+/// 5e-20 times the condition then misses the exact node rounded to doubles
+/// (1e-16 of its coordinates): a vertex 76 world units from such a bend was
+/// 1.6e-5 steps off, 7 times the floor on its scene's mean.
+thread_local bool g_poor = false;
+constexpr long double kPoor = 1e-3L;
 
 template <typename T>
 bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeSolution& out) {
@@ -58,6 +65,7 @@ bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeS
     g_ill_conditioned = g_ill_conditioned || d != 0;
     return false;
   }
+  if (num_fabs(d) < T(kPoor) * norm3(e0) * norm3(e1) * norm3(e2)) g_poor = true;
   const Linear<T> x0{e0.h, e0.b, e0.c, 0}, x1{e1.h, e1.b, e1.c, 0}, x2{e2.h, e2.b, e2.c, 0};
   const Linear<T> y0{e0.a, e0.h, e0.c, 0}, y1{e1.a, e1.h, e1.c, 0}, y2{e2.a, e2.h, e2.c, 0};
   const Linear<T> r0{e0.a, e0.b, e0.h, 0}, r1{e1.a, e1.b, e1.h, 0}, r2{e2.a, e2.b, e2.h, 0};
@@ -83,7 +91,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   }
   // Nearly parallel planes (two nearly collinear segments): the roots lose
   // digits to cancellation, and a wrong near root lets a far one win.
-  if (dd < T(1e-6L) * a00 * a11) g_ill_conditioned = true;
+  if (dd < T(kPoor * kPoor) * a00 * a11) g_poor = true;
   // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
   // product avoids cancelling two huge numbers when the planes are nearly
   // parallel (two close points far from a third); its terms are products of
@@ -105,6 +113,10 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   } else {
     T disc = B * B - 4 * A * C;
     if (disc < 0) disc = 0;  // a double root, perturbed by rounding
+    // Nearly a double root (two circles of the same sites close together: a
+    // point two steps from a wall, 10^8 steps from its node): the roots'
+    // error grows as B^2 / disc.
+    if (disc < T(kPoor) * B * B) g_poor = true;
     const T sq = num_sqrt(disc);
     // The stable pair of roots.
     const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
@@ -202,33 +214,40 @@ void shift_shapes(std::vector<SiteShape>& shapes, const IPoint& by) {
     sh.q = {sh.q.x - by.x, sh.q.y - by.y};
   }
 }
+
+/// A solution (relative to the shapes' origin) solved again about itself
+/// where it lies far from that origin: there the equations' constants are
+/// large (h = n.p of a segment 10^8 steps away), and an ill-conditioned node
+/// (two nearly collinear walls, condition 10^8) loses h's rounding times the
+/// condition, 10^-4 steps where the exact node rounded to doubles is at
+/// 10^-8.  About the grid point nearest the first solution, with that
+/// solution as the hint, the constants are the size of the node's own
+/// neighbourhood.  The first solution depends on the sites alone (and the
+/// hint's choice of sides and roots, as before), so the second is as
+/// canonical; it is kept only if it is the same node.
+NodeSolution recentred(const std::vector<SiteShape>& shapes, const NodeSolution& sol) {
+  if (!(std::max(std::fabs(sol.q.x), std::fabs(sol.q.y)) > kRecentre * (sol.r + 1))) return sol;
+  const IPoint c{std::llround(sol.q.x), std::llround(sol.q.y)};
+  thread_local std::vector<SiteShape> moved;
+  moved = shapes;
+  shift_shapes(moved, c);
+  const LPoint near{sol.q.x - static_cast<LD>(c.x), sol.q.y - static_cast<LD>(c.y)};
+  NodeSolution again;
+  if (!solve_local(moved, {static_cast<double>(near.x), static_cast<double>(near.y)}, again) ||
+      !(std::hypot(again.q.x - near.x, again.q.y - near.y) <= 1e-2L * (sol.r + 1)))
+    return sol;
+  again.q = {again.q.x + static_cast<LD>(c.x), again.q.y + static_cast<LD>(c.y)};
+  return again;
+}
+
 }  // namespace
 
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
   thread_local std::vector<SiteShape> shapes;
-  IPoint ref = local_shapes(sites, ids, shapes);
+  const IPoint ref = local_shapes(sites, ids, shapes);
   const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
   if (!solve_local(shapes, local_hint, out)) return false;
-  // A node far from the first site's point, where that origin makes the
-  // equations' constants large (h = n.p of a segment 10^8 steps away): an
-  // ill-conditioned node (two nearly collinear walls, condition 10^8) then
-  // loses h's rounding times the condition, 10^-4 steps where the exact node
-  // rounded to doubles is at 10^-8.  Solved again about the grid point nearest
-  // the first solution, with that solution as the hint, the constants are the
-  // size of the node's own neighbourhood.  The first solution depends on the
-  // sites alone (and the hint's choice of sides and roots, as before), so the
-  // second is as canonical; it is kept only if it is the same node.
-  if (std::max(std::fabs(out.q.x), std::fabs(out.q.y)) > kRecentre * (out.r + 1)) {
-    const IPoint c{std::llround(out.q.x), std::llround(out.q.y)};
-    shift_shapes(shapes, c);
-    const LPoint near{out.q.x - static_cast<LD>(c.x), out.q.y - static_cast<LD>(c.y)};
-    NodeSolution again;
-    if (solve_local(shapes, {static_cast<double>(near.x), static_cast<double>(near.y)}, again) &&
-        std::hypot(again.q.x - near.x, again.q.y - near.y) <= 1e-2L * (out.r + 1)) {
-      out = again;
-      ref = {ref.x + c.x, ref.y + c.y};
-    }
-  }
+  out = recentred(shapes, out);
   out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
   return true;
 }
@@ -238,6 +257,7 @@ int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution
   const IPoint ref = local_shapes(sites, ids, shapes);
   int count = 0;
   auto add = [&](NodeSolution sol) {
+    sol = recentred(shapes, sol);  // as solve_node places it
     for (int i = 0; i < std::min(count, cap); ++i) {
       const LD tol = 1e-9L * std::max<LD>({1, sol.r, out[i].r});
       if (std::fabs(out[i].q.x - sol.q.x - ref.x) <= tol && std::fabs(out[i].q.y - sol.q.y - ref.y) <= tol) return;
@@ -391,19 +411,27 @@ bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsi
   return false;
 }
 
-/// solve_sides_in in long double; where that gives no circle touching every
-/// site and refused a nearly singular system, again in __float128.  Nodes
-/// long double resolves keep its bits, and a wrong choice of sides (well
-/// conditioned, just not touching) costs no __float128.
+/// solve_sides_in in long double; again in __float128 where that solved a
+/// poorly conditioned system, or gave no circle touching every site and
+/// refused a nearly singular one.  Well-conditioned nodes keep long double's
+/// bits, and a wrong choice of sides (well conditioned, just not touching)
+/// costs no __float128.
 bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
   NodeSolution ld;
   g_ill_conditioned = false;
+  g_poor = false;
   const bool have = solve_sides_in<LD>(shapes, hint, flip, root, ld);
-  if (have && touches_all(shapes, ld)) {
+  const bool touches = have && touches_all(shapes, ld);
+  if (touches && !g_poor) {
     out = ld;
     return true;
   }
-  if (NodeSolution q; g_ill_conditioned && solve_sides_in<Q>(shapes, hint, flip, root, q) && touches_all(shapes, q)) {
+  // A poorly conditioned node that long double placed is kept as that node:
+  // __float128 may take other equations (a triple long double refused), and
+  // only a place within a hundredth of its radius (plus a step) refines it.
+  if (NodeSolution q; (g_ill_conditioned || g_poor) && solve_sides_in<Q>(shapes, hint, flip, root, q) &&
+                      touches_all(shapes, q) &&
+                      (!touches || std::hypot(q.q.x - ld.q.x, q.q.y - ld.q.y) <= 1e-2L * (ld.r + 1))) {
     out = q;
     return true;
   }

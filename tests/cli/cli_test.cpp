@@ -296,7 +296,13 @@ TEST(CliBuildGpu, FallbacksAreCountedAndNoDisplayIsAClearError) {
   Outcome r = run("build " + dir.file("deg.pri") + " --tile 0 --backend gpu --gpu-resolution 1024 -o " + dir.file("deg.h5"), dir);
   if (r.code == 1 && contains(r.err, "no EGL display")) GTEST_SKIP() << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "1024 px): 1 of 1 tiles fell back to boost; first: a near tie at a Voronoi vertex near (")) << r.out;
+  // Why: the first thing the GPU's diagram could not prove (a near tie at a
+  // vertex, or since poorly conditioned nodes are placed in __float128,
+  // edges that do not pair up along their bisectors), named.
+  const std::string said = "1024 px): 1 of 1 tiles fell back to boost; first: ";
+  ASSERT_TRUE(contains(r.out, said)) << r.out;
+  const std::string why = r.out.substr(r.out.find(said) + said.size(), 20);
+  EXPECT_TRUE(why.rfind("a near tie at a Vor", 0) == 0 || why.rfind("edges that do not pa", 0) == 0) << r.out;
   EcmFile f;
   ASSERT_TRUE(read_ecm_h5(dir.file("deg.h5"), f).ok());
   ASSERT_EQ(f.tiles.size(), 1u);

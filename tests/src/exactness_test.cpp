@@ -365,7 +365,7 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
       continue;
     }
     ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
-    test::expect_passes_check(scene, a, "scene " + std::to_string(i) + "\n" + text);
+    expect_checked(scene, a, "scene " + std::to_string(i) + "\n" + text);
     BuildOptions cgal = boost;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {
