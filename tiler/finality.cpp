@@ -20,6 +20,11 @@ class Checker {
     report.reach = std::max({report.reach, core_.x0 - (q.x - r), (q.x + r) - core_.x1, core_.y0 - (q.y - r),
                              (q.y + r) - core_.y1});
     if (q.x - r > w_.x0 && q.x + r < w_.x1 && q.y - r > w_.y0 && q.y + r < w_.y1) return;
+    fail(q, r);
+  }
+  /// W must grow over this disk, whether or not it is inside W (not counted
+  /// in the reach that teaches later tiles their halo).
+  void fail(const LPoint& q, LD r) {
     if (report.failed++ == 0) {
       report.need_x0 = q.x - r;
       report.need_y0 = q.y - r;
@@ -112,6 +117,27 @@ void check_core_corners(const FreeSides& free_sides, const TileInput& input, con
 
 }  // namespace
 
+/// Whether the nodes q0 and q1 of a piece of two segments' bisector lie
+/// strictly on opposite sides of one of their lines.  A piece of the diagram
+/// keeps to one side of each (one angle bisector); a window that lacks sites
+/// can have an edge whose far end the canonical routine places on another
+/// circle of the same sites (fuzz seed 1001 scene 697: a vertex 5.4e12 steps
+/// beyond the box, of two walls 1e-5 rad apart and a point), and no curve
+/// then carries the piece.
+bool crosses_a_line(const SiteShape& sa, const SiteShape& sb, const NodeSolution& n0, const NodeSolution& n1) {
+  for (const SiteShape* s : {&sa, &sb}) {
+    const LD dx = static_cast<LD>(s->q.x - s->p.x), dy = static_cast<LD>(s->q.y - s->p.y);
+    const LD len = std::sqrt(dx * dx + dy * dy);
+    auto side = [&](const NodeSolution& n) {
+      const LD d = (dx * (n.q.y - s->p.y) - dy * (n.q.x - s->p.x)) / len;
+      const LD tol = 1e-6L * (n.r + 1);
+      return d > tol ? 1 : (d < -tol ? -1 : 0);
+    };
+    if (side(n0) * side(n1) < 0) return true;
+  }
+  return false;
+}
+
 FinalityReport check_finality(const FreeSides& free_sides, const TileInput& input, const Diagram& d,
                               const DiagramPlacement& pl, const IBox& core, const IBox& window) {
   const Sites& sites = free_sides.sites();
@@ -140,6 +166,11 @@ FinalityReport check_finality(const FreeSides& free_sides, const TileInput& inpu
       }
       mark(e.v0);
       mark(e.v1);
+      if (sa.segment && sb.segment && crosses_a_line(sa, sb, pl.place[e.v0], pl.place[e.v1])) {
+        check.fail(q0, pl.place[e.v0].r);
+        check.fail(q1, pl.place[e.v1].r);
+        continue;
+      }
       // The edge lies in the hull of its end disks: it crosses no core line
       // when their box is strictly inside the core or misses it.
       if (check.away_from_lines(q0, pl.place[e.v0].r, q1, pl.place[e.v1].r)) continue;

@@ -320,6 +320,17 @@ TEST(Exactness, NoSeamPointBeyondTheSitesBox) {
   for (double tile : {74.0, 37.0, 20.0}) expect_exact(path, tile == 74.0, tile);
 }
 
+// Found by the fuzzer (seed 1001, scene 697, at --tile 16, and seed 1005,
+// scene 762, at --tile 21; the files say more): a window lacking sites had an edge of two walls whose far end, 5.4e12
+// steps beyond the box, was placed on another circle of its three sites, so
+// its ends lay on opposite sides of a wall and the clipper followed the wrong
+// bisector into the core.  Such an edge now fails the finality rule.
+TEST(Exactness, AnEdgeWhoseEndsLieAcrossAWallGrowsTheWindow) {
+  expect_exact("tests/data/exactness/fuzz_seed1001_scene697_edge_across_a_wall.pri", true, 16);
+  expect_exact("tests/data/exactness/fuzz_seed1001_scene697_edge_across_a_wall.pri", false, 37);
+  expect_exact("tests/data/exactness/fuzz_seed1005_scene762_edge_across_a_wall.pri", true, 21);
+}
+
 // Found by the fuzzer (seed 106, scene 79; the file says more): four sites
 // meet at one point, which Boost reports as one vertex; CGAL reports two
 // 3-site vertices there, which the canonical routine placed 0.027 grid steps
