@@ -226,7 +226,8 @@ void shift_shapes(std::vector<SiteShape>& shapes, const IPoint& by) {
 /// hint's choice of sides and roots, as before), so the second is as
 /// canonical; it is kept only if it is the same node.
 NodeSolution recentred(const std::vector<SiteShape>& shapes, const NodeSolution& sol) {
-  if (!(std::max(std::fabs(sol.q.x), std::fabs(sol.q.y)) > kRecentre * (sol.r + 1))) return sol;
+  const LD far = std::max(std::fabs(sol.q.x), std::fabs(sol.q.y));
+  if (!(far > kRecentre * (sol.r + 1)) || !(far < 0x1p62L)) return sol;  // near, or not a grid point's neighbour
   const IPoint c{std::llround(sol.q.x), std::llround(sol.q.y)};
   thread_local std::vector<SiteShape> moved;
   moved = shapes;

@@ -320,6 +320,16 @@ TEST(Exactness, NoSeamPointBeyondTheSitesBox) {
   for (double tile : {74.0, 37.0, 20.0}) expect_exact(path, tile == 74.0, tile);
 }
 
+// Found by the fuzzer once it asserted the precision floor (seed 4 scene 5,
+// seed 1009 scene 855; the files say more): nodes of poorly conditioned
+// systems, two walls bent by 1e-7 rad and a near double root of the
+// quadratic, which long double placed 10 and 1.5 times the floor off.  Such
+// systems are solved in __float128.
+TEST(Exactness, PoorlyConditionedNodesAreAtThePrecisionFloor) {
+  expect_exact("tests/data/exactness/fuzz_seed4_scene5_poorly_conditioned_vertex.pri", true, 37);
+  expect_exact("tests/data/exactness/fuzz_seed1009_scene855_near_double_root.pri", true, 37);
+}
+
 // Found by the fuzzer (seed 1001, scene 697, at --tile 16, and seed 1005,
 // scene 762, at --tile 21; the files say more): a window lacking sites had an edge of two walls whose far end, 5.4e12
 // steps beyond the box, was placed on another circle of its three sites, so
