@@ -430,8 +430,14 @@ bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigne
   // A poorly conditioned node that long double placed is kept as that node:
   // __float128 may take other equations (a triple long double refused), and
   // only a place within a hundredth of its radius (plus a step) refines it.
-  if (NodeSolution q; (g_ill_conditioned || g_poor) && solve_sides_in<Q>(shapes, hint, flip, root, q) &&
-                      touches_all(shapes, q) &&
+  // The hint's own choice (flip 0, root 0) that long double could not make
+  // touch is always tried again: otherwise another root that touches within
+  // its own tolerance wins (fuzz seed 2005 scene 2, with kPoor = 0: the far
+  // crossing, 7.7e22 steps up, of a wall's end perpendicular with the
+  // parabola of a point 1.4e8 steps from it, instead of the near one).
+  const bool primary = flip == 0 && root == 0;
+  if (NodeSolution q; (g_ill_conditioned || g_poor || (primary && have && !touches)) &&
+                      solve_sides_in<Q>(shapes, hint, flip, root, q) && touches_all(shapes, q) &&
                       (!touches || std::hypot(q.q.x - ld.q.x, q.q.y - ld.q.y) <= 1e-2L * (ld.r + 1))) {
     out = q;
     return true;

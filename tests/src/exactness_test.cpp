@@ -330,6 +330,16 @@ TEST(Exactness, PoorlyConditionedNodesAreAtThePrecisionFloor) {
   expect_exact("tests/data/exactness/fuzz_seed1009_scene855_near_double_root.pri", true, 37);
 }
 
+// Found by the fuzzer (seed 2005, scene 2, at --tile 76; the file says
+// more), under a binary without __float128 for poorly conditioned nodes:
+// the canonical routine took the far root of a vertex (7.7e22 steps up) when
+// long double's near root missed the touching tolerance, and the tile's
+// parabola piece to it ran through the core.  The hint's own root is now
+// solved again in __float128 before any other is taken.
+TEST(Exactness, TheHintsRootIsRefinedBeforeAFarOneIsTaken) {
+  expect_exact("tests/data/exactness/fuzz_seed2005_scene2_far_parabola_piece.pri", true, 76);
+}
+
 // Found by the fuzzer (seed 1001, scene 697, at --tile 16, and seed 1005,
 // scene 762, at --tile 21; the files say more): a window lacking sites had an edge of two walls whose far end, 5.4e12
 // steps beyond the box, was placed on another circle of its three sites, so
