@@ -140,6 +140,10 @@ TileStage::TileStage(const Sites& sites, const Backend& backend, const BuildOpti
 Status run_tile_for_file(const TileContext& ctx, std::uint32_t id, TileOutput& out) {
   const char* const planted = std::getenv("TECM_TEST_FAIL_TILE");
   if (planted && std::to_string(id) == planted) return injected_tile_failure(id, tile_name(ctx.grid, id));
+  // TECM_TEST_BUG_TILE=ID: tile ID fails as a bug would (an internal error).
+  if (const char* bug = std::getenv("TECM_TEST_BUG_TILE"); bug && std::to_string(id) == bug)
+    return Status::internal(tile_name(ctx.grid, id) +
+                            ": an internal failure planted by TECM_TEST_BUG_TILE at (4194304, 0)");
   TECM_RETURN_IF_ERROR(run_tile(ctx, id, out));
   // The file's rows must not depend on which window computed the part.
   canonicalize(out);
@@ -388,6 +392,21 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
 
 /// `owned`: `scene` itself when the caller gave it up (build(Scene&&)):
 /// normalization frees it as it snaps it.
+/// What an internal error (a build that failed on input it accepted) adds to
+/// its message: that it is a bug, how to read its grid coordinates in world
+/// units, and what to try.
+std::string internal_error_note(const GridSpec& grid, const BuildOptions& options) {
+  const std::string steps =
+      grid.span_steps > 0
+          ? fmt::format("; coordinates in grid steps are world (x, y) = ({}, {}) + steps * {}",
+                        format_double(grid.origin.x), format_double(grid.origin.y), format_double(grid.step))
+          : "";
+  return fmt::format(
+      " (an internal error: a bug in tiled_ecm, not in the scene; please report it with the scene{}{}{})",
+      options.source.empty() ? "" : " " + options.source, steps,
+      options.tile > 0 || options.tile_auto ? "; --tile 0 builds it without tiles" : "");
+}
+
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single, Scene* owned = nullptr,
            const TileMajorOutput* stream = nullptr) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
@@ -438,6 +457,8 @@ Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bo
   out.diagrams_recomputed = validated.recomputed();
   out.diagrams_undecided = validated.undecided();
   out.backend_report = backend->report();
+  if (result.code() == StatusCode::internal && result.message().find("a bug") == std::string::npos)
+    result = Status::internal(result.message() + internal_error_note(out.sites.grid, options));
   if (comm) {
     result = agree(*comm, result);
     if (result.ok()) {  // rank 0 reports every rank's diagrams

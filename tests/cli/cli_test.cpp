@@ -286,6 +286,25 @@ TEST(CliBuild, TiledBuildReportsProgressAndTiles) {
   EXPECT_FALSE(std::filesystem::exists(dir.file("z.h5")));
 }
 
+// An internal error (a bug, planted here) says that it is one, how to read
+// its grid coordinates in world units, and to try --tile 0; exit 1, no file.
+TEST(CliBuild, AnInternalErrorSaysItIsABugWithTheWorldUnitsOfItsSteps) {
+  test::TempDir dir;
+  ASSERT_EQ(run("gen city 200 -o " + dir.file("c.pri"), dir).code, 0);
+  ::setenv("TECM_TEST_BUG_TILE", "2", 1);
+  const Outcome r = run("build " + dir.file("c.pri") + " --tile 100 --format 2 -o " + dir.file("c.h5"), dir);
+  ::unsetenv("TECM_TEST_BUG_TILE");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err,
+                       "an internal failure planted by TECM_TEST_BUG_TILE at (4194304, 0) (an internal error: a bug in "
+                       "tiled_ecm, not in the scene; please report it with the scene " +
+                           dir.file("c.pri") + "; coordinates in grid steps are world (x, y) = ("))
+      << r.err;
+  EXPECT_TRUE(contains(r.err, ") + steps * 4.76837158203125e-07;")) << r.err;  // 2^-21, the automatic step here
+  EXPECT_TRUE(contains(r.err, "; --tile 0 builds it without tiles)")) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("c.h5")));
+}
+
 // --backend gpu: the summary says how many tiles fell back and why, /tiles
 // marks them; without any EGL display (libglvnd finds no vendor here) the
 // build stops with exit code 1, a message, and no output file.
