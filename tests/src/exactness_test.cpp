@@ -340,6 +340,16 @@ TEST(Exactness, TheHintsRootIsRefinedBeforeAFarOneIsTaken) {
   expect_exact("tests/data/exactness/fuzz_seed2005_scene2_far_parabola_piece.pri", true, 76);
 }
 
+// Open (issue 13; found by the fuzzer, seed 2017 scene 556, the file says
+// more): a vertex of clearance 0.47 steps whose exact x lies 2e-4 ulp from a
+// double's rounding midpoint.  Its long double position rounds to the other
+// double, and that one ulp at that clearance is 1.56 times the scene's floor
+// on the mean.  Enabled when positions are rounded to doubles from wider
+// than long double where they lie that close to a midpoint.
+TEST(Exactness, DISABLED_ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
+  expect_exact("tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri", true, 37);
+}
+
 // Found by the fuzzer (seed 1001, scene 697, at --tile 16, and seed 1005,
 // scene 762, at --tile 21; the files say more): a window lacking sites had an edge of two walls whose far end, 5.4e12
 // steps beyond the box, was placed on another circle of its three sites, so
