@@ -158,6 +158,35 @@ Status keep_finite_edges(const FreeSides& free_sides, const Diagram& d, const st
   return {};
 }
 
+/// The single tile's MA(F) lies in the sites' box (free space is bounded by
+/// sites): a kept edge with an end beyond it is a wrong vertex.  CGAL's
+/// diagram of fuzz seed 2036 scene 1921 has a vertex of two nearly collinear
+/// walls and a point that its backend places 10^8 steps from each, which no
+/// circle of them touches near; the canonical search took one 2.6e19 steps
+/// away, and --backend cgal wrote an ECM with a vertex 10^13 world units out.
+Status kept_within_the_sites(const Sites& sites, const Diagram& d, const std::vector<NodeSolution>& place,
+                             const KeptEdges& kept) {
+  if (sites.points.size() == 0) return {};
+  LD x0 = sites.points[0].x, x1 = x0, y0 = sites.points[0].y, y1 = y0;
+  for (std::size_t i = 1; i < sites.points.size(); ++i) {
+    const IPoint p = sites.points[i];
+    x0 = std::min<LD>(x0, p.x), x1 = std::max<LD>(x1, p.x), y0 = std::min<LD>(y0, p.y), y1 = std::max<LD>(y1, p.y);
+  }
+  const LD slack = 1 + 1e-9L * std::max(x1 - x0, y1 - y0);
+  for (std::size_t k = 0; k < kept.finite; ++k) {
+    const Diagram::Edge& e = d.edges[kept.edges[k]];
+    for (std::uint32_t v : {e.v0, e.v1}) {
+      const LPoint q = place[v].q;
+      if (q.x < x0 - slack || q.x > x1 + slack || q.y < y0 - slack || q.y > y1 + slack)
+        return Status::internal(fmt::format(
+            "the Voronoi vertex near ({:f}, {:f}) of {} sites was placed at ({:.6g}, {:.6g}), outside the sites' box",
+            d.vertex_hint[v].x, d.vertex_hint[v].y, d.sites_of(v).size(), static_cast<double>(q.x),
+            static_cast<double>(q.y)));
+    }
+  }
+  return {};
+}
+
 /// In a tile, an infinite edge in F may cross the core: its rays become
 /// pieces to virtual nodes (no sites) far beyond any window, which the tiler
 /// clips away.
@@ -368,6 +397,7 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& d, MaGraph& out, M
   std::vector<InFree> in_free;
   KeptEdges kept;
   TECM_RETURN_IF_ERROR(keep_finite_edges(free_sides, d, place, samples, placement, in_free, kept));
+  if (!placement) TECM_RETURN_IF_ERROR(kept_within_the_sites(sites, d, place, kept));
   if (placement) TECM_RETURN_IF_ERROR(keep_infinite_edges(free_sides, d, place, *placement, in_free, kept));
   st.kept_edges = kept.edges.size();
   if (placement) {
