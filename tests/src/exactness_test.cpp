@@ -346,8 +346,11 @@ TEST(Exactness, TheHintsRootIsRefinedBeforeAFarOneIsTaken) {
 // double, and that one ulp at that clearance is 1.56 times the scene's floor
 // on the mean.  Enabled when positions are rounded to doubles from wider
 // than long double where they lie that close to a midpoint.
+// Seed 3006 scene 923 (event points of clearance 0.05 steps) is taken to be
+// the same class.
 TEST(Exactness, DISABLED_ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
   expect_exact("tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri", true, 37);
+  expect_exact("tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri", true, 37);
 }
 
 // Found by the fuzzer (seed 2036, scene 1921; the file says more): --backend
