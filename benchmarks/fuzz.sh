@@ -33,7 +33,12 @@ export -f one_seed
 export bin
 printf '%-8s %-8s %-8s %-8s %-8s %-28s %s\n' seed scenes refused cgal result log seconds
 start=$(date +%s)
-rows=$(seq "$first" "$last" | xargs -P "$jobs" -I{} bash -c 'one_seed {}' | tee /dev/stderr)
+# Each row as its seed ends, on standard output; the totals from a copy (a
+# tee to /dev/stderr would truncate a log that stderr is redirected to).
+rows_file=$(mktemp /tmp/tecm_fuzz_rows_XXXXXX)
+seq "$first" "$last" | xargs -P "$jobs" -I{} bash -c 'one_seed {}' | tee "$rows_file"
+rows=$(cat "$rows_file")
+rm -f "$rows_file"
 seeds=$(printf '%s\n' "$rows" | grep -c .)
 failed=$(printf '%s\n' "$rows" | grep -c ' FAIL ')
 sum() { printf '%s\n' "$rows" | awk -v k="$1" '$5 == "ok" { s += $k } END { print s + 0 }'; }
