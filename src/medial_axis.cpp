@@ -13,6 +13,7 @@
 #include <map>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 #include "tiled_ecm/src/kernel/kernel.h"
 #include "tiled_ecm/src/memory.h"
@@ -166,18 +167,14 @@ Status keep_finite_edges(const FreeSides& free_sides, const Diagram& d, const st
 /// away, and --backend cgal wrote an ECM with a vertex 10^13 world units out.
 Status kept_within_the_sites(const Sites& sites, const Diagram& d, const std::vector<NodeSolution>& place,
                              const KeptEdges& kept) {
-  if (sites.points.size() == 0) return {};
-  LD x0 = sites.points[0].x, x1 = x0, y0 = sites.points[0].y, y1 = y0;
-  for (std::size_t i = 1; i < sites.points.size(); ++i) {
-    const IPoint p = sites.points[i];
-    x0 = std::min<LD>(x0, p.x), x1 = std::max<LD>(x1, p.x), y0 = std::min<LD>(y0, p.y), y1 = std::max<LD>(y1, p.y);
-  }
-  const LD slack = 1 + 1e-9L * std::max(x1 - x0, y1 - y0);
+  const std::optional<IBox> box = integer_bounds(sites.points);
+  if (!box) return {};
+  const LD slack = 1 + 1e-9L * static_cast<LD>(std::max(box->width(), box->height()));
   for (std::size_t k = 0; k < kept.finite; ++k) {
     const Diagram::Edge& e = d.edges[kept.edges[k]];
     for (std::uint32_t v : {e.v0, e.v1}) {
       const LPoint q = place[v].q;
-      if (q.x < x0 - slack || q.x > x1 + slack || q.y < y0 - slack || q.y > y1 + slack)
+      if (q.x < box->x0 - slack || q.x > box->x1 + slack || q.y < box->y0 - slack || q.y > box->y1 + slack)
         return Status::internal(fmt::format(
             "the Voronoi vertex near ({:f}, {:f}) of {} sites was placed at ({:.6g}, {:.6g}), outside the sites' box",
             d.vertex_hint[v].x, d.vertex_hint[v].y, d.sites_of(v).size(), static_cast<double>(q.x),

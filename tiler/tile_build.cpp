@@ -27,17 +27,16 @@ struct Sides {
   IBox bounds;     // the sites' box
 };
 
-bool owns(const IBox& core, const Sides& sides, const LPoint& q) {
-  const IBox& b = sides.bounds;
-  return (sides.active[0] ? q.x >= core.x0 : q.x >= b.x0) && (sides.active[1] ? q.x < core.x1 : q.x <= b.x1) &&
-         (sides.active[2] ? q.y >= core.y0 : q.y >= b.y0) && (sides.active[3] ? q.y < core.y1 : q.y <= b.y1);
-}
-
 /// Whether q is inside the sites' box on every outer side (seams aside).
 bool within_outer_sides(const Sides& sides, const LPoint& q) {
   const IBox& b = sides.bounds;
   return (sides.active[0] || q.x >= b.x0) && (sides.active[1] || q.x <= b.x1) && (sides.active[2] || q.y >= b.y0) &&
          (sides.active[3] || q.y <= b.y1);
+}
+
+bool owns(const IBox& core, const Sides& sides, const LPoint& q) {
+  return (!sides.active[0] || q.x >= core.x0) && (!sides.active[1] || q.x < core.x1) &&
+         (!sides.active[2] || q.y >= core.y0) && (!sides.active[3] || q.y < core.y1) && within_outer_sides(sides, q);
 }
 
 std::int64_t floor_ld(LD v) { return static_cast<std::int64_t>(std::floor(v)); }
@@ -124,11 +123,9 @@ class CoreClipper {
     const LD bx0 = std::min(q0.x - r0, q1.x - r1), bx1 = std::max(q0.x + r0, q1.x + r1);
     const LD by0 = std::min(q0.y - r0, q1.y - r1), by1 = std::max(q0.y + r0, q1.y + r1);
     const bool* active = sides_.active;
-    const IBox& b = sides_.bounds;
-    const bool inside = (active[0] ? bx0 > core_.x0 : q0.x >= b.x0 && q1.x >= b.x0) &&
-                        (active[1] ? bx1 < core_.x1 : q0.x <= b.x1 && q1.x <= b.x1) &&
-                        (active[2] ? by0 > core_.y0 : q0.y >= b.y0 && q1.y >= b.y0) &&
-                        (active[3] ? by1 < core_.y1 : q0.y <= b.y1 && q1.y <= b.y1);
+    const bool inside = (!active[0] || bx0 > core_.x0) && (!active[1] || bx1 < core_.x1) &&
+                        (!active[2] || by0 > core_.y0) && (!active[3] || by1 < core_.y1) &&
+                        within_outer_sides(sides_, q0) && within_outer_sides(sides_, q1);
     if (inside) {
       out_.fragments.push_back({{node_end(n0), node_end(n1)}, p.a, p.b});
       return true;

@@ -390,8 +390,6 @@ Status tiles_or_one(const Backend& backend, const BuildOptions& options, bool fo
                 : tiled(backend, options, steps, bc, out);
 }
 
-/// `owned`: `scene` itself when the caller gave it up (build(Scene&&)):
-/// normalization frees it as it snaps it.
 /// What an internal error (a build that failed on input it accepted) adds to
 /// its message: that it is a bug, how to read its grid coordinates in world
 /// units, and what to try.
@@ -407,6 +405,8 @@ std::string internal_error_note(const GridSpec& grid, const BuildOptions& option
       options.tile > 0 || options.tile_auto ? "; --tile 0 builds it without tiles" : "");
 }
 
+/// `owned`: `scene` itself when the caller gave it up (build(Scene&&)):
+/// normalization frees it as it snaps it.
 Status run(const Scene& scene, const BuildOptions& options, BuildResult& out, bool force_single, Scene* owned = nullptr,
            const TileMajorOutput* stream = nullptr) {
   if (options.threads < 0) return Status::usage("--threads must be 0 (all cores) or more");
