@@ -372,6 +372,7 @@ class Checker {
     floor_held_sum_ += stored;
     r_.floor_max = std::max(r_.floor_max, h);
     ++floor_n_;
+    if (exact->x == x && exact->y == y) ++r_.floor_same;
   }
   double floor_sum_ = 0, floor_held_sum_ = 0;
   std::uint64_t floor_n_ = 0;

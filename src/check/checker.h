@@ -47,6 +47,9 @@ struct CheckReport {
   /// one; floor_held_mean is the stored nodes' mean over those same nodes.
   double floor_mean = 0, floor_max = 0, floor_held_mean = 0;
   std::uint64_t floor_nodes = 0;
+  /// Of those, the stored nodes that are the exact node rounded correctly
+  /// (both coordinates the same doubles).
+  std::uint64_t floor_same = 0;
   double tolerance_world = 0;
   bool ok() const { return failure_count == 0; }
 };

@@ -24,6 +24,8 @@ class Big {
   friend Big operator/(const Big& a, const Big& b) { Big r; mpfr_div(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
   double nearest() const { return mpfr_get_d(v_, MPFR_RNDN); }
   bool zero() const { return mpfr_zero_p(v_) != 0; }
+  /// Negative, zero or positive as this is below, at or above d.
+  int compare(double d) const { return mpfr_cmp_d(v_, d); }
 
  private:
   mpfr_t v_;
@@ -67,38 +69,12 @@ void eval(const Feature& f, const Big& x, const Big& y, Big& v, Big& gx, Big& gy
 
 }  // namespace
 
-std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y) {
-  std::vector<Feature> features;
-  std::vector<std::uint32_t> points;  // point sites among ids
-  for (SiteId id : ids)
-    if (!is_segment_site(id)) points.push_back(site_index(id));
-  for (SiteId id : ids) {
-    if (!is_segment_site(id)) {
-      const Vec2 p = f.site_points[site_index(id)];
-      features.push_back({Feature::point, p.x, p.y});
-      continue;
-    }
-    const std::uint32_t ia = f.segment_ends[2 * site_index(id)], ib = f.segment_ends[2 * site_index(id) + 1];
-    const Vec2 a = f.site_points[ia], b = f.site_points[ib];
-    const double dx = b.x - a.x, dy = b.y - a.y;
-    const double t = ((x - a.x) * dx + (y - a.y) * dy) / (dx * dx + dy * dy);
-    const bool own_a = std::find(points.begin(), points.end(), ia) != points.end();
-    const bool own_b = std::find(points.begin(), points.end(), ib) != points.end();
-    // Nearest its end: the end's own point (a defining site, or not).
-    if (own_a && std::fabs(t) < 1e-6) {
-      features.push_back({Feature::perpendicular, a.x, a.y, dx, dy});
-    } else if (own_b && std::fabs(t - 1) < 1e-6) {
-      features.push_back({Feature::perpendicular, b.x, b.y, dx, dy});
-    } else if (t <= 0) {
-      features.push_back({Feature::point, a.x, a.y});
-    } else if (t >= 1) {
-      features.push_back({Feature::point, b.x, b.y});
-    } else {
-      features.push_back({Feature::line, a.x, a.y, dx, dy});
-    }
-  }
-  // Equations: every distance feature against the first, and the
-  // perpendiculars as they are; Newton on the first two independent ones.
+namespace {
+
+/// Newton on the first two independent equations of `features` (every
+/// distance feature against the first, and the perpendiculars as they are)
+/// from (x, y); the root if it converged near there.
+std::optional<std::pair<Big, Big>> newton(const std::vector<Feature>& features, double x, double y) {
   const Feature* ref = nullptr;
   for (const Feature& ft : features)
     if (ft.kind != Feature::perpendicular) {
@@ -141,9 +117,79 @@ std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteI
       // Converged near the stored node (a far root is not this node).
       if (ok && std::isfinite(rx) && std::isfinite(ry) &&
           std::hypot(rx - x, ry - y) <= 1e-6 * (1 + std::fabs(x) + std::fabs(y)))
-        return Vec2{rx, ry};
+        return std::pair{qx, qy};
     }
   return std::nullopt;
+}
+
+/// Where the foot of (x, y) lies along a segment feature's line, in MPFR:
+/// negative before its first end, above one past its second.
+Big foot_along(const Feature& f, const Big& x, const Big& y) {
+  const Big px(f.px), py(f.py), dx(f.dx), dy(f.dy);
+  return ((x - px) * dx + (y - py) * dy) / (dx * dx + dy * dy);
+}
+
+}  // namespace
+
+std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y) {
+  std::vector<Feature> features;
+  std::vector<std::uint32_t> points;  // point sites among ids
+  // A segment whose foot from the stored node is within rounding of one of
+  // its ends (a node beside a corner of two walls bent by 1e-7 rad) is first
+  // taken as its line, and as its end only if the exact node's foot is past
+  // it: the stored node's own t, in doubles, cannot tell (fuzz seed 12 scene
+  // 111: t = 1 - 1e-17 rounded to 1 made the floor the node of the end, one
+  // ulp from the exact node of the line).
+  struct Choice {
+    std::size_t feature;
+    Feature end;
+    bool second;
+  };
+  std::vector<Choice> near_ends;
+  for (SiteId id : ids)
+    if (!is_segment_site(id)) points.push_back(site_index(id));
+  for (SiteId id : ids) {
+    if (!is_segment_site(id)) {
+      const Vec2 p = f.site_points[site_index(id)];
+      features.push_back({Feature::point, p.x, p.y});
+      continue;
+    }
+    const std::uint32_t ia = f.segment_ends[2 * site_index(id)], ib = f.segment_ends[2 * site_index(id) + 1];
+    const Vec2 a = f.site_points[ia], b = f.site_points[ib];
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double t = ((x - a.x) * dx + (y - a.y) * dy) / (dx * dx + dy * dy);
+    const bool own_a = std::find(points.begin(), points.end(), ia) != points.end();
+    const bool own_b = std::find(points.begin(), points.end(), ib) != points.end();
+    constexpr double kNearEnd = 1e-9;
+    // Nearest its end: the end's own point (a defining site, or not).
+    if (own_a && std::fabs(t) < 1e-6) {
+      features.push_back({Feature::perpendicular, a.x, a.y, dx, dy});
+    } else if (own_b && std::fabs(t - 1) < 1e-6) {
+      features.push_back({Feature::perpendicular, b.x, b.y, dx, dy});
+    } else if (t <= -kNearEnd) {
+      features.push_back({Feature::point, a.x, a.y});
+    } else if (t >= 1 + kNearEnd) {
+      features.push_back({Feature::point, b.x, b.y});
+    } else {
+      if (t < kNearEnd) near_ends.push_back({features.size(), {Feature::point, a.x, a.y}, false});
+      if (t > 1 - kNearEnd) near_ends.push_back({features.size(), {Feature::point, b.x, b.y}, true});
+      features.push_back({Feature::line, a.x, a.y, dx, dy});
+    }
+  }
+  auto root = newton(features, x, y);
+  if (root && !near_ends.empty()) {
+    bool past = false;
+    for (const Choice& c : near_ends) {
+      const Big t = foot_along(features[c.feature], root->first, root->second);
+      if (c.second ? t.compare(1) > 0 : t.compare(0) < 0) {
+        features[c.feature] = c.end;
+        past = true;
+      }
+    }
+    if (past) root = newton(features, x, y);
+  }
+  if (!root) return std::nullopt;
+  return Vec2{root->first.nearest(), root->second.nearest()};
 }
 
 }  // namespace tecm

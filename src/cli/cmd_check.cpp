@@ -65,8 +65,8 @@ Status run_check(const CheckCommand& o) {
   fmt::print("  Held imprecision (exact, GMP): mean {:.3g}, max {:.3g}\n", r.held_mean, r.held_max);
   fmt::print(
       "  floor (exact nodes rounded to doubles, MPFR): mean {:.3g}, max {:.3g} over {} nodes (the stored: mean {:.3g} "
-      "there)\n",
-      r.floor_mean, r.floor_max, r.floor_nodes, r.floor_held_mean);
+      "there; {} of them are the exact node correctly rounded)\n",
+      r.floor_mean, r.floor_max, r.floor_nodes, r.floor_held_mean, r.floor_same);
   for (const std::string& f : r.failures) fmt::print("  FAIL {}\n", f);
   if (r.failure_count > r.failures.size())
     fmt::print("  ... and {} more failures\n", r.failure_count - r.failures.size());
