@@ -341,6 +341,10 @@ namespace {
 std::unique_ptr<LinePoint> root_along(const Sites& sites, std::span<const SiteId> key,
                                       const std::vector<Segment>& segments, const Condition& line, const Vec2& hint,
                                       KeyPoint& verdict) {
+  if (line.a == 0 && line.b == 0) {  // 0 = c: never (c != 0) or always
+    if (line.c != 0) verdict = KeyPoint::none;
+    return nullptr;
+  }
   LinePoint w;
   w.x0 = line.b != 0 ? Point2{0, mpq_class(line.c) / line.b} : Point2{mpq_class(line.c) / line.a, 0};
   w.ux = line.b;

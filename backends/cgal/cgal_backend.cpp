@@ -1,10 +1,15 @@
 #include "tiled_ecm/backends/cgal/cgal_backend.h"
 
+#include "tiled_ecm/src/kernel/node_geometry.h"
+
 #include <CGAL/Segment_Delaunay_graph_2.h>
 #include <CGAL/Segment_Delaunay_graph_filtered_traits_2.h>
+#include <CGAL/Segment_Delaunay_graph_traits_2.h>
+#include <CGAL/Gmpq.h>
 #include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <fmt/format.h>
 #include <unordered_map>
@@ -15,6 +20,86 @@ namespace {
 using K = CGAL::Simple_cartesian<double>;
 using Gt = CGAL::Segment_Delaunay_graph_filtered_traits_without_intersections_2<K>;
 using SDG = CGAL::Segment_Delaunay_graph_2<Gt>;
+/// The Voronoi vertex's place, as CGAL's filtered traits construct it (in
+/// intervals, else exactly) but, where the exact ring evaluation's
+/// denominator comes out zero, in doubles: its conversion to a point divided
+/// by zero in GMP, raising SIGFPE, for two nearly collinear walls sharing an
+/// end and a point 10^7 steps off (fuzz seed 4104 scene 665).  In doubles it
+/// is at worst an inaccurate hint, which the canonical routine and the
+/// validation are built to take.  A wide interval (certain: the vertex
+/// is in it) is returned as its box, for the caller to find the vertex in
+/// (fuzz seed 2036 scene 1921: its midpoint was 10^8 steps off).  Doubles
+/// instead of the intervals chose wrong sides (fuzz seed 4201 scene 70
+/// failed check), and instead of the exact kernel too (seed 4302 scene 534:
+/// a hint 13 steps off among features 2 steps wide).
+class VertexPlace {
+ public:
+  struct Place {
+    K::Point_2 at;
+    bool boxed = false;  ///< the vertex is within [x0, x1] x [y0, y1]; `at` is the box's middle
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+  };
+  Place operator()(const SDG::Site_2& a, const SDG::Site_2& b, const SDG::Site_2& c) const {
+    {
+      CGAL::Protect_FPU_rounding<true> rounding;
+      try {
+        const IK::Point_2 p = in_intervals_(interval_site(a), interval_site(b), interval_site(c));
+        Place place{{CGAL::to_double(p.x()), CGAL::to_double(p.y())}};
+        if (!narrow(p.x()) || !narrow(p.y())) {
+          place.boxed = true;
+          place.x0 = p.x().inf();
+          place.x1 = p.x().sup();
+          place.y0 = p.y().inf();
+          place.y1 = p.y().sup();
+        }
+        return place;
+      } catch (CGAL::Uncertain_conversion_exception&) {
+      }
+    }
+    // Exactly, as the filtered traits would, but refusing a zero
+    // denominator (the evaluation of its square roots in doubles can cancel
+    // to it); in doubles there.
+    const ExactVertex v(exact_site(a), exact_site(b), exact_site(c));
+    if (v.is_degenerate_Voronoi_circle()) {
+      const ExactTraits::Point_2 p = v.point();  // its reference point: no division
+      return {{CGAL::to_double(p.x()), CGAL::to_double(p.y())}};
+    }
+    const CGAL::Gmpq w = v.hw();
+    if (w == 0) return {in_doubles_(a, b, c)};
+    return {{CGAL::to_double(v.hx() / w), CGAL::to_double(v.hy() / w)}};
+  }
+
+ private:
+  using IK = CGAL::Simple_cartesian<CGAL::Interval_nt<false>>;
+  using IntervalTraits = CGAL::Segment_Delaunay_graph_traits_without_intersections_2<IK, CGAL::Field_with_sqrt_tag>;
+  using DoubleTraits = CGAL::Segment_Delaunay_graph_traits_without_intersections_2<K, CGAL::Field_with_sqrt_tag>;
+  using ExactTraits =
+      CGAL::Segment_Delaunay_graph_traits_without_intersections_2<CGAL::Simple_cartesian<CGAL::Gmpq>,
+                                                                  CGAL::Integral_domain_without_division_tag>;
+  using ExactVertex =
+      CGAL::SegmentDelaunayGraph_2::Voronoi_vertex_C2<ExactTraits::Kernel, CGAL::Integral_domain_without_division_tag>;
+  static ExactTraits::Point_2 exact_point(const K::Point_2& p) { return {CGAL::Gmpq(p.x()), CGAL::Gmpq(p.y())}; }
+  static ExactTraits::Site_2 exact_site(const SDG::Site_2& s) {
+    if (s.is_point()) return ExactTraits::Site_2::construct_site_2(exact_point(s.point()));
+    return ExactTraits::Site_2::construct_site_2(exact_point(s.source()), exact_point(s.target()));
+  }
+
+  static IK::Point_2 interval_point(const K::Point_2& p) { return {p.x(), p.y()}; }
+  /// An interval that places its vertex: a width within 1e-6 of its size
+  /// (seed 2036 scene 1921's was 10^8 steps off its midpoint and certain).
+  static bool narrow(const CGAL::Interval_nt<false>& v) {
+    return std::isfinite(v.inf()) && std::isfinite(v.sup()) &&
+           v.sup() - v.inf() <= 1e-6 * (1 + std::max(std::fabs(v.inf()), std::fabs(v.sup())));
+  }
+  /// Input sites only (the traits take no intersections).
+  static IntervalTraits::Site_2 interval_site(const SDG::Site_2& s) {
+    if (s.is_point()) return IntervalTraits::Site_2::construct_site_2(interval_point(s.point()));
+    return IntervalTraits::Site_2::construct_site_2(interval_point(s.source()), interval_point(s.target()));
+  }
+
+  IntervalTraits::Construct_svd_vertex_2 in_intervals_;
+  DoubleTraits::Construct_svd_vertex_2 in_doubles_;
+};
 
 std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) {
   if (a > b) std::swap(a, b);
@@ -96,6 +181,29 @@ class CgalBackend final : public Backend {
     return {};
   }
 
+  /// A wide interval's vertex: the one circle touching its sites (the
+  /// canonical routine's candidates) that lies in the box; the box's middle
+  /// where none or several do.
+  static Vec2 within_box(const Sites& s, const LocalPoints& lp, const std::vector<SiteId>& ids,
+                         const VertexPlace::Place& box, const Vec2& middle) {
+    NodeSolution sols[16];
+    const int n = std::min(16, solve_node_all(s, ids, sols, 16));
+    const Vec2* found = nullptr;
+    Vec2 at;
+    int inside = 0;
+    for (int k = 0; k < n; ++k) {
+      const double x = static_cast<double>(sols[k].q.x - static_cast<long double>(lp.ox));
+      const double y = static_cast<double>(sols[k].q.y - static_cast<long double>(lp.oy));
+      const double slack = 1e-9 * (1 + std::fabs(x) + std::fabs(y));
+      if (x >= box.x0 - slack && x <= box.x1 + slack && y >= box.y0 - slack && y <= box.y1 + slack) {
+        ++inside;
+        at = {static_cast<double>(sols[k].q.x), static_cast<double>(sols[k].q.y)};
+        found = &at;
+      }
+    }
+    return inside == 1 && found ? *found : middle;
+  }
+
   /// The diagram: a vertex per finite face (its sites and circumcentre), an
   /// edge per finite edge of the triangulation.
   static Diagram read_diagram(const Sites& s, const LocalPoints& lp, const SDG& sdg,
@@ -112,6 +220,7 @@ class CgalBackend final : public Backend {
       return segment_site(it->second);
     };
     Diagram d;
+    const VertexPlace vertex_place;
     std::unordered_map<const void*, std::uint32_t> face_index;
     std::vector<SiteId> three;
     for (auto f = sdg.finite_faces_begin(); f != sdg.finite_faces_end(); ++f) {
@@ -121,8 +230,10 @@ class CgalBackend final : public Backend {
       three.erase(std::unique(three.begin(), three.end()), three.end());
       d.vertex_sites.insert(d.vertex_sites.end(), three.begin(), three.end());
       d.vertex_offset.push_back(static_cast<std::uint32_t>(d.vertex_sites.size()));
-      const Gt::Point_2 c = sdg.circumcenter(SDG::Face_handle(f));
-      d.vertex_hint.push_back({c.x() + static_cast<double>(lp.ox), c.y() + static_cast<double>(lp.oy)});
+      const VertexPlace::Place c = vertex_place(f->vertex(0)->site(), f->vertex(1)->site(), f->vertex(2)->site());
+      Vec2 hint{c.at.x() + static_cast<double>(lp.ox), c.at.y() + static_cast<double>(lp.oy)};
+      if (c.boxed && three.size() >= 3) hint = within_box(s, lp, three, c, hint);
+      d.vertex_hint.push_back(hint);
     }
     // Below dimension 2 (a window of collinear points: two isolated points,
     // say) there are no faces: each edge of the triangulation is a whole

@@ -353,6 +353,14 @@ TEST(Exactness, DISABLED_ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
   expect_exact("tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri", true, 37);
 }
 
+// Found by the fuzzer (seed 4104, scene 665, at --tile 52; the file says
+// more): a crash, SIGFPE.  A tile whose Boost diagram failed validation was
+// recomputed by CGAL, whose circumcentre divided by zero in GMP.  The tiled
+// build must now equal the single tile, and CGAL the Boost one.
+TEST(Exactness, ATileRecomputedByCgalBesideNearlyCollinearWallsDoesNotCrash) {
+  expect_exact("tests/data/exactness/fuzz_seed4104_scene665_cgal_divides_by_zero.pri", true, 52);
+}
+
 // Found by the fuzzer (seed 2036, scene 1921; the file says more): --backend
 // cgal wrote an ECM with a vertex 10^13 world units outside the boundary and
 // exit 0, from a CGAL vertex whose place no circle of its sites touches near.
