@@ -4,7 +4,8 @@
 # FIRST..LAST; each scene is built with Boost, checked, compared with CGAL and
 # with a tiled build at a tile drawn for it.  Seeds run JOBS at a time (default:
 # the cores), each build on one thread.  Prints one row per seed as it ends and
-# the totals; a failing seed's log (the scene's text is in it) is kept and
+# the totals (with how many of the nodes the floor measures were the exact
+# node correctly rounded); a failing seed's log (the scene's text is in it) is kept and
 # named on its row, and the exit status is 1.
 #   benchmarks/fuzz.sh [BUILD_DIR] [SCENES] [FIRST] [LAST]
 # Environment: JOBS; MAX_CIRCLE (the largest circle, default 2048 vertices: the
@@ -21,17 +22,17 @@ one_seed() {
   log=$(mktemp /tmp/tecm_fuzz_XXXXXX.log)
   start=$(date +%s)
   if TECM_FUZZ_SEED=$seed "$bin" --gtest_filter='Exactness.FuzzedNearDegenerateScenes' >"$log" 2>&1; then
-    # "fuzzed: N scenes, R refused as bad input, C compared with CGAL"
-    read -r _ n _ r _ _ _ _ c _ < <(grep '^fuzzed:' "$log")
-    printf '%-8s %-8s %-8s %-8s %-8s %-28s %ss\n' "$seed" "$n" "$r" "$c" ok - $(($(date +%s) - start))
+    # "fuzzed: N scenes, R refused as bad input, C compared with CGAL; X of Y nodes ..."
+    read -r _ n _ r _ _ _ _ c _ _ _ x _ y _ < <(grep '^fuzzed:' "$log")
+    printf '%-8s %-8s %-8s %-8s %-8s %-28s %-8s %-10s %-10s\n' "$seed" "$n" "$r" "$c" ok - $(($(date +%s) - start))s "$y" "$x"
     rm -f "$log"
   else
-    printf '%-8s %-8s %-8s %-8s %-8s %-28s %ss\n' "$seed" "$TECM_FUZZ_SCENES" ? ? FAIL "$log" $(($(date +%s) - start))
+    printf '%-8s %-8s %-8s %-8s %-8s %-28s %-8s %-10s %-10s\n' "$seed" "$TECM_FUZZ_SCENES" ? ? FAIL "$log" $(($(date +%s) - start))s ? ?
   fi
 }
 export -f one_seed
 export bin
-printf '%-8s %-8s %-8s %-8s %-8s %-28s %s\n' seed scenes refused cgal result log seconds
+printf '%-8s %-8s %-8s %-8s %-8s %-28s %-8s %-10s %-10s\n' seed scenes refused cgal result log seconds nodes rounded
 start=$(date +%s)
 # Each row as its seed ends, on standard output; the totals from a copy (a
 # tee to /dev/stderr would truncate a log that stderr is redirected to).
@@ -42,6 +43,6 @@ rm -f "$rows_file"
 seeds=$(printf '%s\n' "$rows" | grep -c .)
 failed=$(printf '%s\n' "$rows" | grep -c ' FAIL ')
 sum() { printf '%s\n' "$rows" | awk -v k="$1" '$5 == "ok" { s += $k } END { print s + 0 }'; }
-printf 'total: %s seeds, %s scenes built, checked and tiled (%s refused as bad input, %s also compared with CGAL; largest circle %s), %s failed seed(s), %ss, %s jobs\n' \
-  "$seeds" $(($(sum 2) - $(sum 3))) "$(sum 3)" "$(sum 4)" "$TECM_FUZZ_MAX_CIRCLE" "$failed" $(($(date +%s) - start)) "$jobs"
+printf 'total: %s seeds, %s scenes built, checked and tiled (%s refused as bad input, %s also compared with CGAL; largest circle %s), %s failed seed(s), %ss, %s jobs; %s of %s nodes the exact node correctly rounded\n' \
+  "$seeds" $(($(sum 2) - $(sum 3))) "$(sum 3)" "$(sum 4)" "$TECM_FUZZ_MAX_CIRCLE" "$failed" $(($(date +%s) - start)) "$jobs" "$(sum 9)" "$(sum 8)"
 [ "$failed" -eq 0 ]

@@ -705,10 +705,6 @@ void number_components(UnionFind& comp, Ecm& ecm) {
 
 }  // namespace
 
-double to_world(long double v, double origin, double step) {
-  return static_cast<double>(static_cast<LD>(origin) + static_cast<LD>(step) * v);
-}
-
 Status form_ecm(const Sites& sites, MaGraph&& graph, Ecm& out, MedialAxisStats* stats) {
   MedialAxisStats st;
   if (stats) st = *stats;

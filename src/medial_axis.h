@@ -116,9 +116,6 @@ Status extract_ma(const FreeSides& free_sides, const Diagram& diagram, MaGraph& 
                   std::vector<EdgeSample>* samples = nullptr, DiagramPlacement* placement = nullptr,
                   OnePointTest one_point = nullptr);
 
-/// A grid coordinate in world units, as every output writes it.
-double to_world(long double v, double origin, double step);
-
 /// One ECM edge's nodes, from the chain of MA(F) it is, run in its canonical
 /// direction: node k of `count` is node(k), a pair of its position (grid
 /// units) and the site its clearance is measured to (the first of its key);

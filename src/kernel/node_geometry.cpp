@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
+#include <limits>
 #include <cmath>
 #include <vector>
 
@@ -39,6 +42,13 @@ struct Linear {
   T a, b, c, h;
 };
 
+/// A node in the number type that solved it (its position and radius).
+template <typename T>
+struct Solved {
+  T x = 0, y = 0, r = 0;
+  NodeSolution ld() const { return {{static_cast<LD>(x), static_cast<LD>(y)}, static_cast<LD>(r)}; }
+};
+
 template <typename T>
 T det3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2) {
   return e0.a * (e1.b * e2.c - e1.c * e2.b) - e0.b * (e1.a * e2.c - e1.c * e2.a) + e0.c * (e1.a * e2.b - e1.b * e2.a);
@@ -57,20 +67,29 @@ thread_local bool g_ill_conditioned = false;
 /// 1.6e-5 steps off, 7 times the floor on its scene's mean.
 thread_local bool g_poor = false;
 constexpr long double kPoor = 1e-3L;
+/// The least sine of the last solve's systems (planes' independence, and a
+/// quadratic's root separation): its error grows as the inverse.
+thread_local long double g_sine = 1;
+/// The last quadratic solve's bound on its root's displacement (grid units):
+/// C = |x0 - p|^2 - x0_r^2 cancels terms of the node's size squared down to
+/// what its root needs (a point 10^8 steps from its node: 5e16 to 4e9), and
+/// the root moves by C's rounding over the discriminant's root.
+thread_local long double g_root_error = 0;
 
 template <typename T>
-bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeSolution& out) {
+bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, Solved<T>& out) {
   const T d = det3(e0, e1, e2);
   if (!(num_fabs(d) > kSingular<T> * norm3(e0) * norm3(e1) * norm3(e2))) {
     g_ill_conditioned = g_ill_conditioned || d != 0;
     return false;
   }
-  if (num_fabs(d) < T(kPoor) * norm3(e0) * norm3(e1) * norm3(e2)) g_poor = true;
+  const T sine = num_fabs(d) / (norm3(e0) * norm3(e1) * norm3(e2));
+  if (sine < T(kPoor)) g_poor = true;
+  g_sine = std::min(g_sine, static_cast<LD>(sine));
   const Linear<T> x0{e0.h, e0.b, e0.c, 0}, x1{e1.h, e1.b, e1.c, 0}, x2{e2.h, e2.b, e2.c, 0};
   const Linear<T> y0{e0.a, e0.h, e0.c, 0}, y1{e1.a, e1.h, e1.c, 0}, y2{e2.a, e2.h, e2.c, 0};
   const Linear<T> r0{e0.a, e0.b, e0.h, 0}, r1{e1.a, e1.b, e1.h, 0}, r2{e2.a, e2.b, e2.h, 0};
-  out.q = {static_cast<LD>(det3(x0, x1, x2) / d), static_cast<LD>(det3(y0, y1, y2) / d)};
-  out.r = static_cast<LD>(det3(r0, r1, r2) / d);
+  out = {det3(x0, x1, x2) / d, det3(y0, y1, y2) / d, det3(r0, r1, r2) / d};
   return true;
 }
 
@@ -78,7 +97,7 @@ bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, NodeS
 /// (pick 1: the other one, where there are two; pick 2 or 3: the first or
 /// second root as computed, whatever the hint).
 template <typename T>
-bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Vec2& hint, NodeSolution& out,
+bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Vec2& hint, Solved<T>& out,
              int pick = 0) {
   const T n0[3] = {e0.a, e0.b, e0.c}, n1[3] = {e1.a, e1.b, e1.c};
   const T dir[3] = {n0[1] * n1[2] - n0[2] * n1[1], n0[2] * n1[0] - n0[0] * n1[2], n0[0] * n1[1] - n0[1] * n1[0]};
@@ -92,6 +111,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   // Nearly parallel planes (two nearly collinear segments): the roots lose
   // digits to cancellation, and a wrong near root lets a far one win.
   if (dd < T(kPoor * kPoor) * a00 * a11) g_poor = true;
+  g_sine = std::min(g_sine, std::sqrt(static_cast<LD>(dd / (a00 * a11))));
   // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
   // product avoids cancelling two huge numbers when the planes are nearly
   // parallel (two close points far from a third); its terms are products of
@@ -107,6 +127,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   const T C = px * px + py * py - x0[2] * x0[2];
   T roots[2];
   int count = 0;
+  T spread = num_fabs(B);  // how fast the quadratic moves at its roots
   if (num_fabs(A) <= T(1e-18L) * (num_fabs(B) + num_fabs(C) + dd)) {
     if (B == 0) return false;
     roots[count++] = -C / B;
@@ -118,6 +139,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
     // error grows as B^2 / disc.
     if (disc < T(kPoor) * B * B) g_poor = true;
     const T sq = num_sqrt(disc);
+    spread = sq;
     // The stable pair of roots.
     const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
     roots[count++] = qq / A;
@@ -135,8 +157,14 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
     if (!found || (pick == 0 ? dist < best : dist > best)) {
       found = true;
       best = dist;
-      out.q = {static_cast<LD>(x), static_cast<LD>(y)};
-      out.r = std::max<LD>(static_cast<LD>(r), 0);
+      out = {x, y, r < 0 ? T(0) : r};
+      const LD at = std::fabs(static_cast<LD>(t)), d0 = static_cast<LD>(dir[0]), d1 = static_cast<LD>(dir[1]),
+               d2 = static_cast<LD>(dir[2]), lx = static_cast<LD>(px), ly = static_cast<LD>(py),
+               lr = static_cast<LD>(x0[2]);
+      const LD terms = lx * lx + ly * ly + lr * lr +
+                       2 * at * (std::fabs(lx * d0) + std::fabs(ly * d1) + std::fabs(lr * d2)) +
+                       at * at * (d0 * d0 + d1 * d1 + d2 * d2);
+      g_root_error = 0x1p-64L * terms / std::max(static_cast<LD>(spread), 1e-300L) * std::hypot(d0, d1);
     }
   }
   return found;
@@ -181,6 +209,8 @@ bool corner_point(const std::vector<SiteShape>& shapes, IPoint& out) {
 bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out);
 bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s);
 bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out);
+template <typename T>
+bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, Solved<T>& out);
 }  // namespace
 
 namespace {
@@ -225,7 +255,11 @@ void shift_shapes(std::vector<SiteShape>& shapes, const IPoint& by) {
 /// neighbourhood.  The first solution depends on the sites alone (and the
 /// hint's choice of sides and roots, as before), so the second is as
 /// canonical; it is kept only if it is the same node.
-NodeSolution recentred(const std::vector<SiteShape>& shapes, const NodeSolution& sol) {
+/// With `frame`, the solution is returned relative to the grid point it was
+/// solved about, and that point (relative to the shapes' origin; zero where
+/// it was not solved again) is written there.
+NodeSolution recentred(const std::vector<SiteShape>& shapes, const NodeSolution& sol, IPoint* frame = nullptr) {
+  if (frame) *frame = {0, 0};
   const LD far = std::max(std::fabs(sol.q.x), std::fabs(sol.q.y));
   if (!(far > kRecentre * (sol.r + 1)) || !(far < 0x1p62L)) return sol;  // near, or not a grid point's neighbour
   const IPoint c{std::llround(sol.q.x), std::llround(sol.q.y)};
@@ -237,8 +271,133 @@ NodeSolution recentred(const std::vector<SiteShape>& shapes, const NodeSolution&
   if (!solve_local(moved, {static_cast<double>(near.x), static_cast<double>(near.y)}, again) ||
       !(std::hypot(again.q.x - near.x, again.q.y - near.y) <= 1e-2L * (sol.r + 1)))
     return sol;
+  if (frame) {
+    *frame = c;
+    return again;
+  }
   again.q = {again.q.x + static_cast<LD>(c.x), again.q.y + static_cast<LD>(c.y)};
   return again;
+}
+
+}  // namespace
+
+namespace {
+
+/// The double nearest hi + lo (an exact sum, lo below half an ulp of hi),
+/// and in `margin` how far that sum is from the nearest point halfway
+/// between two doubles (to within lo's rounding).
+double nearest_double(LD hi, LD lo, LD& margin) {
+  double d = static_cast<double>(hi);
+  const LD past = (hi - static_cast<LD>(d)) + lo;  // hi - d is exact: hi's bits below d's
+  // The neighbour of d on past's side: one more or one less in d's bits, by
+  // whether that side is away from zero (d is finite; the caller checked).
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(d);
+  const bool away = (past > 0) == !std::signbit(d);
+  const double next = d == 0 ? std::copysign(std::numeric_limits<double>::denorm_min(), static_cast<double>(past))
+                             : std::bit_cast<double>(away ? bits + 1 : bits - 1);
+  const LD half = std::fabs(static_cast<LD>(next) - static_cast<LD>(d)) / 2;
+  margin = half - std::fabs(past);
+  if (margin < 0) {
+    d = next;
+    margin = -margin;
+  }
+  return d;
+}
+
+/// The node of `shapes` near `hint` in __float128: the circumcentre of
+/// points (from the same exact numerators), or the hint's own sides and root.
+bool wide_solution(const std::vector<SiteShape>& shapes, const Vec2& hint, Solved<Q>& out) {
+  if (std::any_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; }))
+    return solve_sides_in<Q>(shapes, hint, 0, 0, out);
+  for (std::size_t i = 2; i < shapes.size(); ++i)
+    for (std::size_t j = 1; j < i; ++j) {
+      const IPoint &a = shapes[0].p, &b = shapes[j].p, &c = shapes[i].p;
+      const Int128 bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
+      const Int128 d = 2 * (bx * cy - by * cx);
+      if (d == 0) continue;
+      const Int128 b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
+      const Q x = static_cast<Q>(cy * b2 - by * c2) / static_cast<Q>(d);
+      const Q y = static_cast<Q>(bx * c2 - cx * b2) / static_cast<Q>(d);
+      out = {static_cast<Q>(a.x) + x, static_cast<Q>(a.y) + y, num_sqrt(x * x + y * y)};
+      return true;
+    }
+  return false;
+}
+
+/// One coordinate of a node, made to round to `w` (a world coordinate, a
+/// double) through to_world: the long double nearest (w - origin) / step, or
+/// a neighbour of it.  Unchanged where none does (a coordinate whose world
+/// value is far smaller than the origin's: long double's grid there is
+/// coarser than double's).
+void make_round_to(LD& v, double w, double origin, double step) {
+  LD c = static_cast<LD>((static_cast<Q>(w) - static_cast<Q>(origin)) / static_cast<Q>(step));
+  for (int k = 0; k < 3; ++k) {
+    const double got = to_world(c, origin, step);
+    if (got == w) {
+      v = c;
+      return;
+    }
+    c = std::nextafter(c, got < w ? HUGE_VALL : -HUGE_VALL);
+  }
+}
+
+/// The world coordinates of a node solved at `local` (error bound
+/// `local.error`) about the integer point `frame`, rounded correctly to
+/// doubles, and its position in grid units made to give them through
+/// to_world.  On the default grid (a power-of-two step, and an origin a whole
+/// number of steps) origin + step * frame is exact in long double and
+/// step * local is exact, so their sum, split into two long doubles, is the
+/// world coordinate of the solution with no rounding but the solve's; where
+/// that sum lies within the solve's error of a rounding midpoint, the node
+/// is solved again in __float128.  Storing frame + local in long double and
+/// to_world's own rounding can then still land on the other double (0.04 to
+/// 0.8% of the nodes of the generated families did, one ulp off); such a
+/// coordinate is moved within its rounding interval to one that converts to
+/// the right double.  Without this, a vertex 0.47 steps from its sites had
+/// its x 2e-4 ulp from a midpoint and its long double position rounded to the
+/// other double, a Held imprecision of 7.4e-8 where the floor was 2e-16
+/// (fuzz seed 2017 scene 556).  A coordinate far smaller than the origin's
+/// (long double's grid there is coarser than double's) may stay one ulp off.
+/// Canonical: it depends on the sites and the first solution only.
+void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, const IPoint& shift, const GridSpec& g,
+                     NodeSolution& out) {
+  const IPoint frame{ref.x + shift.x, ref.y + shift.y};
+  const LPoint local = out.q;
+  out.q = {local.x + static_cast<LD>(frame.x), local.y + static_cast<LD>(frame.y)};
+  const std::uint64_t step_bits = std::bit_cast<std::uint64_t>(g.step);
+  const bool power_of_two = (step_bits & 0xFFFFFFFFFFFFFull) == 0 && (step_bits >> 52) - 1 < 0x7FEull;
+  if (!(out.r > 0) || !power_of_two || !(std::fabs(out.q.x) < 0x1p62L) || !(std::fabs(out.q.y) < 0x1p62L))
+    return;  // a corner (a grid point), a grid whose step is not a power of two, or no grid point's neighbour
+  const LD step = g.step, tol = 2 * step * out.error;
+  double w[2];
+  bool sure = true;
+  for (int axis = 0; axis < 2; ++axis) {
+    const LD a = static_cast<LD>(axis ? g.origin.y : g.origin.x) + step * static_cast<LD>(axis ? frame.y : frame.x);
+    const LD b = step * (axis ? local.y : local.x);
+    const LD hi = a + b, bb = hi - a, lo = (a - (hi - bb)) + (b - bb);  // Knuth's two-sum: hi + lo == a + b
+    LD margin = 0;
+    w[axis] = nearest_double(hi, lo, margin);
+    sure = sure && margin > tol + std::fabs(hi) * 0x1p-120L;
+  }
+  if (!sure) {
+    // Too near a midpoint for the long double solution: __float128 about the
+    // grid point nearest the node.
+    const IPoint c{std::llround(local.x), std::llround(local.y)};
+    thread_local std::vector<SiteShape> moved;
+    moved = shapes;
+    shift_shapes(moved, {shift.x + c.x, shift.y + c.y});
+    const LPoint near{local.x - static_cast<LD>(c.x), local.y - static_cast<LD>(c.y)};
+    Solved<Q> wide;
+    if (!wide_solution(moved, {static_cast<double>(near.x), static_cast<double>(near.y)}, wide)) return;
+    const NodeSolution check = wide.ld();
+    if (!touches_all(moved, check) || !(std::hypot(check.q.x - near.x, check.q.y - near.y) <= 1e-6L * (out.r + 1)))
+      return;
+    const Q qs = g.step;
+    w[0] = static_cast<double>(static_cast<Q>(g.origin.x) + qs * (static_cast<Q>(frame.x + c.x) + wide.x));
+    w[1] = static_cast<double>(static_cast<Q>(g.origin.y) + qs * (static_cast<Q>(frame.y + c.y) + wide.y));
+  }
+  if (to_world(out.q.x, g.origin.x, g.step) != w[0]) make_round_to(out.q.x, w[0], g.origin.x, g.step);
+  if (to_world(out.q.y, g.origin.y, g.step) != w[1]) make_round_to(out.q.y, w[1], g.origin.y, g.step);
 }
 
 }  // namespace
@@ -248,8 +407,9 @@ bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hin
   const IPoint ref = local_shapes(sites, ids, shapes);
   const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
   if (!solve_local(shapes, local_hint, out)) return false;
-  out = recentred(shapes, out);
-  out.q = {out.q.x + static_cast<LD>(ref.x), out.q.y + static_cast<LD>(ref.y)};
+  IPoint shift;
+  out = recentred(shapes, out, &shift);
+  place_for_world(shapes, ref, shift, sites.grid, out);
   return true;
 }
 
@@ -301,6 +461,7 @@ bool circumcentre(const IPoint& a, const IPoint& b, const IPoint& c, NodeSolutio
   const LD x = static_cast<LD>(ux) / static_cast<LD>(d), y = static_cast<LD>(uy) / static_cast<LD>(d);
   out.q = {static_cast<LD>(a.x) + x, static_cast<LD>(a.y) + y};
   out.r = std::sqrt(x * x + y * y);
+  out.error = (std::fabs(x) + std::fabs(y) + 1) * 0x1p-62L;
   return true;
 }
 
@@ -351,6 +512,12 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
   return have;
 }
 
+/// The size the canonical equations' rounding is relative to: each line's
+/// constant h over |n| is its distance from the equations' origin, and each
+/// point a site touches is within |q| + r of it, so the node's distance from
+/// the origin plus its radius bounds every term's size over the divisor's.
+LD error_scale(const NodeSolution& s) { return std::fabs(s.q.x) + std::fabs(s.q.y) + s.r + 1; }
+
 /// Whether the circle touches every site: its distance to each (a segment
 /// clamped to its ends) is its radius.
 bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s) {
@@ -364,8 +531,7 @@ bool touches_all(const std::vector<SiteShape>& shapes, const NodeSolution& s) {
 /// those flipped by `flip` (bit i: the i-th segment), solved; `root` picks
 /// between two roots of the quadratic case.
 template <typename T>
-bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root,
-                    NodeSolution& out) {
+bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, Solved<T>& out) {
   thread_local std::vector<Linear<T>> eqs;
   eqs.clear();
   const IPoint* first_point = nullptr;
@@ -418,10 +584,18 @@ bool solve_sides_in(const std::vector<SiteShape>& shapes, const Vec2& hint, unsi
 /// bits, and a wrong choice of sides (well conditioned, just not touching)
 /// costs no __float128.
 bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigned flip, int root, NodeSolution& out) {
-  NodeSolution ld;
+  Solved<LD> solved;
   g_ill_conditioned = false;
   g_poor = false;
-  const bool have = solve_sides_in<LD>(shapes, hint, flip, root, ld);
+  g_sine = 1;
+  g_root_error = 0;
+  const bool have = solve_sides_in<LD>(shapes, hint, flip, root, solved);
+  NodeSolution ld = solved.ld();
+  // Cramer's rule and the planes' line: 2^-64 of the terms (each within the
+  // node's distance plus radius of the origin, over their divisor) over the
+  // sine, 18 of them at most; 128 for a margin.  The quadratic's root: 32
+  // times its own bound.
+  ld.error = std::max(error_scale(ld) * 0x1p-57L / std::max(g_sine, 1e-30L), 32 * g_root_error);
   const bool touches = have && touches_all(shapes, ld);
   if (touches && !g_poor) {
     out = ld;
@@ -436,11 +610,14 @@ bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigne
   // crossing, 7.7e22 steps up, of a wall's end perpendicular with the
   // parabola of a point 1.4e8 steps from it, instead of the near one).
   const bool primary = flip == 0 && root == 0;
-  if (NodeSolution q; (g_ill_conditioned || g_poor || (primary && have && !touches)) &&
-                      solve_sides_in<Q>(shapes, hint, flip, root, q) && touches_all(shapes, q) &&
-                      (!touches || std::hypot(q.q.x - ld.q.x, q.q.y - ld.q.y) <= 1e-2L * (ld.r + 1))) {
-    out = q;
-    return true;
+  if (Solved<Q> wide; (g_ill_conditioned || g_poor || (primary && have && !touches)) &&
+                      solve_sides_in<Q>(shapes, hint, flip, root, wide)) {
+    NodeSolution q = wide.ld();
+    if (touches_all(shapes, q) && (!touches || std::hypot(q.q.x - ld.q.x, q.q.y - ld.q.y) <= 1e-2L * (ld.r + 1))) {
+      q.error = error_scale(q) * 0x1p-62L;  // __float128's error is below its storing in long double
+      out = q;
+      return true;
+    }
   }
   if (have) out = ld;
   return have;

@@ -40,10 +40,21 @@ SiteShape site_shape(const Sites& sites, SiteId id);
 struct NodeSolution {
   LPoint q;             ///< grid units
   long double r = 0;    ///< grid units
+  /// A bound, with a margin, on q's error from the solve (grid units; the
+  /// roundings of storing and converting q come on top).
+  long double error = 0;
 };
 
+/// A grid coordinate in world units, as every output writes it.
+inline double to_world(long double v, double origin, double step) {
+  return static_cast<double>(static_cast<long double>(origin) + static_cast<long double>(step) * v);
+}
+
 /// Solves for the node of `ids` (sorted, at least 3).  False if the sites do
-/// not determine a point (a backend bug or an unsupported degeneracy).
+/// not determine a point (a backend bug or an unsupported degeneracy).  On a
+/// grid whose step is a power of two, the position gives through to_world
+/// the exact node's world coordinates correctly rounded (but where a
+/// coordinate is far smaller than the origin's).
 bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out);
 
 /// Every circle that touches all of `ids` (sorted, at least 3; a segment

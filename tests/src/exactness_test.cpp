@@ -33,7 +33,8 @@ Scene read_scene(const std::string& path) {
 }
 
 /// Passes check_ecm against the scene as written, at the precision floor.
-void expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
+/// Returns the report.
+CheckReport expect_checked(const Scene& scene, const BuildResult& r, const std::string& name) {
   const CheckReport report = test::check_result(scene, r);
   EXPECT_TRUE(report.ok()) << name << ": " << report.failure_count
                            << " failures; first: " << test::first_failure(report);
@@ -42,6 +43,7 @@ void expect_checked(const Scene& scene, const BuildResult& r, const std::string&
   EXPECT_GT(report.floor_nodes, 0u) << name;
   EXPECT_LE(report.floor_held_mean, 1.5 * report.floor_mean + 1e-19)
       << name << ": mean " << report.floor_held_mean << " against a floor of " << report.floor_mean;
+  return report;
 }
 
 void expect_exact(const std::string& path, bool with_cgal, double tile) {
@@ -84,7 +86,11 @@ TEST(Exactness, EveryFamilyIsWithinOneAndAHalfOfThePrecisionFloor) {
     const Scene scene = test::generated(c);
     BuildResult r;
     ASSERT_TRUE(build_single_tile(scene, {}, r).ok());
-    expect_checked(scene, r, gen::describe(c));
+    const CheckReport report = expect_checked(scene, r, gen::describe(c));
+    // Every node the floor measures is the exact node rounded correctly: the
+    // families lie about the origin, where long double's grid is finer than
+    // double's (a build without the rounding step misses 0.04 to 0.8%).
+    EXPECT_EQ(report.floor_same, report.floor_nodes) << gen::describe(c);
   }
 }
 
@@ -340,17 +346,44 @@ TEST(Exactness, TheHintsRootIsRefinedBeforeAFarOneIsTaken) {
   expect_exact("tests/data/exactness/fuzz_seed2005_scene2_far_parabola_piece.pri", true, 76);
 }
 
-// Open (issue 13; found by the fuzzer, seed 2017 scene 556, the file says
-// more): a vertex of clearance 0.47 steps whose exact x lies 2e-4 ulp from a
-// double's rounding midpoint.  Its long double position rounds to the other
-// double, and that one ulp at that clearance is 1.56 times the scene's floor
-// on the mean.  Enabled when positions are rounded to doubles from wider
-// than long double where they lie that close to a midpoint.
-// Seed 3006 scene 923 (event points of clearance 0.05 steps) is taken to be
-// the same class.
-TEST(Exactness, DISABLED_ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
-  expect_exact("tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri", true, 37);
-  expect_exact("tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri", true, 37);
+// Found by the fuzzer (seed 2017 scene 556 and seed 3006 scene 923; the
+// files say more): a vertex of clearance 0.47 steps whose exact x lies 2e-4
+// ulp from a double's rounding midpoint, and event points of clearance 0.05
+// steps.  Their long double positions rounded to the other double, and that
+// one ulp at that clearance was 1.56 and 1.55 times the scenes' floor on the
+// mean.  A node's world coordinates are now rounded from an exact sum of its
+// solution and, within the solve's error of a midpoint, from __float128:
+// every node the floor measures is the exact node correctly rounded.
+TEST(Exactness, ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
+  for (const char* path : {"tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri",
+                           "tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri"}) {
+    expect_exact(path, true, 37);
+    const Scene scene = read_scene(path);
+    BuildResult a;
+    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
+    const CheckReport report = test::check_result(scene, a);
+    EXPECT_EQ(report.floor_same, report.floor_nodes) << path;
+  }
+}
+
+// Found by the fuzz test's count of correctly rounded nodes (seed 1 scenes
+// 92 and 110, seed 12 scene 111; the files say more): a root whose
+// quadratic cancels its constant, a node stored in long double far from its
+// equations' origin (both placed one or more ulps off where the rounding
+// step trusted long double), and a checker floor that took a wall's line for
+// its end.  Each node must be the exact node correctly rounded.
+TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
+  for (const char* path : {"tests/data/exactness/fuzz_seed1_scene92_cancelling_quadratic.pri",
+                           "tests/data/exactness/fuzz_seed1_scene110_stored_far_from_its_frame.pri",
+                           "tests/data/exactness/fuzz_seed12_scene111_foot_at_a_wall_end.pri"}) {
+    expect_exact(path, true, 37);
+    const Scene scene = read_scene(path);
+    BuildResult a;
+    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
+    const CheckReport report = test::check_result(scene, a);
+    EXPECT_GE(report.floor_nodes, 50u) << path;
+    EXPECT_EQ(report.floor_same, report.floor_nodes) << path;
+  }
 }
 
 // Found by the fuzzer (seed 4104, scene 665, at --tile 52; the file says
@@ -424,6 +457,7 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
   std::mt19937_64 rng(seed);
   std::mt19937_64 tiles(seed ^ 0x9e3779b97f4a7c15ull);  // apart from the scenes: their stream is as before
   long refused = 0, with_cgal = 0;
+  std::uint64_t floor_nodes = 0, floor_same = 0;
   for (long i = 0; i < scenes; ++i) {
     const std::string text = fuzz_scene(rng, max_circle);
     const double tile = 16 + static_cast<double>(tiles() % 128);
@@ -438,7 +472,9 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
       continue;
     }
     ASSERT_TRUE(s.ok()) << "scene " << i << ": " << s.to_string() << "\n" << text;
-    expect_checked(scene, a, "scene " + std::to_string(i) + "\n" + text);
+    const CheckReport report = expect_checked(scene, a, "scene " + std::to_string(i) + "\n" + text);
+    floor_nodes += report.floor_nodes;
+    floor_same += report.floor_same;
     BuildOptions cgal = boost;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {
@@ -453,7 +489,11 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     if (::testing::Test::HasFailure()) break;
   }
   // The counts, for benchmarks/fuzz.sh's totals.
-  std::printf("fuzzed: %ld scenes, %ld refused as bad input, %ld compared with CGAL\n", scenes, refused, with_cgal);
+  std::printf(
+      "fuzzed: %ld scenes, %ld refused as bad input, %ld compared with CGAL; %llu of %llu nodes the exact node "
+      "correctly rounded\n",
+      scenes, refused, with_cgal, static_cast<unsigned long long>(floor_same),
+      static_cast<unsigned long long>(floor_nodes));
   EXPECT_LT(refused, scenes / 4 + 1) << "most scenes should build";
 }
 

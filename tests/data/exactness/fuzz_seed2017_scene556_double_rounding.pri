@@ -2,8 +2,9 @@
 # (-83.15, 78.81).  A vertex of three walls there has clearance 0.47 grid steps; its exact x is -83.147858871709424025...,
 # 0.4998 of a unit in the last place above a double, 2e-4 ulp from the midpoint: the position, stored in long double (11
 # bits more than a double), rounds to the other double, one ulp off, which at that clearance is a Held imprecision of
-# 7.4e-8 and makes the scene's mean 1.56 times the floor.  Open: a correctly rounded double needs the position wider
-# than long double where it lies this close to a midpoint.
+# 7.4e-8 and makes the scene's mean 1.56 times the floor.  Fixed: the world coordinate is rounded from an exact
+# sum of the solution (and from __float128 within the solve's error of a midpoint), and the stored position is made to
+# convert to that double.
 boundary -200 -200 200 -200 200 200 -200 200
 segment -110.86252795609515 78.807028010625373 -55.433189914098151 78.807028010625373
 segment -109.8048955865635 59.439557212737085 -56.49082228362979 98.174498808513661

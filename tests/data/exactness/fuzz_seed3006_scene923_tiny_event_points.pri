@@ -1,7 +1,7 @@
 # Found by benchmarks/fuzz.sh with the precision floor asserted (issue 13), seed 3006 scene 923: walls crossing at shallow
 # angles and a star.  Event points of clearance 0.05 grid steps (2.6e-8 world units) beside coordinates near 35, where one
 # unit in the last place is a Held imprecision of 2.7e-7; the stored mean is 3.76e-9 against a floor of 2.42e-9 (1.55x).
-# Not analysed node by node; taken to be the class of seed 2017 scene 556 (a tiny clearance rounded to the other double).
+# The class of seed 2017 scene 556: with correctly rounded nodes its stored mean is the floor, 2.42e-9.
 boundary -200 -200 200 -200 200 200 -200 200
 segment -1.496715325796238 -23.42835590586866 -68.831194590309934 73.5638505907054
 segment -25.570138109175392 19.017206170558872 -44.757771806930791 31.118288514277864
