@@ -396,23 +396,14 @@ TEST(Exactness, ATileRecomputedByCgalBesideNearlyCollinearWallsDoesNotCrash) {
 
 // Found by the fuzzer (seed 2036, scene 1921; the file says more): --backend
 // cgal wrote an ECM with a vertex 10^13 world units outside the boundary and
-// exit 0, from a CGAL vertex whose place no circle of its sites touches near.
-// Boost's ECM is right; CGAL's is now right or an internal error, never
-// wrong.
-TEST(Exactness, AVertexFarFromItsBackendsPlaceIsAnErrorNotAWrongEcm) {
+// exit 0, from a CGAL vertex whose place (the midpoint of its filtered
+// construction's interval, certain but 10^8 steps wide) no circle of its
+// sites touches near.  With a wide interval's place from CGAL's construction
+// in doubles its ECM equals Boost's; a vertex outside the sites' box stays
+// an internal error, never a wrong file.
+TEST(Exactness, CgalsWideIntervalVertexPlaceIsReplacedByItsConstructionInDoubles) {
   const std::string path = "tests/data/exactness/fuzz_seed2036_scene1921_cgal_vertex_off_its_sites.pri";
-  expect_exact(path, false, 37);
-  const Scene scene = read_scene(path);
-  BuildOptions cgal;
-  cgal.backend = "cgal";
-  BuildResult b;
-  const Status s = build_single_tile(scene, cgal, b);
-  if (s.ok()) {
-    test::expect_passes_check(scene, b, path + " (cgal)");
-  } else {
-    EXPECT_EQ(s.code(), StatusCode::internal) << s.to_string();
-    EXPECT_NE(s.message().find("outside the sites' box"), std::string::npos) << s.to_string();
-  }
+  expect_exact(path, true, 37);
 }
 
 // Found by the fuzzer (seed 1001, scene 697, at --tile 16, and seed 1005,

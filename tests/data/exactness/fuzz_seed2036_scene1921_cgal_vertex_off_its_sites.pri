@@ -3,7 +3,10 @@
 # place 10^8 steps from each of them, which no circle of them touches near, and the canonical routine's search took one
 # 2.6e19 steps away: --backend cgal wrote an ECM with a vertex at (-8.6e12, -8.9e12) and exit 0 (check: 5 failures).
 # A single tile whose MA(F) has a vertex outside the sites' box now fails (an internal error), never writes it.
-# Open: why CGAL's diagram (as our backend reads it) has that vertex.
+# Why: the diagram was right; the place was not.  CGAL's filtered circumcentre took it from an interval construction that
+# was certain but 10^8 steps wide, its midpoint far from the vertex.  With a wide interval's place taken from the
+# construction in doubles instead (the fix for seed 4104 scene 665), --backend cgal builds this scene right and equals
+# Boost.
 boundary -200 -200 200 -200 200 200 -200 200
 segment -48.758460264190603 -70.884032040128801 11.241539735809397 -30.884032040128794
 point -21.556918339603776 -52.749670757070916
