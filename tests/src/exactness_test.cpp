@@ -392,6 +392,9 @@ TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
 // build must now equal the single tile, and CGAL the Boost one.
 TEST(Exactness, ATileRecomputedByCgalBesideNearlyCollinearWallsDoesNotCrash) {
   expect_exact("tests/data/exactness/fuzz_seed4104_scene665_cgal_divides_by_zero.pri", true, 52);
+  // And where the intervals cannot decide, the exact kernel's place, not the
+  // doubles' (seed 4302 scene 534: CGAL differed from Boost and failed check).
+  expect_exact("tests/data/exactness/fuzz_seed4302_scene534_cgal_hint_in_doubles.pri", true, 37);
 }
 
 // Found by the fuzzer (seed 2036, scene 1921; the file says more): --backend
