@@ -401,10 +401,10 @@ TEST(Exactness, ATileRecomputedByCgalBesideNearlyCollinearWallsDoesNotCrash) {
 // cgal wrote an ECM with a vertex 10^13 world units outside the boundary and
 // exit 0, from a CGAL vertex whose place (the midpoint of its filtered
 // construction's interval, certain but 10^8 steps wide) no circle of its
-// sites touches near.  With a wide interval's place from CGAL's construction
-// in doubles its ECM equals Boost's; a vertex outside the sites' box stays
-// an internal error, never a wrong file.
-TEST(Exactness, CgalsWideIntervalVertexPlaceIsReplacedByItsConstructionInDoubles) {
+// sites touches near.  A wide interval is now a box, and the hint the one
+// candidate circle in it: CGAL's ECM equals Boost's.  A vertex outside the
+// sites' box stays an internal error, never a wrong file.
+TEST(Exactness, CgalsWideIntervalVertexPlaceIsTheCandidateInItsBox) {
   const std::string path = "tests/data/exactness/fuzz_seed2036_scene1921_cgal_vertex_off_its_sites.pri";
   expect_exact(path, true, 37);
 }

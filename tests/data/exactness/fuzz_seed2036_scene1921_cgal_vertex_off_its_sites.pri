@@ -4,9 +4,9 @@
 # 2.6e19 steps away: --backend cgal wrote an ECM with a vertex at (-8.6e12, -8.9e12) and exit 0 (check: 5 failures).
 # A single tile whose MA(F) has a vertex outside the sites' box now fails (an internal error), never writes it.
 # Why: the diagram was right; the place was not.  CGAL's filtered circumcentre took it from an interval construction that
-# was certain but 10^8 steps wide, its midpoint far from the vertex.  With a wide interval's place taken from the
-# construction in doubles instead (the fix for seed 4104 scene 665), --backend cgal builds this scene right and equals
-# Boost.
+# was certain but 10^8 steps wide, its midpoint far from the vertex.  A wide interval is now a box (certain: the vertex is in it),
+# and the hint is the one circle of the canonical routine's candidates in it: --backend cgal builds this scene right and
+# equals Boost.
 boundary -200 -200 200 -200 200 200 -200 200
 segment -48.758460264190603 -70.884032040128801 11.241539735809397 -30.884032040128794
 point -21.556918339603776 -52.749670757070916

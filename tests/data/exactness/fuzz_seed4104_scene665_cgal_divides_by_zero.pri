@@ -2,8 +2,8 @@
 # one.  One tile's Boost diagram failed validation (two vertices merged, 8.4e7 world units out), and CGAL, recomputing
 # it, divided by zero in GMP: its filtered circumcentre of two nearly collinear walls sharing an end (slopes 1/3488758 and
 # 1/3488759) and a point 1e7 steps below fell back to an exact ring evaluation whose conversion to a point has a zero
-# denominator.  The CGAL backend now takes its vertex hints from the interval construction, and from the one in doubles
-# where the intervals cannot decide or are wide.
+# denominator.  The CGAL backend now refuses that zero denominator and takes the vertex hint from its construction in
+# doubles there.
 boundary -200 -200 200 -200 200 200 -200 200
 segment 57.335946336008931 -74.184352279764568 75.590818084001967 -74.184352279764568
 segment 43.412774341014085 -77.835209906235121 89.513990078996812 -70.533494653294014
