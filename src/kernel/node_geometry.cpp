@@ -164,7 +164,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
       const LD terms = lx * lx + ly * ly + lr * lr +
                        2 * at * (std::fabs(lx * d0) + std::fabs(ly * d1) + std::fabs(lr * d2)) +
                        at * at * (d0 * d0 + d1 * d1 + d2 * d2);
-      g_root_error = 0x1p-64L * terms / std::max(static_cast<LD>(spread), 1e-300L) * std::hypot(d0, d1);
+      g_root_error = 0x1p-64L * terms / std::max(static_cast<LD>(spread), 1e-300L) * std::sqrt(d0 * d0 + d1 * d1);
     }
   }
   return found;
