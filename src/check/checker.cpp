@@ -626,7 +626,11 @@ class Checker {
         if (n > 1 && dirs.back() - dirs.front() > 2 * std::acos(-1.0) - merge) --n;  // wrapped around
         return n;
       };
-      const std::size_t fewest = gaps(std::max(same, noise)), most = gaps(same - noise);
+      // The most: only what lies within the noise is one direction (two
+      // walls crossing at 1e-7 rad put closest points 1e-7 world units
+      // apart 115 units away, 8.7e-10 rad: below `same`, yet two branches;
+      // fuzz seed 4416 scene 2749).
+      const std::size_t fewest = gaps(std::max(same, noise)), most = gaps(std::min(same - noise, noise));
       if (x.degree < fewest || x.degree > most)
         fail(fmt::format("vertex {} at {}: degree {} but {} branches leave between its closest points", v, at(x.x, x.y),
                          x.degree, fewest == most ? fmt::format("{}", fewest) : fmt::format("{} to {}", fewest, most)));

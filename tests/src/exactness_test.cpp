@@ -397,6 +397,15 @@ TEST(Exactness, ATileRecomputedByCgalBesideNearlyCollinearWallsDoesNotCrash) {
   expect_exact("tests/data/exactness/fuzz_seed4302_scene534_cgal_hint_in_doubles.pri", true, 37);
 }
 
+// Found by the fuzzer (seed 4416, scene 2749; the file says more): every
+// build agreed and the checker failed a vertex whose closest points on two
+// walls crossing at 1e-7 rad are 8.7e-10 rad apart, merging them as one
+// direction.  The checker's count of branches now merges only what world
+// doubles blur.
+TEST(Exactness, TheCheckerTellsApartClosestPointsOfWallsCrossingAtShallowAngles) {
+  expect_exact("tests/data/exactness/fuzz_seed4416_scene2749_checker_merged_two_branches.pri", true, 37);
+}
+
 // Found by the fuzzer (seed 2036, scene 1921; the file says more): --backend
 // cgal wrote an ECM with a vertex 10^13 world units outside the boundary and
 // exit 0, from a CGAL vertex whose place (the midpoint of its filtered
