@@ -129,8 +129,23 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   int count = 0;
   T spread = num_fabs(B);  // how fast the quadratic moves at its roots
   if (num_fabs(A) <= T(1e-18L) * (num_fabs(B) + num_fabs(C) + dd)) {
+    // One root, near -C / B.  Where A is more than rounding noise against
+    // its own terms (dd), A t^2 still counts: the near root of the whole
+    // quadratic, C / qq below.  -C / B alone dropped A = 3.7e-4 beside
+    // C = 7.9e15, a relative error A C / B^2 of 1e-11 and a node 4.6e-4
+    // steps off (fuzz seed 4402 scene 1547: two walls sharing an end at
+    // 1.3e-5 rad and a point 8.8e7 steps away).
     if (B == 0) return false;
-    roots[count++] = -C / B;
+    T t = -C / B;
+    if (!(num_fabs(A) <= T(1e-18L) * dd)) {
+      const T disc = B * B - 4 * A * C;
+      if (disc > 0) {
+        const T sq = num_sqrt(disc);
+        const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
+        if (qq != 0) t = C / qq;
+      }
+    }
+    roots[count++] = t;
   } else {
     T disc = B * B - 4 * A * C;
     if (disc < 0) disc = 0;  // a double root, perturbed by rounding

@@ -85,7 +85,8 @@ TEST(Exactness, EveryFamilyIsWithinOneAndAHalfOfThePrecisionFloor) {
     const gen::GenConfig c = test::config(f, n, 2);
     const Scene scene = test::generated(c);
     BuildResult r;
-    ASSERT_TRUE(build_single_tile(scene, {}, r).ok());
+    const Status built = build_single_tile(scene, {}, r);
+    ASSERT_TRUE(built.ok()) << gen::describe(c) << ": " << built.to_string();
     const CheckReport report = expect_checked(scene, r, gen::describe(c));
     // Every node the floor measures is the exact node rounded correctly: the
     // families lie about the origin, where long double's grid is finer than
@@ -367,15 +368,17 @@ TEST(Exactness, ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
 }
 
 // Found by the fuzz test's count of correctly rounded nodes (seed 1 scenes
-// 92 and 110, seed 12 scene 111; the files say more): a root whose
-// quadratic cancels its constant, a node stored in long double far from its
-// equations' origin (both placed one or more ulps off where the rounding
-// step trusted long double), and a checker floor that took a wall's line for
-// its end.  Each node must be the exact node correctly rounded.
+// 92 and 110, seed 12 scene 111, seed 4402 scene 1547; the files say more):
+// a root whose quadratic cancels its constant, a node stored in long double
+// far from its equations' origin (both placed one or more ulps off where the
+// rounding step trusted long double), a checker floor that took a wall's
+// line for its end, and a quadratic taken as linear (4.6e-4 steps off).
+// Each node must be the exact node correctly rounded.
 TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
   for (const char* path : {"tests/data/exactness/fuzz_seed1_scene92_cancelling_quadratic.pri",
                            "tests/data/exactness/fuzz_seed1_scene110_stored_far_from_its_frame.pri",
-                           "tests/data/exactness/fuzz_seed12_scene111_foot_at_a_wall_end.pri"}) {
+                           "tests/data/exactness/fuzz_seed12_scene111_foot_at_a_wall_end.pri",
+                           "tests/data/exactness/fuzz_seed4402_scene1547_quadratic_taken_as_linear.pri"}) {
     expect_exact(path, true, 37);
     const Scene scene = read_scene(path);
     BuildResult a;
