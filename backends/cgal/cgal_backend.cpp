@@ -188,20 +188,16 @@ class CgalBackend final : public Backend {
                          const VertexPlace::Place& box, const Vec2& middle) {
     NodeSolution sols[16];
     const int n = std::min(16, solve_node_all(s, ids, sols, 16));
-    const Vec2* found = nullptr;
-    Vec2 at;
+    Vec2 at = middle;
     int inside = 0;
     for (int k = 0; k < n; ++k) {
       const double x = static_cast<double>(sols[k].q.x - static_cast<long double>(lp.ox));
       const double y = static_cast<double>(sols[k].q.y - static_cast<long double>(lp.oy));
       const double slack = 1e-9 * (1 + std::fabs(x) + std::fabs(y));
-      if (x >= box.x0 - slack && x <= box.x1 + slack && y >= box.y0 - slack && y <= box.y1 + slack) {
-        ++inside;
+      if (x >= box.x0 - slack && x <= box.x1 + slack && y >= box.y0 - slack && y <= box.y1 + slack && ++inside == 1)
         at = {static_cast<double>(sols[k].q.x), static_cast<double>(sols[k].q.y)};
-        found = &at;
-      }
     }
-    return inside == 1 && found ? *found : middle;
+    return inside == 1 ? at : middle;
   }
 
   /// The diagram: a vertex per finite face (its sites and circumcentre), an

@@ -319,11 +319,12 @@ double nearest_double(LD hi, LD lo, LD& margin) {
   return d;
 }
 
-/// The node of `shapes` near `hint` in __float128: the circumcentre of
-/// points (from the same exact numerators), or the hint's own sides and root.
-bool wide_solution(const std::vector<SiteShape>& shapes, const Vec2& hint, Solved<Q>& out) {
-  if (std::any_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; }))
-    return solve_sides_in<Q>(shapes, hint, 0, 0, out);
+/// The circumcentre of the first three of `shapes` (all points, local
+/// coordinates below 2^32 in magnitude) that are not collinear, from
+/// numerators and denominator exact in 128-bit integers, so that two close
+/// points far from the third lose nothing.
+template <typename T>
+bool circumcentre(const std::vector<SiteShape>& shapes, Solved<T>& out) {
   for (std::size_t i = 2; i < shapes.size(); ++i)
     for (std::size_t j = 1; j < i; ++j) {
       const IPoint &a = shapes[0].p, &b = shapes[j].p, &c = shapes[i].p;
@@ -331,12 +332,20 @@ bool wide_solution(const std::vector<SiteShape>& shapes, const Vec2& hint, Solve
       const Int128 d = 2 * (bx * cy - by * cx);
       if (d == 0) continue;
       const Int128 b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
-      const Q x = static_cast<Q>(cy * b2 - by * c2) / static_cast<Q>(d);
-      const Q y = static_cast<Q>(bx * c2 - cx * b2) / static_cast<Q>(d);
-      out = {static_cast<Q>(a.x) + x, static_cast<Q>(a.y) + y, num_sqrt(x * x + y * y)};
+      const T x = static_cast<T>(cy * b2 - by * c2) / static_cast<T>(d);
+      const T y = static_cast<T>(bx * c2 - cx * b2) / static_cast<T>(d);
+      out = {static_cast<T>(a.x) + x, static_cast<T>(a.y) + y, num_sqrt(x * x + y * y)};
       return true;
     }
   return false;
+}
+
+/// The node of `shapes` near `hint` in __float128: the circumcentre of
+/// points, or the hint's own sides and root.
+bool wide_solution(const std::vector<SiteShape>& shapes, const Vec2& hint, Solved<Q>& out) {
+  if (std::any_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; }))
+    return solve_sides_in<Q>(shapes, hint, 0, 0, out);
+  return circumcentre(shapes, out);
 }
 
 /// One coordinate of a node, made to round to `w` (a world coordinate, a
@@ -464,29 +473,16 @@ int solve_node_all(const Sites& sites, std::span<const SiteId> ids, NodeSolution
 
 namespace {
 
-/// The circumcentre of three points (local coordinates, below 2^32 in
-/// magnitude), from numerators and denominator exact in 128-bit integers, so
-/// that two close points far from the third lose nothing.
-bool circumcentre(const IPoint& a, const IPoint& b, const IPoint& c, NodeSolution& out) {
-  const Int128 bx = b.x - a.x, by = b.y - a.y, cx = c.x - a.x, cy = c.y - a.y;
-  const Int128 d = 2 * (bx * cy - by * cx);
-  if (d == 0) return false;
-  const Int128 b2 = bx * bx + by * by, c2 = cx * cx + cy * cy;
-  const Int128 ux = cy * b2 - by * c2, uy = bx * c2 - cx * b2;
-  const LD x = static_cast<LD>(ux) / static_cast<LD>(d), y = static_cast<LD>(uy) / static_cast<LD>(d);
-  out.q = {static_cast<LD>(a.x) + x, static_cast<LD>(a.y) + y};
-  out.r = std::sqrt(x * x + y * y);
-  out.error = (std::fabs(x) + std::fabs(y) + 1) * 0x1p-62L;
-  return true;
-}
-
 bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSolution& out) {
   // Only points: the circumcentre of the first three that are not collinear.
   if (std::none_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; })) {
-    for (std::size_t i = 2; i < shapes.size(); ++i)
-      for (std::size_t j = 1; j < i; ++j)
-        if (circumcentre(shapes[0].p, shapes[j].p, shapes[i].p, out)) return true;
-    return false;
+    Solved<LD> centre;
+    if (!circumcentre(shapes, centre)) return false;
+    out = centre.ld();
+    // One rounding of each quotient, and of adding the first point.
+    const LPoint a = lp(shapes[0].p);
+    out.error = (std::fabs(out.q.x - a.x) + std::fabs(out.q.y - a.y) + 1) * 0x1p-62L;
+    return true;
   }
 
   int segment_count = 0;

@@ -46,14 +46,22 @@ CheckReport expect_checked(const Scene& scene, const BuildResult& r, const std::
   return report;
 }
 
-void expect_exact(const std::string& path, bool with_cgal, double tile) {
+/// Boost's single tile passes the checker at the floor, equals CGAL (with
+/// `with_cgal`) and the build at `tile` (if positive).  With
+/// `rounded_at_least`, the floor measures that many nodes or more and every
+/// one is the exact node correctly rounded.
+void expect_exact(const std::string& path, bool with_cgal, double tile, std::uint64_t rounded_at_least = 0) {
   SCOPED_TRACE(path);
   const Scene scene = read_scene(path);
   BuildOptions boost;
   BuildResult a;
   const Status s = build_single_tile(scene, boost, a);
   ASSERT_TRUE(s.ok()) << s.to_string();
-  expect_checked(scene, a, path);
+  const CheckReport report = expect_checked(scene, a, path);
+  if (rounded_at_least > 0) {
+    EXPECT_GE(report.floor_nodes, rounded_at_least);
+    EXPECT_EQ(report.floor_same, report.floor_nodes);
+  }
   if (with_cgal) {
     BuildOptions cgal;
     cgal.backend = "cgal";
@@ -356,15 +364,8 @@ TEST(Exactness, TheHintsRootIsRefinedBeforeAFarOneIsTaken) {
 // solution and, within the solve's error of a midpoint, from __float128:
 // every node the floor measures is the exact node correctly rounded.
 TEST(Exactness, ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
-  for (const char* path : {"tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri",
-                           "tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri"}) {
-    expect_exact(path, true, 37);
-    const Scene scene = read_scene(path);
-    BuildResult a;
-    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
-    const CheckReport report = test::check_result(scene, a);
-    EXPECT_EQ(report.floor_same, report.floor_nodes) << path;
-  }
+  expect_exact("tests/data/exactness/fuzz_seed2017_scene556_double_rounding.pri", true, 37, 40);
+  expect_exact("tests/data/exactness/fuzz_seed3006_scene923_tiny_event_points.pri", true, 37, 40);
 }
 
 // Found by the fuzz test's count of correctly rounded nodes (seed 1 scenes
@@ -378,15 +379,8 @@ TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
   for (const char* path : {"tests/data/exactness/fuzz_seed1_scene92_cancelling_quadratic.pri",
                            "tests/data/exactness/fuzz_seed1_scene110_stored_far_from_its_frame.pri",
                            "tests/data/exactness/fuzz_seed12_scene111_foot_at_a_wall_end.pri",
-                           "tests/data/exactness/fuzz_seed4402_scene1547_quadratic_taken_as_linear.pri"}) {
-    expect_exact(path, true, 37);
-    const Scene scene = read_scene(path);
-    BuildResult a;
-    ASSERT_TRUE(build_single_tile(scene, {}, a).ok());
-    const CheckReport report = test::check_result(scene, a);
-    EXPECT_GE(report.floor_nodes, 50u) << path;
-    EXPECT_EQ(report.floor_same, report.floor_nodes) << path;
-  }
+                           "tests/data/exactness/fuzz_seed4402_scene1547_quadratic_taken_as_linear.pri"})
+    expect_exact(path, true, 37, 50);
 }
 
 // Found by the fuzzer (seed 4104, scene 665, at --tile 52; the file says
