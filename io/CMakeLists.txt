@@ -1,7 +1,8 @@
 # tiled_ecm::io, the library other programs use to read and write .ecm.h5
 # files (both formats): a shared library of its own, with the part of the core
-# it needs (geometry, sites, the ECM and form_ecm, tile parts).  HDF5, fmt and
-# oneTBB are private to it, so a program that links it needs nothing else.
+# it needs (geometry, sites, the ECM and form_ecm, tile parts).  HDF5, fmt,
+# oneTBB and MPFR are private to it, so a program that links it needs nothing
+# else.
 add_library(tiled_ecm_io SHARED
   atomic_file.cpp
   ecm_edges.cpp
@@ -23,8 +24,10 @@ set_target_properties(tiled_ecm_io PROPERTIES EXPORT_NAME io VERSION ${PROJECT_V
 target_include_directories(tiled_ecm_io PUBLIC $<BUILD_INTERFACE:${TECM_INCLUDE_DIR}>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tiled_ecm_io PUBLIC cxx_std_20)
+target_include_directories(tiled_ecm_io PRIVATE ${TECM_MPFR_INCLUDE})
 target_link_libraries(tiled_ecm_io PRIVATE $<BUILD_INTERFACE:HDF5::HDF5> $<BUILD_INTERFACE:fmt::fmt>
-                                           $<BUILD_INTERFACE:TBB::tbb>)
+                                           $<BUILD_INTERFACE:TBB::tbb> $<BUILD_INTERFACE:${TECM_MPFR_LIBRARY}>
+                                           $<BUILD_INTERFACE:${TECM_GMP_LIBRARY}>)
 # Every symbol it uses is defined in it or in a library it links (not under
 # the sanitizers: clang links their runtime into executables only).
 if(NOT TECM_SANITIZE AND NOT TECM_LIBFUZZER)

@@ -23,4 +23,6 @@ add_library(tecm::core ALIAS tecm_core)
 target_include_directories(tecm_core PUBLIC $<BUILD_INTERFACE:${TECM_INCLUDE_DIR}>
                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tecm_core PUBLIC cxx_std_20)
-target_link_libraries(tecm_core PUBLIC fmt::fmt PRIVATE Boost::headers TBB::tbb)
+target_include_directories(tecm_core PRIVATE ${TECM_MPFR_INCLUDE})
+# MPFR (and its GMP) for the rounding step's last resort (kernel/multiprecision.h).
+target_link_libraries(tecm_core PUBLIC fmt::fmt ${TECM_MPFR_LIBRARY} ${TECM_GMP_LIBRARY} PRIVATE Boost::headers TBB::tbb)

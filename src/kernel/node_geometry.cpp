@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include "tiled_ecm/src/kernel/multiprecision.h"
+
 namespace tecm {
 namespace {
 
@@ -32,9 +34,32 @@ inline Q num_sqrt(Q v) {
   return y;
 }
 inline Q num_fabs(Q v) { return v < 0 ? -v : v; }
+/// MPFR, for the rounding step's last resort (place_for_world).
+inline Mp num_sqrt(const Mp& v) { return v > 0 ? sqrt(v) : Mp(0); }
+inline Mp num_fabs(const Mp& v) { return fabs(v); }
 /// Relative size below which a determinant counts as singular.
-template <typename T> constexpr T kSingular = T(1e-13L);
-template <> constexpr Q kSingular<Q> = Q(1e-28L);
+template <typename T>
+T singular() {
+  return T(1e-13L);
+}
+template <>
+Q singular<Q>() {
+  return Q(1e-28L);
+}
+template <>
+Mp singular<Mp>() {
+  return Mp::pow2(-(Mp::bits() * 3 / 4));
+}
+/// Relative size below which a quadratic's leading coefficient is rounding
+/// noise (solve2q).
+template <typename T>
+T quadratic_noise() {
+  return T(1e-18L);
+}
+template <>
+Mp quadratic_noise<Mp>() {
+  return Mp::pow2(-(Mp::bits() - 8));
+}
 
 /// a x + b y + c r = h
 template <typename T>
@@ -79,7 +104,7 @@ thread_local long double g_root_error = 0;
 template <typename T>
 bool solve3(const Linear<T>& e0, const Linear<T>& e1, const Linear<T>& e2, Solved<T>& out) {
   const T d = det3(e0, e1, e2);
-  if (!(num_fabs(d) > kSingular<T> * norm3(e0) * norm3(e1) * norm3(e2))) {
+  if (!(num_fabs(d) > singular<T>() * norm3(e0) * norm3(e1) * norm3(e2))) {
     g_ill_conditioned = g_ill_conditioned || d != 0;
     return false;
   }
@@ -104,7 +129,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   const T dd = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
   const T a00 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2], a11 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
   const T a01 = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-  if (!(dd > kSingular<T> * kSingular<T> * a00 * a11)) {
+  if (!(dd > singular<T>() * singular<T>() * a00 * a11)) {
     g_ill_conditioned = g_ill_conditioned || dd != 0;
     return false;
   }
@@ -128,7 +153,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   T roots[2];
   int count = 0;
   T spread = num_fabs(B);  // how fast the quadratic moves at its roots
-  if (num_fabs(A) <= T(1e-18L) * (num_fabs(B) + num_fabs(C) + dd)) {
+  if (num_fabs(A) <= quadratic_noise<T>() * (num_fabs(B) + num_fabs(C) + dd)) {
     // One root, near -C / B.  Where A is more than rounding noise against
     // its own terms (dd), A t^2 still counts: the near root of the whole
     // quadratic, C / qq below.  -C / B alone dropped A = 3.7e-4 beside
@@ -137,7 +162,7 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
     // 1.3e-5 rad and a point 8.8e7 steps away).
     if (B == 0) return false;
     T t = -C / B;
-    if (!(num_fabs(A) <= T(1e-18L) * dd)) {
+    if (!(num_fabs(A) <= quadratic_noise<T>() * dd)) {
       const T disc = B * B - 4 * A * C;
       if (disc > 0) {
         const T sq = num_sqrt(disc);
@@ -340,13 +365,49 @@ bool circumcentre(const std::vector<SiteShape>& shapes, Solved<T>& out) {
   return false;
 }
 
-/// The node of `shapes` near `hint` in __float128: the circumcentre of
-/// points, or the hint's own sides and root.
-bool wide_solution(const std::vector<SiteShape>& shapes, const Vec2& hint, Solved<Q>& out) {
-  if (std::any_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; }))
-    return solve_sides_in<Q>(shapes, hint, 0, 0, out);
-  return circumcentre(shapes, out);
+/// The node of `shapes` near `hint` in a wider type (__float128 or Mp): the
+/// circumcentre of points, or the hint's own sides and root.  False where
+/// there is none, or it is not the node near the hint (it misses some site,
+/// or lies more than a millionth of its radius, plus a step, from it).
+template <typename T>
+bool wide_solution(const std::vector<SiteShape>& shapes, const LPoint& hint, LD radius, Solved<T>& out) {
+  const Vec2 h{static_cast<double>(hint.x), static_cast<double>(hint.y)};
+  const bool any_segment = std::any_of(shapes.begin(), shapes.end(), [](const SiteShape& sh) { return sh.segment; });
+  if (!(any_segment ? solve_sides_in<T>(shapes, h, 0, 0, out) : circumcentre(shapes, out))) return false;
+  const NodeSolution check = out.ld();
+  return touches_all(shapes, check) && std::hypot(check.q.x - hint.x, check.q.y - hint.y) <= 1e-6L * (radius + 1);
 }
+
+/// A world coordinate against double rounding: the double nearest it, and
+/// its distance from the nearest point halfway between two doubles.
+struct WorldRounding {
+  double nearest = 0;
+  Mp margin;
+};
+
+WorldRounding world_rounding(const Mp& v) {
+  WorldRounding out;
+  out.nearest = v.nearest();
+  const Mp past = v - Mp(out.nearest);
+  const double next = std::nextafter(out.nearest, past < 0 ? -HUGE_VAL : HUGE_VAL);
+  out.margin = fabs(Mp(next) - Mp(out.nearest)) / 2 - fabs(past);
+  return out;
+}
+
+/// origin + step (frame + local) in MPFR at `bits` (exact where they fit).
+template <typename T>
+Mp world_value(double origin, double step, std::int64_t frame, const T& local, long bits) {
+  const MpPrecision precision(bits);
+  return Mp(origin) + Mp(step) * (Mp(static_cast<long>(frame)) + Mp(local));
+}
+
+/// How much nearer than long double's bound a __float128 solve of the same
+/// equations in the same frame is taken to be: its rounding is 2^-49 of long
+/// double's, and an error that grows as its square root (a nearly double
+/// root) 2^-24.5; 2^-20 leaves a margin.
+constexpr LD kWideBound = 0x1p-20L;
+/// The precisions of the MPFR solves that decide what __float128 cannot.
+constexpr long kFirstBits = 256, kDeepestBits = 4096;
 
 /// One coordinate of a node, made to round to `w` (a world coordinate, a
 /// double) through to_world: the long double nearest (w - origin) / step, or
@@ -373,8 +434,9 @@ void make_round_to(LD& v, double w, double origin, double step) {
 /// step * local is exact, so their sum, split into two long doubles, is the
 /// world coordinate of the solution with no rounding but the solve's; where
 /// that sum lies within the solve's error of a rounding midpoint, the node
-/// is solved again in __float128, and that coordinate (only: the other one,
-/// decided, keeps long double's) is taken from it.  Storing frame + local in
+/// is solved again in __float128 (and where that is within its own bound of
+/// the midpoint, in MPFR), and that coordinate (only: the other one, decided,
+/// keeps long double's) is taken from it.  Storing frame + local in
 /// long double and to_world's own rounding can then still land on the other
 /// double (0.04 to 0.8% of the nodes of the generated families did, one ulp
 /// off); such a coordinate is moved within its rounding interval to one that
@@ -405,24 +467,54 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
     axis_sure[axis] = margin > tol + std::fabs(hi) * 0x1p-120L;
   }
   if (!axis_sure[0] || !axis_sure[1]) {
-    // Too near a midpoint for the long double solution: __float128 about the
-    // grid point nearest the node.
-    const IPoint c{std::llround(local.x), std::llround(local.y)};
+    // Too near a midpoint for the long double solution: __float128, on the
+    // same equations in the same frame (about another point, such as the
+    // grid point nearest the node, a node of radius 1e8 steps between walls
+    // 2e-7 rad apart has constants of 1e8 steps where its sites' own frame
+    // has small ones, and the line of two nearly parallel planes loses their
+    // rounding over the sine squared: 2.6e-12 steps, one ulp, off; fuzz seed
+    // 5004 scene 1377).
     thread_local std::vector<SiteShape> moved;
     moved = shapes;
-    shift_shapes(moved, {shift.x + c.x, shift.y + c.y});
-    const LPoint near{local.x - static_cast<LD>(c.x), local.y - static_cast<LD>(c.y)};
+    shift_shapes(moved, shift);
+    const double origin[2] = {g.origin.x, g.origin.y};
+    const std::int64_t at[2] = {frame.x, frame.y};
     Solved<Q> wide;
-    if (!wide_solution(moved, {static_cast<double>(near.x), static_cast<double>(near.y)}, wide)) return;
-    const NodeSolution check = wide.ld();
-    if (!touches_all(moved, check) || !(std::hypot(check.q.x - near.x, check.q.y - near.y) <= 1e-6L * (out.r + 1)))
-      return;
-    const Q qs = g.step;
-    // Only a coordinate the long double solution could not decide.
-    if (!axis_sure[0])
-      w[0] = static_cast<double>(static_cast<Q>(g.origin.x) + qs * (static_cast<Q>(frame.x + c.x) + wide.x));
-    if (!axis_sure[1])
-      w[1] = static_cast<double>(static_cast<Q>(g.origin.y) + qs * (static_cast<Q>(frame.y + c.y) + wide.y));
+    if (!wide_solution(moved, local, out.r, wide)) return;
+    Mp before[2];
+    for (int axis = 0; axis < 2; ++axis) {
+      if (axis_sure[axis]) continue;
+      before[axis] = world_value(origin[axis], g.step, at[axis], axis ? wide.y : wide.x, 2 * kFirstBits);
+      const WorldRounding r = world_rounding(before[axis]);
+      w[axis] = r.nearest;
+      axis_sure[axis] = static_cast<LD>(r.margin) > kWideBound * tol + std::fabs(static_cast<LD>(w[axis])) * 0x1p-120L;
+    }
+    // Where __float128 is within its bound of a midpoint too: MPFR at twice
+    // the bits of the solve before, until two solves differ by less than
+    // half the deeper one's distance from the midpoint.  The deeper one's
+    // error is then far below that distance, and its double is the exact
+    // node's correctly rounded.  A node at a midpoint, or one MPFR does not
+    // solve, keeps __float128's.
+    for (long bits = kFirstBits; bits <= kDeepestBits && (!axis_sure[0] || !axis_sure[1]); bits *= 2) {
+      Solved<Mp> deep;
+      bool solved = false;
+      {
+        const MpPrecision precision(bits);
+        solved = wide_solution(moved, local, out.r, deep);
+      }
+      if (!solved) break;
+      for (int axis = 0; axis < 2; ++axis) {
+        if (axis_sure[axis]) continue;
+        const Mp now = world_value(origin[axis], g.step, at[axis], axis ? deep.y : deep.x, 2 * bits);
+        const WorldRounding r = world_rounding(now);
+        const Mp apart = fabs(now - before[axis]);
+        if (apart.zero() || apart * 2 < r.margin) {
+          w[axis] = r.nearest;
+          axis_sure[axis] = true;
+        }
+        before[axis] = now;
+      }
+    }
   }
   if (to_world(out.q.x, g.origin.x, g.step) != w[0]) make_round_to(out.q.x, w[0], g.origin.x, g.step);
   if (to_world(out.q.y, g.origin.y, g.step) != w[1]) make_round_to(out.q.y, w[1], g.origin.y, g.step);

@@ -390,11 +390,13 @@ TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
 }
 
 // Found by the fuzz test's count of correctly rounded nodes (seed 5004 scene
-// 1377; the file says more).  OPEN, so disabled: a node whose condition is
-// beyond __float128's reach (radius 1e8 steps, two walls 2.1e-7 rad apart) is
-// stored one ulp from the exact node correctly rounded.
-TEST(Exactness, DISABLED_ANodeBeyondFloat128sReachIsTheExactNodeCorrectlyRounded) {
-  expect_exact("tests/data/exactness/fuzz_seed5004_scene1377_beyond_float128.pri", true, 37, 60);
+// 1377; the file says more): a node of radius 1e8 steps between two walls
+// 2.1e-7 rad apart, solved again in __float128 about a point 1e8 steps from
+// the walls' end, where the line of their two planes lost a long double's
+// worth of bits and the node was stored one ulp off.  Each node must be the
+// exact node correctly rounded.
+TEST(Exactness, ANodeSolvedAgainFarFromItsWallsIsTheExactNodeCorrectlyRounded) {
+  expect_exact("tests/data/exactness/fuzz_seed5004_scene1377_wide_solve_far_from_its_frame.pri", true, 37, 60);
 }
 
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file

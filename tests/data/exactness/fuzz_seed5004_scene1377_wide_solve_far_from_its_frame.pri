@@ -1,11 +1,11 @@
-# Found by benchmarks/fuzz.sh (issue 13), seed 5004 scene 1377, by its count of correctly rounded nodes: 67 of 68.  OPEN:
-# the test that holds it is disabled.  A node of radius 1.03e8 steps touching two walls of a polygon that meet at 2.1e-7
-# rad, and a point: its y, -0.00960 world units, is -0.009597628131092847 rounded correctly (mpmath: -0.00959762813109284707;
-# both feet inside the walls), and the build stores the double one ulp below.  The long double solve lands two ulps off
-# with an error bound of 25 ulps, so the rounding step solves it again in __float128, which is itself 3.7e-12 steps
-# (one ulp) off: the node's condition is beyond what 113 bits resolve, and nothing measures the __float128 solve's own
-# error yet.  A third, exact step (MPFR, as the checker's floor) where the __float128 solution is within its error of a
-# midpoint would fix it.
+# Found by benchmarks/fuzz.sh (issue 13), seed 5004 scene 1377, by its count of correctly rounded nodes: 67 of 68.  A
+# node of radius 1.03e8 steps touching two walls of a polygon that meet at 2.1e-7 rad, and a point: its y, -0.00960
+# world units, is -0.009597628131092847 rounded correctly (mpmath: -0.00959762813109284707; both feet inside the walls),
+# and the build stored the double one ulp below.  Long double solved it in the frame of the walls' shared end, two
+# ulps off within its bound of 25, so the rounding step solved it again in __float128, but about the grid point nearest
+# the node: there the walls' constants are 1e8 steps, and the line of two planes 2.1e-7 rad apart loses their rounding
+# over the sine squared (2.6e-12 steps, one ulp, off).  The __float128 solve now keeps long double's frame, and MPFR
+# decides a coordinate within __float128's own bound of a midpoint.
 boundary -200 -200 200 -200 200 200 -200 200
 polygon 2.0985948256843967 -49.098787484080894 6.5430392701288413 -49.098785831417224 10.987483714573287 -49.098786754400678 15.43192815901773 -49.098786602523887 19.876372603462176 -49.098787181617475 24.320817047906619 -49.098785813723666 28.765261492351065 -49.098787224705049 33.209705936795508 -49.098785885998822 37.654150381239951 -49.098787624748056 22.098594825684398 -61.470521474515841
 segment -124.88008093230719 -41.453057378795272 -64.880080932307195 -1.4530573787952719
