@@ -365,7 +365,9 @@ class Checker {
   /// The floor of a node (exactly placed, rounded to doubles), where the
   /// sites determine it, with the stored node's measure beside it.
   void add_floor(const std::vector<SiteId>& ids, double x, double y, double stored) {
-    const auto exact = exact_node_rounded(f_, ids, x, y);
+    bool unmet = false;
+    const auto exact = exact_node_rounded(f_, ids, x, y, &unmet);
+    r_.floor_unmet += unmet;
     if (!exact) return;
     const double h = held(f_, ids, exact->x, exact->y);
     floor_sum_ += h;

@@ -50,6 +50,9 @@ struct CheckReport {
   /// Of those, the stored nodes that are the exact node rounded correctly
   /// (both coordinates the same doubles).
   std::uint64_t floor_same = 0;
+  /// Nodes of four or more sites that do not all meet one point (a collapse
+  /// of vertices a sliver apart): no exact node, so not in the floor.
+  std::uint64_t floor_unmet = 0;
   double tolerance_world = 0;
   bool ok() const { return failure_count == 0; }
 };

@@ -1,35 +1,15 @@
 #include "tiled_ecm/src/check/floor.h"
 
-#include <mpfr.h>
-
 #include <algorithm>
 #include <cmath>
+
+#include "tiled_ecm/src/kernel/multiprecision.h"
 
 namespace tecm {
 namespace {
 
-constexpr mpfr_prec_t kBits = 256;
-
-/// An MPFR number with one lifetime.
-class Big {
- public:
-  Big() { mpfr_init2(v_, kBits); mpfr_set_zero(v_, 1); }
-  explicit Big(double d) { mpfr_init2(v_, kBits); mpfr_set_d(v_, d, MPFR_RNDN); }
-  Big(const Big& o) { mpfr_init2(v_, kBits); mpfr_set(v_, o.v_, MPFR_RNDN); }
-  Big& operator=(const Big& o) { mpfr_set(v_, o.v_, MPFR_RNDN); return *this; }
-  ~Big() { mpfr_clear(v_); }
-  friend Big operator+(const Big& a, const Big& b) { Big r; mpfr_add(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
-  friend Big operator-(const Big& a, const Big& b) { Big r; mpfr_sub(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
-  friend Big operator*(const Big& a, const Big& b) { Big r; mpfr_mul(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
-  friend Big operator/(const Big& a, const Big& b) { Big r; mpfr_div(r.v_, a.v_, b.v_, MPFR_RNDN); return r; }
-  double nearest() const { return mpfr_get_d(v_, MPFR_RNDN); }
-  bool zero() const { return mpfr_zero_p(v_) != 0; }
-  /// Negative, zero or positive as this is below, at or above d.
-  int compare(double d) const { return mpfr_cmp_d(v_, d); }
-
- private:
-  mpfr_t v_;
-};
+/// MPFR numbers at 256 bits (the default of kernel/multiprecision.h).
+using Big = Mp;
 
 /// What a site is near the node: a point, or the line of a segment's interior
 /// (a x + b y + c = 0, with a^2 + b^2 = n2).  A segment whose own endpoint is
@@ -70,6 +50,33 @@ void eval(const Feature& f, const Big& x, const Big& y, Big& v, Big& gx, Big& gy
 }  // namespace
 
 namespace {
+
+/// Whether every feature meets the root Newton found from two of their
+/// equations: each distance feature as far as the first, each perpendicular
+/// through it, to within 2^-180 of the terms (256-bit Newton converges to
+/// 2^-250 of them).  A node of four or more sites that is a collapse of
+/// nearby vertices (sites 1e-9 steps from one circle) meets some of them
+/// only to its own width, and has no exact node.
+bool meets_all(const std::vector<Feature>& features, const Big& x, const Big& y) {
+  const Feature* ref = nullptr;
+  double scale = std::fabs(x.nearest()) + std::fabs(y.nearest()) + 1;
+  for (const Feature& ft : features) {
+    scale = std::max(scale, std::fabs(ft.px) + std::fabs(ft.py) + std::fabs(ft.dx) + std::fabs(ft.dy));
+    if (!ref && ft.kind != Feature::perpendicular) ref = &ft;
+  }
+  if (!ref) return true;
+  Big v0, gx, gy;
+  eval(*ref, x, y, v0, gx, gy);
+  const double bound = std::ldexp(scale * scale, -180);
+  for (const Feature& ft : features) {
+    if (&ft == ref) continue;
+    Big v;
+    eval(ft, x, y, v, gx, gy);
+    const Big off = ft.kind == Feature::perpendicular ? v : v - v0;
+    if (!(std::fabs(off.nearest()) <= bound)) return false;
+  }
+  return true;
+}
 
 /// Newton on the first two independent equations of `features` (every
 /// distance feature against the first, and the perpendiculars as they are)
@@ -131,7 +138,9 @@ Big foot_along(const Feature& f, const Big& x, const Big& y) {
 
 }  // namespace
 
-std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y) {
+std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y,
+                                       bool* unmet) {
+  if (unmet) *unmet = false;
   std::vector<Feature> features;
   std::vector<std::uint32_t> points;  // point sites among ids
   // A segment whose foot from the stored node is within rounding of one of
@@ -198,6 +207,10 @@ std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteI
     if (past) root = newton(features, x, y);
   }
   if (!root) return std::nullopt;
+  if (!meets_all(features, root->first, root->second)) {
+    if (unmet) *unmet = true;
+    return std::nullopt;
+  }
   return Vec2{root->first.nearest(), root->second.nearest()};
 }
 

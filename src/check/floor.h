@@ -14,7 +14,11 @@
 namespace tecm {
 
 /// The correctly rounded exact node of `ids` near the stored (x, y), if the
-/// sites determine one there (Newton from (x, y) converges).
-std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y);
+/// sites determine one there (Newton from (x, y) converges) and all of them
+/// meet it.  Where they converge to a point that some site of a key of four
+/// or more misses (a collapse of vertices a sliver apart: there is no exact
+/// node), none, and `unmet` is set.
+std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y,
+                                       bool* unmet = nullptr);
 
 }  // namespace tecm

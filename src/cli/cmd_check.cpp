@@ -67,6 +67,9 @@ Status run_check(const CheckCommand& o) {
       "  floor (exact nodes rounded to doubles, MPFR): mean {:.3g}, max {:.3g} over {} nodes (the stored: mean {:.3g} "
       "there; {} of them are the exact node correctly rounded)\n",
       r.floor_mean, r.floor_max, r.floor_nodes, r.floor_held_mean, r.floor_same);
+  if (r.floor_unmet > 0)
+    fmt::print("  not in the floor: {} of four or more sites that meet at no one point (nearby vertices merged)\n",
+               counted(r.floor_unmet, "node"));
   for (const std::string& f : r.failures) fmt::print("  FAIL {}\n", f);
   if (r.failure_count > r.failures.size())
     fmt::print("  ... and {} more failures\n", r.failure_count - r.failures.size());

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -399,6 +400,32 @@ TEST(Exactness, ANodeSolvedAgainFarFromItsWallsIsTheExactNodeCorrectlyRounded) {
   expect_exact("tests/data/exactness/fuzz_seed5004_scene1377_wide_solve_far_from_its_frame.pri", true, 37, 60);
 }
 
+// Found by the fuzz test's count of correctly rounded nodes (seed 5225 scene
+// 41, and 20 more scenes of stars; the file says more): two vertices 1.2e-9
+// steps apart merged into a node of four walls that no one point touches.
+// The floor measured it against one triple's node, which the build had
+// rightly not taken.  Such a node has no exact node: the floor leaves it out
+// and counts it, and every node it does measure is correctly rounded.  A
+// square room's centre, whose four walls do meet at one point, stays in.
+TEST(Exactness, AMergedNodeWhoseSitesMeetAtNoOnePointHasNoExactNodeInTheFloor) {
+  const std::string path = "tests/data/exactness/fuzz_seed5225_scene41_merged_key_meets_no_one_point.pri";
+  expect_exact(path, true, 37, 100);
+  const Scene scene = read_scene(path);
+  BuildResult r;
+  ASSERT_TRUE(build_single_tile(scene, BuildOptions{}, r).ok());
+  const CheckReport merged = expect_checked(scene, r, path);
+  EXPECT_EQ(merged.floor_unmet, 1u);
+
+  Scene room;
+  ASSERT_TRUE(read_pri_text("boundary 0 0 64 0 64 64 0 64\n", "room.pri", room).ok());
+  BuildResult rr;
+  ASSERT_TRUE(build_single_tile(room, BuildOptions{}, rr).ok());
+  const CheckReport square = expect_checked(room, rr, "room");
+  EXPECT_EQ(square.floor_unmet, 0u);
+  EXPECT_EQ(square.floor_same, square.floor_nodes);
+  EXPECT_GE(square.floor_nodes, 1u);
+}
+
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file
 // says more): a node of a point, two walls ending there and a third wall,
 // placed at the point, radius 0, 2.1 steps from where it is: the ECM ran along
@@ -470,7 +497,10 @@ long env_or(const char* name, long fallback) {
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
 // (default 1); benchmarks/fuzz.sh runs it long, with TECM_FUZZ_THREADS
 // (every build's threads; default all cores) and TECM_FUZZ_MAX_CIRCLE (the
-// largest circle, default 2048 vertices).  Each scene: Boost passes the
+// largest circle, default 2048 vertices).  TECM_FUZZ_FROM=I builds scenes I
+// onward only (the earlier ones are drawn and skipped), and
+// TECM_FUZZ_KEEP=DIR writes each scene with a node not correctly rounded
+// there, to study.  Each scene: Boost passes the
 // checker, equals CGAL where CGAL takes it, and equals the tiled build at a
 // tile of 16 to 143 world units drawn for it (seams anywhere across its
 // features).  A failing scene's text is in the failure, to keep as a test.
@@ -479,6 +509,8 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
   const std::uint64_t seed = static_cast<std::uint64_t>(env_or("TECM_FUZZ_SEED", 1));
   const int threads = static_cast<int>(env_or("TECM_FUZZ_THREADS", 0));
   const int max_circle = static_cast<int>(env_or("TECM_FUZZ_MAX_CIRCLE", 2048));
+  const long from = env_or("TECM_FUZZ_FROM", 0);
+  const char* keep = std::getenv("TECM_FUZZ_KEEP");
   std::mt19937_64 rng(seed);
   std::mt19937_64 tiles(seed ^ 0x9e3779b97f4a7c15ull);  // apart from the scenes: their stream is as before
   long refused = 0, with_cgal = 0;
@@ -486,6 +518,7 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
   for (long i = 0; i < scenes; ++i) {
     const std::string text = fuzz_scene(rng, max_circle);
     const double tile = 16 + static_cast<double>(tiles() % 128);
+    if (i < from) continue;  // drawn, to keep the streams, and skipped
     Scene scene;
     ASSERT_TRUE(read_pri_text(text, "fuzz.pri", scene).ok()) << text;
     BuildResult a, b, t;
@@ -504,6 +537,11 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
       std::printf("misrounded: seed %llu scene %ld: %llu of %llu nodes the exact node correctly rounded\n",
                   static_cast<unsigned long long>(seed), i, static_cast<unsigned long long>(report.floor_same),
                   static_cast<unsigned long long>(report.floor_nodes));
+    if (keep && *keep && report.floor_same < report.floor_nodes) {
+      std::ofstream out(std::string(keep) + "/fuzz_seed" + std::to_string(seed) + "_scene" + std::to_string(i) +
+                        ".pri");
+      out << text;
+    }
     BuildOptions cgal = boost;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {
