@@ -379,3 +379,57 @@ TEST(MedialAxis, EdgesThroughTheSameNodesAreOrderedByTheirSites) {
 
 }  // namespace
 }  // namespace tecm
+
+namespace tecm {
+namespace {
+
+// A single tile's medial axis lies within its sites' box (free space is
+// bounded by sites), so a kept edge with an end placed beyond it is a wrong
+// vertex, refused as an internal error (CGAL once placed a vertex of two
+// nearly collinear walls and a point 10^13 world units out, and the ECM was
+// written).  Each vertex of a room's diagram in turn is placed 10^12 steps
+// away: no build that succeeds has a vertex beyond the box, and those whose
+// moved vertex ends a kept edge name the box.
+TEST(MedialAxis, AVertexPlacedBeyondTheSitesBoxIsRefused) {
+  Scene scene;
+  ASSERT_TRUE(
+      read_pri_text("boundary 0 0 10 0 10 10 0 10\npolygon 4 4 6 4 6 6 4 6\npoint 2 7\n", "room.pri", scene).ok());
+  Sites sites;
+  NormalizeReport report;
+  ASSERT_TRUE(normalize(scene, {}, sites, report).ok());
+  Status error;
+  Diagram d;
+  ASSERT_TRUE(make_backend("boost", error)->build(TileInput::whole(sites), d).ok());
+  d.vertex_place.resize(d.vertex_count());
+  for (std::uint32_t v = 0; v < d.vertex_count(); ++v)
+    ASSERT_TRUE(solve_node(sites, d.sites_of(v), d.vertex_hint[v], d.vertex_place[v]));
+  Ecm plain;
+  ASSERT_TRUE(build_ecm(sites, d, plain).ok());
+  const Bbox box = [&] {
+    Bbox b;
+    for (const IPoint& p : sites.points) {
+      const Vec2 w = sites.world(p);
+      b.add(w.x, w.y);
+    }
+    return b;
+  }();
+  int refused = 0;
+  for (std::uint32_t v = 0; v < d.vertex_count(); ++v) {
+    Diagram moved = d;
+    moved.vertex_place[v].q.x += 1e12L;
+    Ecm ecm;
+    const Status s = build_ecm(sites, moved, ecm);
+    if (!s.ok()) {
+      EXPECT_EQ(s.code(), StatusCode::internal) << s.to_string();
+      refused += s.to_string().find("outside the sites' box") != std::string::npos;
+      continue;
+    }
+    for (const EcmVertex& u : ecm.vertices)
+      EXPECT_TRUE(u.x >= box.xmin && u.x <= box.xmax && u.y >= box.ymin && u.y <= box.ymax)
+          << "vertex " << v << " moved: an ECM vertex at (" << u.x << ", " << u.y << ")";
+  }
+  EXPECT_GT(refused, 4);
+}
+
+}  // namespace
+}  // namespace tecm
