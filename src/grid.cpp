@@ -29,6 +29,12 @@ Status choose_grid(const Bbox& box, double user_step, GridSpec& out) {
     // log2 may round; settle on the smallest e with extent / 2^e <= 2^30.
     while (std::ldexp(extent, -e) > kDefaultGridSteps) ++e;
     while (std::ldexp(extent, -(e - 1)) <= kDefaultGridSteps) --e;
+    // No finer than the doubles where the scene lies: a scene 0.06 units
+    // wide 2.3e6 from the origin would get steps of 2^-34, a quarter of an
+    // ulp there, and its grid points (the sites it writes, the nodes'
+    // frames) would not be doubles.  Its input is on that ulp's grid anyway.
+    const double reach = std::max({std::fabs(box.xmin), std::fabs(box.xmax), std::fabs(box.ymin), std::fabs(box.ymax)});
+    if (reach > 0 && std::isfinite(reach)) e = std::max(e, std::ilogb(reach) - 52);
     g.step = std::ldexp(1.0, e);
     g.step_log2 = e;
     const double cx = 0.5 * (box.xmin + box.xmax), cy = 0.5 * (box.ymin + box.ymax);

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace tecm {
 namespace {
@@ -35,6 +37,32 @@ TEST(DefaultGrid, OriginIsOnTheGridSoTranslatedScenesSnapAlike) {
   EXPECT_EQ(std::round((0 - a.origin.x) / a.step), std::round((1e9 - b.origin.x) / b.step));
   // Every corner is within +-2^30 steps (int32 with headroom).
   EXPECT_LE(std::fabs((1e9 + 1000 - b.origin.x) / b.step), kDefaultGridSteps);
+}
+
+// A scene small for its distance from the origin (0.064 units wide at
+// 2.3e6, where an ulp is 4.7e-10) gets steps no finer than the doubles there,
+// so that its grid points are doubles; a scene 2^-22 of its distance wide or
+// wider keeps its 2^30 steps.
+TEST(DefaultGrid, NoFinerThanTheDoublesWhereTheSceneLies) {
+  for (const auto& [x, y, extent] : {std::tuple{-215967.96, 2319955.58, 0.064},
+                                     {-8365516.7, -8891719.9, 0.8},
+                                     {5e6, 5e6, 1e-3},
+                                     {1e15, -1e15, 1.0}}) {
+    GridSpec g;
+    ASSERT_TRUE(choose_grid(box(x, y, x + extent, y + extent), 0, g).ok());
+    const double reach = std::max(std::fabs(x), std::fabs(y)) + extent;
+    EXPECT_GE(g.step, reach * std::ldexp(1.0, -53)) << x;
+    EXPECT_LE(g.span_steps, kDefaultGridSteps) << x;
+    EXPECT_EQ(g.step, std::ldexp(1.0, g.step_log2));
+    // Every grid point of the scene is a double: origin + k step is exact.
+    for (double k : {-g.span_steps, -1.0, 1.0, 12345.0, g.span_steps}) {
+      const long double at = static_cast<long double>(g.origin.x) + static_cast<long double>(g.step) * std::round(k);
+      EXPECT_EQ(static_cast<long double>(static_cast<double>(at)), at) << x << " " << k;
+    }
+  }
+  GridSpec g;
+  ASSERT_TRUE(choose_grid(box(2.3e6, 0, 2.3e6 + 2.3e6 / 4e6, 1), 0, g).ok());
+  EXPECT_GT(g.span_steps, kDefaultGridSteps / 2);
 }
 
 TEST(UserGrid, AcceptsWhatFitsInt32AndRefusesWhatDoesNot) {
