@@ -165,27 +165,40 @@ class SceneSpace {
 /// cycle runs counter-clockwise with free space on its left.
 std::uint64_t free_faces(const EcmFile& f) {
   const std::size_t ns = f.segment_sides.size();
+  // Coordinates on the grid, exactly (every site point is a grid point).
+  const double g = f.info.grid;
+  std::vector<std::int64_t> gx(f.site_points.size()), gy(f.site_points.size());
+  for (std::size_t i = 0; i < f.site_points.size(); ++i) {
+    gx[i] = std::llround((f.site_points[i].x - f.info.origin[0]) / g);
+    gy[i] = std::llround((f.site_points[i].y - f.info.origin[1]) / g);
+  }
   struct Half {
     std::uint32_t from, to;
     bool free_left;
-    double angle;
+    std::int64_t dx, dy;  // its direction in grid steps
   };
   std::vector<Half> half;
   half.reserve(2 * ns);
   for (std::size_t j = 0; j < ns; ++j) {
     const std::uint32_t a = f.segment_ends[2 * j], b = f.segment_ends[2 * j + 1];
     const bool both = f.segment_sides[j] == static_cast<std::uint8_t>(SegmentSide::both);
-    const Vec2 pa = f.site_points[a], pb = f.site_points[b];
-    half.push_back({a, b, true, std::atan2(pb.y - pa.y, pb.x - pa.x)});
-    half.push_back({b, a, both, std::atan2(pa.y - pb.y, pa.x - pb.x)});
+    half.push_back({a, b, true, gx[b] - gx[a], gy[b] - gy[a]});
+    half.push_back({b, a, both, gx[a] - gx[b], gy[a] - gy[b]});
   }
-  // Outgoing half-edges of each vertex, counter-clockwise.
+  // Outgoing half-edges of each vertex, counter-clockwise from +x, ordered
+  // exactly: two walls from one point 4e8 steps long can differ by 6e-18
+  // rad, below what atan2 of doubles resolves (a placed fuzz scene counted a
+  // free face too many that way).
+  auto lower = [](const Half& h) { return h.dy < 0 || (h.dy == 0 && h.dx < 0); };
+  auto ccw_before = [&](const Half& x, const Half& y) {
+    if (lower(x) != lower(y)) return !lower(x);
+    return static_cast<Int128>(x.dx) * y.dy - static_cast<Int128>(x.dy) * y.dx > 0;
+  };
   std::vector<std::vector<std::uint32_t>> out(f.site_points.size());
   for (std::uint32_t h = 0; h < half.size(); ++h) out[half[h].from].push_back(h);
   std::vector<std::uint32_t> position(half.size());
   for (auto& list : out) {
-    std::sort(list.begin(), list.end(),
-              [&](std::uint32_t x, std::uint32_t y) { return half[x].angle < half[y].angle; });
+    std::sort(list.begin(), list.end(), [&](std::uint32_t x, std::uint32_t y) { return ccw_before(half[x], half[y]); });
     for (std::uint32_t i = 0; i < list.size(); ++i) position[list[i]] = i;
   }
   // next(h): at h's head, the outgoing half-edge just clockwise of h's twin
@@ -200,19 +213,13 @@ std::uint64_t free_faces(const EcmFile& f) {
   std::uint64_t faces = 0;
   for (std::uint32_t h0 = 0; h0 < half.size(); ++h0) {
     if (seen[h0]) continue;
-    Int128 area = 0;
+    Int128 area = 0;  // twice the face's area in grid steps, exactly
     bool free_left = true;
     for (std::uint32_t h = h0; !seen[h]; h = next(h)) {
       seen[h] = 1;
       free_left = free_left && half[h].free_left;
-      const Vec2 a = f.site_points[half[h].from], b = f.site_points[half[h].to];
-      // Twice the area in units of the grid step, exactly: coordinates are on the grid.
-      const double g = f.info.grid;
-      const auto ax = static_cast<Int128>(std::llround((a.x - f.info.origin[0]) / g));
-      const auto ay = static_cast<Int128>(std::llround((a.y - f.info.origin[1]) / g));
-      const auto bx = static_cast<Int128>(std::llround((b.x - f.info.origin[0]) / g));
-      const auto by = static_cast<Int128>(std::llround((b.y - f.info.origin[1]) / g));
-      area += ax * by - bx * ay;
+      const std::uint32_t a = half[h].from, b = half[h].to;
+      area += static_cast<Int128>(gx[a]) * gy[b] - static_cast<Int128>(gx[b]) * gy[a];
     }
     if (area > 0 && free_left) ++faces;
   }
@@ -295,8 +302,9 @@ class Checker {
   void check_point(const std::string& name, double x, double y, double clearance, SiteId left, SiteId right, double lx,
                    double ly, double rx, double ry) {
     const Vec2 q{x, y};
+    const LD tol = point_tol(q);
     const LD dl = sites_.distance(left, q), dr = sites_.distance(right, q);
-    if (std::fabs(dl - clearance) > tol_ || std::fabs(dr - clearance) > tol_)
+    if (std::fabs(dl - clearance) > tol || std::fabs(dr - clearance) > tol)
       return fail(fmt::format("{} at {}: clearance {} but its sites are at {} and {}", name, at(x, y),
                               format_double(clearance), format_double(static_cast<double>(dl)),
                               format_double(static_cast<double>(dr))));
@@ -305,12 +313,12 @@ class Checker {
     // the right distance: a point slid along its site, or a node moved along
     // its edge, keeps the distances.
     const Vec2 cl = sites_.closest(left, q), cr = sites_.closest(right, q);
-    if (std::hypot(cl.x - lx, cl.y - ly) > tol_ || std::hypot(cr.x - rx, cr.y - ry) > tol_)
+    if (std::hypot(cl.x - lx, cl.y - ly) > tol || std::hypot(cr.x - rx, cr.y - ry) > tol)
       return fail(name + " at " + at(x, y) + ": its closest points " + at(lx, ly) + " and " + at(rx, ry) +
                   " are not its sites' nearest points " + at(cl.x, cl.y) + " and " + at(cr.x, cr.y));
     SiteId near_site = left;
     const LD nearest = sites_.nearest(q, static_cast<LD>(clearance), &near_site);
-    if (below_exactly(f_, near_site, q, nearest, static_cast<LD>(clearance) - tol_))
+    if (below_exactly(f_, near_site, q, nearest, static_cast<LD>(clearance) - tol))
       fail(fmt::format("{} at {}: a site is nearer ({}) than its clearance {}", name, at(x, y),
                        format_double(static_cast<double>(nearest)), format_double(clearance)));
   }
@@ -349,7 +357,7 @@ class Checker {
       add_floor(ids, x.x, x.y, h);
       for (SiteId id : ids) {
         const LD d = sites_.distance(id, {x.x, x.y});
-        if (std::fabs(d - x.clearance) > tol_) {
+        if (std::fabs(d - x.clearance) > point_tol({x.x, x.y})) {
           fail(fmt::format("vertex {} at {}: clearance {} but a defining site is at {}", v, at(x.x, x.y),
                            format_double(x.clearance), format_double(static_cast<double>(d))));
           break;
@@ -469,7 +477,7 @@ class Checker {
           SiteId near_site = u.left_site;
           const LD nearest = sites_.nearest(q, d, &near_site);
           const std::string name = fmt::format("edge {} between nodes {} and {} at {}", i, k, k + 1, at(q.x, q.y));
-          if (below_exactly(f_, near_site, q, nearest, d - tol_)) {
+          if (below_exactly(f_, near_site, q, nearest, d - point_tol(q))) {
             fail(fmt::format("{}: a site is nearer ({}) than the edge's own ({}): not on the medial axis", name,
                              format_double(static_cast<double>(nearest)), format_double(static_cast<double>(d))));
           } else if (d > margin && !space_.free_at(q)) {
@@ -485,7 +493,11 @@ class Checker {
   /// parabola of tiny focal distance h is long for its feet: its length
   /// changes |e| / h times faster than its ends).
   LD piece_length(const EcmNode& u, const EcmNode& w, LD& slack) const {
-    const LD rounding = 4 * std::numeric_limits<double>::epsilon() * extent_;
+    // The nodes' rounding is of their coordinates' size, not the scene's:
+    // 6.7e6 world units from the origin an ulp is 1e-9, a scene 960 wide
+    // would say 2e-13 (a fuzzed scene moved there failed a parabola piece's
+    // length by 4.7e-6, 2e-7 of its rounding times its e / h of 4e7).
+    const LD rounding = world_noise({u.x, u.y}) / 2 + world_noise({w.x, w.y}) / 2;
     const bool ls = is_segment_site(u.left_site), rs = is_segment_site(u.right_site);
     if (ls != rs) {
       const Seg& s = sites_.segments()[site_index(ls ? u.left_site : u.right_site)];
@@ -519,6 +531,14 @@ class Checker {
     return 8 * std::numeric_limits<double>::epsilon() * magnitude;
   }
 
+  /// The tolerance of a distance measured from a point stored in world
+  /// doubles at p: the relative tolerance of the scene's extent, plus that
+  /// point's own rounding.  The latter is below the former unless the scene
+  /// lies far from the origin for its size (0.1 units wide at 6e5, a node's
+  /// ulp is 1.2e-10, the tolerance 1e-10, and a correctly rounded node of
+  /// clearance 3.3e-8 was 1.2e-10 nearer one of its sites).
+  LD point_tol(const Vec2& p) const { return tol_ + world_noise(p); }
+
   /// Left is left: at the middle of a piece (where the chord from node to
   /// node is parallel to the curve), the left site's nearest point lies left
   /// of the direction of travel, the right one's right.  A line (two points,
@@ -532,12 +552,25 @@ class Checker {
     const LD noise = world_noise(m);
     const bool straight = is_segment_site(u.left_site) == is_segment_site(u.right_site);
     const Vec2 from = straight ? Vec2{u.x, u.y} : m;
+    if (!straight) {
+      // A parabola whose focus is within world noise of its line (a point
+      // 7e-11 from a wall, where coordinates near 8.8e6 have an ulp of
+      // 1.9e-9) is thinner than the doubles resolve: its sample, and the
+      // sides of it, are not decided by them.
+      const bool point_left = !is_segment_site(u.left_site);
+      const SiteId point = point_left ? u.left_site : u.right_site, wall = point_left ? u.right_site : u.left_site;
+      const Vec2 p = sites_.closest(point, m), foot = sites_.closest(wall, p);
+      if (std::hypot(static_cast<LD>(p.x) - foot.x, static_cast<LD>(p.y) - foot.y) <= 64 * noise) return;
+    }
     auto side = [&](SiteId id) {
       const Vec2 c = sites_.closest(id, m);
       const LD cx = static_cast<LD>(c.x) - from.x, cy = static_cast<LD>(c.y) - from.y;
       const LD cross = static_cast<LD>(dx) * cy - static_cast<LD>(dy) * cx;
       const LD d = std::hypot(static_cast<LD>(dx), static_cast<LD>(dy));
-      const LD slack = std::max(1e-9L * d * std::hypot(cx, cy), noise * d);
+      // The nodes' own rounding turns the direction of travel by up to
+      // 2 noise / d, which moves the cross product by 2 noise |c - from|
+      // (a scene whose doubles are as coarse as its steps).
+      const LD slack = std::max(1e-9L * d * std::hypot(cx, cy), noise * (d + 2 * std::hypot(cx, cy)));
       return cross > slack ? 1 : (cross < -slack ? -1 : 0);
     };
     if (side(u.left_site) < 0 || side(u.right_site) > 0)
@@ -555,9 +588,12 @@ class Checker {
   void check_edge_measures() {
     for (std::size_t i = 0; i < e_.edges.size(); ++i) {
       const EcmEdge& edge = e_.edges[i];
-      LD length = 0, slack = 0, least = std::numeric_limits<LD>::infinity();
-      for (std::uint32_t k = 0; k < edge.node_count; ++k)
-        least = std::min<LD>(least, e_.nodes[edge.node_offset + k].clearance);
+      LD length = 0, slack = 0, least = std::numeric_limits<LD>::infinity(), noise = 0;
+      for (std::uint32_t k = 0; k < edge.node_count; ++k) {
+        const EcmNode& n = e_.nodes[edge.node_offset + k];
+        least = std::min<LD>(least, n.clearance);
+        noise = std::max(noise, world_noise({n.x, n.y}));
+      }
       for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
         const EcmNode &u = e_.nodes[edge.node_offset + k], &w = e_.nodes[edge.node_offset + k + 1];
         length += piece_length(u, w, slack);
@@ -586,7 +622,7 @@ class Checker {
       if (std::fabs(length - edge.length) > 1e-9L * length + tol_ + slack)
         fail(fmt::format("{}: length {} but it measures {}", name, format_double(edge.length),
                          format_double(static_cast<double>(length))));
-      if (std::fabs(least - edge.min_clearance) > tol_)
+      if (std::fabs(least - edge.min_clearance) > tol_ + noise)
         fail(fmt::format("{}: least clearance {} but it measures {}", name, format_double(edge.min_clearance),
                          format_double(static_cast<double>(least))));
     }
