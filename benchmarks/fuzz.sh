@@ -10,13 +10,15 @@
 # named on its row, and the exit status is 1.
 #   benchmarks/fuzz.sh [BUILD_DIR] [SCENES] [FIRST] [LAST]
 # Environment: JOBS; MAX_CIRCLE (the largest circle, default 2048 vertices: the
-# CTest distribution; 32 makes scenes about 8 times cheaper).
+# CTest distribution; 32 makes scenes about 8 times cheaper); PLACES=1 scales
+# each scene by 10^-4 to 10^4 and moves it up to 10^7 from the origin (drawn
+# for it), where the doubles may be as coarse as the grid.
 set -u
 build=${1:-build}; scenes=${2:-1000}; first=${3:-1}; last=${4:-10}
 bin="$build/tests/exactness_test"
 [ -x "$bin" ] || { echo "fuzz.sh: $bin not built (cmake --build --preset release)" >&2; exit 2; }
 jobs=${JOBS:-$(nproc)}
-export TECM_FUZZ_SCENES=$scenes TECM_FUZZ_MAX_CIRCLE=${MAX_CIRCLE:-2048}
+export TECM_FUZZ_SCENES=$scenes TECM_FUZZ_MAX_CIRCLE=${MAX_CIRCLE:-2048} TECM_FUZZ_PLACES=${PLACES:-0}
 [ "$jobs" -gt 1 ] && export TECM_FUZZ_THREADS=1
 one_seed() {
   local seed=$1 log start
@@ -47,5 +49,5 @@ seeds=$(printf '%s\n' "$rows" | grep -c .)
 failed=$(printf '%s\n' "$rows" | grep -c ' FAIL ')
 sum() { printf '%s\n' "$rows" | awk -v k="$1" '$5 == "ok" { s += $k } END { print s + 0 }'; }
 printf 'total: %s seeds, %s scenes built, checked and tiled (%s refused as bad input, %s also compared with CGAL; largest circle %s), %s failed seed(s), %ss, %s jobs; %s of %s nodes the exact node correctly rounded\n' \
-  "$seeds" $(($(sum 2) - $(sum 3))) "$(sum 3)" "$(sum 4)" "$TECM_FUZZ_MAX_CIRCLE" "$failed" $(($(date +%s) - start)) "$jobs" "$(sum 9)" "$(sum 8)"
+  "$seeds" $(($(sum 2) - $(sum 3))) "$(sum 3)" "$(sum 4)" "$TECM_FUZZ_MAX_CIRCLE$([ "$TECM_FUZZ_PLACES" != 0 ] && echo "; placed")" "$failed" $(($(date +%s) - start)) "$jobs" "$(sum 9)" "$(sum 8)"
 [ "$failed" -eq 0 ]

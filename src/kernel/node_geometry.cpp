@@ -410,20 +410,38 @@ constexpr LD kWideBound = 0x1p-20L;
 constexpr long kFirstBits = 256, kDeepestBits = 4096;
 
 /// One coordinate of a node, made to round to `w` (a world coordinate, a
-/// double) through to_world: the long double nearest (w - origin) / step, or
-/// a neighbour of it.  Unchanged where none does (a coordinate whose world
-/// value is far smaller than the origin's: long double's grid there is
-/// coarser than double's).
-void make_round_to(LD& v, double w, double origin, double step) {
-  LD c = static_cast<LD>((static_cast<Q>(w) - static_cast<Q>(origin)) / static_cast<Q>(step));
-  for (int k = 0; k < 3; ++k) {
-    const double got = to_world(c, origin, step);
-    if (got == w) {
-      v = c;
-      return;
+/// double) through to_world, moving it by at most `limit` grid units: the
+/// long double nearest (w - origin) / step, or a neighbour of it; where that
+/// is farther (a world whose doubles are as coarse as its steps, a scene
+/// 0.06 units wide 8.9e6 from the origin), the nearest long double whose sum
+/// with the origin is inside w's rounding interval, or a neighbour of it.
+/// Unchanged where none is near enough (a coordinate whose world value is
+/// far smaller than the origin's: long double's grid there is coarser than
+/// double's).  Moving the node to w's own value there put a node of radius
+/// 0.5 steps, 1e-9 steps below a midpoint of the doubles, on its wall, and
+/// its edge's sample with it.
+void make_round_to(LD& v, double w, double origin, double step, LD limit) {
+  auto settle = [&](LD c) {
+    for (int k = 0; k < 3; ++k) {
+      const double got = to_world(c, origin, step);
+      if (got == w) {
+        if (!(std::fabs(c - v) <= limit)) return false;
+        v = c;
+        return true;
+      }
+      c = std::nextafter(c, got < w ? HUGE_VALL : -HUGE_VALL);
     }
-    c = std::nextafter(c, got < w ? HUGE_VALL : -HUGE_VALL);
-  }
+    return false;
+  };
+  const Q qo = origin, qs = step;
+  if (settle(static_cast<LD>((static_cast<Q>(w) - qo) / qs))) return;
+  // The edge of w's interval on v's side: the midpoint of w and the double v
+  // gives (exact in long double: both are multiples of the step), then the
+  // long double just inside it.
+  const double got = to_world(v, origin, step);
+  if (std::nextafter(w, got) != got) return;  // not a neighbour of w
+  const LD edge = std::nextafter((static_cast<LD>(w) + static_cast<LD>(got)) / 2, static_cast<LD>(w));
+  settle(static_cast<LD>((static_cast<Q>(edge) - qo) / qs));
 }
 
 /// The world coordinates of a node solved at `local` (error bound
@@ -516,8 +534,12 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
       }
     }
   }
-  if (to_world(out.q.x, g.origin.x, g.step) != w[0]) make_round_to(out.q.x, w[0], g.origin.x, g.step);
-  if (to_world(out.q.y, g.origin.y, g.step) != w[1]) make_round_to(out.q.y, w[1], g.origin.y, g.step);
+  // A move of a 64th of the node's radius (and 2^-20 steps) at most: on a
+  // grid whose doubles are finer than its steps (any scene less than 2^22
+  // times its size from the origin), w's own value is within 2^-23 steps.
+  const LD limit = out.r / 64 + 0x1p-20L;
+  if (to_world(out.q.x, g.origin.x, g.step) != w[0]) make_round_to(out.q.x, w[0], g.origin.x, g.step, limit);
+  if (to_world(out.q.y, g.origin.y, g.step) != w[1]) make_round_to(out.q.y, w[1], g.origin.y, g.step, limit);
 }
 
 }  // namespace

@@ -12,6 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <vector>
+#include <sstream>
+#include <optional>
 #include <string>
 
 #include "tiled_ecm/io/ecm_h5.h"
@@ -240,6 +243,35 @@ std::string fuzz_scene(std::mt19937_64& rng, int max_circle = 2048) {
   return t;
 }
 
+/// `text` (a fuzz scene) scaled by `scale` about the origin and moved by
+/// (dx, dy): every coordinate pair, and a circle's radius; a circle's vertex
+/// count is kept.
+std::string placed(const std::string& text, double scale, double dx, double dy) {
+  std::istringstream in(text);
+  std::string out, line;
+  char buf[64];
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    out += word;
+    std::vector<double> v;
+    for (double x; words >> x;) v.push_back(x);
+    const bool circle = word == "circle";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      double x = v[i];
+      if (circle && i >= 2)
+        x = i == 2 ? x * scale : x;  // the radius; the vertex count
+      else
+        x = x * scale + (i % 2 ? dy : dx);
+      std::snprintf(buf, sizeof buf, circle && i == 3 ? " %.0f" : " %.17g", x);
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 // Found by the fuzzer: a node of two nearly collinear segments and a point,
 // whose near root long double lost (now solved again in __float128).
 TEST(Exactness, ShallowCrossingsNearRootNotAFarOne) {
@@ -426,6 +458,24 @@ TEST(Exactness, AMergedNodeWhoseSitesMeetAtNoOnePointHasNoExactNodeInTheFloor) {
   EXPECT_GE(square.floor_nodes, 1u);
 }
 
+// Found by the placed fuzz (scenes scaled and moved far from the origin for
+// their size; the files say more): a checker that took world rounding from
+// the scene's extent, not its coordinates' size (a parabola's length, a
+// node's clearance), a grid finer than the doubles where the scene lies (its
+// sites not doubles), a node moved half a step onto its wall to round right
+// (a free triangle's component lost; alone, an internal error), and a
+// parabola thinner than the doubles resolve.  Each passes the checker and
+// equals CGAL and its tiled build.
+TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
+  for (const auto& [name, tile] : {std::pair{"fuzz_placed_seed1_scene4_parabola_length_far_out", 218.40956484632815},
+                                   {"fuzz_placed_seed1_scene13_clearance_far_out", 0.018727965229709213},
+                                   {"fuzz_placed_seed1_scene105_grid_finer_than_doubles", 0.012254052193860119},
+                                   {"fuzz_placed_seed1_scene132_node_moved_onto_its_wall", 0.27520126009330304},
+                                   {"fuzz_placed_seed2_scene151_parabola_below_world_noise", 0.036424058424274312},
+                                   {"one_step_triangle_where_doubles_are_steps", 0.0}})
+    expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
+}
+
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file
 // says more): a node of a point, two walls ending there and a third wall,
 // placed at the point, radius 0, 2.1 steps from where it is: the ECM ran along
@@ -497,7 +547,9 @@ long env_or(const char* name, long fallback) {
 // The fuzz run: TECM_FUZZ_SCENES scenes (default 20) from TECM_FUZZ_SEED
 // (default 1); benchmarks/fuzz.sh runs it long, with TECM_FUZZ_THREADS
 // (every build's threads; default all cores) and TECM_FUZZ_MAX_CIRCLE (the
-// largest circle, default 2048 vertices).  TECM_FUZZ_FROM=I builds scenes I
+// largest circle, default 2048 vertices).  TECM_FUZZ_PLACES=1 scales each
+// scene by 10^-4 to 10^4 and moves it up to 10^7 away (its tile too), drawn
+// for it from a stream of its own.  TECM_FUZZ_FROM=I builds scenes I
 // onward only (the earlier ones are drawn and skipped), and
 // TECM_FUZZ_KEEP=DIR writes each scene with a node not correctly rounded
 // there, to study.  Each scene: Boost passes the
@@ -510,14 +562,25 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
   const int threads = static_cast<int>(env_or("TECM_FUZZ_THREADS", 0));
   const int max_circle = static_cast<int>(env_or("TECM_FUZZ_MAX_CIRCLE", 2048));
   const long from = env_or("TECM_FUZZ_FROM", 0);
+  // TECM_FUZZ_PLACES=1: each scene at a scale and offset drawn for it.
+  std::optional<std::mt19937_64> places;
+  if (env_or("TECM_FUZZ_PLACES", 0) != 0) places.emplace(seed ^ 0x2545f4914f6cdd1dull);
   const char* keep = std::getenv("TECM_FUZZ_KEEP");
   std::mt19937_64 rng(seed);
   std::mt19937_64 tiles(seed ^ 0x9e3779b97f4a7c15ull);  // apart from the scenes: their stream is as before
   long refused = 0, with_cgal = 0;
   std::uint64_t floor_nodes = 0, floor_same = 0;
   for (long i = 0; i < scenes; ++i) {
-    const std::string text = fuzz_scene(rng, max_circle);
-    const double tile = 16 + static_cast<double>(tiles() % 128);
+    std::string text = fuzz_scene(rng, max_circle);
+    double tile = 16 + static_cast<double>(tiles() % 128);
+    if (places) {  // the scene scaled by 10^-4 to 10^4 and moved up to 10^7 away, tile and all
+      std::uniform_real_distribution<double> u(0, 1);
+      const double scale = std::pow(10.0, -4 + 8 * u(*places));
+      const double dx = (u(*places) < 0.5 ? -1 : 1) * std::pow(10.0, 7 * u(*places));
+      const double dy = (u(*places) < 0.5 ? -1 : 1) * std::pow(10.0, 7 * u(*places));
+      text = placed(text, scale, dx, dy);
+      tile *= scale;
+    }
     if (i < from) continue;  // drawn, to keep the streams, and skipped
     Scene scene;
     ASSERT_TRUE(read_pri_text(text, "fuzz.pri", scene).ok()) << text;
