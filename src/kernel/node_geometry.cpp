@@ -50,16 +50,6 @@ template <>
 Mp singular<Mp>() {
   return Mp::pow2(-(Mp::bits() * 3 / 4));
 }
-/// Relative size below which a quadratic's leading coefficient is rounding
-/// noise (solve2q).
-template <typename T>
-T quadratic_noise() {
-  return T(1e-18L);
-}
-template <>
-Mp quadratic_noise<Mp>() {
-  return Mp::pow2(-(Mp::bits() - 8));
-}
 
 /// a x + b y + c r = h
 template <typename T>
@@ -147,30 +137,26 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   for (int i = 0; i < 3; ++i) x0[i] = c0 * n0[i] + c1 * n1[i];
   // (x0 + t dir - p)_xy^2 - (x0 + t dir)_r^2 = 0
   const T px = x0[0] - static_cast<T>(p.x), py = x0[1] - static_cast<T>(p.y);
-  const T A = dir[0] * dir[0] + dir[1] * dir[1] - dir[2] * dir[2];
+  // A = |dir_xy|^2 - dir_r^2 from the planes' Lorentz products: it is
+  // (n0.n1)_L^2 - |n0|_L^2 |n1|_L^2 (a . b = a_x b_x + a_y b_y - a_r b_r), and
+  // a segment's plane is null (c^2 = a^2 + b^2), so a segment and a point
+  // give (n.e)^2, exact in integers.  The squares of dir cancelled terms of
+  // dd's size down to it: a point 0.0067 steps and another 0.029 steps from
+  // a wall, 2.6e7 steps apart, have two circles tangent to it through both,
+  // of radius 5.4e15 and 4.4e16, and A was 7e-19 of dd; taken as rounding
+  // noise and dropped, both were placed at -C / B (4.8e15), one node, and a
+  // tile lost the piece between them (a seam point without a partner).
+  const T dot_l = e0.a * e1.a + e0.b * e1.b - e0.c * e1.c;
+  auto null_or_norm = [](const Linear<T>& e) { return e.c == 0 ? e.a * e.a + e.b * e.b : T(0); };
+  const T A = dot_l * dot_l - null_or_norm(e0) * null_or_norm(e1);
   const T B = 2 * (px * dir[0] + py * dir[1] - x0[2] * dir[2]);
   const T C = px * px + py * py - x0[2] * x0[2];
   T roots[2];
   int count = 0;
   T spread = num_fabs(B);  // how fast the quadratic moves at its roots
-  if (num_fabs(A) <= quadratic_noise<T>() * (num_fabs(B) + num_fabs(C) + dd)) {
-    // One root, near -C / B.  Where A is more than rounding noise against
-    // its own terms (dd), A t^2 still counts: the near root of the whole
-    // quadratic, C / qq below.  -C / B alone dropped A = 3.7e-4 beside
-    // C = 7.9e15, a relative error A C / B^2 of 1e-11 and a node 4.6e-4
-    // steps off (fuzz seed 4402 scene 1547: two walls sharing an end at
-    // 1.3e-5 rad and a point 8.8e7 steps away).
+  if (A == 0) {
     if (B == 0) return false;
-    T t = -C / B;
-    if (!(num_fabs(A) <= quadratic_noise<T>() * dd)) {
-      const T disc = B * B - 4 * A * C;
-      if (disc > 0) {
-        const T sq = num_sqrt(disc);
-        const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
-        if (qq != 0) t = C / qq;
-      }
-    }
-    roots[count++] = t;
+    roots[count++] = -C / B;
   } else {
     T disc = B * B - 4 * A * C;
     if (disc < 0) disc = 0;  // a double root, perturbed by rounding
@@ -180,7 +166,9 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
     if (disc < T(kPoor) * B * B) g_poor = true;
     const T sq = num_sqrt(disc);
     spread = sq;
-    // The stable pair of roots.
+    // The stable pair of roots: C / qq is the near one however small A is
+    // (fuzz seed 4402 scene 1547: -C / B alone dropped A = 3.7e-4 beside
+    // C = 7.9e15, and a node was 4.6e-4 steps off), qq / A the far one.
     const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
     roots[count++] = qq / A;
     if (qq != 0) roots[count++] = C / qq;

@@ -476,6 +476,28 @@ TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
 }
 
+// Reduced from the placed fuzz (seed 103 scene 936; the file says more): a
+// point 0.0067 steps and another 0.029 steps from a wall have two circles
+// tangent to it through both, 10^15 and 10^16 steps out, which a tile's small
+// window has as two vertices of one key.  Their quadratic's leading term was
+// dropped as rounding noise, both were placed at one point, the loop piece
+// between them was lost, and the neighbour's seam point had no partner (an
+// internal error).  It must pass the checker and equal the tiled build, on
+// its own grid.
+TEST(Exactness, AThinParabolaLoopCrossingASeamFarOutHasAPartner) {
+  const Scene scene = read_scene("tests/data/exactness/thin_parabola_loop_seam_without_partner.pri");
+  BuildOptions one;
+  one.grid = 2.3283064365386963e-10;
+  BuildResult a, t;
+  ASSERT_TRUE(build_single_tile(scene, one, a).ok());
+  expect_checked(scene, a, "thin parabola loop");
+  BuildOptions tiled = one;
+  tiled.tile = 0.010433854036382412;
+  const Status s = build(scene, tiled, t);
+  ASSERT_TRUE(s.ok()) << s.to_string();
+  EXPECT_TRUE(a.ecm == t.ecm);
+}
+
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file
 // says more): a node of a point, two walls ending there and a third wall,
 // placed at the point, radius 0, 2.1 steps from where it is: the ECM ran along
