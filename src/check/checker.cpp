@@ -552,16 +552,7 @@ class Checker {
     const LD noise = world_noise(m);
     const bool straight = is_segment_site(u.left_site) == is_segment_site(u.right_site);
     const Vec2 from = straight ? Vec2{u.x, u.y} : m;
-    if (!straight) {
-      // A parabola whose focus is within world noise of its line (a point
-      // 7e-11 from a wall, where coordinates near 8.8e6 have an ulp of
-      // 1.9e-9) is thinner than the doubles resolve: its sample, and the
-      // sides of it, are not decided by them.
-      const bool point_left = !is_segment_site(u.left_site);
-      const SiteId point = point_left ? u.left_site : u.right_site, wall = point_left ? u.right_site : u.left_site;
-      const Vec2 p = sites_.closest(point, m), foot = sites_.closest(wall, p);
-      if (std::hypot(static_cast<LD>(p.x) - foot.x, static_cast<LD>(p.y) - foot.y) <= 64 * noise) return;
-    }
+    if (thin_parabola(u, noise)) return;
     auto side = [&](SiteId id) {
       const Vec2 c = sites_.closest(id, m);
       const LD cx = static_cast<LD>(c.x) - from.x, cy = static_cast<LD>(c.y) - from.y;
@@ -580,6 +571,25 @@ class Checker {
                       i, k, k + 1, at(m.x, m.y)));
   }
 
+  /// The focus height of a point-and-wall piece (the point's distance to
+  /// the wall), or -1 for a straight piece.
+  LD focus_height(const EcmNode& u) const {
+    if (is_segment_site(u.left_site) == is_segment_site(u.right_site)) return -1;
+    const bool point_left = !is_segment_site(u.left_site);
+    const SiteId point = point_left ? u.left_site : u.right_site, wall = point_left ? u.right_site : u.left_site;
+    const Vec2 p = sites_.closest(point, {u.x, u.y}), foot = sites_.closest(wall, p);
+    return std::hypot(static_cast<LD>(p.x) - foot.x, static_cast<LD>(p.y) - foot.y);
+  }
+
+  /// A parabola whose focus is within 64 world noise of its line (a point
+  /// 7e-11 from a wall, where coordinates near 8.8e6 have an ulp of 1.9e-9)
+  /// is thinner than the doubles resolve: its samples, and the sides and
+  /// clearances read there, are not decided by them.
+  bool thin_parabola(const EcmNode& u, LD noise) const {
+    const LD h = focus_height(u);
+    return h >= 0 && h <= 64 * noise;
+  }
+
   /// Each edge's length and least clearance, measured here along its pieces:
   /// a parabola's length in closed form (its arc from the feet of its ends on
   /// the segment's line, in the checker's own frame), a line's as the chord;
@@ -588,12 +598,16 @@ class Checker {
   void check_edge_measures() {
     for (std::size_t i = 0; i < e_.edges.size(); ++i) {
       const EcmEdge& edge = e_.edges[i];
+      // least: the least clearance measured; floor: a lower bound of it,
+      // below least only where a thin parabola's vertex may lie on a piece
+      // (its clearance there is half its focus height).
       LD length = 0, slack = 0, least = std::numeric_limits<LD>::infinity(), noise = 0;
       for (std::uint32_t k = 0; k < edge.node_count; ++k) {
         const EcmNode& n = e_.nodes[edge.node_offset + k];
         least = std::min<LD>(least, n.clearance);
         noise = std::max(noise, world_noise({n.x, n.y}));
       }
+      LD floor = least;
       for (std::uint32_t k = 0; k + 1 < edge.node_count; ++k) {
         const EcmNode &u = e_.nodes[edge.node_offset + k], &w = e_.nodes[edge.node_offset + k + 1];
         length += piece_length(u, w, slack);
@@ -603,6 +617,10 @@ class Checker {
         // Between two points or two segments the piece is its chord; a point
         // and a segment give the parabola sample() follows in closed form.
         const bool straight = is_segment_site(u.left_site) == is_segment_site(u.right_site);
+        if (!straight && thin_parabola(u, noise)) {
+          floor = std::min(floor, focus_height(u) / 2);
+          continue;
+        }
         auto clearance = [&](double t) {
           const Vec2 q = straight ? Vec2{u.x + t * (w.x - u.x), u.y + t * (w.y - u.y)}
                                   : (t <= 0 ? Vec2{u.x, u.y} : (t >= 1 ? Vec2{w.x, w.y} : sample(u, w, t, n, chord)));
@@ -617,12 +635,13 @@ class Checker {
             lo = a;
         }
         least = std::min(least, clearance(0.5 * (lo + hi)));
+        floor = std::min(floor, least);
       }
       const std::string name = fmt::format("edge {}", i);
       if (std::fabs(length - edge.length) > 1e-9L * length + tol_ + slack)
         fail(fmt::format("{}: length {} but it measures {}", name, format_double(edge.length),
                          format_double(static_cast<double>(length))));
-      if (std::fabs(least - edge.min_clearance) > tol_ + noise)
+      if (edge.min_clearance > least + tol_ + noise || edge.min_clearance < floor - tol_ - noise)
         fail(fmt::format("{}: least clearance {} but it measures {}", name, format_double(edge.min_clearance),
                          format_double(static_cast<double>(least))));
     }

@@ -463,8 +463,9 @@ TEST(Exactness, AMergedNodeWhoseSitesMeetAtNoOnePointHasNoExactNodeInTheFloor) {
 // the scene's extent, not its coordinates' size (a parabola's length, a
 // node's clearance), a grid finer than the doubles where the scene lies (its
 // sites not doubles), a node moved half a step onto its wall to round right
-// (a free triangle's component lost; alone, an internal error), and a
-// parabola thinner than the doubles resolve.  Each passes the checker and
+// (a free triangle's component lost; alone, an internal error), and
+// parabolas thinner than the doubles resolve (their sides, their least
+// clearance).  Each passes the checker and
 // equals CGAL and its tiled build.
 TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
   for (const auto& [name, tile] : {std::pair{"fuzz_placed_seed1_scene4_parabola_length_far_out", 218.40956484632815},
@@ -472,6 +473,7 @@ TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
                                    {"fuzz_placed_seed1_scene105_grid_finer_than_doubles", 0.012254052193860119},
                                    {"fuzz_placed_seed1_scene132_node_moved_onto_its_wall", 0.27520126009330304},
                                    {"fuzz_placed_seed2_scene151_parabola_below_world_noise", 0.036424058424274312},
+                                   {"fuzz_placed_seed101_scene1226_thin_parabola_clearance", 0.37},
                                    {"one_step_triangle_where_doubles_are_steps", 0.0}})
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
 }
