@@ -169,9 +169,12 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
     // The stable pair of roots: C / qq is the near one however small A is
     // (fuzz seed 4402 scene 1547: -C / B alone dropped A = 3.7e-4 beside
     // C = 7.9e15, and a node was 4.6e-4 steps off), qq / A the far one.
+    // The near one first: a hint that tells nothing (a NaN backend position
+    // beside two shallow crossing walls, placed fuzz seed 301 scene 60: the
+    // far root, 6e24 steps out, was taken) takes it.
     const T qq = T(-0.5L) * (B + (B >= 0 ? sq : -sq));
-    roots[count++] = qq / A;
     if (qq != 0) roots[count++] = C / qq;
+    roots[count++] = qq / A;
   }
   bool found = false;
   T best = 0;

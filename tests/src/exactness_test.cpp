@@ -465,7 +465,8 @@ TEST(Exactness, AMergedNodeWhoseSitesMeetAtNoOnePointHasNoExactNodeInTheFloor) {
 // sites not doubles), a node moved half a step onto its wall to round right
 // (a free triangle's component lost; alone, an internal error), and
 // parabolas thinner than the doubles resolve (their sides, their least
-// clearance).  Each passes the checker and
+// clearance), and a NaN backend position that let the node solver take a root
+// 6e24 steps out.  Each passes the checker and
 // equals CGAL and its tiled build.
 TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
   for (const auto& [name, tile] : {std::pair{"fuzz_placed_seed1_scene4_parabola_length_far_out", 218.40956484632815},
@@ -474,6 +475,7 @@ TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
                                    {"fuzz_placed_seed1_scene132_node_moved_onto_its_wall", 0.27520126009330304},
                                    {"fuzz_placed_seed2_scene151_parabola_below_world_noise", 0.036424058424274312},
                                    {"fuzz_placed_seed101_scene1226_thin_parabola_clearance", 0.37},
+                                   {"fuzz_placed_seed301_scene60_nan_hint_far_root", 0.17},
                                    {"one_step_triangle_where_doubles_are_steps", 0.0}})
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
 }
@@ -498,6 +500,16 @@ TEST(Exactness, AThinParabolaLoopCrossingASeamFarOutHasAPartner) {
   const Status s = build(scene, tiled, t);
   ASSERT_TRUE(s.ok()) << s.to_string();
   EXPECT_TRUE(a.ecm == t.ecm);
+}
+
+// Found by the placed fuzz (seed 312 scene 184; the file says more).  OPEN,
+// so disabled: a tile whose final window lacks a site that ends a point's
+// loop beside a wall has that bisector only between two vertices 10^14 steps
+// out, is called final, and misses the seam point its neighbour has.  It
+// must pass the checker and equal the tiled build.
+TEST(Exactness, DISABLED_AWindowWithoutTheSiteThatEndsALoopIsNotFinal) {
+  expect_exact("tests/data/exactness/fuzz_placed_seed312_scene184_far_vertices_called_final.pri", true,
+               0.17385924611633902);
 }
 
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file
