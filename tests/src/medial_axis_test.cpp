@@ -25,6 +25,16 @@ Ecm build(const std::string& text, BuildResult* result_out = nullptr) {
   return r.ecm;
 }
 
+/// The scene normalized into `sites`, and Boost's diagram of them.
+Diagram boost_diagram(const Scene& scene, Sites& sites) {
+  NormalizeReport report;
+  EXPECT_TRUE(normalize(scene, {}, sites, report).ok());
+  Status error;
+  Diagram d;
+  EXPECT_TRUE(make_backend("boost", error)->build(TileInput::whole(sites), d).ok());
+  return d;
+}
+
 std::vector<const EcmVertex*> with_degree(const Ecm& e, std::uint32_t degree) {
   std::vector<const EcmVertex*> out;
   for (const EcmVertex& v : e.vertices)
@@ -285,11 +295,7 @@ TEST(MedialAxis, FreeSpaceTestAgreesWithEmbreeInsideQueries) {
                                      {Family::random, 500u}, {Family::aa, 16u}}) {
     const Scene scene = test::generated(test::config(family, size, 6));
     Sites sites;
-    NormalizeReport report;
-    ASSERT_TRUE(normalize(scene, {}, sites, report).ok());
-    Status error;
-    Diagram d;
-    ASSERT_TRUE(make_backend("boost", error)->build(TileInput::whole(sites), d).ok());
+    const Diagram d = boost_diagram(scene, sites);
     Ecm ecm;
     std::vector<EdgeSample> samples;
     ASSERT_TRUE(build_ecm(sites, d, ecm, nullptr, &samples).ok());
@@ -395,11 +401,7 @@ TEST(MedialAxis, AVertexPlacedBeyondTheSitesBoxIsRefused) {
   ASSERT_TRUE(
       read_pri_text("boundary 0 0 10 0 10 10 0 10\npolygon 4 4 6 4 6 6 4 6\npoint 2 7\n", "room.pri", scene).ok());
   Sites sites;
-  NormalizeReport report;
-  ASSERT_TRUE(normalize(scene, {}, sites, report).ok());
-  Status error;
-  Diagram d;
-  ASSERT_TRUE(make_backend("boost", error)->build(TileInput::whole(sites), d).ok());
+  Diagram d = boost_diagram(scene, sites);
   d.vertex_place.resize(d.vertex_count());
   for (std::uint32_t v = 0; v < d.vertex_count(); ++v)
     ASSERT_TRUE(solve_node(sites, d.sites_of(v), d.vertex_hint[v], d.vertex_place[v]));
