@@ -374,6 +374,8 @@ bool wide_solution(const std::vector<SiteShape>& shapes, const LPoint& hint, LD 
 struct WorldRounding {
   double nearest = 0;
   Mp margin;
+  /// The double that the midpoint nearest it rounds to (to even).
+  double tie = 0;
 };
 
 WorldRounding world_rounding(const Mp& v) {
@@ -381,7 +383,9 @@ WorldRounding world_rounding(const Mp& v) {
   out.nearest = v.nearest();
   const Mp past = v - Mp(out.nearest);
   const double next = std::nextafter(out.nearest, past < 0 ? -HUGE_VAL : HUGE_VAL);
-  out.margin = fabs(Mp(next) - Mp(out.nearest)) / 2 - fabs(past);
+  const Mp half = (Mp(next) - Mp(out.nearest)) / 2;
+  out.margin = fabs(half) - fabs(past);
+  out.tie = (Mp(out.nearest) + half).nearest();
   return out;
 }
 
@@ -519,6 +523,14 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
         const Mp apart = fabs(now - before[axis]);
         if (apart.zero() || apart * 2 < r.margin) {
           w[axis] = r.nearest;
+          axis_sure[axis] = true;
+        } else if (bits >= 1024 && r.margin <= 4 * apart) {
+          // At a midpoint to within what 1024 bits and more still move: a
+          // tie (fuzz seed 5612 scene 948: a node of two points and a wall
+          // whose x lies halfway between two doubles; every solve was a
+          // rounding to one side of it, and __float128's side was kept, the
+          // odd double), rounded to even as the exact value is.
+          w[axis] = r.tie;
           axis_sure[axis] = true;
         }
         before[axis] = now;

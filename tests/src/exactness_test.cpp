@@ -409,8 +409,9 @@ TEST(Exactness, ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
 // double), a checker floor that took a wall's line for its end, a quadratic
 // taken as linear (4.6e-4 steps off), a checker floor that took a short
 // wall's end for its line (the stored node's rounding moved its foot past
-// the end), and a coordinate long double had decided replaced by a
-// __float128 solve one ulp off.
+// the end), a coordinate long double had decided replaced by a
+// __float128 solve one ulp off, and a node exactly on a rounding midpoint
+// that no solve settled, rounded to the odd double.
 // Each node must be the exact node correctly rounded.
 TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
   for (const char* path : {"tests/data/exactness/fuzz_seed1_scene92_cancelling_quadratic.pri",
@@ -418,7 +419,8 @@ TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
                            "tests/data/exactness/fuzz_seed12_scene111_foot_at_a_wall_end.pri",
                            "tests/data/exactness/fuzz_seed4402_scene1547_quadratic_taken_as_linear.pri",
                            "tests/data/exactness/fuzz_seed4904_scene540_foot_beyond_a_short_wall.pri",
-                           "tests/data/exactness/fuzz_seed5121_scene443_decided_axis_kept.pri"})
+                           "tests/data/exactness/fuzz_seed5121_scene443_decided_axis_kept.pri",
+                           "tests/data/exactness/fuzz_seed5612_scene948_node_on_a_midpoint.pri"})
     expect_exact(path, true, 37, 50);
 }
 
