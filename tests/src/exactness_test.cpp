@@ -512,6 +512,7 @@ TEST(Exactness, AThinParabolaLoopCrossingASeamFarOutHasAPartner) {
 TEST(Exactness, DISABLED_AWindowWithoutTheSiteThatEndsALoopIsNotFinal) {
   expect_exact("tests/data/exactness/fuzz_placed_seed312_scene184_far_vertices_called_final.pri", true,
                0.17385924611633902);
+  expect_exact("tests/data/exactness/fuzz_placed_seed523_scene830_seam_without_partner.pri", true, 0.02949380884933199);
 }
 
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file
