@@ -67,7 +67,6 @@ class Mp {
     mpfr_neg(r.v_, a.v_, MPFR_RNDN);
     return r;
   }
-  Mp& operator+=(const Mp& b) { return *this = *this + b; }
   friend bool operator<(const Mp& a, const Mp& b) { return mpfr_less_p(a.v_, b.v_) != 0; }
   friend bool operator>(const Mp& a, const Mp& b) { return mpfr_greater_p(a.v_, b.v_) != 0; }
   friend bool operator<=(const Mp& a, const Mp& b) { return mpfr_lessequal_p(a.v_, b.v_) != 0; }
@@ -95,7 +94,6 @@ class Mp {
   /// The double nearest this.
   double nearest() const { return mpfr_get_d(v_, MPFR_RNDN); }
   bool zero() const { return mpfr_zero_p(v_) != 0; }
-  bool finite() const { return mpfr_number_p(v_) != 0; }
   /// Negative, zero or positive as this is below, at or above d.
   int compare(double d) const { return mpfr_cmp_d(v_, d); }
 

@@ -506,8 +506,9 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
     // the bits of the solve before, until two solves differ by less than
     // half the deeper one's distance from the midpoint.  The deeper one's
     // error is then far below that distance, and its double is the exact
-    // node's correctly rounded.  A node at a midpoint, or one MPFR does not
-    // solve, keeps __float128's.
+    // node's correctly rounded.  A node on a midpoint is a tie (below); one
+    // MPFR does not solve, or does not settle by kDeepestBits, keeps
+    // __float128's double.
     for (long bits = kFirstBits; bits <= kDeepestBits && (!axis_sure[0] || !axis_sure[1]); bits *= 2) {
       Solved<Mp> deep;
       bool solved = false;

@@ -614,10 +614,15 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     double tile = 16 + static_cast<double>(tiles() % 128);
     if (places) {  // the scene scaled by 10^-4 to 10^4 and moved up to 10^7 away, tile and all
       std::uniform_real_distribution<double> u(0, 1);
+      // Each draw in its own statement, so that the order (scale, then each
+      // offset's sign and size) is the language's, not the compiler's.
       const double scale = std::pow(10.0, -4 + 8 * u(*places));
-      const double dx = (u(*places) < 0.5 ? -1 : 1) * std::pow(10.0, 7 * u(*places));
-      const double dy = (u(*places) < 0.5 ? -1 : 1) * std::pow(10.0, 7 * u(*places));
-      text = placed(text, scale, dx, dy);
+      double offset[2];
+      for (double& o : offset) {
+        const double sign = u(*places) < 0.5 ? -1 : 1;
+        o = sign * std::pow(10.0, 7 * u(*places));
+      }
+      text = placed(text, scale, offset[0], offset[1]);
       tile *= scale;
     }
     if (i < from) continue;  // drawn, to keep the streams, and skipped

@@ -62,7 +62,6 @@ TEST(Multiprecision, ComparesAndRoundsToTheNearestDouble) {
   EXPECT_EQ(fabs(Mp(-2)).compare(2.0), 0);
   EXPECT_EQ(sqrt(Mp(2)).nearest(), std::sqrt(2.0));
   EXPECT_TRUE(Mp(0).zero());
-  EXPECT_FALSE((Mp(1) / Mp(0)).finite());
 }
 
 }  // namespace
