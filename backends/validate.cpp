@@ -10,6 +10,7 @@
 
 #include "tiled_ecm/backends/one_point.h"
 #include "tiled_ecm/src/kernel/kernel.h"
+#include "tiled_ecm/src/kernel/multiprecision.h"
 #include "tiled_ecm/src/text.h"
 
 namespace tecm {
@@ -237,6 +238,91 @@ bool beyond_rounding(const Own& own, const SiteShape& s, LD e2) {
   return false;
 }
 
+/// A point and its distance to a site in Mp, with the unit vector from the
+/// site's nearest point (a segment clamped to its ends).
+struct MpDistance {
+  Mp d, ux, uy;
+};
+MpDistance mp_distance(const SiteShape& s, const Mp& x, const Mp& y) {
+  Mp cx{static_cast<long long>(s.p.x)}, cy{static_cast<long long>(s.p.y)};
+  if (s.segment) {
+    const Mp dx{static_cast<long long>(s.q.x - s.p.x)}, dy{static_cast<long long>(s.q.y - s.p.y)};
+    Mp t = ((x - cx) * dx + (y - cy) * dy) / (dx * dx + dy * dy);
+    if (t < 0) t = Mp(0);
+    if (t > 1) t = Mp(1);
+    cx = cx + t * dx;
+    cy = cy + t * dy;
+  }
+  MpDistance out;
+  const Mp ex = x - cx, ey = y - cy;
+  out.d = sqrt(ex * ex + ey * ey);
+  if (!out.d.zero()) {
+    out.ux = ex / out.d;
+    out.uy = ey / out.d;
+  }
+  return out;
+}
+
+/// Sites that tie with an edge's own two at its sample within what long
+/// double decides, for the exact test.
+struct EdgeTies {
+  static constexpr int kTies = 8;
+  SiteId id[kTies];
+  int n = 0;
+  void add(SiteId s) {
+    if (n < kTies) id[n++] = s;
+  }
+};
+
+/// Whether one of `ties` is nearer than sites a and b to their bisector near
+/// m, at 256 bits: m is moved onto the bisector by Newton steps on d_a - d_b
+/// (its gradient u_a - u_b is tiny far from sites close together, where
+/// long double leaves the test undecided: fuzz seed 312 scene 184, an edge
+/// 1.3e15 steps out whose midpoint a third point is 0.011 steps nearer to
+/// than its own two), then every tie's distance is compared with theirs.
+/// False when the steps do not settle near m (no answer: the long double
+/// verdict stands).
+bool nearer_on_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& m, const EdgeTies& ties) {
+  const MpPrecision precision(256);
+  const SiteShape sa = site_shape(sites, a), sb = site_shape(sites, b);
+  const Mp x0{m.x}, y0{m.y};
+  Mp x = x0, y = y0;
+  MpDistance da, db;
+  const Mp settled = Mp::pow2(-160);
+  bool on_curve = false;
+  for (int step = 0; step < 8; ++step) {
+    da = mp_distance(sa, x, y);
+    db = mp_distance(sb, x, y);
+    const Mp f = da.d - db.d, gx = da.ux - db.ux, gy = da.uy - db.uy, gg = gx * gx + gy * gy;
+    if (fabs(f) <= settled * (da.d + 1)) {
+      on_curve = true;
+      break;
+    }
+    if (!(gg > Mp::pow2(-120))) return false;
+    x = x - f * gx / gg;
+    y = y - f * gy / gg;
+  }
+  if (!on_curve) return false;
+  // Still the edge's sample: moved by no more than its position's error.
+  const LD moved = std::hypot(static_cast<LD>(x - x0), static_cast<LD>(y - y0));
+  const LD r = static_cast<LD>(da.d);
+  if (!(moved <= kPosition * r + 1)) return false;
+  const Mp own = da.d < db.d ? da.d : db.d, margin = Mp::pow2(-128) * (own + 1);
+  for (int k = 0; k < ties.n; ++k)
+    if (mp_distance(site_shape(sites, ties.id[k]), x, y).d < own - margin) return true;
+  return false;
+}
+
+/// Whether a finite edge's midpoint lies inside it beyond its ends' error
+/// (kPosition of their radii, and a step): a tie there is then a site
+/// nearer on one side of it.  Two vertices of four cocircular sites, one
+/// point, have an edge of no length between them, whose sample ties with
+/// the sites of both.
+bool interior(const NodeSolution& u, const NodeSolution& w) {
+  const LD length = std::hypot(u.q.x - w.q.x, u.q.y - w.q.y);
+  return length > 4 * (kPosition * std::max(u.r, w.r) + 1);
+}
+
 std::string where(const Sites& s, const LPoint& q) {
   const Vec2 w{s.grid.origin.x + static_cast<double>(q.x) * s.grid.step,
                s.grid.origin.y + static_cast<double>(q.y) * s.grid.step};
@@ -378,11 +464,23 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       own.add(b);
       const LD da = own.dist[0], db = own.dist[1];
       const std::uint32_t end = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-      const auto beyond = [&](const SiteShape& s, SiteId, LD e2) { return beyond_rounding(own, s, e2); };
-      const auto near = tree.nearer(m, own.reach(), kBudget, beyond);
+      EdgeTies ties;
+      const LD reach = own.reach(), reach2 = reach * reach;
+      const SiteId pair[2] = {std::min(e.a, e.b), std::max(e.a, e.b)};
+      const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
+        if (id == e.a || id == e.b) return false;
+        if (e2 < reach2 && beyond_rounding(own, s, e2)) return true;
+        if (own.ties(s, e2, pair, sites)) ties.add(id);
+        return false;
+      };
+      const auto near = tree.nearer(m, own.band(), kBudget, beyond);
       if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
           (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, own)))
         fail(k, "a site is nearer to the edge at " + where(sites, m) + " than the edge's own two");
+      else if (ties.n > 0 && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone && interior(place[e.v0], place[e.v1]) &&
+               nearer_on_bisector(sites, e.a, e.b, m, ties))
+        fail(k, "a site is nearer to the edge at " + where(sites, m) +
+                    " than the edge's own two by less than long double resolves (decided at 256 bits)");
     }
   });
   if (first.load() < nv + ne) return problem[first.load()];

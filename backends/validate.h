@@ -18,7 +18,10 @@
 // A vertex of four or more sites must be one point, exactly (one_point.h):
 // below what long double resolves Boost merges two vertices into one.  A
 // site that ties with a vertex's own within the tolerance is compared with
-// its circle exactly where the vertex's point can be computed.
+// its circle exactly where the vertex's point can be computed; one that ties
+// with an edge's own two at its midpoint (an edge 10^15 steps out that a
+// third site is 0.011 steps nearer to) is compared with them at 256 bits, at
+// the point of their bisector there.
 #pragma once
 
 #include <atomic>

@@ -504,15 +504,28 @@ TEST(Exactness, AThinParabolaLoopCrossingASeamFarOutHasAPartner) {
   EXPECT_TRUE(a.ecm == t.ecm);
 }
 
-// Found by the placed fuzz (seed 312 scene 184; the file says more).  OPEN,
-// so disabled: a tile whose final window lacks a site that ends a point's
-// loop beside a wall has that bisector only between two vertices 10^14 steps
-// out, is called final, and misses the seam point its neighbour has.  It
-// must pass the checker and equal the tiled build.
-TEST(Exactness, DISABLED_AWindowWithoutTheSiteThatEndsALoopIsNotFinal) {
-  expect_exact("tests/data/exactness/fuzz_placed_seed312_scene184_far_vertices_called_final.pri", true,
-               0.17385924611633902);
-  expect_exact("tests/data/exactness/fuzz_placed_seed523_scene830_seam_without_partner.pri", true, 0.02949380884933199);
+// Found by the placed fuzz (seed 312 scene 184 and seed 523 scene 830; the
+// files say more): points a fraction of a step off a wall.  A tile's window
+// without the boundary got a Boost diagram whose edge of the wall and one
+// point ran between two vertices 10^15 steps out, where the exact diagram's
+// edge runs through the point's loop: a third point is 0.011 steps nearer
+// to the edge's midpoint than its own two, less than the long double test
+// resolves at that radius.  The tile missed the seam point its neighbour had
+// (an internal error).  Validation now decides such near ties on the
+// bisector at 256 bits, and CGAL recomputes the tile.
+TEST(Exactness, AFarEdgeThatAThirdSiteIsNearerToByLessThanLongDoubleResolvesIsRecomputed) {
+  for (const auto& [name, tile] : std::vector<std::pair<const char*, double>>{
+           {"fuzz_placed_seed312_scene184_far_edge_of_a_near_tie", 0.17385924611633902},
+           {"fuzz_placed_seed523_scene830_far_edge_of_a_near_tie", 0.02949380884933199}}) {
+    const std::string path = std::string("tests/data/exactness/") + name + ".pri";
+    expect_exact(path, true, tile);
+    BuildOptions tiled;
+    tiled.tile = tile;
+    BuildResult t;
+    ASSERT_TRUE(build(read_scene(path), tiled, t).ok());
+    EXPECT_GT(t.diagrams_recomputed, 0u) << name;
+    EXPECT_NE(t.fallback_reason.find("decided at 256 bits"), std::string::npos) << name << ": " << t.fallback_reason;
+  }
 }
 
 // Found by the fuzzer (seed 4921 scene 455, reduced to three walls; the file

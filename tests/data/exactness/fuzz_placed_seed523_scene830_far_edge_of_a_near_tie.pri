@@ -1,6 +1,8 @@
-# OPEN (with seed 312 scene 184, in the same disabled test): found by the placed fuzz, seed 523 scene 830.  With --tile
-# 0.02949380884933199, tile (5, 1) has a seam point of sites 15 and 28 on y = -233861437 that its neighbour lacks
-# ('merge: ... has no partner', an internal error); --tile 0 builds it.
+# Found by the placed fuzz, seed 523 scene 830 (walls crossing at shallow angles, 0.23 units wide at 7062 from the
+# origin).  With --tile 0.02949380884933199, tile (5, 1) had a seam point of sites 15 and 28 on y = -233861437 that
+# its neighbour lacked ('merge: ... has no partner', an internal error); --tile 0 built it.  The same class as seed 312
+# scene 184: Boost's diagram of a window has an edge far out (3.6e5 units) that another site is nearer to than its own
+# two by less than the long double test resolves; validation now decides it at 256 bits and CGAL recomputes the tile.
 boundary 21.327742368277143 -7062.9413158740499 21.55461782096431 -7062.9413158740499 21.55461782096431 -7062.7144404213632 21.327742368277143 -7062.7144404213632
 segment 21.437123798028935 -7062.8283550083388 21.493842661200727 -7062.828357368644
 segment 21.437123798028935 -7062.8283560998143 21.493842661200727 -7062.828356271496
@@ -12,4 +14,3 @@ point 21.465850347442906 -7062.8780870339115
 point 21.47903518893407 -7062.8692971401515
 point 21.476761842059506 -7062.8708127041673
 point 21.479788070719376 -7062.8687952189612
-
