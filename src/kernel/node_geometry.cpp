@@ -82,8 +82,8 @@ thread_local bool g_ill_conditioned = false;
 /// 1.6e-5 steps off, 7 times the floor on its scene's mean.
 thread_local bool g_poor = false;
 constexpr long double kPoor = 1e-3L;
-/// The least sine of the last solve's systems (planes' independence, and a
-/// quadratic's root separation): its error grows as the inverse.
+/// The least sine of the last solve's systems (planes' independence; for
+/// two planes' line, its square): its error grows as the inverse.
 thread_local long double g_sine = 1;
 /// The last quadratic solve's bound on its root's displacement (grid units):
 /// C = |x0 - p|^2 - x0_r^2 cancels terms of the node's size squared down to
@@ -126,7 +126,13 @@ bool solve2q(const Linear<T>& e0, const Linear<T>& e1, const IPoint& p, const Ve
   // Nearly parallel planes (two nearly collinear segments): the roots lose
   // digits to cancellation, and a wrong near root lets a far one win.
   if (dd < T(kPoor * kPoor) * a00 * a11) g_poor = true;
-  g_sine = std::min(g_sine, std::sqrt(static_cast<LD>(dd / (a00 * a11))));
+  // The error grows as the sine squared's inverse, not the sine's: the
+  // line's point x0 is the difference of two terms of 1 / sine^2 times its
+  // size along the planes' common normal (two walls 7e-8 rad apart, a point
+  // 2e8 steps away: long double's node was 2354 steps off, __float128's
+  // 6.5e-12, 2^-65 of its size, where its bound said 2^-62 of it and the
+  // rounding step's 2^-20 of that; fuzz seed 5821 scene 1019).
+  g_sine = std::min(g_sine, static_cast<LD>(dd / (a00 * a11)));
   // |n0|^2 |n1|^2 - (n0.n1)^2 = |n0 x n1|^2 (Lagrange): taking the cross
   // product avoids cancelling two huge numbers when the planes are nearly
   // parallel (two close points far from a third); its terms are products of
@@ -492,15 +498,24 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
     shift_shapes(moved, shift);
     const double origin[2] = {g.origin.x, g.origin.y};
     const std::int64_t at[2] = {frame.x, frame.y};
-    Solved<Q> wide;
-    if (!wide_solution(moved, local, out.r, wide)) return;
+    // A node solved in __float128 already (out.wide) goes on to MPFR from
+    // its own bits.
     Mp before[2];
-    for (int axis = 0; axis < 2; ++axis) {
-      if (axis_sure[axis]) continue;
-      before[axis] = world_value(origin[axis], g.step, at[axis], axis ? wide.y : wide.x, 2 * kFirstBits);
-      const WorldRounding r = world_rounding(before[axis]);
-      w[axis] = r.nearest;
-      axis_sure[axis] = static_cast<LD>(r.margin) > kWideBound * tol + std::fabs(static_cast<LD>(w[axis])) * 0x1p-120L;
+    if (out.wide) {
+      for (int axis = 0; axis < 2; ++axis)
+        if (!axis_sure[axis])
+          before[axis] = world_value(origin[axis], g.step, at[axis], axis ? local.y : local.x, 2 * kFirstBits);
+    } else {
+      Solved<Q> wide;
+      if (!wide_solution(moved, local, out.r, wide)) return;
+      for (int axis = 0; axis < 2; ++axis) {
+        if (axis_sure[axis]) continue;
+        before[axis] = world_value(origin[axis], g.step, at[axis], axis ? wide.y : wide.x, 2 * kFirstBits);
+        const WorldRounding r = world_rounding(before[axis]);
+        w[axis] = r.nearest;
+        axis_sure[axis] =
+            static_cast<LD>(r.margin) > kWideBound * tol + std::fabs(static_cast<LD>(w[axis])) * 0x1p-120L;
+      }
     }
     // Where __float128 is within its bound of a midpoint too: MPFR at twice
     // the bits of the solve before, until two solves differ by less than
@@ -603,7 +618,7 @@ bool solve_local(const std::vector<SiteShape>& shapes, const Vec2& hint, NodeSol
     out = centre.ld();
     // One rounding of each quotient, and of adding the first point.
     const LPoint a = lp(shapes[0].p);
-    out.error = (std::fabs(out.q.x - a.x) + std::fabs(out.q.y - a.y) + 1) * 0x1p-62L;
+    out.error = static_cast<double>((std::fabs(out.q.x - a.x) + std::fabs(out.q.y - a.y) + 1) * 0x1p-62L);
     return true;
   }
 
@@ -749,7 +764,7 @@ bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigne
   // node's distance plus radius of the origin, over their divisor) over the
   // sine, 18 of them at most; 128 for a margin.  The quadratic's root: 32
   // times its own bound.
-  ld.error = std::max(error_scale(ld) * 0x1p-57L / std::max(g_sine, 1e-30L), 32 * g_root_error);
+  ld.error = static_cast<double>(std::max(error_scale(ld) * 0x1p-57L / std::max(g_sine, 1e-30L), 32 * g_root_error));
   const bool touches = have && touches_all(shapes, ld);
   if (touches && !g_poor) {
     out = ld;
@@ -768,7 +783,10 @@ bool solve_sides(const std::vector<SiteShape>& shapes, const Vec2& hint, unsigne
                       solve_sides_in<Q>(shapes, hint, flip, root, wide)) {
     NodeSolution q = wide.ld();
     if (touches_all(shapes, q) && (!touches || std::hypot(q.q.x - ld.q.x, q.q.y - ld.q.y) <= 1e-2L * (ld.r + 1))) {
-      q.error = error_scale(q) * 0x1p-62L;  // __float128's error is below its storing in long double
+      // __float128's rounding, 2^-113, with the same margin and sine as
+      // long double's bound; at least its storing in long double.
+      q.error = static_cast<double>(error_scale(q) * std::max(0x1p-62L, 0x1p-106L / std::max(g_sine, 1e-30L)));
+      q.wide = true;
       out = q;
       return true;
     }

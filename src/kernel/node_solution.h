@@ -14,7 +14,11 @@ struct NodeSolution {
   long double r = 0;    ///< grid units
   /// A bound, with a margin, on q's error from the solve (grid units; the
   /// roundings of storing and converting q come on top).
-  long double error = 0;
+  double error = 0;
+  /// Solved in __float128 (a poorly conditioned node): the rounding step
+  /// goes on to MPFR where q is too near a midpoint, as a second __float128
+  /// solve would give the same bits.
+  bool wide = false;
 };
 
 }  // namespace tecm

@@ -46,7 +46,8 @@ void expect_same_diagram(const TileInput& in, const std::string& what, Counts& c
         << what << ": edge " << e;
   }
   // A vertex of four or more sites is two or more of Boost's, merged.
-  for (std::size_t v = 0; v < mine.vertex_count(); ++v) counts.merged += mine.sites_of(v).size() > 3;
+  for (std::size_t v = 0; v < mine.vertex_count(); ++v)
+    counts.merged += mine.sites_of(static_cast<std::uint32_t>(v)).size() > 3;
 }
 
 Sites sites_of(const Scene& scene) {

@@ -403,15 +403,19 @@ TEST(Exactness, ATinyNodeBesideARoundingMidpointIsAtTheFloor) {
 
 // Found by the fuzz test's count of correctly rounded nodes (seed 1 scenes
 // 92 and 110, seed 12 scene 111, seed 4402 scene 1547, seed 4904 scene 540,
-// seed 5121 scene 443; the files say more): a root whose quadratic cancels
+// seed 5121 scene 443, seed 5612 scene 948, seed 5821 scene 1019; the files
+// say more): a root whose quadratic cancels
 // its constant, a node stored in long double far from its equations' origin
 // (both placed one or more ulps off where the rounding step trusted long
 // double), a checker floor that took a wall's line for its end, a quadratic
 // taken as linear (4.6e-4 steps off), a checker floor that took a short
 // wall's end for its line (the stored node's rounding moved its foot past
 // the end), a coordinate long double had decided replaced by a
-// __float128 solve one ulp off, and a node exactly on a rounding midpoint
-// that no solve settled, rounded to the odd double.
+// __float128 solve one ulp off, a node exactly on a rounding midpoint
+// that no solve settled, rounded to the odd double, and a node solved in
+// __float128 beside two walls 7e-8 rad apart whose error bound was 2^-62 of
+// its size where it erred by 2^-65, and whose rounding a second __float128
+// solve (the same bits) then took as decided (seed 5821 scene 1019).
 // Each node must be the exact node correctly rounded.
 TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
   for (const char* path : {"tests/data/exactness/fuzz_seed1_scene92_cancelling_quadratic.pri",
@@ -420,7 +424,8 @@ TEST(Exactness, NodesNearRoundingLimitsAreTheExactNodeCorrectlyRounded) {
                            "tests/data/exactness/fuzz_seed4402_scene1547_quadratic_taken_as_linear.pri",
                            "tests/data/exactness/fuzz_seed4904_scene540_foot_beyond_a_short_wall.pri",
                            "tests/data/exactness/fuzz_seed5121_scene443_decided_axis_kept.pri",
-                           "tests/data/exactness/fuzz_seed5612_scene948_node_on_a_midpoint.pri"})
+                           "tests/data/exactness/fuzz_seed5612_scene948_node_on_a_midpoint.pri",
+                           "tests/data/exactness/fuzz_seed5821_scene1019_wide_solve_near_a_midpoint.pri"})
     expect_exact(path, true, 37, 50);
 }
 
