@@ -136,11 +136,49 @@ Big foot_along(const Feature& f, const Big& x, const Big& y) {
   return ((x - px) * dx + (y - py) * dy) / (dx * dx + dy * dy);
 }
 
+/// The point that every site of `ids` passes through (each segment an end
+/// of it, each point it), where two or more segments are among them: no
+/// circle of positive radius touches them there, and the node is that
+/// point, radius 0 (three walls of one step meeting at a grid point, two of
+/// them collinear: Newton on their lines found a point that touches none
+/// of them, half a step away; placed fuzz seed 601 scene 312).
+std::optional<std::uint32_t> common_corner(const EcmFile& f, const std::vector<SiteId>& ids) {
+  std::optional<std::uint32_t> corner;
+  int segments = 0;
+  for (SiteId id : ids) {
+    if (!is_segment_site(id)) continue;
+    const std::uint32_t a = f.segment_ends[2 * site_index(id)], b = f.segment_ends[2 * site_index(id) + 1];
+    if (segments++ == 0) {
+      corner = a;
+      bool all = true;
+      for (SiteId other : ids)
+        all = all && (is_segment_site(other)
+                          ? f.segment_ends[2 * site_index(other)] == a || f.segment_ends[2 * site_index(other) + 1] == a
+                          : site_index(other) == a);
+      if (!all) corner = b;
+    }
+  }
+  if (segments < 2 || !corner) return std::nullopt;
+  const Vec2 c = f.site_points[*corner];
+  for (SiteId id : ids) {
+    if (is_segment_site(id)) {
+      const Vec2 a = f.site_points[f.segment_ends[2 * site_index(id)]];
+      const Vec2 b = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
+      if (!(a.x == c.x && a.y == c.y) && !(b.x == c.x && b.y == c.y)) return std::nullopt;
+    } else {
+      const Vec2 p = f.site_points[site_index(id)];
+      if (!(p.x == c.x && p.y == c.y)) return std::nullopt;
+    }
+  }
+  return corner;
+}
+
 }  // namespace
 
 std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteId>& ids, double x, double y,
                                        bool* unmet) {
   if (unmet) *unmet = false;
+  if (const auto corner = common_corner(f, ids)) return f.site_points[*corner];
   std::vector<Feature> features;
   std::vector<std::uint32_t> points;  // point sites among ids
   // A segment whose foot from the stored node is within rounding of one of
@@ -158,6 +196,7 @@ std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteI
     std::size_t feature;
     Feature end;
     bool second;
+    double t;  // the stored node's foot
   };
   std::vector<Choice> near_ends;
   for (SiteId id : ids)
@@ -185,8 +224,8 @@ std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteI
     } else if (t >= 1 + kNearEnd) {
       features.push_back({Feature::point, b.x, b.y});
     } else {
-      if (t < kNearEnd) near_ends.push_back({features.size(), {Feature::point, a.x, a.y}, false});
-      if (t > 1 - kNearEnd) near_ends.push_back({features.size(), {Feature::point, b.x, b.y}, true});
+      if (t < kNearEnd) near_ends.push_back({features.size(), {Feature::point, a.x, a.y}, false, t});
+      if (t > 1 - kNearEnd) near_ends.push_back({features.size(), {Feature::point, b.x, b.y}, true, t});
       features.push_back({Feature::line, a.x, a.y, dx, dy});
     }
   }
@@ -194,11 +233,16 @@ std::optional<Vec2> exact_node_rounded(const EcmFile& f, const std::vector<SiteI
   if (!near_ends.empty()) {
     bool past = false;
     for (const Choice& c : near_ends) {
-      // No node of the lines near the stored one: the node of the ends.
-      const bool beyond = !root || [&] {
-        const Big t = foot_along(features[c.feature], root->first, root->second);
-        return c.second ? t.compare(1) > 0 : t.compare(0) < 0;
-      }();
+      // No node of the lines near the stored one: the node of the ends, the
+      // end nearer the stored node's foot where both are within rounding of
+      // it (a wall two steps long 7.6e6 units from the origin, whose doubles
+      // there are a step apart: its far end was taken; placed fuzz seed 601
+      // scene 1318).
+      const bool nearer_end = c.second ? c.t >= 0.5 : c.t < 0.5;
+      const bool beyond = (!root && nearer_end) || (root && [&] {
+                            const Big t = foot_along(features[c.feature], root->first, root->second);
+                            return c.second ? t.compare(1) > 0 : t.compare(0) < 0;
+                          }());
       if (beyond) {
         features[c.feature] = c.end;
         past = true;

@@ -487,6 +487,17 @@ TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
 }
 
+// Found by the placed fuzz's count of correctly rounded nodes (seed 601
+// scenes 312 and 1318; the files say more): in worlds whose doubles are a
+// grid step apart, the checker's floor took a corner node of three walls (two
+// collinear) for a point of their lines half a step away, and a wall two
+// steps long for its far end.  Every node the floor measures must be the
+// exact node correctly rounded.
+TEST(Exactness, TheFloorOfCornersAndShortWallsWhereDoublesAreStepsIsTheExactNode) {
+  expect_exact("tests/data/exactness/fuzz_placed_seed601_scene312_floor_of_a_corner.pri", true, 0.3, 200);
+  expect_exact("tests/data/exactness/fuzz_placed_seed601_scene1318_floor_of_a_short_wall.pri", true, 0.07, 200);
+}
+
 // Reduced from the placed fuzz (seed 103 scene 936; the file says more): a
 // point 0.0067 steps and another 0.029 steps from a wall have two circles
 // tangent to it through both, 10^15 and 10^16 steps out, which a tile's small
