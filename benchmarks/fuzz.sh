@@ -6,7 +6,8 @@
 # the cores), each build on one thread.  Prints one row per seed as it ends and
 # the totals (with how many of the nodes the floor measures were the exact
 # node correctly rounded, and below a seed's row each scene that has a node
-# that is not, named); a failing seed's log (the scene's text is in it) is kept and
+# that is not, named, and each whose diagrams validation kept undecided); a
+# failing seed's log (the scene's text is in it) is kept and
 # named on its row, and the exit status is 1.
 #   benchmarks/fuzz.sh [BUILD_DIR] [SCENES] [FIRST] [LAST]
 # Environment: JOBS; MAX_CIRCLE (the largest circle, default 2048 vertices: the
@@ -29,7 +30,7 @@ one_seed() {
     read -r _ n _ r _ _ _ _ c _ _ _ x _ y _ < <(grep '^fuzzed:' "$log")
     printf '%-8s %-8s %-8s %-8s %-8s %-28s %-8s %-10s %-10s\n' "$seed" "$n" "$r" "$c" ok - $(($(date +%s) - start))s "$y" "$x"
     # The scenes with a node that is not the exact node correctly rounded, named.
-    grep '^misrounded:' "$log" | sed 's/^/  /'
+    grep -E '^(misrounded|undecided):' "$log" | sed 's/^/  /'
     rm -f "$log"
   else
     printf '%-8s %-8s %-8s %-8s %-8s %-28s %-8s %-10s %-10s\n' "$seed" "$TECM_FUZZ_SCENES" ? ? FAIL "$log" $(($(date +%s) - start))s ? ?

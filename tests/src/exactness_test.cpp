@@ -689,6 +689,12 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     const Status st = build(scene, tiled, t);
     ASSERT_TRUE(st.ok()) << "scene " << i << ": tiled (" << tile << "): " << st.to_string() << "\n" << text;
     EXPECT_TRUE(a.ecm == t.ecm) << "scene " << i << ": tiled (" << tile << ") differs\n" << text;
+    // Diagrams whose near ties neither long double nor an exact point
+    // decided (kept as CGAL gave them), named to study.
+    const std::uint64_t undecided = a.diagrams_undecided + t.diagrams_undecided;
+    if (undecided > 0)
+      std::printf("undecided: seed %llu scene %ld: %llu diagrams kept that validation could not confirm\n",
+                  static_cast<unsigned long long>(seed), i, static_cast<unsigned long long>(undecided));
     if (::testing::Test::HasFailure()) break;
   }
   // The counts, for benchmarks/fuzz.sh's totals.
