@@ -203,15 +203,20 @@ bool Own::ties(const SiteShape& s, LD e2, std::span<const SiteId> key, const Sit
   return true;
 }
 
-/// Sites that tie with a vertex's own within the tolerance: decided
-/// exactly where the vertex's point can be computed (one_point.h).
-struct Ties {
+/// Sites that tie with an element's own within the tolerance (the first
+/// kTies of them), for an exact test.
+struct TieList {
   static constexpr int kTies = 8;
   SiteId id[kTies];
   int n = 0;
   void add(SiteId s) {
     if (n < kTies) id[n++] = s;
   }
+};
+
+/// A vertex's ties: decided exactly where the vertex's point can be
+/// computed (one_point.h).
+struct Ties : TieList {
   bool nearer(const Sites& sites, std::span<const SiteId> key, const Vec2& hint) const {
     KeyPoint verdict;
     const std::optional<ExactVertex> x = ExactVertex::of(sites, key, hint, verdict);
@@ -263,17 +268,6 @@ MpDistance mp_distance(const SiteShape& s, const Mp& x, const Mp& y) {
   return out;
 }
 
-/// Sites that tie with an edge's own two at its sample within what long
-/// double decides, for the exact test.
-struct EdgeTies {
-  static constexpr int kTies = 8;
-  SiteId id[kTies];
-  int n = 0;
-  void add(SiteId s) {
-    if (n < kTies) id[n++] = s;
-  }
-};
-
 /// Whether one of `ties` is nearer than sites a and b to their bisector near
 /// m, at 256 bits: m is moved onto the bisector by Newton steps on d_a - d_b
 /// (its gradient u_a - u_b is tiny far from sites close together, where
@@ -282,7 +276,7 @@ struct EdgeTies {
 /// than its own two), then every tie's distance is compared with theirs.
 /// False when the steps do not settle near m (no answer: the long double
 /// verdict stands).
-bool nearer_on_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& m, const EdgeTies& ties) {
+bool nearer_on_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& m, const TieList& ties) {
   const MpPrecision precision(256);
   const SiteShape sa = site_shape(sites, a), sb = site_shape(sites, b);
   const Mp x0{m.x}, y0{m.y};
@@ -464,7 +458,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       own.add(b);
       const LD da = own.dist[0], db = own.dist[1];
       const std::uint32_t end = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-      EdgeTies ties;
+      TieList ties;
       const LD reach = own.reach(), reach2 = reach * reach;
       const SiteId pair[2] = {std::min(e.a, e.b), std::max(e.a, e.b)};
       const auto beyond = [&](const SiteShape& s, SiteId id, LD e2) {
