@@ -376,17 +376,21 @@ class Neighbourhood {
 /// `place`), and no site is nearer, beyond rounding or, for a near tie,
 /// exactly.
 std::string check_vertex(const Sites& sites, const SiteTree& tree, const Neighbourhood& around, const Diagram& d,
-                         std::uint32_t v, NodeSolution& place) {
+                         std::uint32_t v, NodeSolution& place, NodeSolution& at) {
   const auto key = d.sites_of(v);
   const Vec2& hint = d.vertex_hint[v];
   if (key.size() > 3 && one_point_of_key(sites, key, hint) == KeyPoint::none)
     return fmt::format("the {} sites of the vertex near {} do not meet at one point: two vertices merged", key.size(),
                        where(sites, LPoint{hint.x, hint.y}));
-  if (!solve_node(sites, key, hint, place))
+  if (!solve_node(sites, key, hint, place, &at))
     return fmt::format("no circle touches the sites of the vertex near ({}, {}) (grid units)", format_double(hint.x),
                        format_double(hint.y));
+  // The sites' distances are tested where the solve put the vertex, before
+  // the rounding step moved it (in a world whose doubles are as coarse as
+  // its steps, by up to a 64th of its radius: placed fuzz seed 605 scene
+  // 352, an edge whose midpoint was half a step nearer one of its sites).
   Own own;
-  own.q = place.q;
+  own.q = at.q;
   for (SiteId s : key) own.add(site_shape(sites, s));
   Ties ties;
   const LD reach = own.reach(), reach2 = reach * reach;
@@ -410,7 +414,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
   const SiteTree tree(input);
   const Neighbourhood around(d);
   const std::size_t nv = d.vertex_count(), ne = d.edges.size();
-  std::vector<NodeSolution> place(nv);
+  std::vector<NodeSolution> place(nv), at(nv);  // as solve_node places them, and before its rounding step
   // The first failing element (vertices, then edges) and what failed: the
   // same answer whatever the schedule.
   std::vector<std::string> problem(nv + ne);
@@ -423,7 +427,8 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t v = r.begin(); v != r.end(); ++v)
-      if (std::string why = check_vertex(sites, tree, around, d, static_cast<std::uint32_t>(v), place[v]); !why.empty())
+      if (std::string why = check_vertex(sites, tree, around, d, static_cast<std::uint32_t>(v), place[v], at[v]);
+          !why.empty())
         fail(v, std::move(why));
   });
   if (first.load() < nv) return problem[first.load()];
@@ -441,16 +446,16 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
       LPoint m;
       if (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) {
-        m = piece_midpoint(a, b, place[e.v0].q, place[e.v1].q);
+        m = piece_midpoint(a, b, at[e.v0].q, at[e.v1].q);
       } else {
         Bisector c;
         EdgeRay rays[2];
-        if (infinite_edge_rays(sites, d, place, e, c, rays) == 0) {
+        if (infinite_edge_rays(sites, d, at, e, c, rays) == 0) {
           fail(k, "an infinite edge whose bisector is not a line");
           continue;
         }
         const std::uint32_t v = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-        m = ray_point(c, rays[0], v != Diagram::kNone ? place[v].r + 1 : 1);
+        m = ray_point(c, rays[0], v != Diagram::kNone ? at[v].r + 1 : 1);
       }
       Own own;
       own.q = m;
@@ -471,7 +476,7 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
           (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, own)))
         fail(k, "a site is nearer to the edge at " + where(sites, m) + " than the edge's own two");
-      else if (ties.n > 0 && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone && interior(place[e.v0], place[e.v1]) &&
+      else if (ties.n > 0 && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone && interior(at[e.v0], at[e.v1]) &&
                nearer_on_bisector(sites, e.a, e.b, m, ties))
         fail(k, "a site is nearer to the edge at " + where(sites, m) +
                     " than the edge's own two by less than long double resolves (decided at 256 bits)");

@@ -563,13 +563,18 @@ void place_for_world(const std::vector<SiteShape>& shapes, const IPoint& ref, co
 
 }  // namespace
 
-bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out) {
+bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out,
+                NodeSolution* unrounded) {
   thread_local std::vector<SiteShape> shapes;
   const IPoint ref = local_shapes(sites, ids, shapes);
   const Vec2 local_hint{hint.x - static_cast<double>(ref.x), hint.y - static_cast<double>(ref.y)};
   if (!solve_local(shapes, local_hint, out)) return false;
   IPoint shift;
   out = recentred(shapes, out, &shift);
+  if (unrounded) {
+    *unrounded = out;
+    unrounded->q = {out.q.x + static_cast<LD>(ref.x + shift.x), out.q.y + static_cast<LD>(ref.y + shift.y)};
+  }
   place_for_world(shapes, ref, shift, sites.grid, out);
   return true;
 }

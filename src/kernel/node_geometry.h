@@ -43,8 +43,12 @@ inline double to_world(long double v, double origin, double step) {
 /// not determine a point (a backend bug or an unsupported degeneracy).  On a
 /// grid whose step is a power of two, the position gives through to_world
 /// the exact node's world coordinates correctly rounded (but where a
-/// coordinate is far smaller than the origin's).
-bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out);
+/// coordinate is far smaller than the origin's).  With `unrounded`, also
+/// the solution before that rounding step moved it (in a world whose doubles
+/// are as coarse as its steps, by up to a 64th of its radius): the place to
+/// test the sites' distances at.
+bool solve_node(const Sites& sites, std::span<const SiteId> ids, const Vec2& hint, NodeSolution& out,
+                NodeSolution* unrounded = nullptr);
 
 /// Every circle that touches all of `ids` (sorted, at least 3; a segment
 /// clamped to its ends): each choice of sides and roots of the canonical

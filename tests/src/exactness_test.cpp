@@ -487,6 +487,24 @@ TEST(Exactness, ScenesFarFromTheOriginForTheirSizePassTheChecker) {
     expect_exact(std::string("tests/data/exactness/") + name + ".pri", true, tile);
 }
 
+// Found by the fuzz test's count of undecided diagrams (placed seed 605
+// scene 352; the file says more): where the doubles are two grid steps
+// apart, validation tested the sites' distances at vertices the rounding
+// step had moved to their world doubles, failed Boost's correct diagram and
+// then CGAL's, and kept CGAL's undecided.  Every diagram must now pass.
+TEST(Exactness, ValidationTestsVerticesWhereTheSolvePutThemNotWhereRoundingMovedThem) {
+  const std::string path = "tests/data/exactness/fuzz_placed_seed605_scene352_rounded_vertices_validated.pri";
+  const double tile = 0.26877170484894841;
+  expect_exact(path, true, tile);
+  BuildOptions tiled;
+  tiled.tile = tile;
+  BuildResult t;
+  ASSERT_TRUE(build(read_scene(path), tiled, t).ok());
+  EXPECT_GT(t.diagrams_validated, 1u);
+  EXPECT_EQ(t.diagrams_recomputed, 0u) << t.fallback_reason;
+  EXPECT_EQ(t.diagrams_undecided, 0u);
+}
+
 // Found by the placed fuzz's count of correctly rounded nodes (seed 601
 // scenes 312 and 1318; the files say more): in worlds whose doubles are a
 // grid step apart, the checker's floor took a corner node of three walls (two
@@ -619,8 +637,8 @@ long env_or(const char* name, long fallback) {
 // scene by 10^-4 to 10^4 and moves it up to 10^7 away (its tile too), drawn
 // for it from a stream of its own.  TECM_FUZZ_FROM=I builds scenes I
 // onward only (the earlier ones are drawn and skipped), and
-// TECM_FUZZ_KEEP=DIR writes each scene with a node not correctly rounded
-// there, to study.  Each scene: Boost passes the
+// TECM_FUZZ_KEEP=DIR writes each scene with a node not correctly rounded,
+// or with a diagram validation kept undecided, there, to study.  Each scene: Boost passes the
 // checker, equals CGAL where CGAL takes it, and equals the tiled build at a
 // tile of 16 to 143 world units drawn for it (seams anywhere across its
 // features).  A failing scene's text is in the failure, to keep as a test.
@@ -673,11 +691,6 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
       std::printf("misrounded: seed %llu scene %ld: %llu of %llu nodes the exact node correctly rounded\n",
                   static_cast<unsigned long long>(seed), i, static_cast<unsigned long long>(report.floor_same),
                   static_cast<unsigned long long>(report.floor_nodes));
-    if (keep && *keep && report.floor_same < report.floor_nodes) {
-      std::ofstream out(std::string(keep) + "/fuzz_seed" + std::to_string(seed) + "_scene" + std::to_string(i) +
-                        ".pri");
-      out << text;
-    }
     BuildOptions cgal = boost;
     cgal.backend = "cgal";
     if (build_single_tile(scene, cgal, b).ok()) {
@@ -693,8 +706,16 @@ TEST(Exactness, FuzzedNearDegenerateScenes) {
     // decided (kept as CGAL gave them), named to study.
     const std::uint64_t undecided = a.diagrams_undecided + t.diagrams_undecided;
     if (undecided > 0)
-      std::printf("undecided: seed %llu scene %ld: %llu diagrams kept that validation could not confirm\n",
-                  static_cast<unsigned long long>(seed), i, static_cast<unsigned long long>(undecided));
+      std::printf(
+          "undecided: seed %llu scene %ld: %llu diagrams kept that validation could not confirm (%llu of "
+          "them tiled, --tile %.17g)\n",
+          static_cast<unsigned long long>(seed), i, static_cast<unsigned long long>(undecided),
+          static_cast<unsigned long long>(t.diagrams_undecided), tile);
+    if (keep && *keep && (report.floor_same < report.floor_nodes || undecided > 0)) {
+      std::ofstream out(std::string(keep) + "/fuzz_seed" + std::to_string(seed) + "_scene" + std::to_string(i) +
+                        ".pri");
+      out << text;
+    }
     if (::testing::Test::HasFailure()) break;
   }
   // The counts, for benchmarks/fuzz.sh's totals.
