@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
@@ -308,13 +309,13 @@ bool nearer_on_bisector(const Sites& sites, SiteId a, SiteId b, const LPoint& m,
 }
 
 /// Whether a finite edge's midpoint lies inside it beyond its ends' error
-/// (kPosition of their radii, and a step): a tie there is then a site
-/// nearer on one side of it.  Two vertices of four cocircular sites, one
-/// point, have an edge of no length between them, whose sample ties with
-/// the sites of both.
-bool interior(const NodeSolution& u, const NodeSolution& w) {
-  const LD length = std::hypot(u.q.x - w.q.x, u.q.y - w.q.y);
-  return length > 4 * (kPosition * std::max(u.r, w.r) + 1);
+/// (kPosition of r, the larger of their radii, and a step): a tie there is
+/// then a site nearer on one side of it.  Two vertices of four cocircular
+/// sites, one point, have an edge of no length between them, whose sample
+/// ties with the sites of both.
+bool interior(const LPoint& u, const LPoint& w, LD r) {
+  const LD length = std::hypot(u.x - w.x, u.y - w.y);
+  return length > 4 * (kPosition * r + 1);
 }
 
 std::string where(const Sites& s, const LPoint& q) {
@@ -414,7 +415,16 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
   const SiteTree tree(input);
   const Neighbourhood around(d);
   const std::size_t nv = d.vertex_count(), ne = d.edges.size();
-  std::vector<NodeSolution> place(nv), at(nv);  // as solve_node places them, and before its rounding step
+  std::vector<NodeSolution> place(nv);  // as solve_node places them
+  // Where the solve put the vertices that its rounding step then moved (few
+  // but where the doubles are as coarse as the steps), by vertex: the edge
+  // tests are made there too.  A full second array would add a third to a
+  // single tile's peak (city 50k at --tile 0: 350 MB to 420 MB).
+  struct Moved {
+    std::uint32_t v;
+    LPoint q;
+  };
+  tbb::enumerable_thread_specific<std::vector<Moved>> moved_by_thread;
   // The first failing element (vertices, then edges) and what failed: the
   // same answer whatever the schedule.
   std::vector<std::string> problem(nv + ne);
@@ -426,12 +436,25 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
     }
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nv, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t v = r.begin(); v != r.end(); ++v)
-      if (std::string why = check_vertex(sites, tree, around, d, static_cast<std::uint32_t>(v), place[v], at[v]);
+    std::vector<Moved>& moved = moved_by_thread.local();
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      NodeSolution at;
+      if (std::string why = check_vertex(sites, tree, around, d, static_cast<std::uint32_t>(v), place[v], at);
           !why.empty())
         fail(v, std::move(why));
+      else if (at.q.x != place[v].q.x || at.q.y != place[v].q.y)
+        moved.push_back({static_cast<std::uint32_t>(v), at.q});
+    }
   });
   if (first.load() < nv) return problem[first.load()];
+  std::vector<Moved> moved;
+  for (const std::vector<Moved>& part : moved_by_thread) moved.insert(moved.end(), part.begin(), part.end());
+  std::sort(moved.begin(), moved.end(), [](const Moved& x, const Moved& y) { return x.v < y.v; });
+  auto at = [&](std::uint32_t v) {
+    const auto it =
+        std::lower_bound(moved.begin(), moved.end(), v, [](const Moved& x, std::uint32_t w) { return x.v < w; });
+    return it != moved.end() && it->v == v ? it->q : place[v].q;
+  };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ne, kGrain), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Diagram::Edge& e = d.edges[i];
@@ -446,16 +469,17 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       const SiteShape a = site_shape(sites, e.a), b = site_shape(sites, e.b);
       LPoint m;
       if (e.v0 != Diagram::kNone && e.v1 != Diagram::kNone) {
-        m = piece_midpoint(a, b, at[e.v0].q, at[e.v1].q);
+        m = piece_midpoint(a, b, at(e.v0), at(e.v1));
       } else {
         Bisector c;
         EdgeRay rays[2];
-        if (infinite_edge_rays(sites, d, at, e, c, rays) == 0) {
+        if (infinite_edge_rays(sites, d, place, e, c, rays) == 0) {
           fail(k, "an infinite edge whose bisector is not a line");
           continue;
         }
         const std::uint32_t v = e.v0 != Diagram::kNone ? e.v0 : e.v1;
-        m = ray_point(c, rays[0], v != Diagram::kNone ? at[v].r + 1 : 1);
+        if (v != Diagram::kNone) rays[0].from = at(v);  // the ray of the line from the vertex as solved
+        m = ray_point(c, rays[0], v != Diagram::kNone ? place[v].r + 1 : 1);
       }
       Own own;
       own.q = m;
@@ -476,7 +500,8 @@ std::string validate_diagram(const TileInput& input, const Diagram& d, std::vect
       if (std::fabs(da - db) > slack(da) || near == SiteTree::Answer::yes ||
           (near == SiteTree::Answer::unknown && end != Diagram::kNone && around.nearer(sites, end, own)))
         fail(k, "a site is nearer to the edge at " + where(sites, m) + " than the edge's own two");
-      else if (ties.n > 0 && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone && interior(at[e.v0], at[e.v1]) &&
+      else if (ties.n > 0 && e.v0 != Diagram::kNone && e.v1 != Diagram::kNone &&
+               interior(at(e.v0), at(e.v1), std::max(place[e.v0].r, place[e.v1].r)) &&
                nearer_on_bisector(sites, e.a, e.b, m, ties))
         fail(k, "a site is nearer to the edge at " + where(sites, m) +
                     " than the edge's own two by less than long double resolves (decided at 256 bits)");

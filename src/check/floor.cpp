@@ -143,34 +143,20 @@ Big foot_along(const Feature& f, const Big& x, const Big& y) {
 /// them collinear: Newton on their lines found a point that touches none
 /// of them, half a step away; placed fuzz seed 601 scene 312).
 std::optional<std::uint32_t> common_corner(const EcmFile& f, const std::vector<SiteId>& ids) {
-  std::optional<std::uint32_t> corner;
-  int segments = 0;
-  for (SiteId id : ids) {
-    if (!is_segment_site(id)) continue;
-    const std::uint32_t a = f.segment_ends[2 * site_index(id)], b = f.segment_ends[2 * site_index(id) + 1];
-    if (segments++ == 0) {
-      corner = a;
-      bool all = true;
-      for (SiteId other : ids)
-        all = all && (is_segment_site(other)
-                          ? f.segment_ends[2 * site_index(other)] == a || f.segment_ends[2 * site_index(other) + 1] == a
-                          : site_index(other) == a);
-      if (!all) corner = b;
-    }
+  auto end = [&](SiteId id, int k) { return f.segment_ends[2 * site_index(id) + k]; };
+  auto same = [&](std::uint32_t p, std::uint32_t q) {
+    return f.site_points[p].x == f.site_points[q].x && f.site_points[p].y == f.site_points[q].y;
+  };
+  const auto first = std::find_if(ids.begin(), ids.end(), is_segment_site);
+  if (std::count_if(ids.begin(), ids.end(), is_segment_site) < 2) return std::nullopt;
+  for (int k = 0; k < 2; ++k) {
+    const std::uint32_t c = end(*first, k);
+    const bool all = std::all_of(ids.begin(), ids.end(), [&](SiteId id) {
+      return is_segment_site(id) ? same(end(id, 0), c) || same(end(id, 1), c) : same(site_index(id), c);
+    });
+    if (all) return c;
   }
-  if (segments < 2 || !corner) return std::nullopt;
-  const Vec2 c = f.site_points[*corner];
-  for (SiteId id : ids) {
-    if (is_segment_site(id)) {
-      const Vec2 a = f.site_points[f.segment_ends[2 * site_index(id)]];
-      const Vec2 b = f.site_points[f.segment_ends[2 * site_index(id) + 1]];
-      if (!(a.x == c.x && a.y == c.y) && !(b.x == c.x && b.y == c.y)) return std::nullopt;
-    } else {
-      const Vec2 p = f.site_points[site_index(id)];
-      if (!(p.x == c.x && p.y == c.y)) return std::nullopt;
-    }
-  }
-  return corner;
+  return std::nullopt;
 }
 
 }  // namespace
